@@ -1,0 +1,1 @@
+void main() { fragColor = vec4(texture(iChannel0, vUV).rgb, 1.0); }

@@ -1,0 +1,296 @@
+"""The `shaderlab` command line: render, live, watch, list, info, check.
+
+Exit codes: 0 success, 1 render or compile error, 2 usage or scene error. A
+user error prints one clear message and no traceback (`--debug` shows it).
+Heavy imports (moderngl, numpy, Pillow) happen inside the commands that need them.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import threading
+from pathlib import Path
+
+from ._errors import CompileError, ShaderlabError, UsageError
+
+__all__ = ["main"]
+
+
+def _size(text: str) -> tuple[int, int]:
+    m = re.fullmatch(r"\s*(-?\d+)\s*[xX]\s*(-?\d+)\s*", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x360, found '{text}'")
+    w, h = int(m.group(1)), int(m.group(2))
+    if w <= 0 or h <= 0:
+        raise argparse.ArgumentTypeError(f"width and height must be at least 1, found '{text}'")
+    return w, h
+
+
+def _define(text: str) -> tuple[str, str]:
+    name, _, value = text.partition("=")
+    if not re.fullmatch(r"[A-Za-z_]\w*", name):
+        raise argparse.ArgumentTypeError(f"expected NAME or NAME=VALUE, found '{text}'")
+    return name, value
+
+
+def _positive(kind):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a {'whole ' if kind is int else ''}number, found '{text}'")
+        if not value > 0 or value != value:
+            raise argparse.ArgumentTypeError(f"must be greater than 0, found '{text}'")
+        return value
+    return parse
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, found '{text}'") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number, found '{text}'")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="shaderlab", description="A hot-reloading GLSL shader lab.")
+    parser.add_argument("--debug", action="store_true", help="show Python tracebacks")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    def scene_options(p, headless: bool = True):
+        p.add_argument("scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml or .glsl path")
+        p.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT (default: the scene's)")
+        p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
+                       help="set a parameter (vectors: comma-separated)")
+        p.add_argument("--preset", help="apply a named preset of parameter values")
+        p.add_argument("-D", dest="defines", action="append", default=[], type=_define, metavar="NAME[=VALUE]",
+                       help="add a #define to every program")
+        p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR",
+                       help="add a folder to the #include search path")
+        p.add_argument("--texture", dest="textures", action="append", default=[], metavar="NAME=FILE",
+                       help="load an image or .npy into a named target")
+        p.add_argument("--camera", action="append", default=[], metavar="KEY=VALUE",
+                       help="override the camera: position, target, up (x,y,z), fov, near, far")
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+        if headless:
+            p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
+                           help="give up (exit 1) when the command runs longer than this")
+
+    p = sub.add_parser("render", help="render headless to PNG, a frame sequence, an animation or .npy")
+    scene_options(p)
+    p.add_argument("-o", "--output", default="out.png", help="out.png, frames/%%04d.png, .gif/.webp/.apng, .npy")
+    p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
+    p.add_argument("--frames", type=_positive(int), help="number of frames (default: the scene's, usually 1)")
+    p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
+    p.add_argument("--target", default="screen", help="the target to write (default: screen)")
+    p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+
+    p = sub.add_parser("live", help="run a scene in a window with hot reload")
+    scene_options(p, headless=False)
+    p.add_argument("--frames", type=_positive(int), help="quit after this many frames")
+    p.add_argument("--screenshot", help="with --frames: save the last frame here before quitting")
+    p.add_argument("--fixed-fps", type=_positive(float), help="advance time by 1/FPS per frame (deterministic)")
+
+    p = sub.add_parser("watch", help="re-render an image each time a source changes (headless)")
+    scene_options(p)
+    p.add_argument("-o", "--output", default="out.png")
+    p.add_argument("--time", type=_finite, default=0.0)
+    p.add_argument("--interval", type=_positive(float), default=0.05, help="polling interval in seconds")
+
+    sub.add_parser("list", help="list the scenes")
+    p = sub.add_parser("info", help="passes, targets and parameters of a scene")
+    p.add_argument("scene", metavar="SCENE")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+    p = sub.add_parser("check", help="compile every program of a scene and report all errors")
+    scene_options(p)
+    return parser
+
+
+def _options(args):
+    from ._session import Options
+
+    return Options(scene=args.scene, size=args.size, sets=args.sets, preset=args.preset,
+                   defines=args.defines, include_dirs=args.include_dirs, textures=args.textures,
+                   camera=args.camera)
+
+
+def _start_timeout(seconds: float | None) -> None:
+    """A runaway shader blocks inside the driver; a watchdog thread ends the process."""
+    if not seconds:
+        return
+
+    def expire():
+        sys.stderr.write(f"error: timed out after {seconds:g} s (--timeout); a shader may loop forever\n")
+        sys.stderr.flush()
+        os._exit(1)
+
+    timer = threading.Timer(seconds, expire)
+    timer.daemon = True
+    timer.start()
+
+
+def cmd_render(args) -> int:
+    from ._output import parse_output
+
+    spec = parse_output(args.output)
+    from ._context import headless_context
+    from ._render import render_to
+    from ._session import load
+
+    scene, params = load(_options(args))
+    ctx = headless_context()
+    render_to(ctx, scene, params, spec, size=args.size, start=args.time, frames=args.frames or scene.frames,
+              fps=args.fps or scene.fps, target=args.target, include_dirs=args.include_dirs,
+              defines=args.defines, progress=args.progress)
+    return 0
+
+
+def cmd_watch(args) -> int:
+    import time
+
+    from ._context import headless_context
+    from ._output import parse_output
+    from ._render import write_image
+    from ._renderer import FrameInputs
+    from ._session import Session
+
+    spec = parse_output(args.output)
+    session = Session(headless_context(), _options(args))
+    fps = session.renderer.scene.fps
+    print(f"watching {len(session.watcher.paths)} files; writing {args.output} on each change (Ctrl-C stops)",
+          file=sys.stderr)
+
+    def draw():
+        r = session.renderer
+        for i in range(r.scene.frames):
+            r.render(FrameInputs(time=args.time + i / fps, time_delta=1 / fps, frame=i))
+        write_image(r, spec, "screen")
+
+    draw()
+    try:
+        while True:
+            time.sleep(args.interval)
+            if session.poll():
+                draw()
+                print(f"wrote {args.output}", file=sys.stderr)
+    except KeyboardInterrupt:
+        return 0
+
+
+def cmd_live(args) -> int:
+    from ._live import run_live
+
+    return run_live(_options(args), frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
+
+
+def cmd_list(args) -> int:
+    from ._scene import list_scenes, load_scene
+
+    rows = []
+    for path in list_scenes():
+        try:
+            scene = load_scene(path)
+            desc = scene.description.strip().splitlines()[0] if scene.description.strip() else scene.title
+        except ShaderlabError as err:
+            desc = f"(invalid: {str(err).splitlines()[0]})"
+        rows.append((path.stem, desc))
+    width = max((len(n) for n, _ in rows), default=0)
+    for name, desc in rows:
+        print(f"{name:<{width}}  {desc}")
+    return 0
+
+
+def cmd_info(args) -> int:
+    from ._scene import FORMATS, display_path, find_scene, load_scene
+
+    scene = load_scene(find_scene(args.scene), tuple(args.include_dirs))
+    print(f"{scene.title}  ({display_path(scene.path)})")
+    if scene.description:
+        print(f"  {scene.description.strip()}")
+    print(f"size {scene.size[0]}x{scene.size[1]}, frames {scene.frames}, fps {scene.fps:g}")
+    if scene.camera:
+        c = scene.camera
+        print(f"camera position {list(c.position)} target {list(c.target)} fov {c.fov:g}"
+              + (f", {len(c.keyframes)} keyframes" if c.keyframes else ""))
+    print("targets:")
+    print(f"  screen  2d {scene.size[0]}x{scene.size[1]} rgba8  "
+          f"{scene.size[0] * scene.size[1] * 4 / 2**20:.2f} MiB")
+    for t in scene.targets.values():
+        size = t.resolved_size(scene.size)
+        nbytes = 1
+        for n in size:
+            nbytes *= n
+        nbytes *= FORMATS[t.format][3] * (2 if t.ping_pong else 1)
+        extra = ", ping-pong" if t.ping_pong else ""
+        extra += f", from {display_path(t.file)}" if t.file else ""
+        shown = "x".join(map(str, size)) if t.size or not t.file else "(file)"
+        print(f"  {t.name}  {t.kind} {shown} {t.format} {t.filter}/{t.wrap}{extra}  {nbytes / 2**20:.2f} MiB")
+    print("passes:")
+    for p in scene.passes:
+        src = ", ".join(display_path(s) for s in p.sources)
+        reads = ", ".join(u if u == t else f"{u}={t}" for u, t in p.reads) or "-"
+        print(f"  {p.index + 1}. {p.kind} {src}  reads {reads}  writes {', '.join(p.writes)}  ({p.when})")
+    print("parameters:" if scene.params else "parameters: (none)")
+    for param in scene.params.values():
+        rng = f" in [{param.range[0]:g}, {param.range[1]:g}]" if param.range else ""
+        print(f"  {param.name} ({param.type}) = {param.format(param.default)}{rng}")
+        if param.doc:
+            print(f"      {param.doc}")
+    if scene.presets:
+        print("presets:")
+        for name, values in scene.presets.items():
+            sets = " ".join(f"{k}={scene.params[k].format(v)}" for k, v in values.items())
+            print(f"  {name}: {sets}")
+    return 0
+
+
+def cmd_check(args) -> int:
+    from ._context import headless_context
+    from ._renderer import Renderer
+    from ._session import load
+
+    scene, params = load(_options(args))
+    renderer = Renderer(headless_context(), scene, args.size, include_dirs=args.include_dirs,
+                        defines=args.defines, params=params, strict=False)
+    if renderer.errors:
+        for p in scene.passes:
+            if p.index in renderer.errors:
+                print(renderer.errors[p.index], file=sys.stderr)
+        return 1
+    print(f"ok: {len(scene.passes)} program(s) compiled and linked")
+    return 0
+
+
+COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "list": cmd_list,
+            "info": cmd_info, "check": cmd_check}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in argv
+    try:
+        args = _parser().parse_args(argv)
+        if not args.command:
+            _parser().print_help()
+            return 2
+        _start_timeout(getattr(args, "timeout", None))
+        return COMMANDS[args.command](args)
+    except ShaderlabError as err:
+        if debug:
+            raise
+        text = str(err)
+        print(text if isinstance(err, CompileError) else f"error: {text}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,50 @@
+"""Errors a user can cause, each with the exit code the CLI returns for it.
+
+Anything that is not a `ShaderlabError` is a bug and keeps its traceback.
+"""
+from __future__ import annotations
+
+import difflib
+from typing import Iterable
+
+__all__ = ["ShaderlabError", "SceneError", "UsageError", "CompileError", "RenderError", "closest"]
+
+
+class ShaderlabError(Exception):
+    """Base class: `str(err)` is the complete message shown to the user."""
+
+    exit_code = 1
+
+
+class SceneError(ShaderlabError):
+    """A scene file (or a file it names) is missing, malformed or invalid."""
+
+    exit_code = 2
+
+
+class UsageError(ShaderlabError):
+    """A bad command line: an unknown option value, a bad --size, --set, ..."""
+
+    exit_code = 2
+
+
+class CompileError(ShaderlabError):
+    """A GLSL program failed to preprocess, compile or link."""
+
+    exit_code = 1
+
+    def __init__(self, message: str, diagnostics: list | None = None):
+        super().__init__(message)
+        self.diagnostics = diagnostics or []
+
+
+class RenderError(ShaderlabError):
+    """Rendering or writing output failed."""
+
+    exit_code = 1
+
+
+def closest(word: str, choices: Iterable[str]) -> str:
+    """Return ' (did you mean 'x'?)' for the closest choice, or ''."""
+    match = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean '{match[0]}'?)" if match else ""

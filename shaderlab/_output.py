@@ -1,0 +1,174 @@
+"""Writing results: PNG, frame sequences, animations (GIF/WebP/APNG) and .npy.
+
+Every file is written to a temporary name in the destination folder and moved
+into place, so an interrupted render never leaves a partial file and never
+destroys an existing good one. Frame sequences are encoded on a worker thread
+so encoding overlaps rendering.
+"""
+from __future__ import annotations
+
+import os
+import queue
+import re
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ._errors import RenderError, UsageError
+
+__all__ = ["OutputSpec", "parse_output", "atomic_write", "write_png", "write_npy", "SequenceWriter",
+           "write_animation", "Progress", "ANIMATION_SUFFIXES"]
+
+ANIMATION_SUFFIXES = (".gif", ".webp", ".apng")
+IMAGE_SUFFIXES = (".png", ".npy", ".jpg", ".jpeg", ".bmp", ".tga") + ANIMATION_SUFFIXES
+_PATTERN = re.compile(r"%0?\d*d")
+
+
+class OutputSpec:
+    def __init__(self, path: Path):
+        self.path = path
+        self.suffix = path.suffix.lower()
+        self.is_sequence = bool(_PATTERN.search(path.name))
+        self.is_animation = self.suffix in ANIMATION_SUFFIXES
+        self.is_npy = self.suffix == ".npy"
+
+    def frame_path(self, i: int) -> Path:
+        return self.path.with_name(self.path.name % i)
+
+
+def parse_output(text: str) -> OutputSpec:
+    path = Path(text)
+    spec = OutputSpec(path)
+    if spec.suffix not in IMAGE_SUFFIXES:
+        raise UsageError(f"-o {text}: unknown output type '{spec.suffix or '(none)'}'; expected one of: "
+                         f"{', '.join(IMAGE_SUFFIXES)} (or a pattern like frames/%04d.png)")
+    if spec.is_sequence and (spec.is_animation or spec.is_npy):
+        raise UsageError(f"-o {text}: a %d pattern is for PNG frame sequences")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"-o {text}: folder '{parent}' does not exist")
+    if not os.access(parent, os.W_OK):
+        raise UsageError(f"-o {text}: folder '{parent}' is not writable")
+    return spec
+
+
+def atomic_write(path: Path, write) -> None:
+    """Call write(tmp_path) then move tmp_path onto path; remove the temporary on any failure."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _pil_format(path: Path) -> str:
+    return {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".bmp": "BMP", ".tga": "TGA"}[path.suffix.lower()]
+
+
+def write_png(path: Path, image: np.ndarray, compress_level: int = 6) -> None:
+    """Write an (h, w, 4) uint8 image (row 0 at the top)."""
+    from PIL import Image
+
+    img = Image.fromarray(np.ascontiguousarray(image), "RGBA")
+    fmt = _pil_format(path)
+    if fmt == "JPEG":
+        img = img.convert("RGB")
+    try:
+        atomic_write(path, lambda tmp: img.save(tmp, format=fmt, compress_level=compress_level)
+                     if fmt == "PNG" else img.save(tmp, format=fmt))
+    except OSError as err:
+        raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
+
+
+def write_npy(path: Path, array: np.ndarray) -> None:
+    try:
+        atomic_write(path, lambda tmp: np.save(open(tmp, "wb"), np.ascontiguousarray(array, "f4")))
+    except OSError as err:
+        raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
+
+
+def write_animation(path: Path, frames: list[np.ndarray], fps: float) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(f, "RGBA") for f in frames]
+    duration = max(1, round(1000.0 / fps))
+    suffix = path.suffix.lower()
+
+    def save(tmp: Path) -> None:
+        if suffix == ".gif":
+            rgb = [im.convert("RGB").quantize(colors=255, method=Image.Quantize.MEDIANCUT) for im in images]
+            rgb[0].save(tmp, format="GIF", save_all=True, append_images=rgb[1:], duration=duration, loop=0)
+        elif suffix == ".webp":
+            images[0].save(tmp, format="WEBP", save_all=True, append_images=images[1:], duration=duration,
+                           loop=0, lossless=True, method=0)
+        else:
+            images[0].save(tmp, format="PNG", save_all=True, append_images=images[1:], duration=duration,
+                           loop=0)
+
+    try:
+        atomic_write(path, save)
+    except OSError as err:
+        raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
+
+
+class SequenceWriter:
+    """Writes numbered PNGs on a worker thread; `close()` waits and re-raises a write failure."""
+
+    def __init__(self, spec: OutputSpec, compress_level: int = 1, depth: int = 8):
+        self.spec = spec
+        self.compress_level = compress_level
+        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self.error: BaseException | None = None
+        self.thread = threading.Thread(target=self._run, name="png-writer", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self.queue.get()
+            if item is None:
+                return
+            if self.error is None:
+                try:
+                    write_png(self.spec.frame_path(item[0]), item[1], self.compress_level)
+                except BaseException as err:
+                    self.error = err
+
+    def put(self, index: int, image: np.ndarray) -> None:
+        if self.error is not None:
+            raise self.error
+        self.queue.put((index, image))
+
+    def close(self) -> None:
+        self.queue.put(None)
+        self.thread.join()
+        if self.error is not None:
+            raise self.error
+
+
+class Progress:
+    """A one-line progress bar on stderr (only when stderr is a terminal, or forced)."""
+
+    def __init__(self, total: int, label: str = "", enabled: bool | None = None):
+        self.total, self.label = total, label
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self.enabled = self.enabled and total > 1
+
+    def update(self, done: int) -> None:
+        if not self.enabled:
+            return
+        width = 30
+        filled = int(width * done / self.total)
+        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{self.total}")
+        if done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()

@@ -1,0 +1,617 @@
+"""The renderer: GL objects for a `Scene` and the per-frame pass loop.
+
+One renderer serves headless and live runs; it is handed a moderngl context
+and never asks where it came from. It owns every GL object it creates. A
+rebuild compiles the new program first and swaps it in only when it compiled
+and linked; a pass with no good program yet draws magenta. Programs and
+targets are cached by what defines them, so a scene edit rebuilds only what
+changed (and a `once` bake is not re-run for an unchanged program and target).
+"""
+from __future__ import annotations
+
+import re
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from ._camera import CameraState, camera_at
+from ._errors import CompileError, RenderError, SceneError
+from ._glsl import Expanded, assemble, diagnostics, expand, format_diagnostics
+from ._mesh import mesh_for
+from ._paths import search_path
+from ._scene import FORMATS, Pass, Scene, Target, display_path
+from ._textures import load_texture
+
+__all__ = ["Renderer", "FrameInputs", "FULLSCREEN_VERTEX"]
+
+FULLSCREEN_VERTEX = """#version 430 core
+out vec2 vUV;
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    vUV = p;
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
+MAGENTA = (1.0, 0.0, 1.0, 1.0)
+_LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
+_GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
+_STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
+
+
+@dataclass
+class FrameInputs:
+    """Everything a frame depends on besides the scene: the renderer reads no clock."""
+
+    time: float = 0.0
+    time_delta: float = 1.0 / 60.0
+    frame: int = 0
+    mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    date: tuple[float, float, float, float] = (2026.0, 0.0, 1.0, 0.0)
+    camera: CameraState | None = None
+
+
+class _TargetGL:
+    """One or two textures (ping-pong) plus framebuffers for 2D targets."""
+
+    def __init__(self, ctx, target: Target, size: tuple[int, ...], data: np.ndarray | None):
+        self.target, self.size = target, size
+        comps, dtype, _, _ = FORMATS[target.format]
+        count = 2 if target.ping_pong else 1
+        make = ctx.texture3d if target.kind == "3d" else ctx.texture
+        raw = data.tobytes() if data is not None else None
+        try:
+            self.textures = [make(size, comps, raw, dtype=dtype) for _ in range(count)]
+        except Exception as err:  # moderngl raises its own Error for out-of-memory/oversize
+            raise RenderError(f"target '{target.name}': cannot create a {target.kind} texture of size "
+                              f"{list(size)} ({target.format}): {err}") from None
+        import moderngl
+
+        filt = moderngl.LINEAR if target.filter == "linear" else moderngl.NEAREST
+        for t in self.textures:
+            t.filter = (filt, filt)
+            repeat = target.wrap == "repeat"
+            t.repeat_x = t.repeat_y = repeat
+            if target.kind == "3d":
+                t.repeat_z = repeat
+        self.framebuffers = []
+        self.depth = None
+        if target.kind == "2d":
+            self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
+        self.front_index = 0
+
+    def with_depth(self, ctx):
+        """Framebuffers that also have a depth buffer (made on first use by a mesh pass)."""
+        if self.depth is None:
+            self.depth = ctx.depth_renderbuffer(self.size)
+            self.depth_framebuffers = [ctx.framebuffer(color_attachments=[t], depth_attachment=self.depth)
+                                       for t in self.textures]
+            self.depth_only = ctx.framebuffer(depth_attachment=self.depth)
+        return self.depth_framebuffers
+
+    @property
+    def front(self):
+        return self.textures[self.front_index]
+
+    @property
+    def back_index(self) -> int:
+        return 1 - self.front_index if self.target.ping_pong else 0
+
+    def swap(self):
+        if self.target.ping_pong:
+            self.front_index = 1 - self.front_index
+
+    def release(self):
+        for fb in self.framebuffers + getattr(self, "depth_framebuffers", []) + (
+                [self.depth_only] if self.depth is not None else []):
+            fb.release()
+        for t in self.textures:
+            t.release()
+        if self.depth is not None:
+            self.depth.release()
+
+    @property
+    def nbytes(self) -> int:
+        return int(np.prod(self.size)) * FORMATS[self.target.format][3] * len(self.textures)
+
+
+@dataclass
+class _Program:
+    key: tuple
+    program: Any
+    expanded: dict[str, Expanded]
+    vao: Any = None
+    local_size: tuple[int, int, int] = (1, 1, 1)
+    uniforms: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def dependencies(self) -> frozenset[Path]:
+        deps: set[Path] = set()
+        for e in self.expanded.values():
+            deps |= e.dependencies
+        return frozenset(deps)
+
+    def release(self):
+        if self.vao is not None:
+            self.vao.release()
+        self.program.release()
+
+
+class Renderer:
+    """Builds and runs a scene on a moderngl context.
+
+    strict=True (headless render): a compile error raises CompileError.
+    strict=False (live, watch, check): errors are kept in `self.errors` and the
+    frame goes on with the last good program, or magenta where there is none.
+    """
+
+    def __init__(self, ctx, scene: Scene, size: tuple[int, int] | None = None, *,
+                 include_dirs: Iterable[str] = (), defines: Iterable[tuple[str, str]] = (),
+                 params: dict[str, Any] | None = None, strict: bool = True):
+        self.ctx = ctx
+        self.include_dirs = tuple(include_dirs)
+        self.defines = tuple(defines)
+        self.strict = strict
+        self.size = tuple(size or scene.size)
+        self.scene = scene
+        self.params = dict(params) if params is not None else scene.param_values()
+        self.errors: dict[int, str] = {}
+        self._targets: dict[str, _TargetGL] = {}
+        self._programs: dict[int, _Program | None] = {}
+        self._program_cache: dict[tuple, _Program] = {}
+        self._meshes: dict[Any, tuple] = {}
+        self._once_done: set[tuple] = set()
+        self._dummy = {"2d": ctx.texture((1, 1), 4, bytes(4)), "3d": ctx.texture3d((1, 1, 1), 4, bytes(4))}
+        self._fullscreen_vertex_expanded = None
+        self.frame_count = 0
+        self._build()
+
+    # ------------------------------------------------------------------ building
+
+    def _build(self) -> None:
+        scene = self.scene
+        wanted: dict[str, tuple] = {"screen": (Target("screen"), self.size)}
+        for name, t in scene.targets.items():
+            size = t.resolved_size(self.size)
+            if t.file is not None and t.size is None:
+                size = None  # taken from the file
+            wanted[name] = (t, size)
+        new_targets: dict[str, _TargetGL] = {}
+        for name, (t, size) in wanted.items():
+            old = self._targets.get(name)
+            if old is not None and old.target == t and (size is None or old.size == size):
+                new_targets[name] = old
+                continue
+            new_targets[name] = self._make_target(t, size)
+        for name, old in self._targets.items():
+            if new_targets.get(name) is not old:
+                old.release()
+        self._targets = new_targets
+
+        new_programs: dict[int, _Program | None] = {}
+        used_keys: set[tuple] = set()
+        self.errors = {}
+        for p in scene.passes:
+            key = self._program_key(p)
+            prog = self._program_cache.get(key)
+            if prog is None:
+                try:
+                    prog = self._compile(p, key)
+                    self._program_cache[key] = prog
+                except CompileError as err:
+                    if self.strict:
+                        raise
+                    self.errors[p.index] = str(err)
+                    prog = self._programs.get(p.index)
+                    if prog is not None and prog.key[:2] != key[:2]:
+                        prog = None
+            if prog is not None:
+                used_keys.add(prog.key)
+            new_programs[p.index] = prog
+        for key in list(self._program_cache):
+            if key not in used_keys:
+                self._program_cache.pop(key).release()
+        self._programs = new_programs
+
+    def _make_target(self, t: Target, size) -> _TargetGL:
+        data = load_texture(t.file, t) if t.file is not None else None
+        if data is not None:
+            size = tuple(reversed(data.shape[:-1]))
+        self._check_size(t, size)
+        return _TargetGL(self.ctx, t, size, data)
+
+    def _check_size(self, t: Target, size) -> None:
+        import moderngl  # noqa: F401
+
+        limit = self.ctx.info.get("GL_MAX_3D_TEXTURE_SIZE" if t.kind == "3d" else "GL_MAX_TEXTURE_SIZE")
+        if limit and max(size) > limit:
+            raise SceneError(f"target '{t.name}': size {list(size)} exceeds this driver's maximum "
+                             f"{t.kind} texture size {limit}")
+        nbytes = int(np.prod(size)) * FORMATS[t.format][3] * (2 if t.ping_pong else 1)
+        if nbytes > 8 * 2**30:
+            raise SceneError(f"target '{t.name}': size {list(size)} ({t.format}) needs "
+                             f"{nbytes / 2**30:.1f} GiB; the limit is 8 GiB")
+
+    def _target_kind(self, name: str) -> str:
+        return "2d" if name == "screen" else self.scene.targets[name].kind
+
+    def _declarations(self, p: Pass, stage: str) -> list[tuple[str, str]]:
+        d: list[tuple[str, str]] = [
+            ("iResolution", "uniform vec3 iResolution;"), ("iTime", "uniform float iTime;"),
+            ("iTimeDelta", "uniform float iTimeDelta;"), ("iFrame", "uniform int iFrame;"),
+            ("iFrameRate", "uniform float iFrameRate;"), ("iMouse", "uniform vec4 iMouse;"),
+            ("iDate", "uniform vec4 iDate;"), ("iChannelResolution", "uniform vec3 iChannelResolution[4];"),
+            ("uCameraPos", "uniform vec3 uCameraPos;"), ("uView", "uniform mat4 uView;"),
+            ("uProjection", "uniform mat4 uProjection;"), ("uInvViewProjection", "uniform mat4 uInvViewProjection;"),
+            ("uCameraFov", "uniform float uCameraFov;"),
+        ]
+        for i in range(4):
+            kind = self._target_kind(p.reads[i][1]) if i < len(p.reads) else "2d"
+            d.append((f"iChannel{i}", f"uniform sampler{kind.upper()} iChannel{i};"))
+        for name, param in self.scene.params.items():
+            d.append((name, f"uniform {param.glsl_type} {name};"))
+        for uniform, target in p.reads:
+            d.append((uniform, f"uniform sampler{self._target_kind(target).upper()} {uniform};"))
+        if stage == "compute":
+            for unit, w in enumerate(p.writes):
+                t = self.scene.targets[w]
+                d.append((w, f"layout(binding = {unit}, {FORMATS[t.format][2]}) uniform image{t.kind.upper()} {w};"))
+            d.append(("uImageSize", "uniform ivec3 uImageSize;"))
+        if p.kind == "mesh":
+            d.append(("uModel", "uniform mat4 uModel;"))
+        if stage == "vertex" and p.kind == "mesh":
+            d += [("in_position", "in vec3 in_position;"), ("in_normal", "in vec3 in_normal;"),
+                  ("in_uv", "in vec2 in_uv;")]
+        if stage == "fragment" and p.kind == "fullscreen":
+            d.append(("vUV", "in vec2 vUV;"))
+        return d
+
+    def _program_key(self, p: Pass) -> tuple:
+        stages = {"compute": ("compute",), "fullscreen": ("fragment",), "mesh": ("vertex", "fragment")}[p.kind]
+        decls = tuple((s, tuple(self._declarations(p, s))) for s in stages)
+        return (p.kind, p.sources, self.defines + p.defines, decls)
+
+    def _stage_text(self, p: Pass, stage: str, path: Path) -> tuple[str, Expanded]:
+        expanded = expand(path, search_path(self.include_dirs))
+        decls = self._declarations(p, stage)
+        epilog = ""
+        if stage == "fragment":
+            if not _GLOBAL_OUT.search(expanded.code):
+                decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
+            if not expanded.has_main:
+                if not expanded.has_main_image:
+                    raise CompileError(f"{display_path(path)}: defines neither main() nor "
+                                       f"mainImage(out vec4, in vec2)")
+                epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+        elif not expanded.has_main:
+            raise CompileError(f"{display_path(path)}: a {stage} shader needs a main() function")
+        return assemble(expanded, stage, self.defines + p.defines, decls, epilog), expanded
+
+    def _compile(self, p: Pass, key: tuple) -> _Program:
+        import moderngl
+
+        ctx = self.ctx
+        texts: dict[str, str] = {}
+        expanded: dict[str, Expanded] = {}
+        if p.kind == "compute":
+            texts["compute"], expanded["compute"] = self._stage_text(p, "compute", p.program)
+        elif p.kind == "fullscreen":
+            texts["fragment"], expanded["fragment"] = self._stage_text(p, "fragment", p.program)
+            texts["vertex"] = FULLSCREEN_VERTEX
+        else:
+            texts["vertex"], expanded["vertex"] = self._stage_text(p, "vertex", p.vertex)
+            texts["fragment"], expanded["fragment"] = self._stage_text(p, "fragment", p.fragment)
+        try:
+            if p.kind == "compute":
+                program = ctx.compute_shader(texts["compute"])
+            else:
+                program = ctx.program(vertex_shader=texts["vertex"], fragment_shader=texts["fragment"])
+        except moderngl.Error as err:
+            raise self._compile_error(str(err), expanded, p) from None
+        prog = _Program(key=key, program=program, expanded=expanded)
+        prog.uniforms = {name: program[name] for name in program if isinstance(program[name], moderngl.Uniform)}
+        if p.kind == "compute":
+            prog.local_size = _local_size(expanded["compute"].code)
+        elif p.kind == "fullscreen":
+            prog.vao = ctx.vertex_array(program, [])
+        else:
+            prog.vao = self._mesh_vao(p, program)
+        return prog
+
+    def _compile_error(self, log: str, expanded: dict[str, Expanded], p: Pass) -> CompileError:
+        sections = _STAGE_HEADER.split(log)
+        diags = []
+        if len(sections) > 1:
+            for stage_name, body in zip(sections[1::2], sections[2::2]):
+                stage = stage_name.split("_")[0]
+                if stage in expanded:
+                    diags += diagnostics(body, expanded[stage])
+        else:
+            first = next(iter(expanded.values()))
+            diags = diagnostics(log, first)
+        if not diags:
+            where = display_path(next(iter(expanded.values())).root)
+            return CompileError(f"{where}: {log.strip()}")
+        text = format_diagnostics(diags)
+        if all(d.path is None for d in diags):
+            where = ", ".join(display_path(e.root) for e in expanded.values())
+            text = f"{where}: link error: " + text
+        return CompileError(text, diags)
+
+    def _mesh_vao(self, p: Pass, program):
+        key = p.mesh
+        if key not in self._meshes:
+            verts, tris = mesh_for(p.mesh)
+            self._meshes[key] = (self.ctx.buffer(verts.astype("f4").tobytes()),
+                                 self.ctx.buffer(tris.astype("u4").tobytes()), len(tris))
+        vbo, ibo, _ = self._meshes[key]
+        parts, names = [], []
+        for name, count in (("in_position", 3), ("in_normal", 3), ("in_uv", 2)):
+            if name in program:
+                parts.append(f"{count}f")
+                names.append(name)
+            else:
+                parts.append(f"{count * 4}x")
+        return self.ctx.vertex_array(program, [(vbo, " ".join(parts), *names)], index_buffer=ibo,
+                                     index_element_size=4)
+
+    # ------------------------------------------------------------------ reloading
+
+    @property
+    def dependencies(self) -> set[Path]:
+        """Every file this renderer read: the scene's files and every #include reached."""
+        deps = set(self.scene.files)
+        for prog in self._programs.values():
+            if prog is not None:
+                deps |= prog.dependencies
+        return {Path(d).resolve() for d in deps}
+
+    def set_scene(self, scene: Scene, params: dict[str, Any] | None = None) -> None:
+        """Switch to an edited scene, reusing every program and target that did not change."""
+        self.scene = scene
+        if params is not None:
+            self.params = dict(params)
+        else:
+            kept = {k: v for k, v in self.params.items() if k in scene.params and scene.params[k].type
+                    and _fits(scene.params[k], v)}
+            self.params = {**scene.param_values(), **kept}
+        self._build()
+
+    def reload(self, changed: Iterable[Path]) -> list[str]:
+        """Rebuild the programs, textures and meshes that read a changed file; return new errors."""
+        changed = {Path(c).resolve() for c in changed}
+        for name, tgl in list(self._targets.items()):
+            if tgl.target.file is not None and tgl.target.file.resolve() in changed:
+                try:
+                    new = self._make_target(tgl.target, None)
+                except (SceneError, RenderError) as err:
+                    self.errors[-1] = str(err)
+                    continue
+                tgl.release()
+                self._targets[name] = new
+        for key in [k for k in self._meshes if k.file is not None and k.file.resolve() in changed]:
+            vbo, ibo, _ = self._meshes.pop(key)
+            vbo.release(), ibo.release()
+            for k in [k for k in self._program_cache if k[0] == "mesh"]:
+                self._program_cache.pop(k).release()
+        stale = [k for k, prog in self._program_cache.items() if prog.dependencies & changed]
+        for k in stale:
+            prog = self._program_cache.pop(k)
+            self._once_done = {d for d in self._once_done if d[0] != k}
+            self._retired = getattr(self, "_retired", [])
+            self._retired.append(prog)
+        # Build: a failed compile keeps the retired (last good) program for that pass.
+        previous = dict(self._programs)
+        self._build()
+        errors = []
+        for i, prog in self._programs.items():
+            if prog is None and previous.get(i) is not None and i in self.errors:
+                self._programs[i] = previous[i]
+                self._program_cache[previous[i].key] = previous[i]
+        for prog in getattr(self, "_retired", []):
+            if prog not in self._programs.values():
+                prog.release()
+        self._retired = []
+        errors = list(self.errors.values())
+        return errors
+
+    # ------------------------------------------------------------------ frames
+
+    def target_size(self, name: str) -> tuple[int, ...]:
+        return self._targets[name].size
+
+    def render(self, inputs: FrameInputs) -> None:
+        ctx = self.ctx
+        cam = inputs.camera
+        if cam is None and self.scene.camera is not None:
+            cam = camera_at(self.scene.camera, inputs.time)
+        aspect = self.size[0] / self.size[1]
+        common: dict[str, Any] = {
+            "iTime": inputs.time, "iTimeDelta": inputs.time_delta, "iFrame": inputs.frame,
+            "iFrameRate": 1.0 / inputs.time_delta if inputs.time_delta > 0 else 0.0,
+            "iMouse": inputs.mouse, "iDate": inputs.date,
+        }
+        if cam is not None:
+            common.update(cam.matrices(aspect))
+        common.update(self.params)
+        cleared: set[tuple[str, int]] = set()
+        depth_cleared: set[tuple[str, int]] = set()
+        for p in self.scene.passes:
+            prog = self._programs.get(p.index)
+            once_key = (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.writes))
+            if p.when == "once" and once_key in self._once_done:
+                continue
+            if prog is None:
+                self._draw_magenta(p)
+                continue
+            self._run_pass(p, prog, common, cleared, depth_cleared)
+            if p.when == "once":
+                self._once_done.add(once_key)
+            for w in p.writes:
+                self._targets[w].swap()
+        self.frame_count += 1
+
+    def _draw_magenta(self, p: Pass) -> None:
+        for w in p.writes:
+            tgl = self._targets[w]
+            if tgl.target.kind == "2d":
+                fb = tgl.framebuffers[tgl.back_index]
+                fb.use()
+                fb.clear(*MAGENTA)
+                tgl.swap()
+
+    def _run_pass(self, p: Pass, prog: _Program, common: dict[str, Any], cleared: set,
+                  depth_cleared: set) -> None:
+        ctx = self.ctx
+        first = self._targets[p.writes[0]]
+        size = first.size
+        values = dict(common)
+        values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
+        resolutions = np.zeros((4, 3), "f4")
+        unit = 0
+        for i, (uniform, target) in enumerate(p.reads):
+            tgl = self._targets[target]
+            tgl.front.use(location=unit)
+            if i < 4:
+                values[f"iChannel{i}"] = unit
+                resolutions[i] = (tgl.size + (1,))[:3]
+            values[uniform] = unit
+            unit += 1
+        for i in range(len(p.reads), 4):
+            self._dummy["2d"].use(location=unit)
+            values[f"iChannel{i}"] = unit
+            unit += 1
+        values["iChannelResolution"] = resolutions
+        if p.kind == "mesh":
+            values["uModel"] = np.eye(4, dtype="f4")
+        if p.kind == "compute":
+            values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
+        _set_uniforms(prog, values)
+
+        if p.kind == "compute":
+            for i, w in enumerate(p.writes):
+                tgl = self._targets[w]
+                tgl.textures[tgl.back_index].bind_to_image(i, read=True, write=True)
+            groups = [-(-int(n) // int(l)) for n, l in zip(tuple(size) + (1,) * (3 - len(size)), prog.local_size)]
+            prog.program.run(*groups)
+            ctx.memory_barrier()
+            return
+
+        import moderngl
+
+        tgl = first
+        back = tgl.back_index
+        fb = tgl.with_depth(ctx)[back] if p.kind == "mesh" else tgl.framebuffers[back]
+        fb.use()
+        key = (p.writes[0], back)
+        clear = p.clear
+        if clear is None:
+            clear = (0.0, 0.0, 0.0, 1.0) if key not in cleared else False
+        if clear is not False:
+            fb.clear(*clear, depth=1.0)
+            if p.kind == "mesh":
+                depth_cleared.add(key)
+        if p.kind == "mesh" and key not in depth_cleared:
+            tgl.depth_only.clear(depth=1.0)
+            fb.use()
+            depth_cleared.add(key)
+        cleared.add(key)
+        if p.kind == "mesh":
+            flags = moderngl.DEPTH_TEST if p.depth else 0
+            if p.cull:
+                flags |= moderngl.CULL_FACE
+            ctx.enable_only(flags)
+            prog.vao.render(moderngl.TRIANGLES)
+            ctx.enable_only(0)
+        else:
+            ctx.disable(moderngl.DEPTH_TEST)
+            prog.vao.render(moderngl.TRIANGLES, vertices=3)
+
+    # ------------------------------------------------------------------ reading
+
+    def screen_texture(self):
+        return self._targets["screen"].front
+
+    def screen_framebuffer(self):
+        tgl = self._targets["screen"]
+        return tgl.framebuffers[tgl.front_index]
+
+    def read(self, name: str = "screen", *, as_float: bool = False) -> np.ndarray:
+        """Target contents with row 0 at the top: uint8 (h, w, 4), or float32 for float targets/as_float."""
+        if name not in self._targets:
+            names = ", ".join(self._targets)
+            from ._errors import UsageError, closest
+            raise UsageError(f"--target: no target '{name}'{closest(name, self._targets)}; targets: {names}")
+        tgl = self._targets[name]
+        if tgl.target.kind == "3d":
+            return self.read_3d(name)
+        comps, dtype, _, _ = FORMATS[tgl.target.format]
+        raw = tgl.front.read()
+        w, h = tgl.size
+        data = np.frombuffer(raw, {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype]).reshape(h, w, comps)[::-1]
+        if dtype == "f1" and not as_float:
+            if comps != 4:
+                data = np.concatenate([data, np.zeros((h, w, 4 - comps), "u1")], axis=-1)
+                data[..., 3] = 255
+            return np.ascontiguousarray(data)
+        data = data.astype("f4") / (255.0 if dtype == "f1" else 1.0)
+        if comps != 4:
+            pad = np.zeros((h, w, 4 - comps), "f4")
+            pad[..., -1] = 1.0
+            data = np.concatenate([data, pad], axis=-1)
+        return np.ascontiguousarray(data)
+
+    def read_3d(self, name: str) -> np.ndarray:
+        """A 3D target as float32 (nz, ny, nx, c)."""
+        tgl = self._targets[name]
+        comps, dtype, _, _ = FORMATS[tgl.target.format]
+        nx, ny, nz = tgl.size
+        data = np.frombuffer(tgl.front.read(), {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype])
+        data = data.reshape(nz, ny, nx, comps).astype("f4")
+        return data / 255.0 if dtype == "f1" else data
+
+    def memory(self) -> dict[str, int]:
+        return {name: t.nbytes for name, t in self._targets.items()}
+
+    def release(self) -> None:
+        for t in self._targets.values():
+            t.release()
+        for prog in self._program_cache.values():
+            prog.release()
+        for vbo, ibo, _ in self._meshes.values():
+            vbo.release(), ibo.release()
+        for t in self._dummy.values():
+            t.release()
+        self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
+
+
+def _fits(param, value) -> bool:
+    try:
+        param.coerce(value, "")
+        return True
+    except SceneError:
+        return False
+
+
+def _local_size(code: str) -> tuple[int, int, int]:
+    size = [1, 1, 1]
+    m = _LOCAL_SIZE.search(code)
+    if m:
+        for axis, value in re.findall(r"local_size_([xyz])\s*=\s*(\d+)", m.group(1)):
+            size["xyz".index(axis)] = int(value)
+    return tuple(size)
+
+
+def _set_uniforms(prog: _Program, values: dict[str, Any]) -> None:
+    """Set every uniform the program kept; names it dropped or never declared are skipped."""
+    for name, uniform in prog.uniforms.items():
+        value = values.get(name)
+        if value is None:
+            continue
+        if isinstance(value, np.ndarray) and value.ndim > 0:
+            data = np.ascontiguousarray(value, "f4").tobytes()
+            uniform.write(data[: uniform.array_length * uniform.dimension * 4])
+        else:
+            uniform.value = value.item() if isinstance(value, np.generic) else value

@@ -1,0 +1,670 @@
+"""Scene files: TOML in, validated pure data out. Nothing here touches GL.
+
+Every error names the file and the key, what was expected and what was found,
+and suggests the closest valid key for a typo. The renderer takes a `Scene`
+and never has to re-check it.
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from ._errors import SceneError, UsageError, closest
+from ._paths import scenes_dir, search_path
+
+__all__ = [
+    "Param", "Camera", "Keyframe", "Target", "MeshSpec", "Pass", "Scene",
+    "load_scene", "find_scene", "list_scenes", "shadertoy_scene", "display_path",
+    "FORMATS", "PASS_KINDS",
+]
+
+FORMATS = {
+    # name: (components, moderngl dtype, GLSL image format qualifier, bytes per texel)
+    "rgba8": (4, "f1", "rgba8", 4),
+    "r8": (1, "f1", "r8", 1),
+    "rgba16f": (4, "f2", "rgba16f", 8),
+    "rg16f": (2, "f2", "rg16f", 4),
+    "r16f": (1, "f2", "r16f", 2),
+    "rgba32f": (4, "f4", "rgba32f", 16),
+    "rg32f": (2, "f4", "rg32f", 8),
+    "r32f": (1, "f4", "r32f", 4),
+}
+PASS_KINDS = ("compute", "fullscreen", "mesh")
+PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color")
+MESH_GENERATORS = ("plane",)
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_RESERVED_PREFIXES = ("gl_", "iChannel", "iResolution", "iTime", "iFrame", "iMouse", "iDate", "uCamera")
+
+
+def display_path(path: Path | str) -> str:
+    """A path as the user would type it: relative to the working folder when inside it."""
+    path = Path(path)
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return str(path)
+
+
+# --------------------------------------------------------------------------- data
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    type: str
+    default: Any
+    range: tuple[float, float] | None = None
+    doc: str = ""
+
+    @property
+    def components(self) -> int:
+        return {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}.get(self.type, 1)
+
+    @property
+    def glsl_type(self) -> str:
+        return "vec3" if self.type == "color" else self.type
+
+    def coerce(self, value: Any, where: str) -> Any:
+        """Check a TOML or command-line value against this parameter; return it normalised."""
+        n = self.components
+        if self.type == "bool":
+            if isinstance(value, bool):
+                return value
+            raise SceneError(f"{where}: expected true or false for bool parameter '{self.name}', found {value!r}")
+        if n == 1:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SceneError(f"{where}: expected a number for {self.type} parameter '{self.name}', found {value!r}")
+            if self.type == "int" and float(value) != int(value):
+                raise SceneError(f"{where}: expected a whole number for int parameter '{self.name}', found {value!r}")
+            values = [value]
+        else:
+            if not isinstance(value, (list, tuple)) or len(value) != n or any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
+            ):
+                raise SceneError(
+                    f"{where}: expected {n} numbers for {self.type} parameter '{self.name}', found {value!r}"
+                )
+            values = list(value)
+        for v in values:
+            if not math.isfinite(v):
+                raise SceneError(f"{where}: parameter '{self.name}' must be finite, found {v!r}")
+            if self.range is not None and not (self.range[0] <= v <= self.range[1]):
+                raise SceneError(
+                    f"{where}: parameter '{self.name}' = {v!r} is outside its range "
+                    f"[{self.range[0]:g}, {self.range[1]:g}]"
+                )
+        if self.type == "int":
+            return int(values[0])
+        if n == 1:
+            return float(values[0])
+        return tuple(float(v) for v in values)
+
+    def parse(self, text: str, where: str) -> Any:
+        """Parse a `--set name=VALUE` string (vectors: comma-separated numbers)."""
+        text = text.strip()
+        if self.type == "bool":
+            lowered = text.lower()
+            if lowered in ("1", "true", "yes", "on"):
+                return True
+            if lowered in ("0", "false", "no", "off"):
+                return False
+            raise UsageError(f"{where}: expected true or false for '{self.name}', found '{text}'")
+        parts = [p for p in text.split(",")]
+        try:
+            numbers = [float(p) for p in parts]
+        except ValueError:
+            raise UsageError(
+                f"{where}: expected {self._expected_form()} for '{self.name}', found '{text}'"
+            ) from None
+        if len(numbers) != self.components:
+            raise UsageError(
+                f"{where}: '{self.name}' is a {self.type} and takes {self._expected_form()}, "
+                f"found {len(numbers)} value(s) '{text}'"
+            )
+        value = numbers[0] if self.components == 1 else numbers
+        if self.type == "int":
+            value = numbers[0] if numbers[0] != int(numbers[0]) else int(numbers[0])
+        try:
+            return self.coerce(value, where)
+        except SceneError as err:
+            raise UsageError(str(err)) from None
+
+    def _expected_form(self) -> str:
+        n = self.components
+        return "a number" if n == 1 else f"{n} comma-separated numbers"
+
+    def format(self, value: Any) -> str:
+        if self.type == "bool":
+            return "true" if value else "false"
+        if isinstance(value, tuple):
+            return ",".join(f"{v:g}" for v in value)
+        return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@dataclass(frozen=True)
+class Keyframe:
+    time: float
+    position: tuple[float, float, float]
+    target: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Camera:
+    position: tuple[float, float, float] = (0.0, 0.0, 3.0)
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 45.0
+    near: float = 0.1
+    far: float = 1000.0
+    keyframes: tuple[Keyframe, ...] = ()
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    kind: str = "2d"
+    size: tuple[int, ...] | None = None
+    scale: float | None = None
+    format: str = "rgba8"
+    filter: str = "linear"
+    wrap: str = "repeat"
+    ping_pong: bool = False
+    file: Path | None = None
+
+    def resolved_size(self, output: tuple[int, int]) -> tuple[int, ...]:
+        if self.size is not None:
+            return self.size
+        scale = 1.0 if self.scale is None else self.scale
+        return (max(1, round(output[0] * scale)), max(1, round(output[1] * scale)))
+
+    @property
+    def components(self) -> int:
+        return FORMATS[self.format][0]
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    generator: str | None = None
+    file: Path | None = None
+    size: tuple[float, float] = (2.0, 2.0)
+    segments: tuple[int, int] = (1, 1)
+
+
+@dataclass(frozen=True)
+class Pass:
+    index: int
+    name: str
+    kind: str
+    program: Path | None = None          # fullscreen fragment or compute source
+    vertex: Path | None = None           # mesh passes
+    fragment: Path | None = None         # mesh passes
+    reads: tuple[tuple[str, str], ...] = ()   # (uniform name, target name)
+    writes: tuple[str, ...] = ("screen",)
+    when: str = "every-frame"
+    defines: tuple[tuple[str, str], ...] = ()
+    mesh: MeshSpec | None = None
+    clear: tuple[float, float, float, float] | None | bool = None
+    depth: bool = True
+    cull: bool = False
+
+    @property
+    def sources(self) -> tuple[Path, ...]:
+        return tuple(p for p in (self.program, self.vertex, self.fragment) if p is not None)
+
+    @property
+    def label(self) -> str:
+        return f"[[passes]] #{self.index + 1}" + (f" ('{self.name}')" if self.name else "")
+
+
+@dataclass(frozen=True)
+class Scene:
+    path: Path
+    name: str
+    title: str
+    description: str = ""
+    size: tuple[int, int] = (640, 360)
+    frames: int = 1
+    fps: float = 60.0
+    camera: Camera | None = None
+    params: dict[str, Param] = field(default_factory=dict)
+    presets: dict[str, dict[str, Any]] = field(default_factory=dict)
+    targets: dict[str, Target] = field(default_factory=dict)
+    passes: tuple[Pass, ...] = ()
+    shadertoy: bool = False
+
+    @property
+    def files(self) -> list[Path]:
+        """Files the scene itself reads (not counting #includes): scene, programs, textures, meshes."""
+        out = [] if self.shadertoy else [self.path]
+        for p in self.passes:
+            out.extend(p.sources)
+            if p.mesh is not None and p.mesh.file is not None:
+                out.append(p.mesh.file)
+        out.extend(t.file for t in self.targets.values() if t.file is not None)
+        return out
+
+    def param_values(self, preset: str | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+        values = {name: p.default for name, p in self.params.items()}
+        if preset is not None:
+            if preset not in self.presets:
+                names = ", ".join(sorted(self.presets)) or "(none)"
+                raise UsageError(
+                    f"--preset: scene '{self.name}' has no preset '{preset}'{closest(preset, self.presets)}; "
+                    f"its presets are: {names}"
+                )
+            values.update(self.presets[preset])
+        values.update(overrides or {})
+        return values
+
+    def with_textures(self, textures: dict[str, Path]) -> "Scene":
+        targets = dict(self.targets)
+        for name, path in textures.items():
+            if name not in targets:
+                names = ", ".join(targets) or "(none)"
+                raise UsageError(
+                    f"--texture {name}=...: scene '{self.name}' has no target '{name}'{closest(name, targets)}; "
+                    f"its targets are: {names}"
+                )
+            if not path.is_file():
+                raise UsageError(f"--texture {name}={path}: file not found")
+            targets[name] = replace(targets[name], file=path.resolve())
+        return replace(self, targets=targets)
+
+
+# --------------------------------------------------------------------------- checking helpers
+
+
+class _Table:
+    """A TOML table plus where it came from, for messages."""
+
+    def __init__(self, data: Any, where: str, allowed: tuple[str, ...] | None):
+        self.where = where
+        if not isinstance(data, dict):
+            raise SceneError(f"{where}: expected a table, found {_kind(data)}")
+        self.data = data
+        if allowed is not None:
+            for key in data:
+                if key not in allowed:
+                    raise SceneError(
+                        f"{where}: unknown key '{key}'{closest(key, allowed)}; expected one of: {', '.join(allowed)}"
+                    )
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def get(self, key: str, kind: type | tuple, default: Any = None, *, required: bool = False) -> Any:
+        if key not in self.data:
+            if required:
+                raise SceneError(f"{self.where}: missing required key '{key}'")
+            return default
+        value = self.data[key]
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        ok = isinstance(value, kinds) and not (isinstance(value, bool) and bool not in kinds)
+        if not ok:
+            expected = " or ".join(_type_name(k) for k in kinds)
+            raise SceneError(f"{self.where}: key '{key}' expected {expected}, found {_kind(value)} {value!r}")
+        return value
+
+    def number(self, key: str, default: float, *, positive: bool = False, whole: bool = False) -> float:
+        value = self.get(key, (int, float), default)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise SceneError(f"{self.where}: key '{key}' must be finite, found {value!r}")
+        if whole and float(value) != int(value):
+            raise SceneError(f"{self.where}: key '{key}' expected a whole number, found {value!r}")
+        if positive and value <= 0:
+            raise SceneError(f"{self.where}: key '{key}' must be greater than 0, found {value!r}")
+        return int(value) if whole else float(value)
+
+    def choice(self, key: str, choices: tuple[str, ...], default: str) -> str:
+        value = self.get(key, str, default)
+        if value not in choices:
+            raise SceneError(
+                f"{self.where}: {key} '{value}' is not valid{closest(value, choices)}; expected one of: {', '.join(choices)}"
+            )
+        return value
+
+    def vector(self, key: str, n: int, default: Any = None, *, whole: bool = False, positive: bool = False,
+               lengths: tuple[int, ...] | None = None) -> tuple | None:
+        value = self.get(key, list, None)
+        if value is None:
+            return default
+        lengths = lengths or (n,)
+        if len(value) not in lengths or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+            want = " or ".join(str(k) for k in lengths)
+            raise SceneError(f"{self.where}: key '{key}' expected a list of {want} numbers, found {value!r}")
+        for v in value:
+            if not math.isfinite(v):
+                raise SceneError(f"{self.where}: key '{key}' must be finite, found {value!r}")
+            if whole and float(v) != int(v):
+                raise SceneError(f"{self.where}: key '{key}' expected whole numbers, found {value!r}")
+            if positive and v <= 0:
+                raise SceneError(f"{self.where}: key '{key}' expected numbers greater than 0, found {value!r}")
+        return tuple(int(v) for v in value) if whole else tuple(float(v) for v in value)
+
+
+def _type_name(kind: type) -> str:
+    return {str: "a string", int: "an integer", float: "a number", bool: "true or false",
+            list: "a list", dict: "a table"}.get(kind, kind.__name__)
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "a boolean"
+    return {str: "a string", int: "an integer", float: "a number", list: "a list",
+            dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _identifier(name: str, where: str, what: str) -> str:
+    if not _NAME.match(name):
+        raise SceneError(f"{where}: {what} '{name}' is not a valid GLSL identifier (letters, digits, _)")
+    if name.startswith(_RESERVED_PREFIXES) or name == "screen" and what != "target":
+        raise SceneError(f"{where}: {what} '{name}' clashes with a built-in uniform name")
+    return name
+
+
+# --------------------------------------------------------------------------- loading
+
+_TOP_KEYS = ("title", "description", "size", "frames", "fps", "camera", "params", "presets", "targets", "passes")
+_CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far", "keyframes")
+_KEYFRAME_KEYS = ("time", "position", "target")
+_PARAM_KEYS = ("default", "range", "doc", "type")
+_TARGET_KEYS = ("name", "kind", "size", "scale", "format", "filter", "wrap", "ping_pong", "file")
+_PASS_KEYS = ("name", "kind", "program", "vertex", "fragment", "reads", "writes", "when", "defines",
+              "mesh", "clear", "depth", "cull")
+_MESH_KEYS = ("generator", "file", "size", "segments")
+
+
+def find_scene(arg: str) -> Path:
+    """A scene name from `shaderlab list`, or a path to a .toml or .glsl file."""
+    path = Path(arg)
+    if path.suffix in (".toml", ".glsl", ".frag", ".fs") or os.sep in arg or "/" in arg:
+        if not path.is_file():
+            raise SceneError(f"{arg}: file not found")
+        return path
+    candidate = scenes_dir() / f"{arg}.toml"
+    if candidate.is_file():
+        return candidate
+    if path.is_file():
+        return path
+    names = [p.stem for p in list_scenes()]
+    raise SceneError(f"no scene named '{arg}'{closest(arg, names)}; `shaderlab list` shows the scenes")
+
+
+def list_scenes() -> list[Path]:
+    return sorted(scenes_dir().glob("*.toml"))
+
+
+def _resolve_file(name: str, base: Path, include_dirs: tuple[str, ...], where: str, what: str,
+                  *, search: bool = True) -> Path:
+    candidates = [base / name]
+    if search:
+        candidates += [d / name for d in search_path(include_dirs)]
+    for c in candidates:
+        if c.is_file():
+            return c.resolve()
+    raise SceneError(f"{where}: {what} '{name}' not found (looked in {', '.join(display_path(c.parent) for c in candidates)})")
+
+
+def load_scene(path: Path | str, include_dirs: tuple[str, ...] = ()) -> Scene:
+    """Read and validate a scene file (.toml), or wrap a Shadertoy-style .glsl file."""
+    path = Path(path)
+    if path.suffix != ".toml":
+        return shadertoy_scene(path)
+    shown = display_path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise SceneError(f"{shown}: cannot read scene file: {err.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SceneError(f"{shown}: scene file is not UTF-8 text") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        msg = str(err)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+        if m:
+            raise SceneError(f"{shown}:{m.group(1)}: invalid TOML: {msg[:m.start()].strip()} (column {m.group(2)})") from None
+        raise SceneError(f"{shown}: invalid TOML: {msg}") from None
+    return _parse(doc, path.resolve(), shown, tuple(include_dirs))
+
+
+def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> Scene:
+    top = _Table(doc, shown, _TOP_KEYS)
+    base = path.parent
+    title = top.get("title", str, path.stem)
+    description = top.get("description", str, "")
+    size = top.vector("size", 2, (640, 360), whole=True, positive=True)
+    frames = top.number("frames", 1, positive=True, whole=True)
+    fps = top.number("fps", 60.0, positive=True)
+
+    camera = None
+    if top.has("camera"):
+        camera = _parse_camera(_Table(top.data["camera"], f"{shown} [camera]", _CAMERA_KEYS))
+
+    params: dict[str, Param] = {}
+    for name, body in _Table(top.get("params", dict, {}), f"{shown} [params]", None).data.items():
+        where = f"{shown} [params.{name}]"
+        _identifier(name, where, "parameter")
+        params[name] = _parse_param(name, _Table(body, where, _PARAM_KEYS))
+
+    presets: dict[str, dict[str, Any]] = {}
+    for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
+        where = f"{shown} [presets.{pname}]"
+        table = _Table(body, where, tuple(params))
+        presets[pname] = {k: params[k].coerce(v, f"{where} {k}") for k, v in table.data.items()}
+
+    targets: dict[str, Target] = {}
+    for i, body in enumerate(top.get("targets", list, [])):
+        where = f"{shown} [[targets]] #{i + 1}"
+        t = _parse_target(_Table(body, where, _TARGET_KEYS), where, base, include_dirs)
+        if t.name in targets or t.name == "screen":
+            raise SceneError(f"{where}: target name '{t.name}' is used twice (or is the reserved 'screen')")
+        targets[t.name] = t
+
+    raw_passes = top.get("passes", list, None)
+    if not raw_passes:
+        raise SceneError(f"{shown}: a scene needs at least one [[passes]] entry")
+    passes = tuple(
+        _parse_pass(i, _Table(body, f"{shown} [[passes]] #{i + 1}", _PASS_KEYS), base, include_dirs, targets, params)
+        for i, body in enumerate(raw_passes)
+    )
+    return Scene(path=path, name=path.stem, title=title, description=description, size=size, frames=frames,
+                 fps=fps, camera=camera, params=params, presets=presets, targets=targets, passes=passes)
+
+
+def _parse_camera(t: _Table) -> Camera:
+    keyframes = []
+    for i, body in enumerate(t.get("keyframes", list, [])):
+        k = _Table(body, f"{t.where.rstrip(']')}.keyframes] #{i + 1}", _KEYFRAME_KEYS)
+        for key in _KEYFRAME_KEYS:
+            if not k.has(key):
+                raise SceneError(f"{k.where}: missing required key '{key}'")
+        keyframes.append(Keyframe(time=k.number("time", 0.0), position=k.vector("position", 3),
+                                  target=k.vector("target", 3)))
+    times = [k.time for k in keyframes]
+    if times != sorted(times) or len(set(times)) != len(times):
+        raise SceneError(f"{t.where}: keyframes must have strictly increasing times, found {times}")
+    fov = t.number("fov", 45.0, positive=True)
+    if fov >= 180:
+        raise SceneError(f"{t.where}: key 'fov' must be below 180 degrees, found {fov}")
+    near = t.number("near", 0.1, positive=True)
+    far = t.number("far", 1000.0, positive=True)
+    if far <= near:
+        raise SceneError(f"{t.where}: 'far' ({far}) must be greater than 'near' ({near})")
+    cam = Camera(position=t.vector("position", 3, (0.0, 0.0, 3.0)), target=t.vector("target", 3, (0.0, 0.0, 0.0)),
+                 up=t.vector("up", 3, (0.0, 1.0, 0.0)), fov=fov, near=near, far=far, keyframes=tuple(keyframes))
+    if not keyframes and cam.position == cam.target:
+        raise SceneError(f"{t.where}: 'position' and 'target' must differ, both are {list(cam.position)}")
+    return cam
+
+
+def _parse_param(name: str, t: _Table) -> Param:
+    if not t.has("default"):
+        raise SceneError(f"{t.where}: missing required key 'default'")
+    default = t.data["default"]
+    declared = t.choice("type", PARAM_TYPES, "") if t.has("type") else None
+    if declared is None:
+        if isinstance(default, bool):
+            declared = "bool"
+        elif isinstance(default, (int, float)):
+            declared = "float"
+        elif isinstance(default, list) and 2 <= len(default) <= 4:
+            declared = f"vec{len(default)}"
+        else:
+            raise SceneError(
+                f"{t.where}: key 'default' expected a number, true/false or a list of 2-4 numbers, "
+                f"found {_kind(default)} {default!r}"
+            )
+    rng = t.vector("range", 2)
+    if rng is not None and rng[0] > rng[1]:
+        raise SceneError(f"{t.where}: key 'range' must be [low, high] with low <= high, found {list(rng)}")
+    if rng is not None and declared == "bool":
+        raise SceneError(f"{t.where}: a bool parameter takes no 'range'")
+    param = Param(name=name, type=declared, default=None, range=rng, doc=t.get("doc", str, ""))
+    return replace(param, default=param.coerce(default, f"{t.where} default"))
+
+
+def _parse_target(t: _Table, where: str, base: Path, include_dirs: tuple[str, ...]) -> Target:
+    name = _identifier(t.get("name", str, required=True), where, "target")
+    kind = t.choice("kind", ("2d", "3d"), "2d")
+    fmt = t.choice("format", tuple(FORMATS), "rgba8")
+    dims = 3 if kind == "3d" else 2
+    size = t.vector("size", dims, None, whole=True, positive=True)
+    scale = t.number("scale", 1.0, positive=True) if t.has("scale") else None
+    if size is not None and scale is not None:
+        raise SceneError(f"{where}: give either 'size' or 'scale', not both")
+    file = None
+    if t.has("file"):
+        file = _resolve_file(t.get("file", str), base, include_dirs, where, "texture file", search=False)
+    if kind == "3d" and size is None and file is None:
+        raise SceneError(f"{where}: a 3d target needs 'size' = [x, y, z] (or a 'file')")
+    if kind == "3d" and scale is not None:
+        raise SceneError(f"{where}: 'scale' is for 2d targets; give a 3d target a 'size'")
+    return Target(name=name, kind=kind, size=size, scale=scale, format=fmt,
+                  filter=t.choice("filter", ("linear", "nearest"), "linear"),
+                  wrap=t.choice("wrap", ("repeat", "clamp"), "repeat"),
+                  ping_pong=t.get("ping_pong", bool, False), file=file)
+
+
+def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
+                targets: dict[str, Target], params: dict[str, Param]) -> Pass:
+    where = t.where
+    kind = t.choice("kind", PASS_KINDS, "fullscreen") if t.has("kind") else None
+    if kind is None:
+        raise SceneError(f"{where}: missing required key 'kind'; expected one of: {', '.join(PASS_KINDS)}")
+    name = t.get("name", str, "")
+    where = f"{where} ('{name}')" if name else where
+
+    def source(key: str) -> Path:
+        return _resolve_file(t.get(key, str, required=True), base, include_dirs, where, key)
+
+    program = vertex = fragment = None
+    if kind == "mesh":
+        for bad in ("program",):
+            if t.has(bad):
+                raise SceneError(f"{where}: a mesh pass takes 'vertex' and 'fragment', not '{bad}'")
+        vertex, fragment = source("vertex"), source("fragment")
+    else:
+        for bad in ("vertex", "fragment", "mesh"):
+            if t.has(bad):
+                raise SceneError(f"{where}: key '{bad}' is only for mesh passes (this pass is {kind})")
+        program = source("program")
+
+    valid_targets = ["screen", *targets]
+
+    def target_ref(name: str, key: str) -> str:
+        if name not in targets and not (name == "screen" and key == "writes"):
+            raise SceneError(
+                f"{where}: {key} names unknown target '{name}'{closest(name, valid_targets)}; "
+                f"declared targets: {', '.join(targets) or '(none)'}"
+            )
+        return name
+
+    raw_reads = t.get("reads", (list, dict), [])
+    reads: list[tuple[str, str]] = []
+    if isinstance(raw_reads, dict):
+        for uniform, tname in raw_reads.items():
+            if not isinstance(tname, str):
+                raise SceneError(f"{where}: reads.{uniform} expected a target name, found {tname!r}")
+            reads.append((_identifier(uniform, where, "read uniform"), target_ref(tname, "reads")))
+    else:
+        for tname in raw_reads:
+            if not isinstance(tname, str):
+                raise SceneError(f"{where}: reads expected target names, found {tname!r}")
+            reads.append((tname, target_ref(tname, "reads")))
+    for uniform, _ in reads:
+        if uniform in params:
+            raise SceneError(f"{where}: read '{uniform}' has the name of a parameter; rename one of them")
+
+    raw_writes = t.get("writes", (str, list), "screen" if kind != "compute" else None)
+    if raw_writes is None:
+        raise SceneError(f"{where}: a compute pass needs 'writes' (the target it writes)")
+    writes = (raw_writes,) if isinstance(raw_writes, str) else tuple(raw_writes)
+    if not writes or any(not isinstance(w, str) for w in writes):
+        raise SceneError(f"{where}: writes expected a target name or a list of them, found {raw_writes!r}")
+    for w in writes:
+        target_ref(w, "writes")
+    if kind == "compute":
+        if "screen" in writes:
+            raise SceneError(f"{where}: a compute pass writes images; 'screen' is not one (write a target)")
+        if len({targets[w].kind for w in writes}) > 1:
+            raise SceneError(f"{where}: a compute pass's writes must all be 2d or all 3d")
+    else:
+        if len(writes) != 1:
+            raise SceneError(f"{where}: a {kind} pass writes one target, found {list(writes)}")
+        if writes[0] != "screen" and targets[writes[0]].kind != "2d":
+            raise SceneError(f"{where}: a {kind} pass can only write a 2d target; '{writes[0]}' is 3d")
+    for w in writes:
+        if w != "screen" and targets[w].file is not None:
+            raise SceneError(f"{where}: target '{w}' is loaded from a file and cannot be written")
+
+    defines = []
+    for k, v in _Table(t.get("defines", dict, {}), f"{where} defines", None).data.items():
+        if not _NAME.match(k) or isinstance(v, (dict, list)):
+            raise SceneError(f"{where}: defines.{k} expected NAME = number, string or bool, found {v!r}")
+        defines.append((k, ("1" if v else "0") if isinstance(v, bool) else str(v)))
+
+    mesh = None
+    if kind == "mesh":
+        mt = _Table(t.get("mesh", dict, required=True), f"{where} mesh", _MESH_KEYS)
+        if mt.has("file") == mt.has("generator"):
+            raise SceneError(f"{mt.where}: give exactly one of 'generator' ({', '.join(MESH_GENERATORS)}) or 'file'")
+        if mt.has("file"):
+            mfile = _resolve_file(mt.get("file", str), base, include_dirs, mt.where, "mesh file")
+            if mfile.suffix.lower() not in (".obj", ".ply"):
+                raise SceneError(f"{mt.where}: mesh file '{mfile.name}' must be .obj or .ply")
+            mesh = MeshSpec(file=mfile)
+        else:
+            mesh = MeshSpec(generator=mt.choice("generator", MESH_GENERATORS, "plane"),
+                            size=mt.vector("size", 2, (2.0, 2.0), positive=True),
+                            segments=mt.vector("segments", 2, (1, 1), whole=True, positive=True))
+
+    clear: Any = None
+    if t.has("clear"):
+        raw = t.get("clear", (bool, list))
+        clear = raw if isinstance(raw, bool) else t.vector("clear", 4)
+        if clear is True:
+            clear = (0.0, 0.0, 0.0, 1.0)
+
+    return Pass(index=i, name=name, kind=kind, program=program, vertex=vertex, fragment=fragment,
+                reads=tuple(reads), writes=writes,
+                when=t.choice("when", ("once", "every-frame"), "every-frame"),
+                defines=tuple(defines), mesh=mesh, clear=clear,
+                depth=t.get("depth", bool, True), cull=t.get("cull", bool, False))
+
+
+def shadertoy_scene(path: Path) -> Scene:
+    """A one-pass scene for a single GLSL file with `mainImage` (or its own `main`)."""
+    shown = display_path(path)
+    if not path.is_file():
+        raise SceneError(f"{shown}: file not found")
+    resolved = path.resolve()
+    return Scene(path=resolved, name=path.stem, title=path.stem, description=f"single-file shader {shown}",
+                 passes=(Pass(index=0, name="", kind="fullscreen", program=resolved),), shadertoy=True)

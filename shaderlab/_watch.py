@@ -1,0 +1,72 @@
+"""A polling file watcher that compares content, not only mtime.
+
+It only reports paths; the caller does all GL work on its own thread. A file
+that cannot be read (an editor mid-save, a rename in progress, a deletion) is
+reported neither as changed nor as gone until it is readable again, so the
+last good state stays in use. Two saves in one second are both seen because
+the content hash is compared whenever the stat signature moves.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+from typing import Iterable
+
+__all__ = ["Watcher"]
+
+
+def _digest(path: Path) -> str | None:
+    try:
+        return hashlib.blake2b(path.read_bytes(), digest_size=16).hexdigest()
+    except OSError:
+        return None
+
+
+class Watcher:
+    def __init__(self, paths: Iterable[Path] = ()):
+        self._state: dict[Path, tuple[tuple | None, str | None]] = {}
+        self.missing: set[Path] = set()
+        self.watch(paths)
+
+    @staticmethod
+    def _stat(path: Path) -> tuple | None:
+        try:
+            st = os.stat(path)
+        except OSError:
+            return None
+        return (st.st_mtime_ns, st.st_size, st.st_ino, st.st_ctime_ns)
+
+    def watch(self, paths: Iterable[Path]) -> None:
+        """Set the watched files (new ones are hashed now; dropped ones forgotten)."""
+        wanted = {Path(p).resolve() for p in paths}
+        for p in list(self._state):
+            if p not in wanted:
+                del self._state[p]
+        for p in wanted:
+            if p not in self._state:
+                self._state[p] = (self._stat(p), _digest(p))
+
+    @property
+    def paths(self) -> set[Path]:
+        return set(self._state)
+
+    def poll(self) -> set[Path]:
+        """Paths whose content changed since the last poll (unreadable files are skipped)."""
+        changed: set[Path] = set()
+        self.missing = set()
+        for path, (sig, digest) in list(self._state.items()):
+            new_sig = self._stat(path)
+            if new_sig is None:
+                self.missing.add(path)
+                continue
+            if new_sig == sig:
+                continue
+            new_digest = _digest(path)
+            if new_digest is None:
+                self.missing.add(path)
+                continue
+            self._state[path] = (new_sig, new_digest)
+            if new_digest != digest:
+                changed.add(path)
+        return changed
