@@ -1,0 +1,30 @@
+"""Shared test fixtures: one headless EGL context per session, scene rendering and
+reference-image comparison (pygfx/wgpu style: references live in tests/references/,
+`pytest --regen-references` rewrites them, a failure writes actual/reference/diff
+images to tests/_failures/; a missing reference is a skip that names the path)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+
+def pytest_addoption(parser):
+    parser.addoption("--regen-references", action="store_true", default=False,
+                     help="rewrite tests/references/*.png from the current renders")
+
+
+@pytest.fixture(scope="session")
+def ctx():
+    from shaderlab._context import headless_context
+
+    return headless_context()
+
+
+@pytest.fixture(scope="session")
+def regen(pytestconfig):
+    return pytestconfig.getoption("--regen-references")
