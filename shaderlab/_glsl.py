@@ -127,7 +127,7 @@ def expand(root: Path, search_path: Sequence[Path]) -> Expanded:
             if m:
                 target = _resolve_include(m.group(1), path, search_path, number)
                 if target in stack:
-                    chain = " -> ".join(display_path(p) for p in stack[stack.index(target):] + [target])
+                    chain = " -> ".join(display_path(p) for p in stack + [target])
                     raise CompileError(f"{display_path(path)}:{number}: include cycle: {chain}")
                 out.append("")
                 if target not in files:

@@ -621,6 +621,10 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
             raise SceneError(f"{where}: a {kind} pass writes one target, found {list(writes)}")
         if writes[0] != "screen" and targets[writes[0]].kind != "2d":
             raise SceneError(f"{where}: a {kind} pass can only write a 2d target; '{writes[0]}' is 3d")
+    for _, r in reads:
+        if r in writes and not targets[r].ping_pong:
+            raise SceneError(f"{where}: reads and writes target '{r}'; set ping_pong = true on it to read "
+                             f"the previous frame while writing the next")
     for w in writes:
         if w != "screen" and targets[w].file is not None:
             raise SceneError(f"{where}: target '{w}' is loaded from a file and cannot be written")

@@ -1,0 +1,127 @@
+"""Hot reload: edits to shaders, includes and the scene file; broken saves keep the last good state."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shaderlab._renderer import FrameInputs
+from shaderlab._session import Options, Session
+from shaderlab._watch import Watcher
+
+SCENE = """title = "reload"
+size = [8, 8]
+[params.level]
+default = {level}
+range = [0.0, 1.0]
+[[passes]]
+kind = "fullscreen"
+program = "main.glsl"
+"""
+MAIN = '#include "colour.glsl"\nvoid main() {{ fragColor = vec4(colour() * {scale}, level, 1.0); }}\n'
+COLOUR = "vec2 colour() {{ return vec2({r}, {g}); }}\n"
+
+
+def pixel(session: Session) -> tuple[int, ...]:
+    session.renderer.render(FrameInputs())
+    return tuple(int(v) for v in session.renderer.read()[4, 4, :3])
+
+
+def save(path: Path, text: str) -> None:
+    path.write_text(text)
+
+
+@pytest.fixture
+def project(tmp_path):
+    save(tmp_path / "scene.toml", SCENE.format(level=0.0))
+    save(tmp_path / "main.glsl", MAIN.format(scale="1.0"))
+    save(tmp_path / "colour.glsl", COLOUR.format(r="1.0", g="0.0"))
+    return tmp_path
+
+
+def make_session(ctx, folder: Path, logs: list) -> Session:
+    return Session(ctx, Options(scene=str(folder / "scene.toml")), log=logs.append)
+
+
+def test_shader_edit_break_and_fix(ctx, project):
+    logs: list[str] = []
+    s = make_session(ctx, project, logs)
+    assert pixel(s) == (255, 0, 0)
+    save(project / "main.glsl", MAIN.format(scale="0.5"))
+    assert s.poll() == {(project / "main.glsl").resolve()}
+    assert pixel(s) == (128, 0, 0)
+    save(project / "main.glsl", MAIN.format(scale="0.5 +") )
+    s.poll()
+    assert pixel(s) == (128, 0, 0)  # the last good program keeps running
+    assert any("main.glsl:2: error" in e for e in s.errors)
+    assert "main.glsl:2: error" in logs[-1]
+    save(project / "main.glsl", MAIN.format(scale="0.25"))
+    s.poll()
+    assert s.errors == []
+    assert pixel(s) == (64, 0, 0)
+
+
+def test_included_file_edit_rebuilds_its_programs(ctx, project):
+    s = make_session(ctx, project, [])
+    save(project / "colour.glsl", COLOUR.format(r="0.0", g="1.0"))
+    s.poll()
+    assert pixel(s) == (0, 255, 0)
+    save(project / "colour.glsl", COLOUR.format(r="0.0", g="oops"))
+    s.poll()
+    assert pixel(s) == (0, 255, 0)
+    assert any("colour.glsl:1: error" in e for e in s.errors)
+    save(project / "colour.glsl", COLOUR.format(r="1.0", g="1.0"))
+    s.poll()
+    assert (pixel(s), s.errors) == ((255, 255, 0), [])
+
+
+def test_scene_file_edit_break_and_fix(ctx, project):
+    s = make_session(ctx, project, [])
+    save(project / "scene.toml", SCENE.format(level=1.0))
+    s.poll()
+    assert pixel(s) == (255, 0, 255)
+    save(project / "scene.toml", SCENE.format(level=1.0).replace("[[passes]]", "[[passes]"))
+    s.poll()
+    assert pixel(s) == (255, 0, 255)
+    assert any("scene.toml" in e and "invalid TOML" in e for e in s.errors)
+    save(project / "scene.toml", SCENE.format(level=0.0))
+    s.poll()
+    assert (pixel(s), s.errors) == ((255, 0, 0), [])
+
+
+def test_no_good_program_draws_magenta_then_recovers(ctx, project):
+    save(project / "main.glsl", "void main() { fragColor = broken; }\n")
+    s = make_session(ctx, project, [])
+    assert pixel(s) == (255, 0, 255)
+    save(project / "main.glsl", MAIN.format(scale="1.0"))
+    s.poll()
+    assert pixel(s) == (255, 0, 0)
+
+
+def test_watcher_compares_content(tmp_path):
+    path = tmp_path / "a.glsl"
+    save(path, "one")
+    w = Watcher([path])
+    os.utime(path, ns=(1, 1))  # autosave that changes nothing: new mtime, same content
+    assert w.poll() == set()
+    save(path, "two")
+    assert w.poll() == {path.resolve()}
+    save(path, "six")  # a second save within the same second, same size
+    assert w.poll() == {path.resolve()}
+
+
+def test_watcher_rename_save_and_vanishing_file(tmp_path):
+    path = tmp_path / "a.glsl"
+    save(path, "one")
+    w = Watcher([path])
+    tmp = tmp_path / "a.glsl.swp"
+    save(tmp, "two")
+    os.replace(tmp, path)  # editors that save by rename
+    assert w.poll() == {path.resolve()}
+    assert w.poll() == set()  # seen once
+    path.unlink()
+    assert w.poll() == set() and w.missing == {path.resolve()}
+    save(path, "three")
+    assert w.poll() == {path.resolve()} and w.missing == set()
