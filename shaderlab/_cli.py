@@ -10,7 +10,6 @@ import argparse
 import os
 import re
 import sys
-import threading
 from pathlib import Path
 
 from ._errors import CompileError, ShaderlabError, UsageError
@@ -125,18 +124,30 @@ def _options(args):
 
 
 def _start_timeout(seconds: float | None) -> None:
-    """A runaway shader blocks inside the driver; a watchdog thread ends the process."""
+    """End the process with exit code 1 after `seconds`, even while a runaway shader blocks the driver.
+
+    A shader that loops forever blocks inside a GL call that holds the GIL, so no
+    Python thread or signal handler can run. faulthandler's watchdog is a C thread:
+    at the deadline it writes to a pipe and calls _exit(1). A small reader process
+    on the other end turns that into one clear message (its traceback dump is discarded).
+    """
     if not seconds:
         return
+    import faulthandler
+    import subprocess
 
-    def expire():
-        sys.stderr.write(f"error: timed out after {seconds:g} s (--timeout); a shader may loop forever\n")
-        sys.stderr.flush()
-        os._exit(1)
+    read_end, write_end = os.pipe()
+    message = f"error: timed out after {seconds:g} s (--timeout); a shader may loop forever\n"
+    code = ("import sys\nif sys.stdin.buffer.read(1):\n    sys.stderr.write(%r)\n    sys.stderr.flush()\n"
+            % message)
+    subprocess.Popen([sys.executable, "-c", code], stdin=read_end, close_fds=True)
+    os.close(read_end)
+    global _timeout_pipe
+    _timeout_pipe = os.fdopen(write_end, "w")
+    faulthandler.dump_traceback_later(seconds, exit=True, file=_timeout_pipe)
 
-    timer = threading.Timer(seconds, expire)
-    timer.daemon = True
-    timer.start()
+
+_timeout_pipe = None
 
 
 def cmd_render(args) -> int:
