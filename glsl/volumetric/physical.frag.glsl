@@ -1,0 +1,51 @@
+// Physically based single scattering through a box of participating medium (paper sec. 3.1).
+// Writes linear radiance: rgb = in-scattered radiance + T * background, a = view transmittance T.
+// DENSITY_GRID: sigma_t * density texture over the box [-1, 1]^3 (texel centres at (i + 0.5) / n),
+// black background. Otherwise: constant sigma_t in the box [-box_half_size, box_half_size].
+#include "lib/common.glsl"
+#include "lib/camera.glsl"
+#include "lib/phase.glsl"
+#include "lib/volume.glsl"
+
+#ifdef DENSITY_GRID
+const vec3 BOX_MIN = vec3(-1.0);
+const vec3 BOX_MAX = vec3(1.0);
+float extinctionAt(vec3 p) { return sigma_t * max(texture(density, (p - BOX_MIN) / (BOX_MAX - BOX_MIN)).r, 0.0); }
+vec3 backgroundRadiance() { return vec3(0.0); }
+#else
+#define BOX_MIN (-box_half_size)
+#define BOX_MAX (box_half_size)
+float extinctionAt(vec3 p) { return sigma_t; }
+vec3 backgroundRadiance() { return background; }
+#endif
+
+// Transmittance from p to the box boundary toward the sun, light_steps midpoint samples (eq. 14).
+float sunTransmittance(vec3 p, vec3 sun) {
+    if (!sun_shadow) return 1.0;
+    float dt = distanceToBoxExit(p, sun, BOX_MIN, BOX_MAX) / float(light_steps);
+    float optical_depth = 0.0;
+    for (int i = 0; i < light_steps; ++i) optical_depth += extinctionAt(p + sun * ((float(i) + 0.5) * dt)) * dt;
+    return beer(optical_depth);
+}
+
+void main() {
+    vec3 ro = cameraRayOrigin();
+    vec3 rd = cameraRayDir(gl_FragCoord.xy);
+    vec3 sun = normalize(sun_dir);
+    float phase = phaseHG(dot(rd, sun), g);
+    vec3 radiance = vec3(0.0);
+    float transmittance = 1.0;
+    float t_enter, t_exit;
+    if (intersectBox(ro, rd, BOX_MIN, BOX_MAX, t_enter, t_exit)) {
+        float dt = (t_exit - t_enter) / float(view_steps);
+        for (int i = 0; i < view_steps; ++i) {
+            vec3 p = ro + rd * (t_enter + (float(i) + 0.5) * dt);
+            float extinction = extinctionAt(p);
+            if (extinction <= 0.0) continue;
+            vec3 source = vec3(sun_irradiance * phase * sunTransmittance(p, sun));
+            integrateStep(integrator, radiance, transmittance, source, extinction, albedo, dt);
+            if (transmittance < 1e-5) break;
+        }
+    }
+    fragColor = vec4(radiance + transmittance * backgroundRadiance(), transmittance);
+}
