@@ -1,0 +1,59 @@
+// Cloud-sea fragment stage (paper sec. 1.4-1.5): relief parallax mapping of the height map, height-based
+// colour gradient, soft sun lighting with self-shadowing, and haze toward the horizon.
+// SEA_SIZE: world size of the plane (one uv unit), a pass define so world depths convert to uv.
+#include "lib/common.glsl"
+#include "lib/relief.glsl"
+#include "sky.glsl"
+
+#ifndef SEA_SIZE
+#define SEA_SIZE 40.0
+#endif
+
+in vec3 vWorldPos;
+in vec2 vUV;
+
+// Normal of the height field at uv, with `relief` world units of height per unit of h.
+vec3 sea_normal(vec2 uv, float relief) {
+    vec2 texel = 1.0 / vec2(textureSize(height, 0));
+    float du = textureLod(height, uv + vec2(texel.x, 0.0), 0.0).r - textureLod(height, uv - vec2(texel.x, 0.0), 0.0).r;
+    float dv = textureLod(height, uv + vec2(0.0, texel.y), 0.0).r - textureLod(height, uv - vec2(0.0, texel.y), 0.0).r;
+    vec2 slope = vec2(du / (2.0 * texel.x), dv / (2.0 * texel.y)) * relief / SEA_SIZE;
+    return normalize(vec3(-slope.x, 1.0, -slope.y));
+}
+
+void main() {
+    vec3 to_eye = normalize(uCameraPos - vWorldPos);
+    vec3 sun = normalize(sun_dir);
+    // Tangent frame of the plane: u along +x, v along +z, normal +y.
+    vec3 view_ts = vec3(to_eye.x, to_eye.z, to_eye.y);
+    vec3 sun_ts = vec3(sun.x, sun.z, sun.y);
+    bool relief_on = rpm && !(compare_split && gl_FragCoord.x < 0.5 * iResolution.x);
+
+    vec2 uv = vUV;
+    float shadow = 1.0;
+    float relief_height = wave_height;
+    if (relief_on) {
+        float depth_uv = relief_depth / SEA_SIZE;
+        float hit_depth;
+        uv = relief_parallax_uv(height, vUV, view_ts, depth_uv, min_steps, max_steps, refine_steps, hit_depth);
+        if (self_shadow) {
+            shadow = relief_self_shadow(height, uv, hit_depth, sun_ts, depth_uv, shadow_steps, shadow_softness);
+        }
+        relief_height += relief_depth;
+    }
+    float h = textureLod(height, uv, 0.0).r;
+    vec3 normal = sea_normal(uv, relief_height);
+
+    // Crests catch the light, troughs keep the bluish shade of the layer below.
+    vec3 albedo = mix(cloud_low_color, cloud_high_color, smoothstep(0.15, 0.85, h));
+    float wrapped = saturate((dot(normal, sun) + 0.25) / 1.25);
+    vec3 sky_light = mix(horizon_color, zenith_color, 0.5) * (0.3 + 0.25 * normal.y);
+    // Thin crest edges glow when looking toward the sun (forward scattering through the cloud).
+    float forward = pow(saturate(dot(-to_eye, sun)), 6.0) * (1.0 - normal.y) * 4.0;
+    vec3 color = albedo * (sun_color * wrapped * shadow + sky_light) + sun_color * forward * shadow * 0.5;
+
+    float distance_to_eye = length(vWorldPos - uCameraPos);
+    float haze = 1.0 - exp(-distance_to_eye * fog_density);
+    color = mix(color, sky_radiance(-to_eye, sun, zenith_color, horizon_color), haze);
+    fragColor = vec4(sky_tonemap(color, exposure), 1.0);
+}

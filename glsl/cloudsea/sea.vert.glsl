@@ -1,0 +1,12 @@
+// Cloud-sea vertex stage: lifts the plane by the height map (the large swells of the cloud sea).
+out vec3 vWorldPos;
+out vec2 vUV;
+
+void main() {
+    float h = textureLod(height, in_uv, 0.0).r;
+    vec3 position = in_position + vec3(0.0, sea_level + wave_height * (h - 0.5), 0.0);
+    vec4 world = uModel * vec4(position, 1.0);
+    vWorldPos = world.xyz;
+    vUV = in_uv;
+    gl_Position = uProjection * uView * world;
+}
