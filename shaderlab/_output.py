@@ -50,8 +50,12 @@ def parse_output(text: str) -> OutputSpec:
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise UsageError(f"-o {text}: folder '{parent}' does not exist")
-    if not os.access(parent, os.W_OK):
-        raise UsageError(f"-o {text}: folder '{parent}' is not writable")
+    try:  # os.access is always true for root; creating a file is the real test
+        fd, probe = tempfile.mkstemp(prefix=".shaderlab-probe.", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise UsageError(f"-o {text}: folder '{parent}' is not writable ({err.strerror})") from None
     return spec
 
 

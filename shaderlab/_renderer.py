@@ -229,10 +229,12 @@ class Renderer:
         if limit and max(size) > limit:
             raise SceneError(f"target '{t.name}': size {list(size)} exceeds this driver's maximum "
                              f"{t.kind} texture size {limit}")
-        nbytes = int(np.prod(size)) * FORMATS[t.format][3] * (2 if t.ping_pong else 1)
-        if nbytes > 8 * 2**30:
+        nbytes = int(np.prod([float(n) for n in size])) * FORMATS[t.format][3] * (2 if t.ping_pong else 1)
+        budget = _memory_budget()
+        if nbytes > budget:
             raise SceneError(f"target '{t.name}': size {list(size)} ({t.format}) needs "
-                             f"{nbytes / 2**30:.1f} GiB; the limit is 8 GiB")
+                             f"{nbytes / 2**30:.1f} GiB, more than half of this machine's memory "
+                             f"({2 * budget / 2**30:.1f} GiB)")
 
     def _target_kind(self, name: str) -> str:
         return "2d" if name == "screen" else self.scene.targets[name].kind
@@ -321,6 +323,12 @@ class Renderer:
         return prog
 
     def _compile_error(self, log: str, expanded: dict[str, Expanded], p: Pass) -> CompileError:
+        if log.lstrip().startswith("GLSL Linker failed"):
+            lines = [line.strip() for line in log.splitlines()[1:]]
+            messages = [re.sub(r"^(error|warning):\s*", "", line) for line in lines
+                        if line and line != "Program" and set(line) != {"="}]
+            where = ", ".join(display_path(e.root) for e in expanded.values())
+            return CompileError(f"{where}: link error: " + "; ".join(messages))
         sections = _STAGE_HEADER.split(log)
         diags = []
         if len(sections) > 1:
@@ -585,6 +593,16 @@ class Renderer:
         for t in self._dummy.values():
             t.release()
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
+
+
+def _memory_budget() -> int:
+    """Half the physical memory: the most one target may take (llvmpipe textures live in RAM)."""
+    import os
+
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2
+    except (ValueError, OSError, AttributeError):
+        return 8 * 2**30
 
 
 def _fits(param, value) -> bool:

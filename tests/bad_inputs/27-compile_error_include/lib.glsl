@@ -1,0 +1,3 @@
+float helper() {
+    return 1.0 +;
+}
