@@ -129,6 +129,17 @@ def test_distance_functions_match_numpy(values):
     np.testing.assert_allclose(values[5][in_front_of_face, 3], face_distance[in_front_of_face], atol=1e-5)
 
 
+def test_csg_operators(values):
+    sphere, box = values[8][:, 0], values[8][:, 1]
+    np.testing.assert_allclose(sphere, np.linalg.norm(values[3][:, :3].astype("f8"), axis=1) - 0.8, atol=1e-5)
+    assert np.array_equal(values[8][:, 2], np.minimum(sphere, box))   # union (eq. 2)
+    assert np.array_equal(values[8][:, 3], np.maximum(sphere, box))   # intersection
+    assert np.array_equal(values[9][:, 2], np.maximum(sphere, -box))  # sphere with the box carved out
+    # The scattered points reach every case: inside both, inside one only, outside both.
+    assert {(bool(s < 0), bool(b < 0)) for s, b in zip(sphere, box)} == {(True, True), (True, False),
+                                                                         (False, True), (False, False)}
+
+
 # ------------------------------------------------------------------ sphere tracer
 
 def _camera_rays(position, target, up, fov, width, height):
@@ -250,6 +261,18 @@ def test_moving_scene_exponential_average(ctx):
         average = average.astype("f2").astype("f8")
         diff = np.abs(screen[..., :3].astype("f8") - _to_u8(average))
         assert diff.max() <= 1, f"frame {frame}: moving average off by {diff.max()}"
+
+
+def test_smin_blend_halves_agree_at_strength_zero_and_differ_otherwise(ctx):
+    def halves(strength):
+        r = render(ctx, "smin_blend", size=(128, 64), sets={"strength": str(strength)})
+        image = r.read("screen").astype("i2")
+        r.release()
+        return image[:, 2:62], image[:, 66:126]  # each half without the divider columns
+    left, right = halves(0.0)
+    assert np.array_equal(left, right)  # both halves are the hard union, eq. 2
+    left, right = halves(0.2)
+    assert np.abs(left - right).max() > 50  # the smooth-min neck fills the gap between the spheres
 
 
 # ------------------------------------------------------------------ reference images

@@ -3,6 +3,7 @@
 //   row 1: (a, b, sminCubic(a, b, k), sminExponential(a, b, k))      same sweep
 //   row 2: (a = b, sminPolynomial, sminCubic, sminExponential)        a = b exactly
 //   rows 3-7: (p, sdSphere / sdBox / sdRoundBox / sdTorus / sdPlane) at scattered points p
+//   row 8: (sphere, box, opUnion, opIntersection) at the points of row 3; row 9: (sphere, box, opSubtraction, 0)
 #include "lib/sdf.glsl"
 
 void main() {
@@ -24,6 +25,12 @@ void main() {
     else if (row == 4) value = vec4(p, sdBox(p, vec3(0.5, 0.8, 0.3)));
     else if (row == 5) value = vec4(p, sdRoundBox(p, vec3(0.5, 0.8, 0.3), 0.2));
     else if (row == 6) value = vec4(p, sdTorus(p, vec2(0.9, 0.25)));
-    else value = vec4(p, sdPlane(p, normalize(vec3(0.3, 1.0, -0.2)), 0.25));
+    else if (row == 7) value = vec4(p, sdPlane(p, normalize(vec3(0.3, 1.0, -0.2)), 0.25));
+    else {
+        float sphere = sdSphere(p, 0.8);
+        float box = sdBox(p, vec3(0.5, 0.8, 0.3));
+        value = row == 8 ? vec4(sphere, box, opUnion(sphere, box), opIntersection(sphere, box))
+                         : vec4(sphere, box, opSubtraction(sphere, box), 0.0);
+    }
     fragColor = value;
 }
