@@ -34,10 +34,10 @@ float shapeAltering(float height_fraction, float peak_height) {
     return round_bottom * round_top;
 }
 
-// Density profile over height (Haggstrom 2018): thin wispy bottoms, denser tops, fading at the very top.
-// height_fraction in [0, 1]; weather_density from the weather map's A channel; scales density linearly.
+// Density profile over height (after Haggstrom 2018): a quick rise above the base, denser toward the
+// top, fading at the very top. height_fraction in [0, 1]; weather_density from the weather map's A.
 float densityProfile(float height_fraction, float weather_density, float global_density) {
-    float bottom = height_fraction * saturate(remap(height_fraction, 0.0, 0.15, 0.0, 1.0));
+    float bottom = mix(0.3, 1.0, height_fraction) * saturate(remap(height_fraction, 0.0, 0.1, 0.0, 1.0));
     float top = saturate(remap(height_fraction, 0.9, 1.0, 1.0, 0.0));
     return global_density * bottom * top * weather_density * 2.0;
 }

@@ -64,7 +64,8 @@ float perlinTileable(vec3 p, int cells, uint salt) {
     return mix(mix(x00, x10, u.y), mix(x01, x11, u.y), u.z) * 1.5;
 }
 
-// Perlin fbm mapped to [0, 1]: `octaves` octaves from `cells` cells, doubling frequency, halving amplitude.
+// Perlin fbm mapped to [0, 1] (stretched so the middle 98 % spans most of it): `octaves` octaves from
+// `cells` cells, doubling frequency, halving amplitude.
 float perlinFbm01(vec3 p, int cells, int octaves, uint salt) {
     float sum = 0.0, amplitude = 0.5, total = 0.0;
     for (int o = 0; o < octaves; ++o) {
@@ -72,10 +73,11 @@ float perlinFbm01(vec3 p, int cells, int octaves, uint salt) {
         total += amplitude;
         amplitude *= 0.5;
     }
-    return clamp(0.5 + 0.5 * sum / total, 0.0, 1.0);
+    return clamp(0.5 + 1.1 * sum / total, 0.0, 1.0);
 }
 
-// Perlin-Worley (Schneider 2015): Perlin fbm with its low values cut away by Worley fbm, in [0, 1].
+// Perlin-Worley (Schneider 2015): Perlin fbm lifted toward 1 inside Worley blobs, in [0, 1]; the
+// Worley part gives billowy edges, the Perlin part connected shapes.
 float perlinWorley(float perlin01, float worley01) {
-    return clamp(remap(perlin01, worley01 - 1.0, 1.0, 0.0, 1.0), 0.0, 1.0);
+    return clamp(remap(perlin01, -worley01, 1.0, 0.0, 1.0), 0.0, 1.0);
 }

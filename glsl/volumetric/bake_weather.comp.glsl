@@ -13,9 +13,9 @@ void main() {
     uint salt = uint(seed) * 64u + 40u;
     float large = perlinWorley(perlinFbm01(p, 4, 4, salt), worleyFbm(p, 3, salt + 1u));
     float patches = perlinWorley(perlinFbm01(p, 8, 3, salt + 4u), worleyFbm(p, 6, salt + 5u));
-    float coverage_r = clamp(remap(large, 0.45, 0.85, 0.0, 1.0), 0.0, 1.0);
+    float coverage_r = clamp(remap(large, 0.5, 0.85, 0.0, 1.0), 0.0, 1.0);
     float coverage_g = clamp(remap(patches, 0.35, 0.8, 0.0, 1.0), 0.0, 1.0);
-    float peak = mix(0.55, 1.0, perlinFbm01(p, 2, 2, salt + 8u));
-    float density = mix(0.6, 1.0, perlinFbm01(p, 3, 2, salt + 10u));
+    float peak = mix(0.45, 1.0, perlinFbm01(p, 2, 2, salt + 8u));
+    float density = mix(0.5, 1.0, perlinFbm01(p, 3, 2, salt + 10u));
     imageStore(weather, texel, vec4(coverage_r, coverage_g, peak, density));
 }
