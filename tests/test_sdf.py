@@ -199,17 +199,23 @@ def test_sphere_trace_covers_the_analytic_projection(ctx):
 PHANTOM_SIZE = (64, 48)
 
 
-def _phantom_frames(ctx, sets, frames):
-    """Render phantom_cloud frame by frame; yields (frame, current as float, screen as uint8)."""
-    from shaderlab._render import render_frames
-    from shaderlab._renderer import Renderer
+def _phantom_frames(ctx, sets, frames, change_at=None, change=None):
+    """Render phantom_cloud frame by frame; yields (frame, current as float, screen as uint8).
+    From frame change_at on, the parameters in `change` apply (as a live slider would set them)."""
+    from shaderlab._render import FIXED_DATE
+    from shaderlab._renderer import FrameInputs, Renderer
     from shaderlab._session import Options, load
 
     opts = Options(scene="phantom_cloud", size=PHANTOM_SIZE, sets=[f"{k}={v}" for k, v in sets.items()])
     scene, params = load(opts)
     renderer = Renderer(ctx, scene, PHANTOM_SIZE, params=params, strict=True)
     try:
-        for i in render_frames(renderer, frames, scene.fps):
+        for i in range(frames):
+            if i == change_at:
+                renderer.params.update(change)
+            # The same fixed-step inputs as `shaderlab render`: frame i at time i / fps.
+            renderer.render(FrameInputs(time=i / scene.fps, time_delta=1.0 / scene.fps, frame=i,
+                                        date=FIXED_DATE + (i / scene.fps,)))
             yield i, renderer.read("current", as_float=True).astype("f8"), renderer.read("screen")
     finally:
         renderer.release()
@@ -249,6 +255,23 @@ def test_moving_scene_blends_the_last_n_frames_with_weights_1_over_i(ctx):
         assert diff.max() <= 1, f"frame {frame}: history blend off by {diff.max()}"
         largest_trail = max(largest_trail, float(np.abs(expected - current[..., :3]).max()))
     assert largest_trail > 0.1  # the spheres moved, so the blend really differs from the frame
+
+
+def test_changing_n_mid_run_drops_frames_from_the_old_ring(ctx):
+    # Frames 8 and 9 sit in tiles 0 and 1 of the N = 8 ring; with N = 3 they belong in tiles 2
+    # and 0, so the blend must skip them and restart from the frames rendered since the change.
+    since_change = []
+    frames = _phantom_frames(ctx, {"history_mode": "1", "history_length": "8"}, 14,
+                             change_at=10, change={"history_length": 3})
+    for frame, current, screen in frames:
+        if frame < 10:
+            continue
+        since_change.insert(0, current[..., :3])
+        recent = since_change[:3]
+        weights = 1.0 / np.arange(1, len(recent) + 1)
+        expected = np.tensordot(weights / weights.sum(), np.stack(recent), axes=1)
+        diff = np.abs(screen[..., :3].astype("f8") - _to_u8(expected))
+        assert diff.max() <= 1, f"frame {frame}: blend after changing N off by {diff.max()}"
 
 
 def test_moving_scene_exponential_average(ctx):

@@ -1,11 +1,14 @@
 // Phantom history, step 1: copy this frame into tile (iFrame % history_length) of the
 // `history` atlas (HISTORY_TILES_X x HISTORY_TILES_Y tiles, each the output size).
 // The pass runs with clear = false and discards every other tile, so older frames stay.
+// Alpha holds a frame stamp (see historyStamp) so the blend can tell a tile's frame.
+#include "phantom_stamp.glsl"
+
 void main() {
     ivec2 tileSize = textureSize(current, 0);
     ivec2 texel = ivec2(gl_FragCoord.xy);
     ivec2 tile = texel / tileSize;
     int slot = iFrame % history_length;
     if (tile != ivec2(slot % HISTORY_TILES_X, slot / HISTORY_TILES_X)) discard;
-    fragColor = texelFetch(current, texel - tile * tileSize, 0);
+    fragColor = vec4(texelFetch(current, texel - tile * tileSize, 0).rgb, historyStamp(iFrame));
 }
