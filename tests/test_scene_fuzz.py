@@ -83,3 +83,59 @@ def test_random_bytes_load_or_raise_scene_error(data):
         load_scene(path)
     except SceneError:
         pass
+
+
+BASE = {
+    "title": "t", "size": [16, 8], "frames": 2,
+    "camera": {"position": [0, 1, 3], "target": [0, 0, 0], "fov": 40,
+               "keyframes": [{"time": 0, "position": [0, 1, 3], "target": [0, 0, 0]},
+                             {"time": 1, "position": [1, 1, 3], "target": [0, 0, 0]}]},
+    "params": {"k": {"default": 0.5, "range": [0, 1], "doc": "d"}, "sun": {"default": [0, 1, 0]},
+               "n": {"default": 2, "type": "int"}},
+    "presets": {"p": {"k": 0.25, "n": 1}},
+    "targets": [{"name": "t", "format": "rgba16f", "ping_pong": True, "scale": 0.5},
+                {"name": "vol", "kind": "3d", "size": [4, 4, 4], "format": "r32f"}],
+    "passes": [{"kind": "compute", "program": "p.glsl", "writes": "vol", "when": "once"},
+               {"kind": "fullscreen", "program": "p.glsl", "reads": ["t", "vol"], "writes": "t"},
+               {"kind": "mesh", "vertex": "p.glsl", "fragment": "p.glsl", "reads": {"src": "t"},
+                "mesh": {"generator": "plane", "size": [2, 2], "segments": [4, 4]}, "clear": False}],
+}
+DELETE = object()
+
+
+def _paths(node, prefix=()):
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, prefix + (i,))
+
+
+def test_base_document_is_valid():
+    scene = _parse(BASE, FOLDER / "fuzz.toml", "fuzz.toml", ())
+    assert [p.kind for p in scene.passes] == ["compute", "fullscreen", "mesh"]
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.data())
+def test_one_mutation_of_a_valid_scene_loads_or_raises_scene_error(data):
+    import copy
+
+    doc = copy.deepcopy(BASE)
+    path = data.draw(st.sampled_from([p for p in _paths(doc) if p]))
+    value = data.draw(values | st.just(DELETE))
+    parent = doc
+    for key in path[:-1]:
+        parent = parent[key]
+    if value is DELETE:
+        del parent[path[-1]]
+    else:
+        parent[path[-1]] = value
+    try:
+        scene = _parse(doc, FOLDER / "fuzz.toml", "fuzz.toml", ())
+    except SceneError as err:
+        assert str(err).startswith("fuzz.toml")
+    else:
+        assert isinstance(scene, Scene)
