@@ -1,7 +1,7 @@
 """`shaderlab live`: the scene in a glfw window, with hot reload and mouse/keyboard control.
 
 Keys: Space pause, Left/Right step one frame while paused, R reset time,
-S screenshot PNG, Esc quit. The mouse drives iMouse (Shadertoy convention) and
+S screenshot PNG, Tab parameter panel, Esc quit. The mouse drives iMouse (Shadertoy convention) and
 a left drag orbits the camera of scenes that have one; the wheel zooms.
 The scene renders into its own `screen` target exactly as headless; the
 window shows that texture, so a screenshot equals the headless frame.
@@ -33,7 +33,8 @@ void main() { color = texture(image, vUV); }
 
 
 class LiveApp:
-    def __init__(self, options: Options, fixed_fps: float | None = None, visible: bool = True):
+    def __init__(self, options: Options, fixed_fps: float | None = None, visible: bool = True,
+                 panel: bool = True, show_panel: bool = False):
         from ._scene import find_scene, load_scene
 
         scene = load_scene(find_scene(options.scene), tuple(options.include_dirs))
@@ -63,6 +64,18 @@ class LiveApp:
         glfw.set_cursor_pos_callback(self.window.handle, self._on_cursor)
         glfw.set_scroll_callback(self.window.handle, self._on_scroll)
         self._drag_from = None
+        self.panel = self._attach_panel(show_panel) if panel else None
+
+    def _attach_panel(self, show: bool):
+        """The ImGui parameter panel (Tab toggles it); None, with a note, without the `panel` extra."""
+        from ._errors import UsageError
+        from ._panel import Panel
+
+        try:
+            return Panel(self, visible=show)
+        except UsageError as err:
+            print(f"note: {err}", file=sys.stderr)
+            return None
 
     # ---------------------------------------------------------------- input
 
@@ -193,12 +206,14 @@ class LiveApp:
         return 0
 
     def close(self) -> None:
+        if self.panel is not None:
+            self.panel.close()
         self.session.close()
         self.window.close()
 
 
 def run_live(options: Options, frames=None, screenshot=None, fixed_fps=None) -> int:
-    app = LiveApp(options, fixed_fps)
+    app = LiveApp(options, fixed_fps, show_panel=frames is None)
     try:
         return app.run(frames, screenshot)
     except KeyboardInterrupt:
