@@ -194,6 +194,23 @@ def test_sphere_trace_covers_the_analytic_projection(ctx):
     assert np.all(cosine > 0.9999)
 
 
+def test_soft_shadow_against_the_penumbra_of_a_sphere(ctx):
+    r = render(ctx, SCENES / "soft_shadow.toml")
+    x, shade = r.read("shadow", as_float=True)[0, :, :2].astype("f8").T
+    r.release()
+    # The estimate iq's shadow converges to: min over the ray of k * (distance to the sphere) / t.
+    t = np.linspace(0.01, 10.0, 200001)
+    clearance = np.sqrt(x[:, None] ** 2 + (t[None, :] - 2.0) ** 2) - 0.5
+    penumbra = np.clip(np.min(8.0 * clearance / t[None, :], axis=1), 0.0, 1.0)
+    assert np.all(shade[x < 0.5] == 0.0)                     # the ray hits the sphere: umbra
+    assert np.all(shade[x > 0.5 + 2.0 / 8.0 * 1.1] == 1.0)  # clearance > t / k all along: lit
+    # iq's closest-approach estimate between two samples is a lower bound on the true clearance,
+    # so the penumbra is never lighter than the exact one and (measured) at most ~0.075 darker.
+    assert np.all(shade <= penumbra + 1e-3)
+    assert np.all(shade >= penumbra - 0.1)
+    assert np.all(np.diff(shade) >= -1e-6)                  # lighter the further the ray passes
+
+
 # ------------------------------------------------------------------ phantom history
 
 PHANTOM_SIZE = (64, 48)

@@ -1,5 +1,6 @@
 // Phantom history, step 1: copy this frame into tile (iFrame % history_length) of the
-// `history` atlas (HISTORY_TILES_X x HISTORY_TILES_Y tiles, each the output size).
+// `history` atlas (HISTORY_TILES_X tiles per row, each the output size; the scene sizes the
+// atlas to hold 16).
 // The pass runs with clear = false and discards every other tile, so older frames stay.
 // Alpha holds a frame stamp (see historyStamp) so the blend can tell a tile's frame.
 #include "phantom_stamp.glsl"
