@@ -46,6 +46,9 @@ vec2 relief_parallax_uv(sampler2D height_map, vec2 uv, vec3 view_ts, float depth
 float relief_self_shadow(sampler2D height_map, vec2 uv, float hit_depth, vec3 light_ts, float depth_uv,
                          int steps, float softness) {
     if (light_ts.z <= 0.0) return 0.0;
+    // The search leaves hit_depth up to half a refined layer below the relief; starting there would
+    // let the point shadow itself, so start on the relief at uv.
+    hit_depth = min(hit_depth, relief_depth_at(height_map, uv));
     if (hit_depth <= 0.0) return 1.0;
     vec2 toward_light = light_ts.xy / light_ts.z * depth_uv;
     float occlusion = 0.0;
