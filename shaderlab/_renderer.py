@@ -190,6 +190,7 @@ class Renderer:
                 old.release()
         self._targets = new_targets
 
+        before = self._live_programs()
         new_programs: dict[int, _Program | None] = {}
         used_keys: set[tuple] = set()
         self.errors = {}
@@ -204,6 +205,7 @@ class Renderer:
                     if self.strict:
                         raise
                     self.errors[p.index] = str(err)
+                    # keep the last good program of this pass running (not cached: its sources are stale)
                     prog = self._programs.get(p.index)
                     if prog is not None and prog.key[:2] != key[:2]:
                         prog = None
@@ -212,8 +214,16 @@ class Renderer:
             new_programs[p.index] = prog
         for key in list(self._program_cache):
             if key not in used_keys:
-                self._program_cache.pop(key).release()
+                del self._program_cache[key]
         self._programs = new_programs
+        after = self._live_programs()
+        for ident, prog in before.items():
+            if ident not in after:
+                prog.release()
+
+    def _live_programs(self) -> dict[int, _Program]:
+        progs = list(self._program_cache.values()) + [p for p in self._programs.values() if p is not None]
+        return {id(p): p for p in progs}
 
     def _make_target(self, t: Target, size) -> _TargetGL:
         data = load_texture(t.file, t) if t.file is not None else None
@@ -390,12 +400,13 @@ class Renderer:
     def reload(self, changed: Iterable[Path]) -> list[str]:
         """Rebuild the programs, textures and meshes that read a changed file; return new errors."""
         changed = {Path(c).resolve() for c in changed}
+        file_errors: list[str] = []
         for name, tgl in list(self._targets.items()):
             if tgl.target.file is not None and tgl.target.file.resolve() in changed:
                 try:
                     new = self._make_target(tgl.target, None)
                 except (SceneError, RenderError) as err:
-                    self.errors[-1] = str(err)
+                    file_errors.append(str(err))
                     continue
                 tgl.release()
                 self._targets[name] = new
@@ -403,27 +414,14 @@ class Renderer:
             vbo, ibo, _ = self._meshes.pop(key)
             vbo.release(), ibo.release()
             for k in [k for k in self._program_cache if k[0] == "mesh"]:
-                self._program_cache.pop(k).release()
-        stale = [k for k, prog in self._program_cache.items() if prog.dependencies & changed]
-        for k in stale:
-            prog = self._program_cache.pop(k)
-            self._once_done = {d for d in self._once_done if d[0] != k}
-            self._retired = getattr(self, "_retired", [])
-            self._retired.append(prog)
-        # Build: a failed compile keeps the retired (last good) program for that pass.
-        previous = dict(self._programs)
+                del self._program_cache[k]  # rebuilt by _build with vertex arrays on the new buffers
+        for key in [k for k, prog in self._program_cache.items() if prog.dependencies & changed]:
+            del self._program_cache[key]  # recompiled by _build; the old one stays in use if that fails
+            self._once_done = {d for d in self._once_done if d[0] != key}
         self._build()
-        errors = []
-        for i, prog in self._programs.items():
-            if prog is None and previous.get(i) is not None and i in self.errors:
-                self._programs[i] = previous[i]
-                self._program_cache[previous[i].key] = previous[i]
-        for prog in getattr(self, "_retired", []):
-            if prog not in self._programs.values():
-                prog.release()
-        self._retired = []
-        errors = list(self.errors.values())
-        return errors
+        for i, text in enumerate(file_errors):
+            self.errors[-1 - i] = text  # a texture that failed to load keeps its last good contents
+        return list(self.errors.values())
 
     # ------------------------------------------------------------------ frames
 
@@ -586,7 +584,7 @@ class Renderer:
     def release(self) -> None:
         for t in self._targets.values():
             t.release()
-        for prog in self._program_cache.values():
+        for prog in self._live_programs().values():
             prog.release()
         for vbo, ibo, _ in self._meshes.values():
             vbo.release(), ibo.release()
