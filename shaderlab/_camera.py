@@ -10,7 +10,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from pyrr import Matrix44
 
 from ._scene import Camera, Keyframe
 
@@ -27,6 +26,8 @@ class CameraState:
     far: float
 
     def matrices(self, aspect: float) -> dict[str, np.ndarray]:
+        from pyrr import Matrix44  # imported here: scenes without a camera never need it
+
         view = Matrix44.look_at(np.array(self.position, "f4"), np.array(self.target, "f4"),
                                 np.array(self.up, "f4"), dtype="f4")
         projection = Matrix44.perspective_projection(self.fov, aspect, self.near, self.far, dtype="f4")
