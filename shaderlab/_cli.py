@@ -1,4 +1,4 @@
-"""The `shaderlab` command line: render, live, watch, list, info, check.
+"""The `shaderlab` command line: render, live, watch, list, info, check, sweep, gallery.
 
 Exit codes: 0 success, 1 render or compile error, 2 usage or scene error. A
 user error prints one clear message and no traceback (`--debug` shows it).
@@ -87,9 +87,14 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render headless to PNG, a frame sequence, an animation or .npy")
     scene_options(p)
-    p.add_argument("-o", "--output", default="out.png", help="out.png, frames/%%04d.png, .gif/.webp/.apng, .npy")
+    p.add_argument("-o", "--output", default="out.png",
+                   help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .npy")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--frames", type=_positive(int), help="number of frames (default: the scene's, usually 1)")
+    p.add_argument("--duration", type=_positive(float), metavar="SECONDS",
+                   help="render this many seconds at --fps (instead of --frames)")
+    p.add_argument("--jobs", type=_positive(int), default=1, metavar="N",
+                   help="render frames in N processes (stateless scenes; ping-pong scenes render in order)")
     p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--target", default="screen", help="the target to write (default: screen)")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
@@ -112,7 +117,37 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p = sub.add_parser("check", help="compile every program of a scene and report all errors")
     scene_options(p)
+
+    p = sub.add_parser("sweep", help="render a grid of parameter values into a labelled contact sheet")
+    scene_options(p)
+    p.add_argument("--vary", action="append", default=[], type=_vary, metavar="NAME=A:B:N|V1,V2,...",
+                   help="values of one parameter: N steps from A to B, or a list (vectors: ';' between values); "
+                        "the first --vary runs along the columns, the others down the rows")
+    p.add_argument("-o", "--output", default="sweep.png", help="the contact sheet (.png or .jpg)")
+    p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
+    p.add_argument("--frames", type=_positive(int), help="frames per cell (default: the scene's)")
+    p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="render cells in N processes")
+    p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+
+    p = sub.add_parser("gallery", help="render every scene and preset to PNG with a Markdown and HTML index")
+    p.add_argument("scenes", metavar="SCENE", nargs="*", help="only these scenes (default: all of `shaderlab list`)")
+    p.add_argument("-o", "--output", default="gallery", metavar="DIR", help="the folder to write (default: gallery)")
+    p.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's, at most 256 wide)")
+    p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+    p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+    p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
+                   help="give up (exit 1) when the command runs longer than this")
     return parser
+
+
+def _vary(text: str):
+    from ._sweep import parse_vary
+
+    try:
+        return parse_vary(text)
+    except UsageError as err:
+        raise argparse.ArgumentTypeError(str(err).removeprefix(f"--vary {text}: ")) from None
 
 
 def _options(args):
@@ -159,6 +194,16 @@ def cmd_render(args) -> int:
     from ._session import load
 
     scene, params = load(_options(args))
+    fps = args.fps or scene.fps
+    if args.duration is not None and args.frames is not None:
+        raise UsageError("render: give --frames or --duration, not both")
+    if args.duration is not None or args.jobs > 1 or spec.is_video:
+        from ._video import frame_count, render_clip
+
+        frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or scene.frames
+        render_clip(_options(args), spec, size=args.size, start=args.time, frames=frames, fps=fps,
+                    target=args.target, jobs=args.jobs, progress=args.progress)
+        return 0
     ctx = headless_context()
     render_to(ctx, scene, params, spec, size=args.size, start=args.time, frames=args.frames or scene.frames,
               fps=args.fps or scene.fps, target=args.target, include_dirs=args.include_dirs,
@@ -282,8 +327,35 @@ def cmd_check(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from ._output import parse_output
+    from ._sweep import run_sweep
+
+    spec = parse_output(args.output)
+    if spec.suffix not in (".png", ".jpg", ".jpeg") or spec.is_sequence:
+        raise UsageError(f"-o {args.output}: a contact sheet is a .png or .jpg image")
+    run_sweep(_options(args), args.vary, spec.path, time=args.time, frames=args.frames, jobs=args.jobs,
+              progress=args.progress)
+    return 0
+
+
+def cmd_gallery(args) -> int:
+    from ._gallery import build_gallery
+
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {args.output}: exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    entries = build_gallery(out, args.scenes or None, size=args.size, time=args.time,
+                            include_dirs=args.include_dirs, progress=args.progress)
+    failed = [e for e in entries if e.error]
+    print(f"wrote {len(entries) - len(failed)} image(s), {out / 'index.md'} and {out / 'index.html'}"
+          + (f"; {len(failed)} failed" if failed else ""), file=sys.stderr)
+    return 1 if failed else 0
+
+
 COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "list": cmd_list,
-            "info": cmd_info, "check": cmd_check}
+            "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery}
 
 
 def main(argv: list[str] | None = None) -> int:

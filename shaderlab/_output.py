@@ -23,7 +23,8 @@ __all__ = ["OutputSpec", "parse_output", "atomic_write", "write_png", "write_npy
            "write_animation", "Progress", "ANIMATION_SUFFIXES"]
 
 ANIMATION_SUFFIXES = (".gif", ".webp", ".apng")
-IMAGE_SUFFIXES = (".png", ".npy", ".jpg", ".jpeg", ".bmp", ".tga") + ANIMATION_SUFFIXES
+VIDEO_SUFFIXES = (".mp4",)  # written by shaderlab._video (the `video` extra)
+IMAGE_SUFFIXES = (".png", ".npy", ".jpg", ".jpeg", ".bmp", ".tga") + ANIMATION_SUFFIXES + VIDEO_SUFFIXES
 _PATTERN = re.compile(r"%0?\d*d")
 
 
@@ -34,6 +35,7 @@ class OutputSpec:
         self.is_sequence = bool(_PATTERN.search(path.name))
         self.is_animation = self.suffix in ANIMATION_SUFFIXES
         self.is_npy = self.suffix == ".npy"
+        self.is_video = self.suffix in VIDEO_SUFFIXES
 
     def frame_path(self, i: int) -> Path:
         return self.path.with_name(self.path.name % i)
@@ -45,7 +47,7 @@ def parse_output(text: str) -> OutputSpec:
     if spec.suffix not in IMAGE_SUFFIXES:
         raise UsageError(f"-o {text}: unknown output type '{spec.suffix or '(none)'}'; expected one of: "
                          f"{', '.join(IMAGE_SUFFIXES)} (or a pattern like frames/%04d.png)")
-    if spec.is_sequence and (spec.is_animation or spec.is_npy):
+    if spec.is_sequence and (spec.is_animation or spec.is_npy or spec.is_video):
         raise UsageError(f"-o {text}: a %d pattern is for PNG frame sequences")
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():

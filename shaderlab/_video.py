@@ -1,0 +1,258 @@
+"""Animation export: `render --duration/--jobs`, MP4 through imageio-ffmpeg, parallel frame rendering.
+
+Frame i is at `start + i / fps` with iFrame = i, as in every offline render, so
+a clip rendered by one process or by several is the same clip. A scene that
+keeps state from frame to frame (a ping-pong target, or a target read before
+the pass that writes it) renders its frames in order in this process; a
+stateless one may render in N worker processes, each with its own headless EGL
+context ('spawn' start method: an EGL context does not survive fork).
+
+Encoding overlaps rendering: PNG sequences use `SequenceWriter` (a worker
+thread); MP4 frames go to ffmpeg, a separate process, through a queue and a
+feeder thread. The ffmpeg binary comes with imageio-ffmpeg (the `video` extra).
+"""
+from __future__ import annotations
+
+import math
+import queue
+import sys
+import threading
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from ._errors import RenderError, ShaderlabError, UsageError
+from ._output import OutputSpec, Progress, SequenceWriter, atomic_write, write_animation, write_npy, write_png
+
+__all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "is_stateful", "frame_count", "render_clip"]
+
+VIDEO_EXTRA_MESSAGE = "writing .mp4 needs imageio-ffmpeg (it brings its own ffmpeg): pip install 'shaderlab[video]'"
+
+
+def require_ffmpeg():
+    """Return the imageio_ffmpeg module, or raise UsageError naming the `video` extra."""
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise UsageError(VIDEO_EXTRA_MESSAGE) from None
+    return imageio_ffmpeg
+
+
+def frame_count(duration: float, fps: float) -> int:
+    """Frames in a clip of `duration` seconds: the frame times start, start + 1/fps, ... stay below the end."""
+    return max(1, math.ceil(duration * fps - 1e-9))
+
+
+def is_stateful(scene) -> bool:
+    """True when a frame depends on the previous one, so frames must be rendered in order."""
+    if any(t.ping_pong for t in scene.targets.values()):
+        return True
+    written_by = {}
+    for p in scene.passes:
+        if p.when != "once":
+            for w in p.writes:
+                written_by.setdefault(w, []).append(p.index)
+    # A target read by a pass that runs before (or is) its every-frame writer carries last frame's pixels.
+    return any(q >= p.index for p in scene.passes for _, t in p.reads for q in written_by.get(t, ()))
+
+
+class VideoWriter:
+    """H.264 MP4 (yuv420p, plays everywhere) through imageio-ffmpeg; frames are fed from a worker thread.
+
+    Odd sizes are padded by one edge row/column, since yuv420p needs even sizes.
+    The file appears only when `close()` succeeds (atomic move of a temporary).
+    """
+
+    def __init__(self, path: Path, fps: float, size: tuple[int, int], depth: int = 8):
+        ffmpeg = require_ffmpeg()
+        self.path = Path(path)
+        self.size = size
+        self.padded = (size[0] + size[0] % 2, size[1] + size[1] % 2)
+        self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
+        self.error: BaseException | None = None
+        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self._frames = ffmpeg.write_frames(str(self.tmp), self.padded, fps=fps, codec="libx264",
+                                           pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=8,
+                                           macro_block_size=1, ffmpeg_log_level="error")
+        self._frames.send(None)
+        self.thread = threading.Thread(target=self._run, name="mp4-writer", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while True:
+            image = self.queue.get()
+            if image is None:
+                return
+            if self.error is None:
+                try:
+                    self._frames.send(image)
+                except BaseException as err:
+                    self.error = err
+
+    def put(self, index: int, image: np.ndarray) -> None:
+        if self.error is not None:
+            raise RenderError(f"cannot write {self.path}: {self.error}")
+        rgb = np.ascontiguousarray(image[..., :3])
+        pad_y, pad_x = self.padded[1] - rgb.shape[0], self.padded[0] - rgb.shape[1]
+        if pad_x or pad_y:
+            rgb = np.pad(rgb, ((0, pad_y), (0, pad_x), (0, 0)), mode="edge")
+        self.queue.put(rgb)
+
+    def close(self, keep: bool = True) -> None:
+        self.queue.put(None)
+        self.thread.join()
+        try:
+            self._frames.close()
+        except BaseException as err:
+            self.error = self.error or err
+        if keep and self.error is None:
+            try:
+                atomic_write(self.path, lambda tmp: Path(self.tmp).replace(tmp))
+            except OSError as err:
+                self.error = err
+        if Path(self.tmp).exists():
+            Path(self.tmp).unlink()
+        if keep and self.error is not None:
+            raise RenderError(f"cannot write {self.path}: {self.error}")
+
+
+class _Sink:
+    """Where the frames of one output go, in frame order."""
+
+    def __init__(self, spec: OutputSpec, fps: float, size: tuple[int, int], target: str):
+        self.spec, self.fps = spec, fps
+        self.images: list[np.ndarray] = []
+        self.last: np.ndarray | None = None
+        self.writer = None
+        if spec.is_sequence:
+            self.writer = SequenceWriter(spec)
+        elif spec.is_video:
+            self.writer = VideoWriter(spec.path, fps, size)
+
+    def put(self, index: int, image: np.ndarray) -> None:
+        if self.writer is not None:
+            self.writer.put(index, _rgba8(image))
+        elif self.spec.is_animation:
+            self.images.append(_rgba8(image))
+        else:
+            self.last = image
+
+    def close(self, ok: bool) -> None:
+        if isinstance(self.writer, VideoWriter):
+            self.writer.close(keep=ok)
+        elif self.writer is not None:
+            self.writer.close()
+        if not ok:
+            return
+        if self.spec.is_animation:
+            write_animation(self.spec.path, self.images, self.fps)
+        elif self.writer is None and self.last is not None:
+            if self.spec.is_npy:
+                write_npy(self.spec.path, self.last)
+            else:
+                write_png(self.spec.path, _rgba8(self.last))
+
+
+def _rgba8(image: np.ndarray) -> np.ndarray:
+    if image.dtype != np.uint8:
+        image = np.clip(np.rint(image * 255.0), 0, 255).astype("u1")
+    return image
+
+
+# ------------------------------------------------------------------ workers (one headless context each)
+
+_worker: dict[str, Any] = {}
+
+
+def _worker_init(options, size, target, as_float, start, fps) -> None:
+    from ._context import headless_context
+    from ._renderer import Renderer
+    from ._session import load
+
+    try:
+        scene, params = load(options)
+        _worker["renderer"] = Renderer(headless_context(), scene, size, include_dirs=options.include_dirs,
+                                       defines=options.defines, params=params, strict=True)
+    except ShaderlabError as err:
+        _worker["error"] = str(err)
+    _worker.update(target=target, as_float=as_float, start=start, fps=fps)
+
+
+def _worker_frame(index: int):
+    from ._render import _inputs
+
+    if "error" in _worker:
+        return index, None, _worker["error"]
+    try:
+        renderer = _worker["renderer"]
+        renderer.render(_inputs(_worker["start"], _worker["fps"], index))
+        return index, renderer.read(_worker["target"], as_float=_worker["as_float"]), None
+    except ShaderlabError as err:
+        return index, None, str(err)
+
+
+def _parallel_frames(options, size, target, as_float, start, fps, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
+    """Frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    spawn = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=spawn, initializer=_worker_init,
+                             initargs=(options, size, target, as_float, start, fps)) as pool:
+        pending = []
+        submitted = 0
+        try:
+            for _ in range(frames):
+                while submitted < frames and len(pending) < 2 * jobs:
+                    pending.append(pool.submit(_worker_frame, submitted))
+                    submitted += 1
+                index, image, error = pending.pop(0).result()
+                if error is not None:
+                    raise RenderError(error)
+                yield index, image
+        finally:
+            for future in pending:
+                future.cancel()
+
+
+def render_clip(options, spec: OutputSpec, *, size=None, start: float = 0.0, frames: int = 1, fps: float = 60.0,
+                target: str = "screen", jobs: int = 1, progress: bool | None = None, ctx=None) -> int:
+    """Render `frames` fixed-step frames of the scene into `spec`; return the number of processes used."""
+    from ._context import headless_context
+    from ._render import render_frames
+    from ._renderer import Renderer
+    from ._session import load
+
+    if spec.is_video:
+        require_ffmpeg()
+    scene, params = load(options)
+    ctx = ctx or headless_context()
+    # Built here in every case: a compile error or an unknown --target fails once, before any worker starts.
+    renderer = Renderer(ctx, scene, size, include_dirs=options.include_dirs, defines=options.defines,
+                        params=params, strict=True)
+    renderer.read(target)
+    as_float = spec.is_npy
+    if jobs > 1 and is_stateful(scene):
+        print(f"note: '{scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
+              "in one process", file=sys.stderr)
+        jobs = 1
+    jobs = min(jobs, frames)
+    sink = _Sink(spec, fps, renderer.size, target)
+    bar = Progress(frames, "render", progress)
+    ok = False
+    try:
+        if jobs > 1:
+            renderer.release()
+            stream = _parallel_frames(options, size, target, as_float, start, fps, frames, jobs)
+        else:
+            stream = ((i, renderer.read(target, as_float=as_float)) for i in render_frames(renderer, frames, fps, start))
+        for i, image in stream:
+            sink.put(i, image)
+            bar.update(i + 1)
+        ok = True
+    finally:
+        sink.close(ok)
+        if jobs <= 1:
+            renderer.release()
+    return jobs
