@@ -393,3 +393,46 @@ def test_reference_images(ctx, regen, scene, sets, preset, time):
     assert_image_reasonable(image)
     name = scene + (f"_{preset}" if preset else "") + (f"_t{time:g}" if time else "")
     assert_matches_reference(image, name, regen, mean_tol=1.0, max_tol=48)
+
+
+# --------------------------------------------------------------------------- cube-map sky
+
+# OpenGL 4.5 core spec, table 8.19: major axis -> (face, sc, tc, ma)
+_CUBE_TABLE = {
+    ("x", True): ("px", lambda d: (-d[2], -d[1])), ("x", False): ("nx", lambda d: (d[2], -d[1])),
+    ("y", True): ("py", lambda d: (d[0], d[2])), ("y", False): ("ny", lambda d: (d[0], -d[2])),
+    ("z", True): ("pz", lambda d: (d[0], -d[1])), ("z", False): ("nz", lambda d: (-d[0], -d[1])),
+}
+
+
+@pytest.mark.parametrize("target, up", [("1,0.3,0.6", "0,1,0"), ("-1,-0.2,0.4", "0,1,0"), ("0.4,0.1,-1", "0,1,0"),
+                                        ("0.3,1,0.2", "0,0,-1"), ("0.2,-1,0.3", "0,0,1"), ("-0.3,0.2,1", "0,1,0")])
+def test_cubemap_sky_follows_the_opengl_face_table(ctx, target, up):
+    """Each pixel shows the face texel that GL's cube-map table picks for its view ray (face images
+    read from the files, row 0 at the top). Pixels within 0.08 of a quadrant or face edge are skipped."""
+    from PIL import Image
+
+    faces = {f: np.asarray(Image.open(TEST_SCENES / "cubemap" / f"{f}.png").convert("RGB"))
+             for f in ("px", "nx", "py", "ny", "pz", "nz")}
+    image = _gl_rows(render(ctx, TEST_SCENES / "cubemap_sky.toml", size=(48, 48),
+                            camera=[f"target={target}", f"up={up}"]).read("screen"))
+    forward = np.array([float(c) for c in target.split(",")])
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [float(c) for c in up.split(",")])
+    right /= np.linalg.norm(right)
+    upward = np.cross(right, forward)
+    checked = 0
+    for y in range(0, 48, 3):
+        for x in range(0, 48, 3):
+            ndc = (np.array([x, y]) + 0.5) / 48 * 2 - 1  # fov 90: tan(45 deg) = 1
+            d = forward + ndc[0] * right + ndc[1] * upward
+            axis = int(np.argmax(np.abs(d)))
+            face, sc_tc = _CUBE_TABLE[("xyz"[axis], d[axis] > 0)]
+            s, t = (np.array(sc_tc(d)) / abs(d[axis]) + 1) / 2
+            second = np.sort(np.abs(d))[-2] / abs(d[axis])
+            if min(abs(s - 0.5), abs(t - 0.5), 1 - second) < 0.08:
+                continue
+            expected = faces[face][min(int(t * 4), 3), min(int(s * 4), 3)]
+            assert np.abs(image[y, x, :3].astype(int) - expected.astype(int)).max() <= 1, (x, y, face, s, t)
+            checked += 1
+    assert checked > 100

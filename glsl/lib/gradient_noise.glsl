@@ -2,7 +2,9 @@
 // (unity_gradientNoise_dir / unity_gradientNoise / Unity_GradientNoise_float), plus octave layering.
 // No #version, no main.
 
-// HLSL's x % y (fmod: the result has the sign of x, unlike GLSL mod); y > 0.
+// HLSL's x % y (fmod: the result has the sign of x, unlike GLSL mod); y > 0. On the integer lattice
+// points the hash sees, GLSL mod would give the same gradients ((34x + 1) x is never negative for an
+// integer x, and the polynomial commutes with the modulus); fmod follows the node's definition literally.
 // The two corrections make it exact for integer-valued x, where x / y may be rounded across a whole number.
 float unity_fmod(float x, float y) {
     float r = x - y * trunc(x / y);
