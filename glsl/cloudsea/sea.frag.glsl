@@ -27,7 +27,8 @@ void main() {
     // Tangent frame of the plane: u along +x, v along +z, normal +y.
     vec3 view_ts = vec3(to_eye.x, to_eye.z, to_eye.y);
     vec3 sun_ts = vec3(sun.x, sun.z, sun.y);
-    bool relief_on = rpm && !(compare_split && gl_FragCoord.x < 0.5 * iResolution.x);
+    // Seen from below (a live orbit under the sea) the relief is not defined.
+    bool relief_on = rpm && view_ts.z > 0.0 && !(compare_split && gl_FragCoord.x < 0.5 * iResolution.x);
 
     vec2 uv = vUV;
     float shadow = 1.0;

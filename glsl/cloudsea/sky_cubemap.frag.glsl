@@ -3,6 +3,7 @@
 // (spec table 8.19), with each image's first row at its top as cube-map face files are drawn.
 #include "lib/camera.glsl"
 
+// dir: world view direction (any length); returns the colour of the face texel it points at.
 vec3 cube_face_sample(vec3 dir) {
     vec3 a = abs(dir);
     vec2 sc_tc;

@@ -12,6 +12,7 @@
 in vec3 vWorldPos;
 in vec2 vUV;
 
+// World-space unit normal of the terrain at uv (central differences of the baked height map).
 vec3 terrain_normal(vec2 uv) {
     vec2 texel = 1.0 / vec2(textureSize(terrain, 0));
     float du = texture(terrain, uv + vec2(texel.x, 0.0)).r - texture(terrain, uv - vec2(texel.x, 0.0)).r;

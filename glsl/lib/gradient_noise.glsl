@@ -13,6 +13,7 @@ float unity_fmod(float x, float y) {
     return r;
 }
 
+// Component-wise unity_fmod.
 vec2 unity_fmod(vec2 x, float y) { return vec2(unity_fmod(x.x, y), unity_fmod(x.y, y)); }
 
 // Pseudo-random unit gradient for the lattice point p (integer-valued), Unity's permutation polynomial.
