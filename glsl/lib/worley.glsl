@@ -3,9 +3,12 @@
 // Conventions: p is a texture coordinate with period 1 on every axis; `cells` is the number of
 // cells (one feature point each) per period; `salt` selects an independent set of feature points.
 
+// Lattice cell wrapped into [0, cells) per axis (GLSL's % is undefined for negative operands).
+ivec3 wrapCell(ivec3 cell, int cells) { return cell - cells * ivec3(floor(vec3(cell) / float(cells))); }
+
 // Feature point of lattice cell `cell` (wrapped into [0, cells)) as an offset in [0, 1)^3 within the cell.
 vec3 worleyFeatureOffset(ivec3 cell, int cells, uint salt) {
-    ivec3 c = ((cell % cells) + cells) % cells;
+    ivec3 c = wrapCell(cell, cells);
     uint index = uint(c.x + cells * (c.y + cells * c.z));
     uint base = hash_u32(salt * 0x9E3779B9u + uint(cells)) + 3u * index;
     return vec3(hash_to_unit(base), hash_to_unit(base + 1u), hash_to_unit(base + 2u));
@@ -40,7 +43,7 @@ float worleyFbm(vec3 p, int cells, uint salt) {
 
 // Unit gradient of a tileable lattice point (wrapped into [0, cells)).
 vec3 gradientAt(ivec3 cell, int cells, uint salt) {
-    ivec3 c = ((cell % cells) + cells) % cells;
+    ivec3 c = wrapCell(cell, cells);
     uint h = hash_u32(salt * 0x85EBCA6Bu + uint(c.x + cells * (c.y + cells * c.z)));
     float z = hash_to_unit(h) * 2.0 - 1.0;
     float a = hash_to_unit(h ^ 0x5bd1e995u) * 6.28318530718;
