@@ -111,6 +111,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--time", type=_finite, default=0.0)
     p.add_argument("--interval", type=_positive(float), default=0.05, help="polling interval in seconds")
 
+    p = sub.add_parser("bench", help="milliseconds per frame of a scene (median, min, max)")
+    scene_options(p)
+    p.add_argument("--frames", type=_positive(int), default=30, help="timed frames (default 30)")
+    p.add_argument("--warmup", type=int, default=3, help="untimed frames first (default 3)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
     sub.add_parser("list", help="list the scenes")
     p = sub.add_parser("info", help="passes, targets and parameters of a scene")
     p.add_argument("scene", metavar="SCENE")
@@ -249,6 +255,30 @@ def cmd_live(args) -> int:
     return run_live(_options(args), frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
 
 
+def cmd_bench(args) -> int:
+    import json
+
+    from ._bench import bench_renderer, summary
+    from ._context import headless_context
+    from ._renderer import Renderer
+    from ._session import load
+
+    if args.warmup < 0:
+        raise UsageError(f"--warmup: expected 0 or more frames, found {args.warmup}")
+    scene, params = load(_options(args))
+    ctx = headless_context()
+    renderer = Renderer(ctx, scene, args.size, include_dirs=args.include_dirs, defines=args.defines,
+                        params=params, strict=True)
+    result = summary(bench_renderer(renderer, args.frames, args.warmup, scene.fps))
+    result.update(scene=scene.name, size="x".join(map(str, renderer.size)), renderer=ctx.info["GL_RENDERER"])
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"{scene.name} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
+              f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})")
+    return 0
+
+
 def cmd_list(args) -> int:
     from ._scene import list_scenes, load_scene
 
@@ -354,7 +384,7 @@ def cmd_gallery(args) -> int:
     return 1 if failed else 0
 
 
-COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "list": cmd_list,
+COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "bench": cmd_bench, "list": cmd_list,
             "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery}
 
 

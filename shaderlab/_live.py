@@ -40,7 +40,10 @@ class LiveApp:
         scene = load_scene(find_scene(options.scene), tuple(options.include_dirs))
         size = options.size or scene.size
         options.size = size
-        self.window = Window(f"shaderlab - {scene.title}", size, visible=visible)
+        # With the panel shown, a small scene gets a window scaled up by a whole factor, so the panel
+        # leaves room to see the picture (the render keeps its size; the blit scales it).
+        scale = max(1, min(720 // max(size), 1600 // size[0])) if show_panel else 1
+        self.window = Window(f"shaderlab - {scene.title}", (size[0] * scale, size[1] * scale), visible=visible)
         glfw = self.window.glfw
         self.glfw = glfw
         ctx = self.window.ctx

@@ -81,6 +81,7 @@ class _TargetGL:
         if target.kind == "2d":
             self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
         self.front_index = 0
+        self.read_buffer: bytearray | None = None
 
     def with_depth(self, ctx):
         """Framebuffers that also have a depth buffer (made on first use by a mesh pass)."""
@@ -568,6 +569,14 @@ class Renderer:
             pad[..., -1] = 1.0
             data = np.concatenate([data, pad], axis=-1)
         return np.ascontiguousarray(data)
+
+    def read_raw(self, name: str = "screen") -> bytes:
+        """The target's texels as bytes in GL order (bottom row first): the cheapest readback."""
+        tgl = self._targets[name]
+        if tgl.read_buffer is None:
+            tgl.read_buffer = bytearray(len(tgl.front.read()))
+        tgl.front.read_into(tgl.read_buffer)
+        return tgl.read_buffer
 
     def read_3d(self, name: str) -> np.ndarray:
         """A 3D target as float32 (nz, ny, nx, c)."""
