@@ -8,9 +8,27 @@
 #ifndef SEA_SIZE
 #define SEA_SIZE 40.0
 #endif
+// SEA_SEGMENTS: grid cells per side of the generator's plane, for the wireframe view (Fig. 1).
+#ifndef SEA_SEGMENTS
+#define SEA_SEGMENTS 224.0
+#endif
 
 in vec3 vWorldPos;
 in vec2 vUV;
+
+// 1 on the edges of the generator's triangles (cell edges and the b-c diagonal of each cell), else 0;
+// about one pixel wide, faded out where the cells get too small to tell apart.
+float grid_wire(vec2 uv) {
+    vec2 cell = uv * SEA_SEGMENTS;
+    vec2 f = fract(cell);
+    vec2 width = fwidth(cell);
+    float edge_u = min(f.x, 1.0 - f.x) / max(width.x, 1e-6);
+    float edge_v = min(f.y, 1.0 - f.y) / max(width.y, 1e-6);
+    float diagonal = abs(f.x + f.y - 1.0) / max(width.x + width.y, 1e-6);
+    // Where cells shrink below a few pixels the lines would merge into a flat tint: fade them out.
+    float legible = 1.0 - smoothstep(0.15, 0.4, max(width.x, width.y));
+    return legible * (1.0 - smoothstep(0.5, 1.0, min(min(edge_u, edge_v), diagonal)));
+}
 
 // Normal of the height field at uv, with `relief` world units of height per unit of h.
 vec3 sea_normal(vec2 uv, float relief) {
@@ -56,5 +74,8 @@ void main() {
     float distance_to_eye = length(vWorldPos - uCameraPos);
     float haze = 1.0 - exp(-distance_to_eye * fog_density);
     color = mix(color, sky_radiance(-to_eye, sun, zenith_color, horizon_color), haze);
-    fragColor = vec4(sky_tonemap(color, exposure), 1.0);
+    vec3 shown = sky_tonemap(color, exposure);
+    if (view_mode == 1) shown = vec3(h);
+    if (view_mode == 2) shown = mix(shown, vec3(0.1, 0.15, 0.3), 0.7 * grid_wire(vUV));
+    fragColor = vec4(shown, 1.0);
 }
