@@ -201,6 +201,7 @@ class Panel:
         self.preset: str | None = app.session.options.preset
         self.rect: tuple[int, int, int, int] | None = None  # last drawn panel, framebuffer pixels, row 0 at top
         self.last_copied: str | None = None
+        self.shown_error: str | None = None  # the error the panel shows (file:line: message), if any
         self.context = imgui.create_context()
         imgui.set_current_context(self.context)
         io = imgui.get_io()
@@ -327,8 +328,8 @@ class Panel:
         io.delta_time = max(app.frame_ms / 1000.0, 1.0 / 240.0) if app.frame_ms else 1.0 / 60.0
         imgui.new_frame()
         imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size(imgui.ImVec2(min(self.width, max(win_w - 16, 64)), max(min(win_h - 16, 520), 64)),
-                                   imgui.Cond_.first_use_ever)
+        # Height 0: ImGui fits the height to the contents on first use.
+        imgui.set_next_window_size(imgui.ImVec2(min(self.width, max(win_w - 16, 64)), 0), imgui.Cond_.first_use_ever)
         imgui.set_next_window_bg_alpha(0.85)
         imgui.begin(f"{self.scene.title}###shaderlab-panel")
         self._draw_contents()
@@ -361,6 +362,7 @@ class Panel:
             if imgui.button("defaults"):
                 self.apply_preset(None)
         errors = self.app.session.errors
+        self.shown_error = errors[-1] if errors else None
         if errors:
             imgui.separator()
             imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.45, 1.0), "last error:")

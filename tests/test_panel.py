@@ -7,6 +7,7 @@ every value is known without the program: round(255 * value).
 from __future__ import annotations
 
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -41,6 +42,12 @@ def expected(level, green, count, lit=True):
                                                                                              np.array([0, 0, 0, 1]))
 
 
+def show(app) -> None:
+    app.panel.visible = True
+    for _ in range(2):  # ImGui measures a new window's contents in its first frame, then fits its height
+        app.step()
+
+
 def outside_panel(app) -> tuple[int, int]:
     x, y, w, h = app.panel.rect
     return y + h + 5, x + w + 5  # (row, column) of a scene pixel right of and below the panel
@@ -51,6 +58,7 @@ def test_panel_changes_only_the_pixels_under_it(app, tmp_path):
     hidden = shot(app, tmp_path / "hidden.png")
     assert np.all(np.abs(hidden - expected(0.25, 0.5, 2)) <= 1)
     app.panel.toggle()
+    app.step()  # ImGui measures a new window's contents in its first frame, then fits its height
     shown = shot(app, tmp_path / "shown.png")
     x, y, w, h = app.panel.rect
     assert w > 100 and h > 100  # a real panel, not a speck
@@ -62,8 +70,7 @@ def test_panel_changes_only_the_pixels_under_it(app, tmp_path):
 
 
 def test_setting_values_through_the_panel_changes_the_uniforms(app, tmp_path):
-    app.panel.visible = True
-    app.step()
+    show(app)
     row, col = outside_panel(app)
     app.panel.set_value("level", 0.75)
     app.panel.set_value("tint", (0.2, 1.0, 0.1))
@@ -80,8 +87,7 @@ def test_setting_values_through_the_panel_changes_the_uniforms(app, tmp_path):
 def test_preset_selector_and_copy_as_set(app, tmp_path, capsys):
     from shaderlab._session import Options, load
 
-    app.panel.visible = True
-    app.step()
+    show(app)
     row, col = outside_panel(app)
     app.panel.apply_preset("bright")  # scene file: level = 1.0, count = 10
     image = shot(app, tmp_path / "preset.png")
@@ -101,7 +107,7 @@ def test_tab_toggles_and_input_over_the_panel_goes_to_imgui(app):
     glfw, panel, handle = app.glfw, app.panel, app.window.handle
     panel._on_key(handle, glfw.KEY_TAB, 0, glfw.PRESS, 0)
     assert panel.visible
-    app.step()
+    show(app)
     x, y, w, h = panel.rect
     panel._on_cursor(handle, x + w / 2, y + h / 2)
     app.step()  # ImGui learns that the mouse hovers its window
@@ -142,5 +148,12 @@ def test_panel_values_survive_a_hot_reload(tmp_path):
         assert "count" not in app.session.renderer.params
         assert app.session.renderer.params["level"] == 0.75  # the panel's value, not the new default
         assert np.all(np.abs(image[-1, -1] - expected(0.75, 0.5, 0)) <= 1)
+        # A bad save: the panel shows the compile error with its file and line; the values stay.
+        frag.write_text("void main() {\n    fragColor = vec4(no_such_name);\n}\n")
+        app.panel.visible = True
+        app.step()
+        assert app.panel.shown_error is not None
+        assert re.search(r"uniforms\.frag\.glsl:2\b.*no_such_name", app.panel.shown_error)
+        assert app.session.renderer.params["level"] == 0.75
     finally:
         app.close()
