@@ -28,6 +28,8 @@ ANIMATION_SUFFIXES = (".gif", ".webp", ".apng")
 VIDEO_SUFFIXES = (".mp4",)  # written by shaderlab._video (the `video` extra)
 IMAGE_SUFFIXES = (".png", ".npy", ".jpg", ".jpeg", ".bmp", ".tga") + ANIMATION_SUFFIXES + VIDEO_SUFFIXES
 _PATTERN = re.compile(r"%0?\d*d")
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
 
 
 class OutputSpec:
@@ -70,6 +72,7 @@ def atomic_write(path: Path, write) -> None:
     os.close(fd)
     try:
         write(Path(tmp))
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600 files; outputs get the usual permissions
         os.replace(tmp, path)
     except BaseException:
         try:

@@ -125,3 +125,43 @@ def test_watcher_rename_save_and_vanishing_file(tmp_path):
     assert w.poll() == set() and w.missing == {path.resolve()}
     save(path, "three")
     assert w.poll() == {path.resolve()} and w.missing == set()
+
+
+def test_watch_command_rewrites_image_on_save(tmp_path):
+    """`shaderlab watch` end to end: a save re-renders the PNG; a broken save keeps the old one."""
+    import subprocess
+    import sys
+    import time
+
+    from PIL import Image
+
+    shader = tmp_path / "s.glsl"
+    out = tmp_path / "out.png"
+    text = "void mainImage(out vec4 c, in vec2 p) {{ c = vec4({v}, 0.0, 0.0, 1.0); }}\n"
+    shader.write_text(text.format(v="1.0"))
+    proc = subprocess.Popen([sys.executable, "-m", "shaderlab", "watch", str(shader), "--size", "4x4", "-o", str(out)],
+                            stderr=subprocess.PIPE, text=True)
+
+    def wait_for(predicate, timeout=30.0):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            try:
+                if predicate():
+                    return True
+            except (OSError, SyntaxError):
+                pass
+            time.sleep(0.02)
+        return False
+
+    red = lambda: int(np.asarray(Image.open(out))[0, 0, 0])  # noqa: E731
+    try:
+        assert wait_for(lambda: out.exists() and red() == 255)
+        shader.write_text(text.format(v="0.0 +"))
+        time.sleep(0.5)
+        assert red() == 255  # broken save: the last good image stays
+        shader.write_text(text.format(v="0.5"))
+        assert wait_for(lambda: red() == 128)
+    finally:
+        proc.terminate()
+        _, stderr = proc.communicate(timeout=30)
+    assert "s.glsl:1: error" in stderr
