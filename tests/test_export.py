@@ -130,18 +130,34 @@ def test_stateful_scene_renders_in_order_even_with_jobs(tmp_path):
         assert np.all(np.abs(frame - round(255 * 0.1 * (i + 1))) <= 1), i
 
 
-def test_encoding_runs_off_the_render_thread(tmp_path, monkeypatch):
-    import shaderlab._output as output
+def test_mp4_frames_are_fed_to_ffmpeg_off_the_render_thread(tmp_path, monkeypatch):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="needs the `video` extra")
     from shaderlab._output import parse_output
     from shaderlab._session import Options
     from shaderlab._video import render_clip
 
     threads = []
-    real = output.write_png
-    monkeypatch.setattr(output, "write_png", lambda *a, **k: (threads.append(threading.current_thread()),
-                                                                real(*a, **k)))
-    render_clip(Options(scene=GRADIENT, size=(16, 16)), parse_output(str(tmp_path / "s_%02d.png")), frames=3)
+    real = imageio_ffmpeg.write_frames
+
+    def recording(*args, **kwargs):
+        frames = real(*args, **kwargs)
+
+        def wrapper():
+            frames.send(None)  # start ffmpeg, as the caller's first send(None) starts this wrapper
+            while True:
+                try:
+                    item = yield
+                except GeneratorExit:
+                    frames.close()
+                    return
+                threads.append(threading.current_thread())
+                frames.send(item)
+        return wrapper()
+
+    monkeypatch.setattr(imageio_ffmpeg, "write_frames", recording)
+    render_clip(Options(scene=GRADIENT, size=(16, 16)), parse_output(str(tmp_path / "c.mp4")), frames=3)
     assert len(threads) == 3 and all(t is not threading.main_thread() for t in threads)
+    assert (tmp_path / "c.mp4").stat().st_size > 0
 
 
 def test_duration_and_frames_conflict():
