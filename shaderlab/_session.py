@@ -136,7 +136,7 @@ class Session:
                 self.scene_error = None
                 kept = {k: v for k, v in self.renderer.params.items() if k in scene.params}
                 self.renderer.set_scene(scene, params={**params, **kept} if self._keep_params else params)
-        others = changed - {self.scene_path}
+        others = changed if self.renderer.scene.shadertoy else changed - {self.scene_path}
         if others:
             self.renderer.reload(others)
         self.watcher.watch(self.renderer.dependencies)
