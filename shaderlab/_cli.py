@@ -140,6 +140,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="gallery", metavar="DIR", help="the folder to write (default: gallery)")
     p.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's, at most 256 wide)")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
+    p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
     p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
@@ -376,7 +377,7 @@ def cmd_gallery(args) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"-o {args.output}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
-    entries = build_gallery(out, args.scenes or None, size=args.size, time=args.time,
+    entries = build_gallery(out, args.scenes or None, size=args.size, time=args.time, presets=args.presets,
                             include_dirs=args.include_dirs, progress=args.progress)
     failed = [e for e in entries if e.error]
     print(f"wrote {len(entries) - len(failed)} image(s), {out / 'index.md'} and {out / 'index.html'}"

@@ -45,7 +45,7 @@ def gallery_size(scene_size: tuple[int, int], size: tuple[int, int] | None, max_
 
 
 def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, time: float = 0.0,
-                  max_width: int = 256, include_dirs=(), progress: bool | None = None, ctx=None) -> list[Entry]:
+                  max_width: int = 256, presets: bool = True, include_dirs=(), progress: bool | None = None, ctx=None) -> list[Entry]:
     """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes."""
     from ._context import headless_context
     from ._output import Progress, write_png
@@ -62,7 +62,7 @@ def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, 
         except ShaderlabError as err:
             jobs.append(Entry(None, path.stem, error=str(err)))
             continue
-        for preset in [None, *scene.presets]:
+        for preset in [None, *scene.presets] if presets else [None]:
             jobs.append(Entry(scene, path.stem, preset, params=scene.param_values(preset)))
     bar = Progress(len(jobs), "gallery", progress)
     for k, entry in enumerate(jobs, 1):

@@ -78,6 +78,7 @@ def test_a_broken_scene_is_listed_and_the_rest_still_render(tmp_path):
     assert "undeclared_name" in proc.stderr and "2 failed" in proc.stderr
     assert np.asarray(Image.open(out / "feedback.png")).shape == (16, 24, 4)
     assert not (out / "uniforms.png").exists()
+    assert not (out / "uniforms--bright.png").exists()
     md = (out / "index.md").read_text()
     assert "## Panel uniforms\n\nFailed:" in md and "![Feedback](feedback.png)" in md
 
@@ -87,3 +88,11 @@ def test_output_must_be_a_folder(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "shaderlab", "gallery", "feedback", "-o", str(tmp_path / "file")],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "is not a folder" in proc.stderr
+
+
+def test_no_presets_renders_only_the_defaults(tmp_path):
+    from shaderlab._gallery import build_gallery
+
+    entries = build_gallery(tmp_path, [str(SCENE)], presets=False, size=(8, 6))
+    assert [(e.name, e.preset) for e in entries] == [("uniforms", None)]
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["uniforms.png"]
