@@ -34,7 +34,8 @@ float cloudDensity(vec3 p, bool with_detail) {
     if (!with_detail) return shaped * profile;
     // Detail noise moves faster than the shape; wispy at the bottom, billowy at the top.
     vec4 d = texture(detail, (moved + windOffset() * 1.5) / detail_size);
-    float detail_fbm = 0.625 * d.r + 0.25 * d.g + 0.125 * d.b;
+    // Stretched: the fbm's spread (not its mean) is what carves detail into the edges.
+    float detail_fbm = saturate(remap(0.625 * d.r + 0.25 * d.g + 0.125 * d.b, 0.3, 0.7, 0.0, 1.0));
     float erosion = detail_strength * exp(-coverage * 0.75) * mix(detail_fbm, 1.0 - detail_fbm, saturate(h * 5.0));
     // Remapping by the erosion removes more where `shaped` is small: the edges erode most.
     return saturate(remap(shaped, erosion, 1.0, 0.0, 1.0)) * profile;
@@ -46,7 +47,7 @@ vec3 skyRadiance(vec3 rd, vec3 sun) {
     vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
     float cos_sun = dot(rd, sun);
     sky += sun_color * sun_intensity * (0.002 * phaseHG(cos_sun, 0.8) + step(0.99996, cos_sun) * 2.0);
-    vec3 ground = mix(sky_horizon * 0.5, vec3(0.05, 0.06, 0.05), saturate(-rd.y * 12.0));
+    vec3 ground = mix(sky_horizon * 0.7, vec3(0.09, 0.1, 0.08), saturate(-rd.y * 5.0));
     return rd.y >= 0.0 ? sky : ground;
 }
 
