@@ -157,3 +157,18 @@ def test_panel_values_survive_a_hot_reload(tmp_path):
         assert app.session.renderer.params["level"] == 0.75
     finally:
         app.close()
+
+
+def test_a_parameter_of_a_once_pass_rebakes_it(tmp_path):
+    from shaderlab._live import LiveApp
+    from shaderlab._session import Options
+
+    app = LiveApp(Options(scene=str(SCENE.parent / "baked.toml"), size=(64, 48)), fixed_fps=60, visible=True)
+    try:
+        first = shot(app, tmp_path / "a.png")
+        assert np.all(np.abs(first[..., :3] - round(255 * 0.25)) <= 1)
+        app.panel.set_value("level", 0.75)
+        image = shot(app, tmp_path / "b.png")
+        assert np.all(np.abs(image[..., :3] - round(255 * 0.75)) <= 1)
+    finally:
+        app.close()
