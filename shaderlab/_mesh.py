@@ -12,7 +12,7 @@ import numpy as np
 from ._errors import SceneError
 from ._scene import MeshSpec, display_path
 
-__all__ = ["plane", "load_mesh", "mesh_for", "read_obj", "read_ply", "write_obj"]
+__all__ = ["plane", "load_mesh", "mesh_for", "read_obj", "read_ply", "write_obj", "vertex_normals"]
 
 
 def plane(size=(2.0, 2.0), segments=(1, 1)) -> tuple[np.ndarray, np.ndarray]:
@@ -34,7 +34,8 @@ def plane(size=(2.0, 2.0), segments=(1, 1)) -> tuple[np.ndarray, np.ndarray]:
     return verts, tris.astype("u4")
 
 
-def _vertex_normals(pos: np.ndarray, tris: np.ndarray) -> np.ndarray:
+def vertex_normals(pos: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Unit vertex normals: the sum of the adjacent faces' cross products (counter-clockwise = front)."""
     face = np.cross(pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]])
     normals = np.zeros_like(pos)
     for k in range(3):
@@ -90,7 +91,7 @@ def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
         raise SceneError(f"{shown}: a face refers to a vertex that does not exist") from None
     tris_a = np.array(tris, "u4")
     if not nrm:
-        out[:, 3:6] = _vertex_normals(out[:, 0:3], tris_a)
+        out[:, 3:6] = vertex_normals(out[:, 0:3], tris_a)
     return out, tris_a
 
 
@@ -168,7 +169,7 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
     if verts is None or tris is None or not len(tris):
         raise SceneError(f"{shown}: PLY needs vertex and face elements")
     if not has_normals:
-        verts[:, 3:6] = _vertex_normals(verts[:, 0:3], tris)
+        verts[:, 3:6] = vertex_normals(verts[:, 0:3], tris)
     return verts, tris
 
 

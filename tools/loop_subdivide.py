@@ -21,6 +21,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from shaderlab._mesh import load_mesh, plane, write_obj  # noqa: E402
+from shaderlab._mesh import vertex_normals  # noqa: E402
 
 BASES = ("plane", "octahedron", "icosahedron", "cube")
 
@@ -131,16 +132,6 @@ def base_mesh(name: str, size=(2.0, 2.0), segments=(1, 1)) -> tuple[np.ndarray, 
     raise ValueError(f"unknown base mesh '{name}'; expected one of: {', '.join(BASES)}")
 
 
-def area_weighted_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Unit vertex normals: the sum of the adjacent faces' cross products (counter-clockwise = front)."""
-    face = np.cross(positions[faces[:, 1]] - positions[faces[:, 0]], positions[faces[:, 2]] - positions[faces[:, 0]])
-    normals = np.zeros_like(positions)
-    for corner in range(3):
-        np.add.at(normals, faces[:, corner], face)
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return normals / np.where(length > 0, length, 1.0)
-
-
 def vertex_attributes(positions: np.ndarray, faces: np.ndarray, uv_mode: str,
                       uv_bounds: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Interleaved rows position (3), normal (3), uv (2) as the core's mesh loaders return them.
@@ -148,7 +139,7 @@ def vertex_attributes(positions: np.ndarray, faces: np.ndarray, uv_mode: str,
     uv_mode "planar": u along x, v along z over uv_bounds (the input's x-z box, so a shrunken
     boundary keeps the original uv scale); "spherical": longitude/latitude about the origin.
     """
-    normals = area_weighted_normals(positions, faces)
+    normals = vertex_normals(positions, faces)
     out = np.zeros((len(positions), 8), "f4")
     out[:, 0:3], out[:, 3:6] = positions, normals
     if uv_mode == "planar":
