@@ -307,6 +307,48 @@ def test_density_grid_matches_numpy_integrator(tmp_path):
     assert np.all(radiance[..., 0][~(expected > 0)] == 0.0)  # black background outside the box
 
 
+# --------------------------------------------------------------------------- cloud density terms
+
+
+def test_density_terms_match_the_paper_equations(ctx):
+    """eq. 18 (weather coverage), eq. 19 (shape altering with R = remap) and the height profile."""
+    r = render(ctx, TEST_SCENES / "density_terms.toml")
+    terms = r.read("terms", as_float=True)[::-1]  # row 0 = bottom of the target
+    h = (np.arange(24) + 0.5) / 24
+    v = ((np.arange(20) + 0.5) / 20)[:, None]
+
+    def remap(x, a, b, c, d):
+        return c + (x - a) * (d - c) / (b - a)
+
+    sat = lambda x: np.clip(x, 0.0, 1.0)  # noqa: E731
+    shape_altering = sat(remap(h, 0, 0.07, 0, 1)) * sat(remap(h, v * 0.2, v, 1, 0))
+    coverage = np.maximum(h, sat(0.7 - 0.5) * v * 2)
+    bottom = (0.3 + 0.7 * h) * sat(remap(h, 0, 0.1, 0, 1))
+    profile = 1.5 * bottom * sat(remap(h, 0.9, 1.0, 1, 0)) * v * 2
+    np.testing.assert_allclose(terms[..., 0], shape_altering, atol=1e-5)
+    np.testing.assert_allclose(terms[..., 1], coverage, atol=1e-5)
+    np.testing.assert_allclose(terms[..., 2], profile, atol=1e-5)
+
+
+def test_weather_map_from_png_controls_coverage(ctx, tmp_path):
+    """A loaded weather map (bake off): zero R and G means WM_c = 0 (eq. 18), so no cloud anywhere;
+    full coverage fills the sky."""
+    from PIL import Image
+
+    def transmittance(red_green):
+        image = np.zeros((256, 256, 4), "u1")
+        image[..., 0:2] = red_green
+        image[..., 2:4] = 255
+        path = tmp_path / f"weather_{red_green}.png"
+        Image.fromarray(image, "RGBA").save(path)
+        r = render(ctx, "volumetric_clouds", size=(48, 27), textures={"weather": path},
+                   sets={"bake_weather": "false"})
+        return r.read("radiance", as_float=True)[..., 3]
+
+    np.testing.assert_array_equal(transmittance(0), 1.0)
+    assert transmittance(255)[:13].mean() < 0.2  # the upper half of the view looks into the layer
+
+
 # --------------------------------------------------------------------------- clouds behaviour
 
 
