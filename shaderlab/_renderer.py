@@ -555,7 +555,7 @@ class Renderer:
         if tgl.target.kind == "3d":
             return self.read_3d(name)
         comps, dtype, _, _ = FORMATS[tgl.target.format]
-        raw = tgl.front.read()
+        raw = self._read_front(tgl)
         w, h = tgl.size
         data = np.frombuffer(raw, {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype]).reshape(h, w, comps)[::-1]
         if dtype == "f1" and not as_float:
@@ -570,19 +570,34 @@ class Renderer:
             data = np.concatenate([data, pad], axis=-1)
         return np.ascontiguousarray(data)
 
+    @staticmethod
+    def _read_front(tgl: "_TargetGL", into: bytearray | None = None):
+        """Texels of a 2D target through its framebuffer (glReadPixels).
+
+        Not texture.read(): on llvmpipe glGetTexImage of a float texture can
+        return texels from before the last draw (seen in the tests); ReadPixels
+        waits for the draw.
+        """
+        comps, dtype, _, _ = FORMATS[tgl.target.format]
+        fb = tgl.framebuffers[tgl.front_index]
+        if into is not None:
+            fb.read_into(into, components=comps, dtype=dtype)
+            return into
+        return fb.read(components=comps, dtype=dtype)
+
     def read_raw(self, name: str = "screen") -> bytes:
         """The target's texels as bytes in GL order (bottom row first): the cheapest readback."""
         tgl = self._targets[name]
         if tgl.read_buffer is None:
-            tgl.read_buffer = bytearray(len(tgl.front.read()))
-        tgl.front.read_into(tgl.read_buffer)
-        return tgl.read_buffer
+            tgl.read_buffer = bytearray(len(self._read_front(tgl)))
+        return self._read_front(tgl, tgl.read_buffer)
 
     def read_3d(self, name: str) -> np.ndarray:
         """A 3D target as float32 (nz, ny, nx, c)."""
         tgl = self._targets[name]
         comps, dtype, _, _ = FORMATS[tgl.target.format]
         nx, ny, nz = tgl.size
+        self.ctx.finish()  # glGetTexImage may not wait for the compute writes on every driver
         data = np.frombuffer(tgl.front.read(), {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype])
         data = data.reshape(nz, ny, nx, comps).astype("f4")
         return data / 255.0 if dtype == "f1" else data

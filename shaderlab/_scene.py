@@ -272,7 +272,7 @@ class Scene:
                 )
             if not path.is_file():
                 raise UsageError(f"--texture {name}={path}: file not found")
-            targets[name] = replace(targets[name], file=path.resolve())
+            targets[name] = replace(targets[name], file=path.resolve(), size=None, scale=None)  # the file's size
         return replace(self, targets=targets)
 
 

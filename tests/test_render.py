@@ -69,3 +69,16 @@ def test_same_inputs_same_pixels(ctx):
     a = render(ctx, CORE / "gradient.glsl", size=(16, 16), time=0.7).read()
     b = render(ctx, CORE / "gradient.glsl", size=(16, 16), time=0.7).read()
     assert np.array_equal(a, b)
+
+
+def test_float_target_read_after_rerender_is_current(ctx):
+    """Reading a float target right after a new frame returns that frame, as a fresh renderer computes it."""
+    r = render(ctx, "homogeneous_box", size=(24, 24))
+    r.params["sigma_t"] = r.params["sigma_t"] * 0.1
+    from shaderlab._renderer import FrameInputs
+
+    r.render(FrameInputs())
+    again = r.read("radiance", as_float=True)
+    fresh = render(ctx, "homogeneous_box", size=(24, 24),
+                   sets={"sigma_t": repr(r.params["sigma_t"])}).read("radiance", as_float=True)
+    np.testing.assert_allclose(again, fresh, rtol=0, atol=1e-6)
