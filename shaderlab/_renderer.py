@@ -126,6 +126,7 @@ class _Program:
     vao: Any = None
     local_size: tuple[int, int, int] = (1, 1, 1)
     uniforms: dict[str, Any] = field(default_factory=dict)
+    last_values: dict[str, Any] = field(default_factory=dict)
 
     @property
     def dependencies(self) -> frozenset[Path]:
@@ -167,6 +168,7 @@ class Renderer:
         self._dummy = {"2d": ctx.texture((1, 1), 4, bytes(4)), "3d": ctx.texture3d((1, 1, 1), 4, bytes(4))}
         self._fullscreen_vertex_expanded = None
         self.frame_count = 0
+        self._camera_cache: tuple = (None, None)
         self._build()
 
     # ------------------------------------------------------------------ building
@@ -441,20 +443,24 @@ class Renderer:
             "iMouse": inputs.mouse, "iDate": inputs.date,
         }
         if cam is not None:
-            common.update(cam.matrices(aspect))
+            if self._camera_cache[0] != (cam, aspect):
+                self._camera_cache = ((cam, aspect), cam.matrices(aspect))
+            common.update(self._camera_cache[1])
         common.update(self.params)
         cleared: set[tuple[str, int]] = set()
         depth_cleared: set[tuple[str, int]] = set()
         for p in self.scene.passes:
             prog = self._programs.get(p.index)
-            once_key = (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.writes))
-            if p.when == "once" and once_key in self._once_done:
-                continue
+            once = p.when == "once"
+            if once:
+                once_key = (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.writes))
+                if once_key in self._once_done:
+                    continue
             if prog is None:
                 self._draw_magenta(p)
                 continue
             self._run_pass(p, prog, common, cleared, depth_cleared)
-            if p.when == "once":
+            if once:
                 self._once_done.add(once_key)
             for w in p.writes:
                 self._targets[w].swap()
@@ -474,28 +480,31 @@ class Renderer:
         ctx = self.ctx
         first = self._targets[p.writes[0]]
         size = first.size
-        values = dict(common)
+        used = prog.uniforms
+        values: dict[str, Any] = {}  # this pass's own values; only what the program kept is computed
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
-        resolutions = np.zeros((4, 3), "f4")
         unit = 0
         for i, (uniform, target) in enumerate(p.reads):
-            tgl = self._targets[target]
-            tgl.front.use(location=unit)
+            self._targets[target].front.use(location=unit)
             if i < 4:
                 values[f"iChannel{i}"] = unit
-                resolutions[i] = (tgl.size + (1,))[:3]
             values[uniform] = unit
             unit += 1
         for i in range(len(p.reads), 4):
-            self._dummy["2d"].use(location=unit)
-            values[f"iChannel{i}"] = unit
-            unit += 1
-        values["iChannelResolution"] = resolutions
+            if f"iChannel{i}" in used:
+                self._dummy["2d"].use(location=unit)
+                values[f"iChannel{i}"] = unit
+                unit += 1
+        if "iChannelResolution" in used:
+            resolutions = np.zeros((4, 3), "f4")
+            for i, (_, target) in enumerate(p.reads[:4]):
+                resolutions[i] = (self._targets[target].size + (1,))[:3]
+            values["iChannelResolution"] = resolutions
         if p.kind == "mesh":
-            values["uModel"] = np.eye(4, dtype="f4")
+            values["uModel"] = _IDENTITY
         if p.kind == "compute":
             values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
-        _set_uniforms(prog, values)
+        _set_uniforms(prog, common, values)
 
         if p.kind == "compute":
             for i, w in enumerate(p.writes):
@@ -505,8 +514,6 @@ class Renderer:
             prog.program.run(*groups)
             ctx.memory_barrier()
             return
-
-        import moderngl
 
         tgl = first
         back = tgl.back_index
@@ -526,15 +533,16 @@ class Renderer:
             depth_cleared.add(key)
         cleared.add(key)
         if p.kind == "mesh":
+            import moderngl
+
             flags = moderngl.DEPTH_TEST if p.depth else 0
             if p.cull:
                 flags |= moderngl.CULL_FACE
             ctx.enable_only(flags)
             prog.vao.render(moderngl.TRIANGLES)
-            ctx.enable_only(0)
+            ctx.enable_only(0)  # fullscreen passes rely on depth test and culling being off
         else:
-            ctx.disable(moderngl.DEPTH_TEST)
-            prog.vao.render(moderngl.TRIANGLES, vertices=3)
+            prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
 
     # ------------------------------------------------------------------ reading
 
@@ -644,14 +652,31 @@ def _local_size(code: str) -> tuple[int, int, int]:
     return tuple(size)
 
 
-def _set_uniforms(prog: _Program, values: dict[str, Any]) -> None:
-    """Set every uniform the program kept; names it dropped or never declared are skipped."""
+def _set_uniforms(prog: _Program, common: dict[str, Any], local: dict[str, Any]) -> None:
+    """Set every uniform the program kept (pass values first, then frame values).
+
+    Names the compiler dropped or the program never declared are skipped; a
+    value equal to the one set last frame is not sent again.
+    """
+    last = prog.last_values
     for name, uniform in prog.uniforms.items():
-        value = values.get(name)
+        value = local.get(name)
         if value is None:
-            continue
+            value = common.get(name)
+            if value is None:
+                continue
         if isinstance(value, np.ndarray) and value.ndim > 0:
-            data = np.ascontiguousarray(value, "f4").tobytes()
-            uniform.write(data[: uniform.array_length * uniform.dimension * 4])
+            data = np.ascontiguousarray(value, "f4").tobytes()[: uniform.array_length * uniform.dimension * 4]
+            if last.get(name) != data:
+                uniform.write(data)
+                last[name] = data
         else:
-            uniform.value = value.item() if isinstance(value, np.generic) else value
+            if isinstance(value, np.generic):
+                value = value.item()
+            if last.get(name, _UNSET) != value:
+                uniform.value = value
+                last[name] = value
+
+
+_UNSET = object()
+_IDENTITY = np.eye(4, dtype="f4")

@@ -70,7 +70,7 @@ def bench_overhead(ctx, quick: bool) -> None:
             prog["iResolution"].value = (512.0, 512.0, 1.0)
             prog["iTime"].value = i / 60.0
             vao.render(vertices=3)
-            texture.read_into(buffer)
+            fbo.read_into(buffer, components=4)
         return (time.perf_counter() - t0) / frames
 
     def runner() -> float:
