@@ -245,28 +245,12 @@ class Panel:
             value = param.coerce(value, "panel")
         except SceneError as err:
             raise UsageError(str(err)) from None
-        self.renderer.params[name] = value
-        self._rerun_once_passes({name})
+        self.renderer.set_params({name: value})
         return value
-
-    def _rerun_once_passes(self, names: set[str]) -> None:
-        """Let `when = "once"` passes that read a changed parameter run again (a noise bake, a terrain).
-
-        The renderer remembers a once pass by program and targets, not by parameter values, so
-        without this a slider on a baked parameter would do nothing until the next reload.
-        """
-        r = self.renderer
-        stale = {prog.key for p in r.scene.passes if p.when == "once"
-                 for prog in [r._programs.get(p.index)] if prog is not None and names & set(prog.uniforms)}
-        if stale:
-            r._once_done = {done for done in r._once_done if done[0] not in stale}
 
     def apply_preset(self, name: str | None) -> None:
         """Reset every parameter to the scene's defaults, then the named preset's values (None: defaults)."""
-        values = self.scene.param_values(name)
-        changed = {k for k, v in values.items() if self.renderer.params.get(k) != v}
-        self.renderer.params.update(values)
-        self._rerun_once_passes(changed)
+        self.renderer.set_params(self.scene.param_values(name))
         self.preset = name
 
     def set_args(self) -> str:

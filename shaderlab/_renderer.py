@@ -400,6 +400,19 @@ class Renderer:
             self.params = {**scene.param_values(), **kept}
         self._build()
 
+    def set_params(self, values: dict[str, Any]) -> None:
+        """Change parameter values for the next frame.
+
+        A `when = "once"` pass whose program reads a changed parameter runs
+        again (a noise bake, a terrain), since its output depends on it.
+        """
+        changed = {k for k, v in values.items() if self.params.get(k) != v}
+        self.params.update(values)
+        stale = {prog.key for p in self.scene.passes if p.when == "once"
+                 for prog in [self._programs.get(p.index)] if prog is not None and changed & set(prog.uniforms)}
+        if stale:
+            self._once_done = {done for done in self._once_done if done[0] not in stale}
+
     def reload(self, changed: Iterable[Path]) -> list[str]:
         """Rebuild the programs, textures and meshes that read a changed file; return new errors."""
         changed = {Path(c).resolve() for c in changed}

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ._errors import SceneError, ShaderlabError, UsageError, closest
-from ._renderer import Renderer
+from ._renderer import Renderer, _fits
 from ._scene import Camera, Scene, display_path, find_scene, load_scene
 from ._watch import Watcher
 
@@ -134,7 +134,8 @@ class Session:
                 self.scene_error = str(err)
             else:
                 self.scene_error = None
-                kept = {k: v for k, v in self.renderer.params.items() if k in scene.params}
+                kept = {k: v for k, v in self.renderer.params.items()
+                        if k in scene.params and _fits(scene.params[k], v)}  # a parameter may change type
                 self.renderer.set_scene(scene, params={**params, **kept} if self._keep_params else params)
         others = changed if self.renderer.scene.shadertoy else changed - {self.scene_path}
         if others:

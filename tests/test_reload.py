@@ -165,3 +165,15 @@ def test_watch_command_rewrites_image_on_save(tmp_path):
         proc.terminate()
         _, stderr = proc.communicate(timeout=30)
     assert "s.glsl:1: error" in stderr
+
+
+def test_parameter_that_changes_type_takes_its_new_default(ctx, project):
+    s = make_session(ctx, project, [])
+    s._keep_params = True  # as in live, where panel values survive reloads
+    s.renderer.set_params({"level": 1.0})
+    save(project / "scene.toml", SCENE.format(level="[0.25, 0.5, 0.75]").replace("range = [0.0, 1.0]\n", ""))
+    save(project / "main.glsl", MAIN.format(scale="1.0").replace("level, 1.0", "level.z, 1.0"))
+    s.poll()
+    assert s.errors == []
+    assert s.renderer.params["level"] == (0.25, 0.5, 0.75)
+    assert pixel(s) == (255, 0, 191)
