@@ -13,6 +13,17 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "window_in_process: opens a glfw window in the test process")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Window tests first: with Mesa, a GLX window context made current in a process that already
+    has the headless EGL context current fails with X_GLXMakeCurrent BadAccess (the X error handler
+    then ends the process). shaderlab itself never has both in one process; only the test run does."""
+    items.sort(key=lambda item: item.get_closest_marker("window_in_process") is None)
+
+
 def pytest_addoption(parser):
     parser.addoption("--regen-references", action="store_true", default=False,
                      help="rewrite tests/references/*.png from the current renders")

@@ -17,7 +17,8 @@ from PIL import Image
 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scenes" / "teaching" / "uniforms.toml"
-pytestmark = pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)")
+pytestmark = [pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)"),
+              pytest.mark.window_in_process]
 pytest.importorskip("imgui_bundle", reason="the panel needs the `panel` extra (imgui-bundle)")
 
 
