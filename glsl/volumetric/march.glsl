@@ -1,0 +1,226 @@
+// The cloud layer's density, sky and view march, shared by the full-frame scene (clouds.frag.glsl)
+// and the temporal scene (sparse.frag.glsl). Units: km, sigma in 1/km. No main.
+// Density: weather map coverage (eq. 18), shape rounding (eq. 19), a height profile, Perlin-Worley
+// shape noise eroded by detail noise, all moving with the wind. Lighting: a light march toward the
+// sun with Beer's law, dual-lobe HG phase (eq. 11), ambient sky light, optional powder term.
+// march_mode 0 is the paper's fixed-step march (view_steps equal steps through the layer, the full
+// density and a light_steps light march at every sample, no early exit); march_mode 1 is the fast
+// march (see marchFast).
+#include "lib/common.glsl"
+#include "lib/camera.glsl"
+#include "lib/phase.glsl"
+#include "lib/volume.glsl"
+
+// Fraction of the cloud layer's height at altitude y: 0 at cloud_bottom, 1 at cloud_top.
+float heightFraction(float y) { return saturate((y - cloud_bottom) / (cloud_top - cloud_bottom)); }
+
+// Horizontal wind displacement at time iTime, km.
+vec3 windOffset() { return vec3(wind.x, 0.0, wind.y) * iTime; }
+
+// Cloud density (dimensionless, about [0, 1]) at p in km; with_detail = false skips the detail
+// erosion (cheaper, used by the light march). The detail only erodes, so the result without detail
+// is never below the one with it: a zero without detail is a safe "empty" test.
+float cloudDensity(vec3 p, bool with_detail) {
+    float h = heightFraction(p.y);
+    vec3 moved = p + windOffset();
+    vec4 w = textureLod(weather, moved.xz / weather_size, 0.0);
+    float coverage_here = weatherCoverage(w.r, w.g, coverage);
+    float altering = shapeAltering(h, w.b);
+    if (coverage_here * altering <= 0.0) return 0.0;
+    // Tops lean downwind, as wind shear pushes them.
+    vec3 shape_pos = moved + vec3(wind.x, 0.0, wind.y) * (h * 0.5 / max(length(wind), 1e-3));
+    vec4 s = textureLod(shape, shape_pos / shape_size, 0.0);
+    float low_freq_fbm = 0.625 * s.g + 0.25 * s.b + 0.125 * s.a;
+    float base_shape = remap(s.r, -(1.0 - low_freq_fbm), 1.0, 0.0, 1.0);
+    float shaped = saturate(remap(base_shape * altering, 1.0 - coverage * coverage_here, 1.0, 0.0, 1.0));
+    if (shaped <= 0.0) return 0.0;
+    float profile = densityProfile(h, w.a, density);
+    if (!with_detail) return shaped * profile;
+    // Detail noise moves faster than the shape; wispy at the bottom, billowy at the top.
+    vec4 d = textureLod(detail, (moved + windOffset() * 1.5) / detail_size, 0.0);
+    // Stretched: the fbm's spread (not its mean) is what carves detail into the edges.
+    float detail_fbm = saturate(remap(0.625 * d.r + 0.25 * d.g + 0.125 * d.b, 0.3, 0.7, 0.0, 1.0));
+    float erosion = detail_strength * exp(-coverage * 0.75) * mix(detail_fbm, 1.0 - detail_fbm, saturate(h * 5.0));
+    // Remapping by the erosion removes more where `shaped` is small: the edges erode most.
+    return saturate(remap(shaped, erosion, 1.0, 0.0, 1.0)) * profile;
+}
+
+// Sky radiance toward unit direction rd: zenith/horizon gradient, sun glow and disc, hazy ground.
+vec3 skyRadiance(vec3 rd, vec3 sun) {
+    float up = max(rd.y, 0.0);
+    vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
+    float cos_sun = dot(rd, sun);
+    sky += sun_color * sun_intensity * (0.002 * phaseHG(cos_sun, 0.8) + step(0.99996, cos_sun) * 2.0);
+    vec3 ground = mix(sky_horizon * 0.7, vec3(0.09, 0.1, 0.08), saturate(-rd.y * 5.0));
+    return rd.y >= 0.0 ? sky : ground;
+}
+
+// Optical depth toward the sun from p (eq. 15), so the caller can apply Beer's law and the powder
+// term. Mode 0: light_steps equal steps up to the layer top or light_distance. Mode 1:
+// fast_light_steps steps, each twice as long as the one before, over the same distance: the
+// nearest density shades most, the far part only needs to be roughly right.
+#ifndef FAST_LIGHT_OPAQUE
+#define FAST_LIGHT_OPAQUE 5.3
+#endif
+float lightOpticalDepth(vec3 p, vec3 sun) {
+    float to_top = (cloud_top - p.y) / max(sun.y, 0.05);
+    float reach = min(to_top, light_distance);
+    float depth = 0.0;
+    if (march_mode == 0) {
+        float dt = reach / float(light_steps);
+        for (int i = 0; i < light_steps; ++i) {
+            depth += cloudDensity(p + sun * ((float(i) + 0.5) * dt), false) * dt;
+        }
+    } else {
+        // Step i has length first * 2^i; the lengths sum to reach.
+        float first = reach / (exp2(float(fast_light_steps)) - 1.0);
+        float start = 0.0;
+        for (int i = 0; i < fast_light_steps; ++i) {
+            float dt = first * exp2(float(i));
+            depth += cloudDensity(p + sun * (start + 0.5 * dt), false) * dt;
+            start += dt;
+            // Past this optical depth the sun is below 0.5 %: the rest cannot change the sample.
+            if (depth * extinction * light_absorption > FAST_LIGHT_OPAQUE) break;
+        }
+    }
+    return depth * extinction * light_absorption;
+}
+
+// Source radiance J at p with density `cloud` (see integrateStep): sun through the light march, times
+// the phase function, plus ambient sky light.
+vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase) {
+    float sigma = cloud * extinction;
+    float light_depth = lightOpticalDepth(p, sun);
+    float sun_transmittance = saturate((beer(light_depth) - darkness_threshold) / (1.0 - darkness_threshold));
+    if (use_powder) {
+        // Powder darkens thin, sun-facing edges; it fades out when looking toward the sun.
+        sun_transmittance *= mix(1.0, powder(2.0 * light_depth + sigma * 0.05), 0.5 - 0.5 * cos_theta);
+    }
+    vec3 ambient = ambient_strength * mix(sky_horizon * 0.25, sky_zenith, heightFraction(p.y));
+    // Uniform sky light scattered by any normalised phase function gives back the sky radiance.
+    return sun_color * sun_intensity * phase * sun_transmittance + ambient;
+}
+
+// Interleaved gradient noise (Jimenez 2014) in [0, 1) at a pixel: neighbouring pixels get well spread
+// values, so the jittered start offsets read as fine, even grain rather than white noise. `frame`
+// shifts the pattern for temporal accumulation (0 for a still picture).
+float interleavedGradientNoise(vec2 pixel, int frame) {
+    pixel += 5.588238 * float(frame & 63);
+    return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
+}
+
+// Running state of a view march: radiance in-scattered so far, transmittance, and the opacity-weighted
+// distance (for the haze).
+struct MarchState { vec3 radiance; float transmittance; float weighted_distance; };
+
+// One view-ray sample at distance t with step length dt and density `cloud` (> 0).
+void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
+               float cos_theta, float phase) {
+    vec3 p = ro + rd * t;
+    vec3 source = inScattered(p, cloud, sun, cos_theta, phase);
+    float before = s.transmittance;
+    integrateStep(integrator, s.radiance, s.transmittance, source, cloud * extinction, albedo, dt);
+    s.weighted_distance += (before - s.transmittance) * t;
+}
+
+// The paper's march: view_steps equal steps over [t_enter, t_exit], full density at each, no early exit.
+void marchFixed(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit, float jitter, vec3 sun,
+                float cos_theta, float phase) {
+    float dt = (t_exit - t_enter) / float(view_steps);
+    for (int i = 0; i < view_steps; ++i) {
+        float t = t_enter + (float(i) + jitter) * dt;
+        float cloud = cloudDensity(ro + rd * t, true);
+        if (cloud > 0.0) addSample(s, ro, rd, t, dt, cloud, sun, cos_theta, phase);
+    }
+}
+
+// Below this view transmittance the rest of the ray changes the pixel by under 1 % of its brightness.
+#ifndef FAST_MIN_TRANSMITTANCE
+#define FAST_MIN_TRANSMITTANCE 0.01
+#endif
+// Empty space is crossed in steps this many times the fine step, with the cheap density (no detail).
+#ifndef FAST_EMPTY_STEP_FACTOR
+#define FAST_EMPTY_STEP_FACTOR 3.0
+#endif
+// Fine samples in a row without cloud before going back to empty-space steps.
+const int FAST_EMPTY_RUN = 4;
+
+// Fine step length at distance t: the layer's thickness over view_steps, growing linearly with t
+// (a pixel's footprint does), doubling every step_growth km.
+float fastStepLength(float t) {
+    return (cloud_top - cloud_bottom) / float(view_steps) * (1.0 + max(t, 0.0) / step_growth);
+}
+
+// The fast march: long cheap steps (no detail, no light march) until the density is non-zero, then a
+// step back and fine steps with the full density; back to long steps after FAST_EMPTY_RUN empty fine
+// samples; step length growing with distance; stop below FAST_MIN_TRANSMITTANCE. The jitter offsets
+// the first sample by a fraction of the first step.
+void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit, float jitter, vec3 sun,
+               float cos_theta, float phase) {
+    float t = t_enter + jitter * fastStepLength(t_enter) * FAST_EMPTY_STEP_FACTOR;
+    int empty_run = FAST_EMPTY_RUN;  // start with long steps
+    float last_empty = t_enter;
+    for (int i = 0; i < 4096; ++i) {
+        if (t >= t_exit || s.transmittance < FAST_MIN_TRANSMITTANCE) break;
+        float fine = fastStepLength(t);
+        vec3 p = ro + rd * t;
+        if (empty_run >= FAST_EMPTY_RUN) {
+            if (cloudDensity(p, false) > 0.0) {
+                // Cloud starts somewhere in the last long step: go back and sample it finely.
+                empty_run = 0;
+                t = max(last_empty, t - fine * FAST_EMPTY_STEP_FACTOR) + fine;
+                continue;
+            }
+            last_empty = t;
+            t += fine * FAST_EMPTY_STEP_FACTOR;
+            continue;
+        }
+        float cloud = cloudDensity(p, true);
+        if (cloud > 0.0) {
+            empty_run = 0;
+            addSample(s, ro, rd, t, fine, cloud, sun, cos_theta, phase);
+        } else {
+            ++empty_run;
+            last_empty = t;
+        }
+        t += fine;
+    }
+}
+
+// The cloud layer seen along the view ray (ro, unit rd): rgb = in-scattered radiance with the haze
+// applied (premultiplied, add transmittance * sky behind it), a = view transmittance through the
+// clouds. cloud_distance: opacity-weighted distance to the clouds, km (where there are
+// none: the middle of the ray's span through the layer, or max_distance), for the haze and reprojection.
+vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
+    vec3 sun = normalize(sun_dir);
+    // The layer is the slab cloud_bottom < y < cloud_top, cut at max_distance.
+    float t_bottom = (cloud_bottom - ro.y) / rd.y, t_top = (cloud_top - ro.y) / rd.y;
+    float t_enter = max(min(t_bottom, t_top), 0.0);
+    float t_exit = min(max(t_bottom, t_top), max_distance);
+    if (abs(rd.y) < 1e-5) { t_enter = 0.0; t_exit = (ro.y > cloud_bottom && ro.y < cloud_top) ? max_distance : 0.0; }
+
+    MarchState s = MarchState(vec3(0.0), 1.0, 0.0);
+    if (t_exit > t_enter) {
+        float cos_theta = dot(rd, sun);
+        float phase = phaseDualHG(cos_theta, g_forward, g_back, back_scatter);
+        if (march_mode == 0) marchFixed(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
+        else marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
+    }
+    // Aerial perspective: distant clouds fade into the horizon haze.
+    float opacity = 1.0 - s.transmittance;
+    // Without clouds: the middle of the ray's span through the layer, where clouds moving in would be.
+    float empty_distance = t_exit > t_enter ? 0.5 * (t_enter + t_exit) : max_distance;
+    cloud_distance = opacity > 0.0 ? s.weighted_distance / opacity : empty_distance;
+    float haze = 1.0 - exp(-cloud_distance / haze_distance);
+    return vec4(mix(s.radiance, opacity * sky_horizon, haze), s.transmittance);
+}
+
+// Linear radiance toward rd: the clouds (from marchCloudLayer) over the sky.
+vec3 composeOverSky(vec4 clouds, vec3 rd) { return clouds.rgb + clouds.a * skyRadiance(rd, normalize(sun_dir)); }
+
+// Start offset in [0, 1) of a pixel's samples: mode 0 white noise (the paper has none; it trades
+// banding for noise), mode 1 interleaved gradient noise.
+float rayJitter(vec2 pixel, int frame) {
+    if (march_mode == 0) return hash_to_unit(uint(pixel.x) * 1973u + uint(pixel.y) * 9277u);
+    return interleavedGradientNoise(floor(pixel), frame);
+}
