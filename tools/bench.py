@@ -181,8 +181,232 @@ def bench_reload(ctx, quick: bool) -> None:
     record("reload", "latency minus compile", (latency - compile_s) * 1e3, "ms", "<= 50")
 
 
+# ----------------------------------------------------------------------------- volumetric helpers
+
+def _clouds_renderer(ctx, scene: str, size, **sets) -> Renderer:
+    from shaderlab._session import Options, load
+
+    sc, params = load(Options(scene=scene, size=size, sets=[f"{k}={v}" for k, v in sets.items()]))
+    return Renderer(ctx, sc, size, params=params)
+
+
+def _clouds_frame(renderer: Renderer, frame: int, fps: float = 30.0) -> float:
+    """Seconds for one frame, GL work finished (no readback: the targets are compared in float)."""
+    from shaderlab._renderer import FrameInputs
+
+    t0 = time.perf_counter()
+    renderer.render(FrameInputs(time=frame / fps, time_delta=1.0 / fps, frame=frame))
+    renderer.ctx.finish()
+    return time.perf_counter() - t0
+
+
+def tone_mapped(radiance: np.ndarray) -> np.ndarray:
+    """What volumetric/tonemap.frag.glsl shows (exposure 1): ACES filmic, then sRGB, in [0, 1], float."""
+    x = np.maximum(radiance[..., :3].astype("f8"), 0.0)
+    a = np.clip((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0)
+    return np.where(a > 0.0031308, 1.055 * a ** (1.0 / 2.4) - 0.055, a * 12.92)
+
+
+def psnr(radiance: np.ndarray, reference: np.ndarray) -> float:
+    """PSNR in dB of the tone-mapped, sRGB-encoded radiance (float, before 8-bit rounding), peak 1."""
+    mse = float(np.mean((tone_mapped(radiance) - tone_mapped(reference)) ** 2))
+    return 10.0 * np.log10(1.0 / max(mse, 1e-12))
+
+
+# The paper's march (sec. 3.1.6, eqs. 15-17): fixed view and light step counts, full density at every
+# sample, no early exit; 64/6 steps were the scene's defaults before the fast march.
+PAPER_MARCH = {"march_mode": 0, "view_steps": 64, "light_steps": 6}
+REFERENCE_MARCH = {"march_mode": 0, "view_steps": 512, "light_steps": 24}
+
+
+# ----------------------------------------------------------------------------- 7. Worley bake
+
+WORLEY_SCENE = """title = "Worley bake benchmark"
+size = [8, 8]
+[params.seed]
+type = "int"
+default = 1
+[[targets]]
+name = "worley"
+kind = "3d"
+size = [{n}, {n}, {n}]
+format = "{fmt}"
+[[passes]]
+kind = "compute"
+program = "volumetric/bake_noise.comp.glsl"
+writes = "worley"
+defines = {{ NOISE_TARGET = "worley", BASE_CELLS = {cells} }}
+"""
+
+
+def _lowbias32(x: np.ndarray) -> np.ndarray:
+    x = x ^ (x >> np.uint32(16))
+    x = x * np.uint32(0x7FEB352D)
+    x = x ^ (x >> np.uint32(15))
+    x = x * np.uint32(0x846CA68B)
+    return x ^ (x >> np.uint32(16))
+
+
+def _feature_points(cells: int, salt: int) -> np.ndarray:
+    """Feature point offsets in [0, 1)^3 of every cell, (cells, cells, cells, 3) indexed [z, y, x]
+    (lib/worley.glsl worleyFeatureOffset)."""
+    with np.errstate(over="ignore"):
+        base = _lowbias32(np.array([salt], np.uint32) * np.uint32(0x9E3779B9) + np.uint32(cells))
+        index = np.arange(cells ** 3, dtype=np.uint32)
+        h = base + np.uint32(3) * index
+        units = [(_lowbias32(h + np.uint32(k)) >> np.uint32(8)).astype("f4") / 16777216.0 for k in range(3)]
+    return np.stack(units, axis=-1).reshape(cells, cells, cells, 3)
+
+
+def worley_f1_numpy(n: int, cells: int, salt: int) -> np.ndarray:
+    """Vectorised F1 (cell units) at the texel centres of an n^3 texture, (n, n, n) indexed [z, y, x]:
+    the 27 neighbouring cells of each texel's cell, as lib/worley.glsl worleyF1."""
+    q = (np.arange(n, dtype="f4") + 0.5) / n * cells
+    home = np.floor(q).astype(np.int64)
+    local = q - home
+    points = _feature_points(cells, salt)
+    best = np.full((n, n, n), np.inf, "f4")
+    for oz in (-1, 0, 1):
+        cz = (home + oz) % cells
+        for oy in (-1, 0, 1):
+            cy = (home + oy) % cells
+            for ox in (-1, 0, 1):
+                cx = (home + ox) % cells
+                f = points[cz[:, None, None], cy[None, :, None], cx[None, None, :]]  # (n, n, n, 3)
+                dx = ox + f[..., 0] - local[None, None, :]
+                dy = oy + f[..., 1] - local[None, :, None]
+                dz = oz + f[..., 2] - local[:, None, None]
+                np.minimum(best, dx * dx + dy * dy + dz * dz, out=best)
+    return np.sqrt(best)
+
+
+def worley_detail_numpy(n: int, base_cells: int, seed: int) -> np.ndarray:
+    """The detail bake (bake_noise.comp.glsl without SHAPE): RGBA = Worley fbm at base, 2x, 4x, 8x cells."""
+    channels = []
+    for c in range(4):
+        cells, salt = base_cells << c, seed * 64 + c * 8
+        inverted = [np.clip(1.0 - worley_f1_numpy(n, cells << o, salt + o), 0.0, 1.0) for o in range(3)]
+        channels.append(0.625 * inverted[0] + 0.25 * inverted[1] + 0.125 * inverted[2])
+    return np.stack(channels, axis=-1)
+
+
+def bench_worley(ctx, quick: bool) -> None:
+    print("worley: bake of a 128^3 RGBA texture (4 channels x 3 octaves of Worley F1), GPU vs numpy")
+    from shaderlab._scene import load_scene
+
+    n, cells, seed = 128, 2, 1
+    with tempfile.TemporaryDirectory() as tmp:
+        renderers = {}
+        for fmt in ("rgba8", "rgba32f"):
+            path = Path(tmp) / f"worley_{fmt}.toml"
+            path.write_text(WORLEY_SCENE.format(n=n, fmt=fmt, cells=cells))
+            renderers[fmt] = Renderer(ctx, load_scene(path), (8, 8), params={"seed": seed})
+    gpu = renderers["rgba8"]
+    _clouds_frame(gpu, 0)
+    gpu_s = median_of(lambda: _clouds_frame(gpu, 0), 3 if quick else 7)
+    _clouds_frame(renderers["rgba32f"], 0)
+    baked = renderers["rgba32f"].read_3d("worley")
+    numpy_runs = []
+    for _ in range(1 if quick else 3):
+        t0 = time.perf_counter()
+        expected = worley_detail_numpy(n, cells, seed)
+        numpy_runs.append(time.perf_counter() - t0)
+    numpy_s = statistics.median(numpy_runs)
+    error = float(np.abs(baked - expected).max())
+    record("worley", "GPU bake 128^3 rgba8 (compute pass)", gpu_s * 1e3, "ms")
+    record("worley", "vectorised numpy, same noise (float32)", numpy_s * 1e3, "ms")
+    record("worley", "speed-up GPU / numpy", numpy_s / gpu_s, "x")
+    record("worley", "max |GPU rgba32f - numpy| over all texels", error * 1e6, "1e-6", "< 100")
+    for r in renderers.values():
+        r.release()
+
+
+# ----------------------------------------------------------------------------- 2./3. volumetric
+
+def bench_volumetric(ctx, quick: bool) -> None:
+    print("volumetric: volumetric_clouds at 640x360, paper's fixed-step march vs fast march vs temporal;")
+    print("  PSNR of the tone-mapped frame (peak 1) against a 512-step, 24-light-step reference of the same frame")
+    size = (640, 360)
+    runs = 5 if quick else 9
+    paper = _clouds_renderer(ctx, "volumetric_clouds", size, **PAPER_MARCH)
+    fast = _clouds_renderer(ctx, "volumetric_clouds", size)
+    reference = _clouds_renderer(ctx, "volumetric_clouds", size, **REFERENCE_MARCH)
+    _clouds_frame(reference, 0)
+    still_reference = reference.read("radiance", as_float=True)
+    _clouds_frame(paper, 0), _clouds_frame(fast, 0)
+    pairs = [(_clouds_frame(paper, 0), _clouds_frame(fast, 0)) for _ in range(runs)]
+    paper_s = statistics.median(p[0] for p in pairs)
+    record("volumetric", "paper march (mode 0, 64 view / 6 light steps)", paper_s * 1e3, "ms",
+           psnr=psnr(paper.read("radiance", as_float=True), still_reference))
+    record("volumetric", "  its PSNR", RESULTS[-1]["psnr"], "dB")
+    record("volumetric", "fast march (default, mode 1)", statistics.median(p[1] for p in pairs) * 1e3, "ms")
+    record("volumetric", "  speed-up paper / fast", statistics.median(p[0] / p[1] for p in pairs), "x", ">= 5")
+    record("volumetric", "  PSNR fast vs reference", psnr(fast.read("radiance", as_float=True), still_reference),
+           "dB", ">= 35")
+
+    # Temporal: the clouds move with the wind, the camera is still. Steady state = after the first
+    # 16 frames every pixel has been marched at least once; timed frames come after 2 full cycles.
+    temporal = _clouds_renderer(ctx, "volumetric_clouds_temporal", size)
+    warm, timed = 32, 16 if quick else 32
+    temporal_times, paper_times = [], []
+    for frame in range(warm + timed):
+        dt = _clouds_frame(temporal, frame)
+        if frame >= warm:
+            temporal_times.append(dt)
+            if frame % 4 == 0:
+                paper_times.append(_clouds_frame(paper, 0))
+    last = warm + timed - 1
+    _clouds_frame(reference, last)
+    moving = psnr(temporal.read("history", as_float=True), reference.read("radiance", as_float=True))
+    temporal_s = statistics.median(temporal_times)
+    paper_s = statistics.median(paper_times)
+    record("volumetric", "temporal (1 of 16 pixels/frame), steady state", temporal_s * 1e3, "ms")
+    record("volumetric", "  paper march, same run", paper_s * 1e3, "ms")
+    record("volumetric", "  speed-up paper / temporal", paper_s / temporal_s, "x", ">= 12")
+    record("volumetric", f"  PSNR temporal frame {last} vs reference of frame {last}", moving, "dB", ">= 30")
+    for r in (paper, fast, reference, temporal):
+        r.release()
+
+
+# ----------------------------------------------------------------------------- scale
+
+def _linear_fit(xs, ys):
+    slope, intercept = np.polyfit(xs, ys, 1)
+    predicted = slope * np.asarray(xs) + intercept
+    ss_res = float(np.sum((np.asarray(ys) - predicted) ** 2))
+    ss_tot = float(np.sum((np.asarray(ys) - np.mean(ys)) ** 2))
+    return slope, intercept, 1.0 - ss_res / ss_tot
+
+
+def bench_scale(ctx, quick: bool) -> None:
+    print("scale: volumetric_clouds ms per frame against pixels (both modes) and view steps (mode 0)")
+    runs = 3 if quick else 5
+    sizes = [(320, 180), (640, 360), (1280, 720), (1920, 1080)]
+    for mode, label in ((1, "fast"), (0, "paper")):
+        sets = {"march_mode": mode} if mode else dict(PAPER_MARCH)
+        pixels, ms = [], []
+        for size in sizes:
+            r = _clouds_renderer(ctx, "volumetric_clouds", size, **sets)
+            _clouds_frame(r, 0)
+            ms.append(median_of(lambda: _clouds_frame(r, 0), runs) * 1e3)
+            pixels.append(size[0] * size[1] / 1e6)
+            r.release()
+            record("scale", f"{label} {size[0]}x{size[1]}", ms[-1], "ms", f"{ms[-1] / pixels[-1]:.1f} ms/Mpx")
+        slope, intercept, r2 = _linear_fit(pixels, ms)
+        record("scale", f"{label}: fit ms = a + b * Mpx, b", slope, "ms/Mpx", f"a = {intercept:.1f} ms, R^2 = {r2:.4f}")
+    steps, ms = [32, 64, 128, 256], []
+    for n in steps:
+        r = _clouds_renderer(ctx, "volumetric_clouds", (640, 360), march_mode=0, view_steps=n, light_steps=6)
+        _clouds_frame(r, 0)
+        ms.append(median_of(lambda: _clouds_frame(r, 0), runs) * 1e3)
+        r.release()
+        record("scale", f"paper 640x360, {n} view steps", ms[-1], "ms", f"{ms[-1] / n:.2f} ms/step")
+    slope, intercept, r2 = _linear_fit(steps, ms)
+    record("scale", "paper: fit ms = a + b * steps, b", slope, "ms/step", f"a = {intercept:.1f} ms, R^2 = {r2:.4f}")
+
+
 SECTIONS = {"overhead": bench_overhead, "sequence": bench_sequence, "startup": bench_startup,
-            "reload": bench_reload}
+            "reload": bench_reload, "worley": bench_worley, "volumetric": bench_volumetric, "scale": bench_scale}
 
 
 def main() -> int:
