@@ -109,7 +109,7 @@ def _parser() -> argparse.ArgumentParser:
     scene_options(p)
     p.add_argument("-o", "--output", default="out.png")
     p.add_argument("--time", type=_finite, default=0.0)
-    p.add_argument("--interval", type=_positive(float), default=0.05, help="polling interval in seconds")
+    p.add_argument("--interval", type=_positive(float), default=0.01, help="polling interval in seconds")
 
     p = sub.add_parser("bench", help="milliseconds per frame of a scene (median, min, max)")
     scene_options(p)

@@ -86,17 +86,20 @@ def _pil_format(path: Path) -> str:
     return {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".bmp": "BMP", ".tga": "TGA"}[path.suffix.lower()]
 
 
-def write_png(path: Path, image: np.ndarray, compress_level: int = 6) -> None:
-    """Write an (h, w, 4) uint8 image (row 0 at the top)."""
-    from PIL import Image
-
-    img = Image.fromarray(np.ascontiguousarray(image), "RGBA")
+def write_png(path: Path, image: np.ndarray) -> None:
+    """Write an (h, w, 4) uint8 image (row 0 at the top); .png through the fast encoder, others with Pillow."""
     fmt = _pil_format(path)
-    if fmt == "JPEG":
-        img = img.convert("RGB")
     try:
-        atomic_write(path, lambda tmp: img.save(tmp, format=fmt, compress_level=compress_level)
-                     if fmt == "PNG" else img.save(tmp, format=fmt))
+        if fmt == "PNG":
+            data = encode_png_fast(np.ascontiguousarray(image))
+            atomic_write(path, lambda tmp: tmp.write_bytes(data))
+            return
+        from PIL import Image
+
+        img = Image.fromarray(np.ascontiguousarray(image), "RGBA")
+        if fmt == "JPEG":
+            img = img.convert("RGB")
+        atomic_write(path, lambda tmp: img.save(tmp, format=fmt))
     except OSError as err:
         raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
 

@@ -3,7 +3,8 @@
 It only reports paths; the caller does all GL work on its own thread. A file
 that cannot be read (an editor mid-save, a rename in progress, a deletion) is
 reported neither as changed nor as gone until it is readable again, so the
-last good state stays in use. Two saves in one second are both seen because
+last good state stays in use; so is an empty file, which is almost always an
+editor between truncating and writing. Two saves in one second are both seen because
 the content hash is compared whenever the stat signature moves.
 """
 from __future__ import annotations
@@ -62,6 +63,8 @@ class Watcher:
                 continue
             if new_sig == sig:
                 continue
+            if new_sig[1] == 0:
+                continue  # an editor that truncates then writes: wait for the content
             new_digest = _digest(path)
             if new_digest is None:
                 self.missing.add(path)

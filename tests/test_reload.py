@@ -177,3 +177,13 @@ def test_parameter_that_changes_type_takes_its_new_default(ctx, project):
     assert s.errors == []
     assert s.renderer.params["level"] == (0.25, 0.5, 0.75)
     assert pixel(s) == (255, 0, 191)
+
+
+def test_watcher_waits_for_content_after_truncation(tmp_path):
+    path = tmp_path / "a.glsl"
+    save(path, "one")
+    w = Watcher([path])
+    path.write_bytes(b"")  # an editor mid-save: truncated, not yet written
+    assert w.poll() == set()
+    save(path, "two")
+    assert w.poll() == {path.resolve()}

@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -148,17 +149,17 @@ def bench_reload(ctx, quick: bool) -> None:
                 time.sleep(0.01)
             latencies = []
             for i in range(1, (6 if quick else 16) + 1):
-                before = out.stat().st_mtime_ns
                 time.sleep(0.2)
+                expected = round(i / 20 * 255)
                 t0 = time.perf_counter()
                 shader.write_text(text.format(v=f"{i / 20:.3f}"))
-                while True:
+                while True:  # the new image, recognised by its pixels (not just a new mtime)
                     try:
-                        if out.stat().st_mtime_ns != before:
+                        if abs(int(np.asarray(Image.open(out))[0, 0, 0]) - expected) <= 1:
                             break
-                    except FileNotFoundError:
+                    except (OSError, SyntaxError):
                         pass
-                    time.sleep(0.001)
+                    time.sleep(0.0005)
                 latencies.append(time.perf_counter() - t0)
         finally:
             proc.terminate()
@@ -168,6 +169,8 @@ def bench_reload(ctx, quick: bool) -> None:
         p = renderer.scene.passes[0]
 
         def compile_once() -> float:
+            # a new comment each time, so the driver's shader cache cannot answer (a real edit misses it too)
+            shader.write_text(text.format(v="0.5") + f"// {time.perf_counter_ns()}\n")
             t0 = time.perf_counter()
             prog = renderer._compile(p, ("bench", time.perf_counter()))
             prog.release()
