@@ -10,7 +10,6 @@ changed (and a `once` bake is not re-run for an unchanged program and target).
 from __future__ import annotations
 
 import re
-import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
@@ -112,10 +111,6 @@ class _TargetGL:
             t.release()
         if self.depth is not None:
             self.depth.release()
-
-    @property
-    def nbytes(self) -> int:
-        return int(np.prod(self.size)) * FORMATS[self.target.format][3] * len(self.textures)
 
 
 @dataclass
@@ -236,8 +231,6 @@ class Renderer:
         return _TargetGL(self.ctx, t, size, data)
 
     def _check_size(self, t: Target, size) -> None:
-        import moderngl  # noqa: F401
-
         limit = self.ctx.info.get("GL_MAX_3D_TEXTURE_SIZE" if t.kind == "3d" else "GL_MAX_TEXTURE_SIZE")
         if limit and max(size) > limit:
             raise SceneError(f"target '{t.name}': size {list(size)} exceeds this driver's maximum "
@@ -441,11 +434,7 @@ class Renderer:
 
     # ------------------------------------------------------------------ frames
 
-    def target_size(self, name: str) -> tuple[int, ...]:
-        return self._targets[name].size
-
     def render(self, inputs: FrameInputs) -> None:
-        ctx = self.ctx
         cam = inputs.camera
         if cam is None and self.scene.camera is not None:
             cam = camera_at(self.scene.camera, inputs.time)
@@ -562,10 +551,6 @@ class Renderer:
     def screen_texture(self):
         return self._targets["screen"].front
 
-    def screen_framebuffer(self):
-        tgl = self._targets["screen"]
-        return tgl.framebuffers[tgl.front_index]
-
     def read(self, name: str = "screen", *, as_float: bool = False) -> np.ndarray:
         """Target contents with row 0 at the top: uint8 (h, w, 4), or float32 for float targets/as_float."""
         if name not in self._targets:
@@ -622,9 +607,6 @@ class Renderer:
         data = np.frombuffer(tgl.front.read(), {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype])
         data = data.reshape(nz, ny, nx, comps).astype("f4")
         return data / 255.0 if dtype == "f1" else data
-
-    def memory(self) -> dict[str, int]:
-        return {name: t.nbytes for name, t in self._targets.items()}
 
     def release(self) -> None:
         for t in self._targets.values():

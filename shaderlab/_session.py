@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ._errors import SceneError, ShaderlabError, UsageError, closest
+from ._errors import ShaderlabError, UsageError, closest
 from ._renderer import Renderer, _fits
 from ._scene import Camera, Scene, display_path, find_scene, load_scene
 from ._watch import Watcher

@@ -9,8 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-import pytest
 from PIL import Image
 
 from shaderlab._renderer import FrameInputs

@@ -28,7 +28,7 @@ from PIL import Image
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from shaderlab._bench import bench_renderer, summary  # noqa: E402
+from shaderlab._bench import bench_renderer  # noqa: E402
 from shaderlab._context import headless_context  # noqa: E402
 from shaderlab._renderer import FULLSCREEN_VERTEX, Renderer  # noqa: E402
 from shaderlab._scene import shadertoy_scene  # noqa: E402
