@@ -17,7 +17,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from ._camera import CameraState, camera_at
-from ._errors import CompileError, RenderError, SceneError
+from ._errors import CompileError, RenderError, SceneError, ShaderlabError
 from ._glsl import Expanded, assemble, diagnostics, expand, format_diagnostics
 from ._mesh import mesh_for
 from ._paths import search_path
@@ -120,6 +120,7 @@ class _Program:
     expanded: dict[str, Expanded]
     vao: Any = None
     local_size: tuple[int, int, int] = (1, 1, 1)
+    mesh: Any = None
     uniforms: dict[str, Any] = field(default_factory=dict)
     last_values: dict[str, Any] = field(default_factory=dict)
 
@@ -177,12 +178,18 @@ class Renderer:
                 size = None  # taken from the file
             wanted[name] = (t, size)
         new_targets: dict[str, _TargetGL] = {}
-        for name, (t, size) in wanted.items():
-            old = self._targets.get(name)
-            if old is not None and old.target == t and (size is None or old.size == size):
-                new_targets[name] = old
-                continue
-            new_targets[name] = self._make_target(t, size)
+        try:
+            for name, (t, size) in wanted.items():
+                old = self._targets.get(name)
+                if old is not None and old.target == t and (size is None or old.size == size):
+                    new_targets[name] = old
+                    continue
+                new_targets[name] = self._make_target(t, size)
+        except ShaderlabError:
+            for name, tgl in new_targets.items():  # nothing half-built survives a failed target
+                if self._targets.get(name) is not tgl:
+                    tgl.release()
+            raise
         for name, old in self._targets.items():
             if new_targets.get(name) is not old:
                 old.release()
@@ -199,7 +206,7 @@ class Renderer:
                 try:
                     prog = self._compile(p, key)
                     self._program_cache[key] = prog
-                except CompileError as err:
+                except ShaderlabError as err:  # a compile error, or a mesh file that does not load
                     if self.strict:
                         raise
                     self.errors[p.index] = str(err)
@@ -326,6 +333,7 @@ class Renderer:
             prog.vao = ctx.vertex_array(program, [])
         else:
             prog.vao = self._mesh_vao(p, program)
+            prog.mesh = p.mesh
         return prog
 
     def _compile_error(self, log: str, expanded: dict[str, Expanded], p: Pass) -> CompileError:
@@ -383,15 +391,23 @@ class Renderer:
         return {Path(d).resolve() for d in deps}
 
     def set_scene(self, scene: Scene, params: dict[str, Any] | None = None) -> None:
-        """Switch to an edited scene, reusing every program and target that did not change."""
+        """Switch to an edited scene, reusing every program and target that did not change.
+
+        If a target of the new scene cannot be made (a missing or bad texture, too
+        large), the old scene stays in place and the error is raised.
+        """
+        previous = (self.scene, self.params)
         self.scene = scene
         if params is not None:
             self.params = dict(params)
         else:
-            kept = {k: v for k, v in self.params.items() if k in scene.params and scene.params[k].type
-                    and _fits(scene.params[k], v)}
+            kept = {k: v for k, v in self.params.items() if k in scene.params and _fits(scene.params[k], v)}
             self.params = {**scene.param_values(), **kept}
-        self._build()
+        try:
+            self._build()
+        except ShaderlabError:
+            self.scene, self.params = previous
+            raise
 
     def set_params(self, values: dict[str, Any]) -> None:
         """Change parameter values for the next frame.
@@ -420,10 +436,21 @@ class Renderer:
                 tgl.release()
                 self._targets[name] = new
         for key in [k for k in self._meshes if k.file is not None and k.file.resolve() in changed]:
-            vbo, ibo, _ = self._meshes.pop(key)
-            vbo.release(), ibo.release()
-            for k in [k for k in self._program_cache if k[0] == "mesh"]:
-                del self._program_cache[k]  # rebuilt by _build with vertex arrays on the new buffers
+            try:
+                verts, tris = mesh_for(key)
+            except ShaderlabError as err:
+                file_errors.append(str(err))  # the last good mesh stays
+                continue
+            vbo, ibo, _ = self._meshes[key]
+            # New storage in the same buffers: every vertex array on them stays valid.
+            vbo.orphan(verts.nbytes)
+            vbo.write(verts.astype("f4").tobytes())
+            ibo.orphan(tris.nbytes)
+            ibo.write(tris.astype("u4").tobytes())
+            self._meshes[key] = (vbo, ibo, len(tris))
+            for prog in self._live_programs().values():
+                if prog.mesh == key:
+                    prog.vao.vertices = len(tris) * 3
         for key in [k for k, prog in self._program_cache.items() if prog.dependencies & changed]:
             del self._program_cache[key]  # recompiled by _build; the old one stays in use if that fails
             self._once_done = {d for d in self._once_done if d[0] != key}

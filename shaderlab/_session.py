@@ -130,13 +130,13 @@ class Session:
         if self.scene_path in changed and not self.renderer.scene.shadertoy:
             try:
                 scene, params = load(self.options)
-            except ShaderlabError as err:
-                self.scene_error = str(err)
-            else:
-                self.scene_error = None
                 kept = {k: v for k, v in self.renderer.params.items()
                         if k in scene.params and _fits(scene.params[k], v)}  # a parameter may change type
                 self.renderer.set_scene(scene, params={**params, **kept} if self._keep_params else params)
+            except ShaderlabError as err:  # the last good scene stays
+                self.scene_error = str(err)
+            else:
+                self.scene_error = None
         others = changed if self.renderer.scene.shadertoy else changed - {self.scene_path}
         if others:
             self.renderer.reload(others)

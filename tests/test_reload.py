@@ -187,3 +187,44 @@ def test_watcher_waits_for_content_after_truncation(tmp_path):
     assert w.poll() == set()
     save(path, "two")
     assert w.poll() == {path.resolve()}
+
+
+def test_scene_edit_with_an_impossible_target_keeps_the_last_good_scene(ctx, project):
+    s = make_session(ctx, project, [])
+    good = SCENE.format(level=0.0)
+    save(project / "scene.toml", good + '[[targets]]\nname = "huge"\nkind = "3d"\nsize = [2048, 2048, 2048]\n'
+                                        'format = "rgba32f"\n')
+    s.poll()
+    assert pixel(s) == (255, 0, 0)
+    assert any("target 'huge'" in e and "GiB" in e for e in s.errors)
+    save(project / "scene.toml", SCENE.format(level=1.0))
+    s.poll()
+    assert (pixel(s), s.errors) == ((255, 0, 255), [])
+
+
+def test_mesh_file_edit_reloads_and_a_broken_one_keeps_the_last(ctx, tmp_path):
+    core = Path(__file__).resolve().parent / "scenes" / "core"
+    for name in ("mesh.vert.glsl", "mesh.frag.glsl"):
+        save(tmp_path / name, (core / name).read_text())
+    save(tmp_path / "m.obj", "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv -0.5 0 0.5\nf 1 3 2\n")
+    save(tmp_path / "scene.toml", 'size = [16, 16]\n[camera]\nposition = [0, 3, 0.01]\n[[passes]]\nkind = "mesh"\n'
+                                  'vertex = "mesh.vert.glsl"\nfragment = "mesh.frag.glsl"\nmesh = { file = "m.obj" }\n')
+    s = make_session(ctx, tmp_path, [])
+    s.renderer.render(FrameInputs())
+    small = s.renderer.read()
+    save(tmp_path / "m.obj", "v 0 0 0\nf 1 2 x\n")
+    s.poll()
+    s.renderer.render(FrameInputs())
+    assert np.array_equal(s.renderer.read(), small)
+    assert any("m.obj:2: malformed OBJ line" in e for e in s.errors)
+    save(tmp_path / "m.obj", "v -1 0 -1\nv 1 0 -1\nv -1 0 1\nv 1 0 1\nf 1 3 2\nf 2 3 4\n")
+    s.poll()
+    s.renderer.render(FrameInputs())
+    reloaded = s.renderer.read()
+    from shaderlab import Renderer, load_scene
+
+    fresh = Renderer(ctx, load_scene(tmp_path / "scene.toml"))
+    fresh.render(FrameInputs())
+    assert s.errors == [] and np.array_equal(reloaded, fresh.read())
+    assert (reloaded[..., 1] > 0).sum() > (small[..., 1] > 0).sum()
+    fresh.release()
