@@ -244,7 +244,11 @@ def cmd_watch(args) -> int:
         while True:
             time.sleep(args.interval)
             if session.poll():
-                draw()
+                try:
+                    draw()
+                except ShaderlabError as err:  # e.g. the output folder went away: report, keep watching
+                    print(f"error: {err}", file=sys.stderr)
+                    continue
                 print(f"wrote {args.output}", file=sys.stderr)
     except KeyboardInterrupt:
         return 0

@@ -99,6 +99,7 @@ class Session:
         self.renderer = Renderer(ctx, scene, options.size, include_dirs=options.include_dirs,
                                  defines=options.defines, params=params, strict=False)
         self.scene_error: str | None = None
+        self.reload_error: str | None = None
         self.watcher = Watcher(self.renderer.dependencies)
         self._reported: str | None = None
         self.reloads = 0
@@ -106,7 +107,7 @@ class Session:
 
     @property
     def errors(self) -> list[str]:
-        errs = [self.scene_error] if self.scene_error else []
+        errs = [e for e in (self.scene_error, self.reload_error) if e]
         return errs + list(self.renderer.errors.values())
 
     def _report(self) -> None:
@@ -139,7 +140,11 @@ class Session:
                 self.scene_error = None
         others = changed if self.renderer.scene.shadertoy else changed - {self.scene_path}
         if others:
-            self.renderer.reload(others)
+            try:
+                self.renderer.reload(others)
+                self.reload_error = None
+            except ShaderlabError as err:  # defensive: a reload must never end the session
+                self.reload_error = str(err)
         self.watcher.watch(self.renderer.dependencies)
         self._report()
         return changed
