@@ -362,7 +362,7 @@ def _kind(value: Any) -> str:
 def _identifier(name: str, where: str, what: str) -> str:
     if not _NAME.match(name):
         raise SceneError(f"{where}: {what} '{name}' is not a valid GLSL identifier (letters, digits, _)")
-    if name.startswith(_RESERVED_PREFIXES) or name == "screen" and what != "target":
+    if name.startswith(_RESERVED_PREFIXES):
         raise SceneError(f"{where}: {what} '{name}' clashes with a built-in uniform name")
     return name
 
