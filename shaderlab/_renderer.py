@@ -77,6 +77,8 @@ class _TargetGL:
                 t.repeat_z = repeat
         self.framebuffers = []
         self.depth = None
+        self.depth_framebuffers: list = []
+        self.depth_only = None
         if target.kind == "2d":
             self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
         self.front_index = 0
@@ -104,8 +106,7 @@ class _TargetGL:
             self.front_index = 1 - self.front_index
 
     def release(self):
-        for fb in self.framebuffers + getattr(self, "depth_framebuffers", []) + (
-                [self.depth_only] if self.depth is not None else []):
+        for fb in self.framebuffers + self.depth_framebuffers + ([self.depth_only] if self.depth_only else []):
             fb.release()
         for t in self.textures:
             t.release()
@@ -161,8 +162,7 @@ class Renderer:
         self._program_cache: dict[tuple, _Program] = {}
         self._meshes: dict[Any, tuple] = {}
         self._once_done: set[tuple] = set()
-        self._dummy = {"2d": ctx.texture((1, 1), 4, bytes(4)), "3d": ctx.texture3d((1, 1, 1), 4, bytes(4))}
-        self._fullscreen_vertex_expanded = None
+        self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
         self._build()
@@ -521,7 +521,7 @@ class Renderer:
             unit += 1
         for i in range(len(p.reads), 4):
             if f"iChannel{i}" in used:
-                self._dummy["2d"].use(location=unit)
+                self._black.use(location=unit)
                 values[f"iChannel{i}"] = unit
                 unit += 1
         if "iChannelResolution" in used:
@@ -642,8 +642,7 @@ class Renderer:
             prog.release()
         for vbo, ibo, _ in self._meshes.values():
             vbo.release(), ibo.release()
-        for t in self._dummy.values():
-            t.release()
+        self._black.release()
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
 
 
