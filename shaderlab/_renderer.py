@@ -37,6 +37,8 @@ void main() {
 MAGENTA = (1.0, 0.0, 1.0, 1.0)
 _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
+_GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
+_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)\s*\(")
 _STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
 
 
@@ -261,6 +263,7 @@ class Renderer:
             ("uCameraPos", "uniform vec3 uCameraPos;"), ("uView", "uniform mat4 uView;"),
             ("uProjection", "uniform mat4 uProjection;"), ("uInvViewProjection", "uniform mat4 uInvViewProjection;"),
             ("uCameraFov", "uniform float uCameraFov;"),
+            ("iChannelTime", "uniform float iChannelTime[4];"), ("iSampleRate", "uniform float iSampleRate;"),
         ]
         for i in range(4):
             kind = self._target_kind(p.reads[i][1]) if i < len(p.reads) else "2d"
@@ -292,7 +295,13 @@ class Renderer:
         expanded = expand(path, search_path(self.include_dirs))
         decls = self._declarations(p, stage)
         epilog = ""
+        defines = self.defines + p.defines
+        if _LEGACY_TEXTURE.search(expanded.code):
+            defines += (("texture2D", "texture"), ("textureCube", "texture"))
         if stage == "fragment":
+            if _GL_FRAGCOLOR.search(expanded.code):
+                # glslViewer / Book of Shaders files write gl_FragColor, which core GLSL removed
+                expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
             if not _GLOBAL_OUT.search(expanded.code):
                 decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
             if not expanded.has_main:
@@ -302,7 +311,7 @@ class Renderer:
                 epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
         elif not expanded.has_main:
             raise CompileError(f"{display_path(path)}: a {stage} shader needs a main() function")
-        return assemble(expanded, stage, self.defines + p.defines, decls, epilog), expanded
+        return assemble(expanded, stage, defines, decls, epilog), expanded
 
     def _compile(self, p: Pass, key: tuple) -> _Program:
         import moderngl
@@ -469,7 +478,11 @@ class Renderer:
         common: dict[str, Any] = {
             "iTime": inputs.time, "iTimeDelta": inputs.time_delta, "iFrame": inputs.frame,
             "iFrameRate": 1.0 / inputs.time_delta if inputs.time_delta > 0 else 0.0,
-            "iMouse": inputs.mouse, "iDate": inputs.date,
+            "iMouse": inputs.mouse, "iDate": inputs.date, "iSampleRate": 44100.0,
+            "iChannelTime": np.full(4, inputs.time, "f4"),
+            # glslViewer's names, so its shaders run too (they declare these themselves)
+            "u_time": inputs.time, "u_delta": inputs.time_delta, "u_frame": inputs.frame, "u_date": inputs.date,
+            "u_mouse": (inputs.mouse[0], inputs.mouse[1]),
         }
         if cam is not None:
             if self._camera_cache[0] != (cam, aspect):
@@ -512,6 +525,7 @@ class Renderer:
         used = prog.uniforms
         values: dict[str, Any] = {}  # this pass's own values; only what the program kept is computed
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
+        values["u_resolution"] = values["iResolution"][:2]
         unit = 0
         for i, (uniform, target) in enumerate(p.reads):
             self._targets[target].front.use(location=unit)

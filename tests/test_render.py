@@ -82,3 +82,19 @@ def test_float_target_read_after_rerender_is_current(ctx):
     fresh = render(ctx, "homogeneous_box", size=(24, 24),
                    sets={"sigma_t": repr(r.params["sigma_t"])}).read("radiance", as_float=True)
     np.testing.assert_allclose(again, fresh, rtol=0, atol=1e-6)
+
+
+def test_glslviewer_style_file_runs_unchanged(ctx):
+    """The Book of Shaders / glslViewer convention: u_resolution, u_time, gl_FragColor, GL_ES precision."""
+    w, h, time = 40, 20, 1.0
+    image = render(ctx, CORE / "book_of_shaders.frag", size=(w, h), time=time).read().astype(int)
+    x = (np.arange(w) + 0.5) / w
+    y = ((np.arange(h) + 0.5) / h)[::-1]
+    assert np.abs(image[..., 0] - np.rint(x[None, :] * 255)).max() <= 1
+    assert np.abs(image[..., 1] - np.rint(y[:, None] * 255)).max() <= 1
+    assert np.all(np.abs(image[..., 2] - round(abs(math.sin(time)) * 255)) <= 1)
+
+
+def test_shadertoy_sample_rate_and_channel_time(ctx):
+    image = render(ctx, CORE / "shadertoy_extras.glsl", size=(4, 4), time=2.5).read().astype(int)
+    assert np.all(np.abs(image[..., :3] - [round(0.441 * 255), round(0.25 * 255), round(0.25 * 255)]) <= 1)
