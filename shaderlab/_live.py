@@ -98,8 +98,9 @@ class LiveApp:
                 timer.reset()
             self.frame = 0
         elif key == glfw.KEY_S:
+            # the scene's own frame at its render size, without the panel drawn over it
             name = f"shaderlab-{self.session.renderer.scene.name}-{self.frame:05d}.png"
-            self.screenshot(Path(name))
+            write_png(Path(name), self.session.renderer.read())
             print(f"saved {name}", file=sys.stderr)
 
     def _pixel(self):
