@@ -64,6 +64,9 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="shaderlab", description="A hot-reloading GLSL shader lab.")
     parser.add_argument("--debug", action="store_true", help="show Python tracebacks")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"shaderlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     def scene_options(p, headless: bool = True):
