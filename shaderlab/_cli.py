@@ -226,8 +226,7 @@ def cmd_watch(args) -> int:
 
     from ._context import headless_context
     from ._output import parse_output
-    from ._render import write_image
-    from ._renderer import FrameInputs
+    from ._render import run_frames, write_image
     from ._session import Session
 
     spec = parse_output(args.output)
@@ -237,10 +236,8 @@ def cmd_watch(args) -> int:
           file=sys.stderr)
 
     def draw():
-        r = session.renderer
-        for i in range(r.scene.frames):
-            r.render(FrameInputs(time=args.time + i / fps, time_delta=1 / fps, frame=i))
-        write_image(r, spec, "screen")
+        run_frames(session.renderer, session.renderer.scene.frames, fps, args.time)
+        write_image(session.renderer, spec, "screen")
 
     draw()
     try:

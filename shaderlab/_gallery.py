@@ -49,7 +49,7 @@ def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, 
     """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes."""
     from ._context import headless_context
     from ._output import Progress, write_png
-    from ._render import _inputs
+    from ._render import run_frames
     from ._renderer import Renderer
     from ._scene import find_scene, list_scenes, load_scene
 
@@ -73,8 +73,7 @@ def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, 
             try:
                 renderer = Renderer(ctx, scene, gallery_size(scene.size, size, max_width),
                                     include_dirs=include_dirs, params=entry.params, strict=True)
-                for i in range(scene.frames):
-                    renderer.render(_inputs(time, scene.fps, i))
+                run_frames(renderer, scene.frames, scene.fps, time)
                 write_png(out_dir / f"{name}.png", renderer.read("screen"))
                 entry.image = f"{name}.png"
             except ShaderlabError as err:

@@ -13,7 +13,7 @@ from ._output import OutputSpec, Progress, SequenceWriter, write_animation, writ
 from ._renderer import FrameInputs, Renderer
 from ._scene import Scene
 
-__all__ = ["render_to", "write_image", "render_frames", "FIXED_DATE"]
+__all__ = ["render_to", "write_image", "render_frames", "run_frames", "FIXED_DATE"]
 
 FIXED_DATE = (2026.0, 0.0, 1.0)  # iDate in offline renders: 1 January 2026, seconds = frame time
 
@@ -28,6 +28,12 @@ def render_frames(renderer: Renderer, frames: int, fps: float, start: float = 0.
     for i in range(frames):
         renderer.render(_inputs(start, fps, i))
         yield i
+
+
+def run_frames(renderer: Renderer, frames: int, fps: float, start: float = 0.0) -> None:
+    """Render frames 0..frames-1 (for a stateful scene, its history) without writing anything."""
+    for _ in render_frames(renderer, frames, fps, start):
+        pass
 
 
 def write_image(renderer: Renderer, spec: OutputSpec, target: str, index: int | None = None) -> None:

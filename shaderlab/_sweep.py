@@ -120,7 +120,7 @@ def plan_sweep(scene, varies: list[Vary]) -> Sweep:
 
 
 def _render_cell(ctx, options, values: dict[str, Any], time: float, frames: int | None) -> np.ndarray:
-    from ._render import _inputs
+    from ._render import run_frames
     from ._renderer import Renderer
     from ._session import load
 
@@ -129,9 +129,7 @@ def _render_cell(ctx, options, values: dict[str, Any], time: float, frames: int 
     renderer = Renderer(ctx, scene, options.size, include_dirs=options.include_dirs, defines=options.defines,
                         params=params, strict=True)
     try:
-        n = frames or scene.frames
-        for i in range(n):
-            renderer.render(_inputs(time, scene.fps, i))
+        run_frames(renderer, frames or scene.frames, scene.fps, time)
         image = renderer.read("screen")
     finally:
         renderer.release()
