@@ -1,33 +1,90 @@
 """shaderlab: a hot-reloading GLSL shader lab.
 
-Scene files (TOML) describe programs, targets and passes; `Renderer` runs them
-on any moderngl context; `shaderlab.main` is the command line. Names are
-imported on first use, so `shaderlab render` starts without loading what it
-does not need.
+A scene (a TOML file, a single Shadertoy-style GLSL file, or a `Scene` made from text) names GLSL
+programs and how they connect. From Python::
+
+    import shaderlab
+    image = shaderlab.render("feedback", size=(256, 144), frames=30)   # numpy (h, w, 4) uint8
+    with shaderlab.open("volumetric_clouds", size=(320, 180)) as lab:
+        lab.set(coverage=0.7)
+        lab.step(4)
+        lab.image().save("clouds.png")
+
+Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list_scenes`,
+`load_scene`, `plan`, the errors (`ShaderlabError` and its subclasses `SceneError`,
+`UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
+`shaderlab.mesh` has the mesh readers and writers. Names are imported on first use, so
+`import shaderlab` loads neither numpy nor GL. The API reference is docs/api.md.
 """
+
+from __future__ import annotations
+
 from importlib import import_module
+from typing import TYPE_CHECKING, Any
 
 __all__ = [
-    "Scene", "load_scene", "find_scene", "list_scenes", "Renderer", "FrameInputs",
-    "ShaderlabError", "SceneError", "UsageError", "CompileError", "RenderError", "main",
+    "render",
+    "open",
+    "Lab",
+    "Scene",
+    "headless",
+    "FrameInputs",
+    "list_scenes",
+    "load_scene",
+    "plan",
+    "ShaderlabError",
+    "SceneError",
+    "UsageError",
+    "CompileError",
+    "RenderError",
+    "main",
+    "__version__",
 ]
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 _HOME = {
-    "Scene": "_scene", "load_scene": "_scene", "find_scene": "_scene", "list_scenes": "_scene",
-    "Renderer": "_renderer", "FrameInputs": "_renderer",
-    "ShaderlabError": "_errors", "SceneError": "_errors", "UsageError": "_errors",
-    "CompileError": "_errors", "RenderError": "_errors",
+    "render": ("_lab", "render"),
+    "open": ("_lab", "open_lab"),
+    "Lab": ("_lab", "Lab"),
+    "headless": ("_lab", "headless"),
+    "Scene": ("_scene", "Scene"),
+    "list_scenes": ("_scene", "list_scenes"),
+    "load_scene": ("_scene", "load_scene"),
+    "plan": ("_plan", "plan"),
+    "FrameInputs": ("_uniforms", "FrameInputs"),
+    "ShaderlabError": ("_errors", "ShaderlabError"),
+    "SceneError": ("_errors", "SceneError"),
+    "UsageError": ("_errors", "UsageError"),
+    "CompileError": ("_errors", "CompileError"),
+    "RenderError": ("_errors", "RenderError"),
 }
 
+if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on first use
+    from ._errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
+    from ._lab import Lab, headless, render
+    from ._lab import open_lab as open
+    from ._plan import plan
+    from ._scene import Scene, list_scenes, load_scene
+    from ._uniforms import FrameInputs
 
-def __getattr__(name):
+
+def __getattr__(name: str) -> Any:
     if name in _HOME:
-        return getattr(import_module(f".{_HOME[name]}", __name__), name)
+        module, attr = _HOME[name]
+        value = getattr(import_module(f".{module}", __name__), attr)
+        globals()[name] = value
+        return value
+    if name == "mesh":
+        return import_module(".mesh", __name__)
     raise AttributeError(f"module 'shaderlab' has no attribute {name!r}")
 
 
-def main(argv=None) -> int:
+def __dir__() -> list[str]:
+    return sorted(set(__all__) | {"mesh"} | set(globals()))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The `shaderlab` command line; returns its exit code."""
     from ._cli import main as _main
 
     return _main(argv)

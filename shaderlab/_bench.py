@@ -11,22 +11,18 @@ import statistics
 import time
 from typing import Any
 
-__all__ = ["bench_renderer", "summary"]
+__all__ = ["bench_lab", "summary"]
 
 
-def bench_renderer(renderer, frames: int = 30, warmup: int = 3, fps: float = 60.0, start_frame: int = 0,
-                   readback: bool = True) -> list[float]:
-    """Seconds per frame of `frames` timed frames after `warmup` untimed ones."""
-    from ._renderer import FrameInputs
-
-    ctx = renderer.ctx
+def bench_lab(lab, frames: int = 30, warmup: int = 3, readback: bool = True) -> list[float]:
+    """Seconds per frame of `frames` timed frames after `warmup` untimed ones, through the lab's own loop."""
+    ctx = lab.ctx
     times = []
     for i in range(warmup + frames):
-        frame = start_frame + i
         t0 = time.perf_counter()
-        renderer.render(FrameInputs(time=frame / fps, time_delta=1.0 / fps, frame=frame))
+        lab.step()
         if readback:
-            renderer.read_raw()
+            lab.executor.read_raw()
         else:
             ctx.finish()
         t1 = time.perf_counter()

@@ -12,7 +12,8 @@ import re
 import sys
 from pathlib import Path
 
-from ._errors import CompileError, ShaderlabError, UsageError
+from ._errors import CompileError, SceneError, ShaderlabError, UsageError
+from ._scene import Scene
 
 __all__ = ["main"]
 
@@ -160,12 +161,67 @@ def _vary(text: str):
         raise argparse.ArgumentTypeError(str(err).removeprefix(f"--vary {text}: ")) from None
 
 
-def _options(args):
-    from ._session import Options
+def _split(item: str, flag: str, form: str) -> tuple[str, str]:
+    if "=" not in item:
+        raise UsageError(f"{flag} {item}: expected {form}")
+    name, _, value = item.partition("=")
+    return name.strip(), value.strip()
 
-    return Options(scene=args.scene, size=args.size, sets=args.sets, preset=args.preset,
-                   defines=args.defines, include_dirs=args.include_dirs, textures=args.textures,
-                   camera=args.camera)
+
+def _lab_options(args, *, size=None) -> dict:
+    """The keyword arguments of `shaderlab.open` that the command line gives, each checked once here
+    so that a bad value is reported with the flag that gave it (the core's messages name no flags)."""
+    from ._lab import _camera_value
+    from ._scene import load_scene
+
+    scene = load_scene(args.scene, tuple(args.include_dirs))
+    textures: dict[str, str] = {}
+    for item in args.textures:
+        name, value = _split(item, "--texture", "NAME=FILE")
+        try:
+            scene.with_textures({name: value})
+        except SceneError as err:
+            raise UsageError(f"--texture {item}: {err}") from None
+        textures[name] = value
+    camera: dict[str, str] = {}
+    for item in args.camera:
+        key, value = _split(item, "--camera", "KEY=VALUE, for example position=0,0,4")
+        try:
+            _camera_value(key, value)
+        except SceneError as err:
+            raise UsageError(f"--camera {item}: {err}") from None
+        camera[key] = value
+    preset = getattr(args, "preset", None)
+    if preset is not None:
+        try:
+            scene.param_values(preset)
+        except SceneError as err:
+            raise UsageError(f"--preset: {err}") from None
+    params: dict = {}
+    for item in args.sets:
+        name, value = _split(item, "--set", "NAME=VALUE")
+        if name not in scene.params:
+            try:
+                scene.check_param(name, value)
+            except SceneError as err:
+                raise UsageError(f"--set {item}: {err}") from None
+        params[name] = scene.params[name].parse(value, f"--set {item}")
+    return dict(scene=scene, size=size if size is not None else args.size,
+                params=params, preset=preset, defines=list(args.defines), textures=textures, camera=camera,
+                include_dirs=list(args.include_dirs))
+
+
+def _open(options: dict, **extra):
+    from ._lab import Lab
+
+    return Lab(**{**options, **extra})
+
+
+def _check_target(lab, target: str) -> None:
+    try:
+        lab.read_check(target)
+    except SceneError as err:
+        raise UsageError(f"--target {target}: {err}") from None
 
 
 def _start_timeout(seconds: float | None) -> None:
@@ -197,53 +253,55 @@ _timeout_pipe = None
 
 def cmd_render(args) -> int:
     from ._output import parse_output
+    from ._video import frame_count, render_to
 
     spec = parse_output(args.output)
-    from ._context import headless_context
-    from ._render import render_to
-    from ._session import load
-
-    scene, params = load(_options(args))
-    fps = args.fps or scene.fps
     if args.duration is not None and args.frames is not None:
         raise UsageError("render: give --frames or --duration, not both")
-    if args.duration is not None or args.jobs > 1 or spec.is_video:
-        from ._video import frame_count, render_clip
-
-        frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or scene.frames
-        render_clip(_options(args), spec, size=args.size, start=args.time, frames=frames, fps=fps,
-                    target=args.target, jobs=args.jobs, progress=args.progress)
-        return 0
-    ctx = headless_context()
-    render_to(ctx, scene, params, spec, size=args.size, start=args.time, frames=args.frames or scene.frames,
-              fps=args.fps or scene.fps, target=args.target, include_dirs=args.include_dirs,
-              defines=args.defines, progress=args.progress)
+    options = _lab_options(args)
+    with _open(options, time=args.time, fps=args.fps) as lab:
+        _check_target(lab, args.target)
+        fps = lab.fps
+        frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or lab.scene.frames
+        worker_options = {**options, "time": args.time, "fps": fps}
+        if isinstance(worker_options["scene"], Scene):
+            worker_options["scene"] = str(worker_options["scene"].path)  # workers load it themselves
+        render_to(lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options,
+                  progress=args.progress)
     return 0
 
 
 def cmd_watch(args) -> int:
     import time
 
-    from ._context import headless_context
-    from ._output import parse_output
-    from ._render import run_frames, write_image
-    from ._session import Session
+    from ._output import parse_output, write_npy, write_png
 
     spec = parse_output(args.output)
-    session = Session(headless_context(), _options(args))
-    fps = session.renderer.scene.fps
-    print(f"watching {len(session.watcher.paths)} files; writing {args.output} on each change (Ctrl-C stops)",
+    lab = _open(_lab_options(args), time=args.time, strict=False)
+    print(f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)",
           file=sys.stderr)
+    for text in lab.errors:
+        print(text, file=sys.stderr)
 
     def draw():
-        run_frames(session.renderer, session.renderer.scene.frames, fps, args.time)
-        write_image(session.renderer, spec, "screen")
+        lab.goto(0).step(lab.scene.frames)
+        if spec.is_npy:
+            write_npy(spec.path, lab.read("screen", "float32"))
+        else:
+            write_png(spec.path, lab.read("screen", "uint8"))
 
     draw()
+    reported = "\n".join(lab.errors)
     try:
         while True:
             time.sleep(args.interval)
-            if session.poll():
+            if lab.poll():
+                errors = "\n".join(lab.errors)
+                if errors and errors != reported:
+                    print(errors, file=sys.stderr)
+                elif not errors and reported:
+                    print("ok: all programs compiled", file=sys.stderr)
+                reported = errors
                 try:
                     draw()
                 except ShaderlabError as err:  # e.g. the output folder went away: report, keep watching
@@ -252,34 +310,31 @@ def cmd_watch(args) -> int:
                 print(f"wrote {args.output}", file=sys.stderr)
     except KeyboardInterrupt:
         return 0
+    finally:
+        lab.close()
 
 
 def cmd_live(args) -> int:
     from ._live import run_live
 
-    return run_live(_options(args), frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
+    return run_live(_lab_options(args), frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
 
 
 def cmd_bench(args) -> int:
     import json
 
-    from ._bench import bench_renderer, summary
-    from ._context import headless_context
-    from ._renderer import Renderer
-    from ._session import load
+    from ._bench import bench_lab, summary
 
     if args.warmup < 0:
         raise UsageError(f"--warmup: expected 0 or more frames, found {args.warmup}")
-    scene, params = load(_options(args))
-    ctx = headless_context()
-    renderer = Renderer(ctx, scene, args.size, include_dirs=args.include_dirs, defines=args.defines,
-                        params=params, strict=True)
-    result = summary(bench_renderer(renderer, args.frames, args.warmup, scene.fps))
-    result.update(scene=scene.name, size="x".join(map(str, renderer.size)), renderer=ctx.info["GL_RENDERER"])
+    with _open(_lab_options(args)) as lab:
+        result = summary(bench_lab(lab, args.frames, args.warmup))
+        result.update(scene=lab.scene.name, size="x".join(map(str, lab.size)),
+                      renderer=lab.ctx.info["GL_RENDERER"])
     if args.json:
         print(json.dumps(result))
     else:
-        print(f"{scene.name} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
+        print(f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
               f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})")
     return 0
 
@@ -302,63 +357,55 @@ def cmd_list(args) -> int:
 
 
 def cmd_info(args) -> int:
-    from ._scene import FORMATS, display_path, find_scene, load_scene
+    from ._scene import display_path, load_scene
 
-    scene = load_scene(find_scene(args.scene), tuple(args.include_dirs))
-    print(f"{scene.title}  ({display_path(scene.path)})")
-    if scene.description:
-        print(f"  {scene.description.strip()}")
-    print(f"size {scene.size[0]}x{scene.size[1]}, frames {scene.frames}, fps {scene.fps:g}")
-    if scene.camera:
-        c = scene.camera
-        print(f"camera position {list(c.position)} target {list(c.target)} fov {c.fov:g}"
-              + (f", {len(c.keyframes)} keyframes" if c.keyframes else ""))
+    info = load_scene(args.scene, tuple(args.include_dirs)).info()
+    print(f"{info['title']}  ({display_path(info['path'])})")
+    if info["description"]:
+        print(f"  {info['description']}")
+    if info["extends"]:
+        print(f"extends {', '.join(display_path(b) for b in info['extends'])}")
+    print(f"size {info['size'][0]}x{info['size'][1]}, frames {info['frames']}, fps {info['fps']:g}")
+    if info["camera"]:
+        c = info["camera"]
+        print(f"camera position {c['position']} target {c['target']} fov {c['fov']:g}"
+              + (f", {c['keyframes']} keyframes" if c["keyframes"] else ""))
     print("targets:")
-    print(f"  screen  2d {scene.size[0]}x{scene.size[1]} rgba8  "
-          f"{scene.size[0] * scene.size[1] * 4 / 2**20:.2f} MiB")
-    for t in scene.targets.values():
-        size = t.resolved_size(scene.size)
-        nbytes = 1
-        for n in size:
-            nbytes *= n
-        nbytes *= FORMATS[t.format][3] * (2 if t.ping_pong else 1)
-        extra = ", ping-pong" if t.ping_pong else ""
-        extra += f", from {display_path(t.file)}" if t.file else ""
-        shown = "x".join(map(str, size)) if t.size or not t.file else "(file)"
-        print(f"  {t.name}  {t.kind} {shown} {t.format} {t.filter}/{t.wrap}{extra}  {nbytes / 2**20:.2f} MiB")
+    for t in info["targets"]:
+        extra = ", ping-pong" if t["ping_pong"] else ""
+        extra += f", from {display_path(t['file'])}" if t["file"] else ""
+        shown = "x".join(map(str, t["size"])) if t["size"] else "(file)"
+        wrap = f" {t['filter']}/{t['wrap']}" if t["name"] != "screen" else ""
+        print(f"  {t['name']}  {t['kind']} {shown} {t['format']}{wrap}{extra}  {t['bytes'] / 2**20:.2f} MiB")
     print("passes:")
-    for p in scene.passes:
-        src = ", ".join(display_path(s) for s in p.sources)
-        reads = ", ".join(u if u == t else f"{u}={t}" for u, t in p.reads) or "-"
-        print(f"  {p.index + 1}. {p.kind} {src}  reads {reads}  writes {', '.join(p.writes)}  ({p.when})")
-    print("parameters:" if scene.params else "parameters: (none)")
-    for param in scene.params.values():
-        rng = f" in [{param.range[0]:g}, {param.range[1]:g}]" if param.range else ""
-        print(f"  {param.name} ({param.type}) = {param.format(param.default)}{rng}")
-        if param.doc:
-            print(f"      {param.doc}")
-    if scene.presets:
+    for p in info["passes"]:
+        src = ", ".join(display_path(s) for s in p["sources"])
+        reads = ", ".join(u if u == t else f"{u}={t}" for u, t in p["reads"]) or "-"
+        print(f"  {p['index'] + 1}. {p['kind']} {src}  reads {reads}  writes {', '.join(p['writes'])}  ({p['when']})")
+    print("parameters:" if info["params"] else "parameters: (none)")
+    scene = load_scene(args.scene, tuple(args.include_dirs))
+    for q in info["params"]:
+        param = scene.params[q["name"]]
+        rng = f" in [{q['range'][0]:g}, {q['range'][1]:g}]" if q["range"] else ""
+        print(f"  {q['name']} ({q['type']}) = {param.format(q['default'])}{rng}")
+        if q["doc"]:
+            print(f"      {q['doc']}")
+    if info["presets"]:
         print("presets:")
-        for name, values in scene.presets.items():
+        for name, values in info["presets"].items():
             sets = " ".join(f"{k}={scene.params[k].format(v)}" for k, v in values.items())
             print(f"  {name}: {sets}")
     return 0
 
 
 def cmd_check(args) -> int:
-    from ._context import headless_context
-    from ._renderer import Renderer
-    from ._session import load
-
-    scene, params = load(_options(args))
-    renderer = Renderer(headless_context(), scene, args.size, include_dirs=args.include_dirs,
-                        defines=args.defines, params=params, strict=False)
-    if renderer.errors:
-        for p in scene.passes:
-            if p.index in renderer.errors:
-                print(renderer.errors[p.index], file=sys.stderr)
-        return 1
-    print(f"ok: {len(scene.passes)} program(s) compiled and linked")
+    options = _lab_options(args)
+    with _open(options, strict=False) as lab:
+        if lab.errors:
+            for text in lab.errors:
+                print(text, file=sys.stderr)
+            return 1
+        print(f"ok: {len(lab.scene.passes)} program(s) compiled and linked")
     return 0
 
 
@@ -369,7 +416,10 @@ def cmd_sweep(args) -> int:
     spec = parse_output(args.output)
     if spec.suffix not in (".png", ".jpg", ".jpeg") or spec.is_sequence:
         raise UsageError(f"-o {args.output}: a contact sheet is a .png or .jpg image")
-    run_sweep(_options(args), args.vary, spec.path, time=args.time, frames=args.frames, jobs=args.jobs,
+    options = _lab_options(args)
+    if hasattr(options["scene"], "path") and not options["scene"].sources:
+        options["scene"] = str(options["scene"].path)  # worker processes load it themselves
+    run_sweep(options, args.vary, spec.path, time=args.time, frames=args.frames, jobs=args.jobs,
               progress=args.progress)
     return 0
 

@@ -47,14 +47,12 @@ def gallery_size(scene_size: tuple[int, int], size: tuple[int, int] | None, max_
 def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, time: float = 0.0,
                   max_width: int = 256, presets: bool = True, include_dirs=(), progress: bool | None = None, ctx=None) -> list[Entry]:
     """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes."""
-    from ._context import headless_context
+    from ._lab import Lab, headless
     from ._output import Progress, write_png
-    from ._render import run_frames
-    from ._renderer import Renderer
     from ._scene import find_scene, list_scenes, load_scene
 
     paths = [find_scene(s) for s in scenes] if scenes else list_scenes()
-    ctx = ctx or headless_context()
+    ctx = ctx or headless()
     jobs: list[Entry] = []
     for path in paths:
         try:
@@ -69,18 +67,13 @@ def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, 
         if entry.error is None:
             scene = entry.scene
             name = entry.name + (f"--{entry.preset}" if entry.preset else "")
-            renderer = None
             try:
-                renderer = Renderer(ctx, scene, gallery_size(scene.size, size, max_width),
-                                    include_dirs=include_dirs, params=entry.params, strict=True)
-                run_frames(renderer, scene.frames, scene.fps, time)
-                write_png(out_dir / f"{name}.png", renderer.read("screen"))
+                with Lab(scene, size=gallery_size(scene.size, size, max_width), time=time, preset=entry.preset,
+                         include_dirs=include_dirs, ctx=ctx) as lab:
+                    write_png(out_dir / f"{name}.png", lab.step(scene.frames).read("screen", "uint8"))
                 entry.image = f"{name}.png"
             except ShaderlabError as err:
                 entry.error = str(err)
-            finally:
-                if renderer is not None:
-                    renderer.release()
         if entry.error:
             print(f"error: {entry.name}: {entry.error.splitlines()[0]}", file=sys.stderr)
         bar.update(k)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable, Mapping, Sequence
 
 from ._errors import CompileError
 from ._scene import display_path
@@ -90,7 +90,9 @@ class Diagnostic:
         return f"{head}\n    {self.source_line.strip()}" if self.source_line.strip() else head
 
 
-def _read_text(path: Path, shown: str) -> str:
+def _read_text(path: Path, shown: str, memory: Mapping[Path, str] | None = None) -> str:
+    if memory and path in memory:
+        return memory[path]
     try:
         raw = path.read_bytes()
     except OSError as err:
@@ -103,8 +105,11 @@ def _read_text(path: Path, shown: str) -> str:
         raise CompileError(f"{shown}: shader is not UTF-8 text") from None
 
 
-def expand(root: Path, search_path: Sequence[Path]) -> Expanded:
-    """Expand #include in `root`; raise CompileError for a missing include or a cycle."""
+def expand(root: Path, search_path: Sequence[Path], memory: Mapping[Path, str] | None = None) -> Expanded:
+    """Expand #include in `root`; raise CompileError for a missing include or a cycle.
+
+    `memory` holds in-memory files (a shader given as text) by their resolved path; they win over disk.
+    """
     root = Path(root).resolve()
     files: list[Path] = []
     texts: dict[Path, list[str]] = {}
@@ -117,9 +122,10 @@ def expand(root: Path, search_path: Sequence[Path]) -> Expanded:
         stack.append(path)
         files.append(path)
         sid = len(files)
-        lines = _read_text(path, display_path(path)).splitlines()
+        shown = f"<{path.name}>" if memory and path in memory else display_path(path)
+        lines = _read_text(path, shown, memory).splitlines()
         if path == root and not "".join(lines).strip():
-            raise CompileError(f"{display_path(path)}: shader file is empty")
+            raise CompileError(f"{shown}: shader file is empty")
         texts[path] = lines
         out.append(f"#line {sid * LINE_STRIDE + 1} {sid}")
         for number, line in enumerate(lines, start=1):

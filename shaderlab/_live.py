@@ -18,9 +18,10 @@ import numpy as np
 from ._camera import camera_at, orbit
 from ._context import Window
 from ._output import write_png
-from ._renderer import FULLSCREEN_VERTEX, FrameInputs
-from ._session import Options, Session
+from ._lab import Lab
+from ._plan import FULLSCREEN_VERTEX
 from ._timer import ClockTimer, FixedTimer
+from ._uniforms import FrameInputs
 
 __all__ = ["run_live", "LiveApp"]
 
@@ -33,13 +34,16 @@ void main() { color = texture(image, vUV); }
 
 
 class LiveApp:
-    def __init__(self, options: Options, fixed_fps: float | None = None, visible: bool = True,
+    def __init__(self, options: dict, fixed_fps: float | None = None, visible: bool = True,
                  panel: bool = True, show_panel: bool = False):
-        from ._scene import find_scene, load_scene
+        """`options`: the keyword arguments of `shaderlab.open` (scene, size, params, preset, ...)."""
+        from ._scene import load_scene
 
-        scene = load_scene(find_scene(options.scene), tuple(options.include_dirs))
-        size = options.size or scene.size
-        options.size = size
+        scene = options["scene"]
+        if not hasattr(scene, "size"):
+            scene = load_scene(scene, tuple(options.get("include_dirs", ())))
+        size = options.get("size") or scene.size
+        self.options = {**options, "size": size}
         # With the panel shown, a small scene gets a window scaled up by a whole factor, so the panel
         # leaves room to see the picture (the render keeps its size; the blit scales it).
         scale = max(1, min(720 // max(size), 1600 // size[0])) if show_panel else 1
@@ -48,8 +52,9 @@ class LiveApp:
         self.glfw = glfw
         ctx = self.window.ctx
         self.ctx = ctx
-        self.session = Session(ctx, options)
-        self.session._keep_params = True
+        self.lab = Lab(**self.options, ctx=ctx, strict=False)
+        self._reported = ""
+        self._report()
         self.blit = ctx.program(vertex_shader=FULLSCREEN_VERTEX, fragment_shader=_BLIT_FRAGMENT)
         self.blit_vao = ctx.vertex_array(self.blit, [])
         self.timer = FixedTimer(fixed_fps) if fixed_fps else ClockTimer()
@@ -99,14 +104,14 @@ class LiveApp:
             self.frame = 0
         elif key == glfw.KEY_S:
             # the scene's own frame at its render size, without the panel drawn over it
-            name = f"shaderlab-{self.session.renderer.scene.name}-{self.frame:05d}.png"
-            write_png(Path(name), self.session.renderer.read())
+            name = f"shaderlab-{self.lab.scene.name}-{self.frame:05d}.png"
+            write_png(Path(name), self.lab.read("screen", "uint8"))
             print(f"saved {name}", file=sys.stderr)
 
     def _pixel(self):
         x, y = self.glfw.get_cursor_pos(self.window.handle)
         w, h = self.glfw.get_window_size(self.window.handle)
-        rw, rh = self.session.renderer.size
+        rw, rh = self.lab.size
         return x * rw / max(w, 1), (h - y) * rh / max(h, 1)
 
     def _on_button(self, win, button, action, mods):
@@ -140,7 +145,7 @@ class LiveApp:
     # ---------------------------------------------------------------- frames
 
     def _camera(self, t):
-        scene = self.session.renderer.scene
+        scene = self.lab.scene
         if scene.camera is None:
             return None
         state = camera_at(scene.camera, t)
@@ -152,7 +157,8 @@ class LiveApp:
     def step(self) -> None:
         now = time.perf_counter()
         if now - self.last_poll > 0.1 or self.fixed:
-            self.session.poll()
+            if self.lab.poll():
+                self._report()
             self.last_poll = now
         t, dt = self.timer.next_frame()
         paused = isinstance(self.timer, ClockTimer) and self.timer.paused and dt == 0.0
@@ -160,19 +166,18 @@ class LiveApp:
         if self.pressed and not self.clicked:
             mouse[3] = -abs(mouse[3])
         self.clicked = False
-        renderer = self.session.renderer
         start = time.perf_counter()
         if not paused or self.frame == 0:
             today = datetime.datetime.now()
             secs = today.hour * 3600 + today.minute * 60 + today.second + today.microsecond / 1e6
-            renderer.render(FrameInputs(time=t, time_delta=dt if dt > 0 else 1 / 60, frame=self.frame,
-                                        mouse=tuple(mouse), date=(today.year, today.month - 1, today.day, secs),
-                                        camera=self._camera(t)))
+            self.lab.draw(FrameInputs(time=t, time_delta=dt if dt > 0 else 1 / 60, frame=self.frame,
+                                      mouse=tuple(mouse), date=(today.year, today.month - 1, today.day, secs),
+                                      camera=self._camera(t)))
             self.frame += 1
         self.ctx.screen.use()
         w, h = self.window.framebuffer_size
         self.ctx.viewport = (0, 0, w, h)
-        renderer.screen_texture().use(location=0)
+        self.lab.executor.screen_texture().use(location=0)
         self.blit["image"].value = 0
         self.blit_vao.render(vertices=3)
         for overlay in self.overlays:
@@ -180,13 +185,22 @@ class LiveApp:
         self.frame_ms = (time.perf_counter() - start) * 1000.0
         self._title(dt)
 
+    def _report(self) -> None:
+        """Print new errors once (and 'ok' when they are gone): the terminal is the live log."""
+        text = "\n".join(self.lab.errors)
+        if text and text != self._reported:
+            print(text, file=sys.stderr)
+        elif not text and self._reported:
+            print("ok: all programs compiled", file=sys.stderr)
+        self._reported = text
+
     def _title(self, dt):
         if self.frame % 15:
             return
-        scene = self.session.renderer.scene
+        scene = self.lab.scene
         fps = 1000.0 / self.frame_ms if self.frame_ms > 0 else 0.0
         title = f"shaderlab - {scene.title} - {fps:.0f} fps, {self.frame_ms:.1f} ms"
-        errors = self.session.errors
+        errors = self.lab.errors
         if errors:
             title += " - error: " + errors[-1].splitlines()[0]
         self.glfw.set_window_title(self.window.handle, title)
@@ -212,11 +226,11 @@ class LiveApp:
     def close(self) -> None:
         if self.panel is not None:
             self.panel.close()
-        self.session.close()
+        self.lab.close()
         self.window.close()
 
 
-def run_live(options: Options, frames=None, screenshot=None, fixed_fps=None) -> int:
+def run_live(options: dict, frames=None, screenshot=None, fixed_fps=None) -> int:
     app = LiveApp(options, fixed_fps, show_panel=frames is None)
     try:
         return app.run(frames, screenshot)

@@ -109,7 +109,10 @@ def write_obj(path: Path, verts: np.ndarray, tris: np.ndarray) -> None:
 def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """ASCII or binary little-endian PLY with x y z [nx ny nz] [u v | s t] and triangle/polygon faces."""
     shown = display_path(path)
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise SceneError(f"{shown}: cannot read mesh: {err.strerror or err}") from None
     end = data.find(b"end_header")
     if not data.startswith(b"ply") or end < 0:
         raise SceneError(f"{shown}: not a PLY file")
@@ -174,7 +177,26 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def load_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    return read_ply(path) if path.suffix.lower() == ".ply" else read_obj(path)
+    """An OBJ or PLY file as (vertices, triangles); anything it cannot use is a SceneError naming the file."""
+    path = Path(path)
+    kind = "PLY" if path.suffix.lower() == ".ply" else "OBJ"
+    try:
+        verts, tris = read_ply(path) if kind == "PLY" else read_obj(path)
+    except SceneError:
+        raise
+    except OSError as err:
+        raise SceneError(f"{display_path(path)}: cannot read mesh: {err.strerror or err}") from None
+    except (ValueError, IndexError, KeyError, TypeError, OverflowError, MemoryError) as err:
+        # truncated or garbage files: a count larger than the data, a bad number, a missing element
+        raise SceneError(f"{display_path(path)}: malformed {kind} file ({type(err).__name__}: {err})") from None
+    if len(tris) == 0 or len(verts) == 0:
+        raise SceneError(f"{display_path(path)}: mesh has no faces")
+    if int(tris.max()) >= len(verts):
+        raise SceneError(f"{display_path(path)}: a face refers to vertex {int(tris.max())}, "
+                         f"but the mesh has {len(verts)} vertices")
+    if not np.all(np.isfinite(verts)):
+        raise SceneError(f"{display_path(path)}: mesh has NaN or infinite coordinates")
+    return verts, tris
 
 
 def mesh_for(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:

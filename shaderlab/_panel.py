@@ -198,7 +198,7 @@ class Panel:
         self.app = app
         self.glfw = app.glfw
         self.visible = visible
-        self.preset: str | None = app.session.options.preset
+        self.preset: str | None = app.options.get("preset")
         self.rect: tuple[int, int, int, int] | None = None  # last drawn panel, framebuffer pixels, row 0 at top
         self.last_copied: str | None = None
         self.shown_error: str | None = None  # the error the panel shows (file:line: message), if any
@@ -223,12 +223,12 @@ class Panel:
     # ------------------------------------------------------------- values
 
     @property
-    def renderer(self):
-        return self.app.session.renderer
+    def lab(self):
+        return self.app.lab
 
     @property
     def scene(self):
-        return self.renderer.scene
+        return self.lab.scene
 
     def set_value(self, name: str, value: Any) -> Any:
         """Set a parameter as its widget does (clamped to the range, checked); the next frame uses it."""
@@ -245,16 +245,16 @@ class Panel:
             value = param.coerce(value, "panel")
         except SceneError as err:
             raise UsageError(str(err)) from None
-        self.renderer.set_params({name: value})
+        self.lab.set(**{name: value})
         return value
 
     def apply_preset(self, name: str | None) -> None:
         """Reset every parameter to the scene's defaults, then the named preset's values (None: defaults)."""
-        self.renderer.set_params(self.scene.param_values(name))
+        self.lab.apply_preset(name)
         self.preset = name
 
     def set_args(self) -> str:
-        return set_args(self.scene, self.renderer.params)
+        return set_args(self.scene, self.lab.params)
 
     def copy_as_set(self) -> str:
         """Put the current values on the clipboard as --set arguments and print them."""
@@ -361,7 +361,7 @@ class Panel:
             imgui.same_line()
             if imgui.button("defaults"):
                 self.apply_preset(None)
-        errors = self.app.session.errors
+        errors = self.app.lab.errors
         self.shown_error = errors[-1] if errors else None
         if errors:
             imgui.separator()
@@ -412,7 +412,7 @@ class Panel:
 
     def _draw_param(self, name: str, param) -> None:
         imgui = self.imgui
-        value = self.renderer.params.get(name, param.default)
+        value = self.lab.params.get(name, param.default)
         lo, hi = param.range if param.range else (None, None)
         n = param.components
         changed = False

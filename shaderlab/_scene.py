@@ -12,14 +12,16 @@ import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Mapping, Union
 
 from ._errors import SceneError, UsageError, closest
 from ._paths import scenes_dir, search_path
+from ._uniforms import is_reserved
 
 __all__ = [
-    "Param", "Camera", "Keyframe", "Target", "MeshSpec", "Pass", "Scene",
-    "load_scene", "find_scene", "list_scenes", "shadertoy_scene", "display_path",
+    "Param", "Camera", "Keyframe", "Target", "MeshSpec", "Pass", "FullscreenPass", "ComputePass", "MeshPass",
+    "Scene",
+    "load_scene", "find_scene", "list_scenes", "shadertoy_scene", "display_path", "is_stateful",
     "FORMATS", "PASS_KINDS",
 ]
 
@@ -38,7 +40,6 @@ PASS_KINDS = ("compute", "fullscreen", "mesh")
 PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color")
 MESH_GENERATORS = ("plane",)
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-_RESERVED_PREFIXES = ("gl_", "iChannel", "iResolution", "iTime", "iFrame", "iMouse", "iDate", "uCamera")
 
 
 def display_path(path: Path | str) -> str:
@@ -195,30 +196,70 @@ class MeshSpec:
     segments: tuple[int, int] = (1, 1)
 
 
-@dataclass(frozen=True)
-class Pass:
+@dataclass(frozen=True, kw_only=True)
+class _PassBase:
+    """What every pass kind has: where it is in the scene, what it reads and writes, when it runs."""
+
+    kind: ClassVar[str] = ""
     index: int
-    name: str
-    kind: str
-    program: Path | None = None          # fullscreen fragment or compute source
-    vertex: Path | None = None           # mesh passes
-    fragment: Path | None = None         # mesh passes
-    reads: tuple[tuple[str, str], ...] = ()   # (uniform name, target name)
+    name: str = ""
+    reads: tuple[tuple[str, str], ...] = ()  # (uniform name, target name)
     writes: tuple[str, ...] = ("screen",)
     when: str = "every-frame"
     defines: tuple[tuple[str, str], ...] = ()
-    mesh: MeshSpec | None = None
+
+    @property
+    def sources(self) -> tuple[Path, ...]:
+        raise NotImplementedError
+
+    @property
+    def label(self) -> str:
+        return f"[[passes]] #{self.index + 1}" + (f" ('{self.name}')" if self.name else "")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FullscreenPass(_PassBase):
+    """A fragment program drawn over the whole target (Shadertoy's image and buffer passes)."""
+
+    kind: ClassVar[str] = "fullscreen"
+    program: Path
+    clear: tuple[float, float, float, float] | None | bool = None
+
+    @property
+    def sources(self) -> tuple[Path, ...]:
+        return (self.program,)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ComputePass(_PassBase):
+    """A compute program writing 2D or 3D images, one invocation per texel."""
+
+    kind: ClassVar[str] = "compute"
+    program: Path
+
+    @property
+    def sources(self) -> tuple[Path, ...]:
+        return (self.program,)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MeshPass(_PassBase):
+    """A vertex + fragment program drawing a mesh with a depth buffer."""
+
+    kind: ClassVar[str] = "mesh"
+    vertex: Path
+    fragment: Path
+    mesh: MeshSpec
     clear: tuple[float, float, float, float] | None | bool = None
     depth: bool = True
     cull: bool = False
 
     @property
     def sources(self) -> tuple[Path, ...]:
-        return tuple(p for p in (self.program, self.vertex, self.fragment) if p is not None)
+        return (self.vertex, self.fragment)
 
-    @property
-    def label(self) -> str:
-        return f"[[passes]] #{self.index + 1}" + (f" ('{self.name}')" if self.name else "")
+
+Pass = Union[FullscreenPass, ComputePass, MeshPass]
 
 
 @dataclass(frozen=True)
@@ -236,42 +277,133 @@ class Scene:
     targets: dict[str, Target] = field(default_factory=dict)
     passes: tuple[Pass, ...] = ()
     shadertoy: bool = False
+    sources: Mapping[Path, str] = field(default_factory=dict)  # in-memory files (Scene.from_glsl / from_toml)
+    bases: tuple[Path, ...] = ()  # scene files this one extends, nearest first
+
+    @classmethod
+    def load(cls, scene: "str | Path | Scene", include_dirs: tuple[str, ...] = ()) -> "Scene":
+        """A scene name from `shaderlab list`, a .toml or .glsl path, or a Scene (returned as it is)."""
+        if isinstance(scene, Scene):
+            return scene
+        return load_scene(scene, include_dirs)
+
+    @classmethod
+    def from_toml(cls, text: str, *, base_dir: str | Path | None = None, name: str = "scene",
+                  include_dirs: tuple[str, ...] = ()) -> "Scene":
+        """A scene from TOML text (a notebook cell), validated exactly like a file.
+
+        Relative program and texture paths resolve against `base_dir` (default: the working
+        folder), then the GLSL search path; `extends` names work as in a file.
+        """
+        base = Path(base_dir) if base_dir is not None else Path.cwd()
+        path = (base / f"{name}.toml").resolve()
+        doc, bases = _document(text, path, f"<{name}.toml>", include_dirs, ())
+        scene = _parse(doc, path, f"<{name}.toml>", tuple(include_dirs))
+        return replace(scene, sources={path: text}, bases=bases)
+
+    @classmethod
+    def from_glsl(cls, text: str, *, name: str = "shader", base_dir: str | Path | None = None,
+                  size: tuple[int, int] | None = None) -> "Scene":
+        """A one-pass scene from GLSL text with `mainImage` (Shadertoy) or its own `main`.
+
+        `#include` resolves relative to `base_dir` (default: the working folder), then the search path.
+        """
+        if not isinstance(text, str) or not text.strip():
+            raise SceneError(f"<{name}.glsl>: the shader text is empty")
+        if not _NAME.match(name.replace("-", "_")):
+            raise SceneError(f"Scene.from_glsl: name '{name}' should be letters, digits, '_' or '-'")
+        base = Path(base_dir) if base_dir is not None else Path.cwd()
+        path = (base / f"{name}.glsl").resolve()
+        scene = _single_file_scene(path, f"<{name}.glsl>")
+        return replace(scene, sources={path: text}, size=tuple(size) if size else scene.size)
 
     @property
     def files(self) -> list[Path]:
-        """Files the scene itself reads (not counting #includes): scene, programs, textures, meshes."""
-        out = [] if self.shadertoy else [self.path]
+        """Files on disk the scene reads (not counting #includes): scene, bases, programs, textures, meshes."""
+        out = [] if self.shadertoy else [self.path, *self.bases]
         for p in self.passes:
             out.extend(p.sources)
-            if p.mesh is not None and p.mesh.file is not None:
+            if isinstance(p, MeshPass) and p.mesh.file is not None:
                 out.append(p.mesh.file)
         out.extend(t.file for t in self.targets.values() if t.file is not None)
-        return out
+        return [f for f in out if f not in self.sources]
+
+    def check_param(self, name: str, value: Any) -> Any:
+        """`value` checked and normalised for parameter `name` (a string is parsed like `--set`).
+
+        Raises SceneError naming the parameter, with a did-you-mean for an unknown name.
+        """
+        param = self.params.get(name)
+        if param is None:
+            declared = ", ".join(self.params) or "(none)"
+            raise SceneError(f"scene '{self.name}' declares no parameter '{name}'"
+                             f"{closest(name, self.params)}; it declares: {declared}")
+        if isinstance(value, str):
+            try:
+                return param.parse(value, f"parameter '{name}'")
+            except UsageError as err:
+                raise SceneError(str(err)) from None
+        if hasattr(value, "tolist"):  # numpy scalars and arrays
+            value = value.tolist()
+        return param.coerce(value, f"parameter '{name}'")
+
+    def info(self, size: tuple[int, int] | None = None) -> dict[str, Any]:
+        """What `shaderlab info` prints, as data: title, passes, targets (with bytes), parameters, presets."""
+        size = tuple(size or self.size)  # type: ignore[assignment]
+        targets = [{"name": "screen", "kind": "2d", "size": list(size), "format": "rgba8", "filter": "linear",
+                    "wrap": "repeat", "ping_pong": False, "file": None, "bytes": size[0] * size[1] * 4}]
+        for t in self.targets.values():
+            tsize = t.resolved_size(size)
+            nbytes = FORMATS[t.format][3] * (2 if t.ping_pong else 1)
+            for n in tsize:
+                nbytes *= n
+            targets.append({"name": t.name, "kind": t.kind, "size": None if t.file and not t.size else list(tsize),
+                            "format": t.format, "filter": t.filter, "wrap": t.wrap, "ping_pong": t.ping_pong,
+                            "file": str(t.file) if t.file else None, "bytes": nbytes})
+        camera = None
+        if self.camera is not None:
+            c = self.camera
+            camera = {"position": list(c.position), "target": list(c.target), "up": list(c.up), "fov": c.fov,
+                      "near": c.near, "far": c.far, "keyframes": len(c.keyframes)}
+        return {
+            "name": self.name, "title": self.title, "description": self.description.strip(),
+            "path": str(self.path), "extends": [str(b) for b in self.bases],
+            "size": list(size), "frames": self.frames, "fps": self.fps, "camera": camera, "targets": targets,
+            "passes": [{"index": p.index, "name": p.name, "kind": p.kind, "sources": [str(s) for s in p.sources],
+                        "reads": [list(r) for r in p.reads], "writes": list(p.writes), "when": p.when}
+                       for p in self.passes],
+            "params": [{"name": q.name, "type": q.type, "default": q.default,
+                        "range": list(q.range) if q.range else None, "doc": q.doc} for q in self.params.values()],
+            "presets": {k: dict(v) for k, v in self.presets.items()},
+            "stateful": is_stateful(self),
+        }
 
     def param_values(self, preset: str | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
         values = {name: p.default for name, p in self.params.items()}
         if preset is not None:
             if preset not in self.presets:
                 names = ", ".join(sorted(self.presets)) or "(none)"
-                raise UsageError(
-                    f"--preset: scene '{self.name}' has no preset '{preset}'{closest(preset, self.presets)}; "
+                raise SceneError(
+                    f"scene '{self.name}' has no preset '{preset}'{closest(preset, self.presets)}; "
                     f"its presets are: {names}"
                 )
             values.update(self.presets[preset])
         values.update(overrides or {})
         return values
 
-    def with_textures(self, textures: dict[str, Path]) -> "Scene":
+    def with_textures(self, textures: Mapping[str, str | Path]) -> "Scene":
+        """The scene with targets loaded from image or .npy files (each takes the file's size)."""
         targets = dict(self.targets)
-        for name, path in textures.items():
+        for name, raw in textures.items():
+            path = Path(raw)
             if name not in targets:
                 names = ", ".join(targets) or "(none)"
-                raise UsageError(
-                    f"--texture {name}=...: scene '{self.name}' has no target '{name}'{closest(name, targets)}; "
+                raise SceneError(
+                    f"scene '{self.name}' has no target '{name}'{closest(name, targets)}; "
                     f"its targets are: {names}"
                 )
             if not path.is_file():
-                raise UsageError(f"--texture {name}={path}: file not found")
+                raise SceneError(f"texture '{name}': file {display_path(path)} not found")
             targets[name] = replace(targets[name], file=path.resolve(), size=None, scale=None)  # the file's size
         return replace(self, targets=targets)
 
@@ -362,8 +494,9 @@ def _kind(value: Any) -> str:
 def _identifier(name: str, where: str, what: str) -> str:
     if not _NAME.match(name):
         raise SceneError(f"{where}: {what} '{name}' is not a valid GLSL identifier (letters, digits, _)")
-    if name.startswith(_RESERVED_PREFIXES):
-        raise SceneError(f"{where}: {what} '{name}' clashes with a built-in uniform name")
+    if is_reserved(name):
+        raise SceneError(f"{where}: {what} '{name}' clashes with a built-in name (see docs/scene-format.md, "
+                         f"'Uniforms'); rename it")
     return name
 
 
@@ -411,28 +544,140 @@ def _resolve_file(name: str, base: Path, include_dirs: tuple[str, ...], where: s
 
 
 def load_scene(path: Path | str, include_dirs: tuple[str, ...] = ()) -> Scene:
-    """Read and validate a scene file (.toml), or wrap a Shadertoy-style .glsl file."""
-    path = Path(path)
+    """Read and validate a scene: a name from `shaderlab list`, a .toml file, or a single .glsl file."""
+    path = find_scene(str(path)) if not Path(path).is_file() else Path(path)
     if path.suffix != ".toml":
         return shadertoy_scene(path)
     shown = display_path(path)
+    doc, bases = _document(_read_scene_text(path, shown), path.resolve(), shown, tuple(include_dirs), ())
+    return replace(_parse(doc, path.resolve(), shown, tuple(include_dirs)), bases=bases)
+
+
+def _read_scene_text(path: Path, shown: str) -> str:
     try:
         raw = path.read_bytes()
     except OSError as err:
         raise SceneError(f"{shown}: cannot read scene file: {err.strerror}") from None
     try:
-        text = raw.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError:
         raise SceneError(f"{shown}: scene file is not UTF-8 text") from None
+
+
+def _toml(text: str, shown: str) -> dict[str, Any]:
     try:
-        doc = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         msg = str(err)
         m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
         if m:
-            raise SceneError(f"{shown}:{m.group(1)}: invalid TOML: {msg[:m.start()].strip()} (column {m.group(2)})") from None
+            raise SceneError(f"{shown}:{m.group(1)}: invalid TOML: {msg[:m.start()].strip()} "
+                             f"(column {m.group(2)})") from None
         raise SceneError(f"{shown}: invalid TOML: {msg}") from None
-    return _parse(doc, path.resolve(), shown, tuple(include_dirs))
+
+
+# --------------------------------------------------------------------------- extends
+
+_FILE_KEYS = {"passes": ("program", "vertex", "fragment"), "targets": ("file",)}
+_MERGE_KEYS = ("remove", "replaces")
+
+
+def _document(text: str, path: Path, shown: str, include_dirs: tuple[str, ...],
+              chain: tuple[Path, ...]) -> tuple[dict[str, Any], tuple[Path, ...]]:
+    """The TOML document of a scene with its `extends` chain merged in; and the base files, nearest first."""
+    doc = _toml(text, shown)
+    if "extends" not in doc:
+        return doc, ()
+    ref = doc["extends"]
+    if not isinstance(ref, str) or not ref.strip():
+        raise SceneError(f"{shown}: key 'extends' expected a scene name or a path, found {ref!r}")
+    candidate = (path.parent / ref) if ref.endswith(".toml") or "/" in ref else scenes_dir() / f"{ref}.toml"
+    if not candidate.is_file():
+        names = [p.stem for p in list_scenes()]
+        raise SceneError(f"{shown}: extends '{ref}': no such scene{closest(ref, names)} "
+                         f"(a name from `shaderlab list` or a .toml path relative to this file)")
+    base_path = candidate.resolve()
+    if base_path in chain + (path,):
+        cycle = " -> ".join(display_path(p) for p in chain + (path, base_path))
+        raise SceneError(f"{shown}: extends cycle: {cycle}")
+    base_shown = display_path(base_path)
+    base_doc, base_bases = _document(_read_scene_text(base_path, base_shown), base_path, base_shown,
+                                     include_dirs, chain + (path,))
+    _anchor_files(base_doc, base_path.parent)
+    return _merge(base_doc, doc, shown), (base_path, *base_bases)
+
+
+def _anchor_files(doc: dict[str, Any], base_dir: Path) -> None:
+    """Make the base scene's relative file names absolute, so they mean the same from the child."""
+    for section, keys in _FILE_KEYS.items():
+        for entry in doc.get(section, []) if isinstance(doc.get(section), list) else []:
+            if not isinstance(entry, dict):
+                continue
+            for key in keys:
+                value = entry.get(key)
+                if isinstance(value, str) and (base_dir / value).is_file():
+                    entry[key] = str((base_dir / value).resolve())
+            mesh = entry.get("mesh")
+            if isinstance(mesh, dict) and isinstance(mesh.get("file"), str) and (base_dir / mesh["file"]).is_file():
+                mesh["file"] = str((base_dir / mesh["file"]).resolve())
+
+
+def _merge(base: dict[str, Any], child: dict[str, Any], shown: str) -> dict[str, Any]:
+    """The child document over its base (the rules are in docs/scene-format.md, 'extends')."""
+    out = dict(base)
+    for key, value in child.items():
+        if key == "extends":
+            continue
+        old = base.get(key)
+        if key in ("camera",) and isinstance(value, dict) and isinstance(old, dict):
+            out[key] = {**old, **value}
+        elif key == "params" and isinstance(value, dict) and isinstance(old, dict):
+            merged = dict(old)
+            for name, body in value.items():
+                prev = old.get(name)
+                merged[name] = {**prev, **body} if isinstance(prev, dict) and isinstance(body, dict) else body
+            out[key] = merged
+        elif key == "presets" and isinstance(value, dict) and isinstance(old, dict):
+            out[key] = {**old, **value}
+        elif key in ("targets", "passes") and isinstance(value, list) and isinstance(old, list):
+            out[key] = _merge_list(old, value, key, shown)
+        else:
+            out[key] = value
+    return out
+
+
+def _merge_list(base: list[Any], child: list[Any], key: str, shown: str) -> list[Any]:
+    """Entries matched by `name`: same name merges keys in place, `replaces = NAME` takes that entry's
+    place, `remove = true` drops it; any other entry is appended."""
+    out = list(base)
+
+    def position(name: Any, i: int, what: str) -> int:
+        names = [e.get("name") for e in out if isinstance(e, dict)]
+        for k, e in enumerate(out):
+            if isinstance(e, dict) and e.get("name") == name:
+                return k
+        raise SceneError(f"{shown} [[{key}]] #{i + 1}: {what} '{name}', but the base scene has no such entry"
+                         f"{closest(str(name), [str(n) for n in names if n])}; its entries: "
+                         f"{', '.join(str(n) for n in names if n) or '(none named)'}")
+
+    for i, entry in enumerate(child):
+        if not isinstance(entry, dict):
+            out.append(entry)
+            continue
+        if entry.get("remove") is True:
+            del out[position(entry.get("name"), i, "remove = true names")]
+        elif "replaces" in entry:
+            at = position(entry["replaces"], i, "replaces")
+            out[at] = {k: v for k, v in entry.items() if k != "replaces"}
+        elif any(isinstance(e, dict) and e.get("name") == entry.get("name") for e in out) and "name" in entry:
+            at = position(entry["name"], i, "name")
+            out[at] = {**out[at], **entry}
+        else:
+            out.append(entry)
+    for entry in out:
+        if isinstance(entry, dict) and entry.get("remove") is False:
+            entry.pop("remove")
+    return out
 
 
 def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> Scene:
@@ -657,11 +902,22 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
         if clear is True:
             clear = (0.0, 0.0, 0.0, 1.0)
 
-    return Pass(index=i, name=name, kind=kind, program=program, vertex=vertex, fragment=fragment,
-                reads=tuple(reads), writes=writes,
-                when=t.choice("when", ("once", "every-frame"), "every-frame"),
-                defines=tuple(defines), mesh=mesh, clear=clear,
-                depth=t.get("depth", bool, True), cull=t.get("cull", bool, False))
+    common: dict[str, Any] = dict(index=i, name=name, reads=tuple(reads), writes=writes,
+                                  when=t.choice("when", ("once", "every-frame"), "every-frame"),
+                                  defines=tuple(defines))
+    if kind == "mesh":
+        assert vertex is not None and fragment is not None and mesh is not None
+        return MeshPass(vertex=vertex, fragment=fragment, mesh=mesh, clear=clear,
+                        depth=t.get("depth", bool, True), cull=t.get("cull", bool, False), **common)
+    assert program is not None
+    for bad in ("depth", "cull"):
+        if t.has(bad):
+            raise SceneError(f"{where}: key '{bad}' is only for mesh passes (this pass is {kind})")
+    if kind == "compute":
+        if t.has("clear"):
+            raise SceneError(f"{where}: key 'clear' is for fullscreen and mesh passes (this pass is compute)")
+        return ComputePass(program=program, **common)
+    return FullscreenPass(program=program, clear=clear, **common)
 
 
 def shadertoy_scene(path: Path) -> Scene:
@@ -669,6 +925,22 @@ def shadertoy_scene(path: Path) -> Scene:
     shown = display_path(path)
     if not path.is_file():
         raise SceneError(f"{shown}: file not found")
-    resolved = path.resolve()
-    return Scene(path=resolved, name=path.stem, title=path.stem, description=f"single-file shader {shown}",
-                 passes=(Pass(index=0, name="", kind="fullscreen", program=resolved),), shadertoy=True)
+    return _single_file_scene(path.resolve(), shown)
+
+
+def _single_file_scene(path: Path, shown: str) -> Scene:
+    return Scene(path=path, name=path.stem, title=path.stem, description=f"single-file shader {shown}",
+                 passes=(FullscreenPass(index=0, program=path),), shadertoy=True)
+
+
+def is_stateful(scene: Scene) -> bool:
+    """True when a frame depends on the previous one, so frames must be rendered in order."""
+    if any(t.ping_pong for t in scene.targets.values()):
+        return True
+    written_by: dict[str, list[int]] = {}
+    for p in scene.passes:
+        if p.when != "once":
+            for w in p.writes:
+                written_by.setdefault(w, []).append(p.index)
+    # A target read by a pass that runs before (or is) its every-frame writer carries last frame's pixels.
+    return any(q >= p.index for p in scene.passes for _, t in p.reads for q in written_by.get(t, ()))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import itertools
 import re
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -119,30 +119,21 @@ def plan_sweep(scene, varies: list[Vary]) -> Sweep:
 # ------------------------------------------------------------------ rendering
 
 
-def _render_cell(ctx, options, values: dict[str, Any], time: float, frames: int | None) -> np.ndarray:
-    from ._render import run_frames
-    from ._renderer import Renderer
-    from ._session import load
+def _render_cell(ctx, options: dict[str, Any], values: dict[str, Any], time: float, frames: int | None) -> np.ndarray:
+    from ._lab import Lab
 
-    scene, params = load(options)
-    params.update(values)  # exact values: the --set text of a vector would round them
-    renderer = Renderer(ctx, scene, options.size, include_dirs=options.include_dirs, defines=options.defines,
-                        params=params, strict=True)
-    try:
-        run_frames(renderer, frames or scene.frames, scene.fps, time)
-        image = renderer.read("screen")
-    finally:
-        renderer.release()
-    return image
+    params = {**options.get("params", {}), **values}  # exact values: the --set text of a vector would round them
+    with Lab(**{**options, "params": params, "time": time, "ctx": ctx}) as lab:
+        return lab.step(frames or lab.scene.frames).read("screen", "uint8")
 
 
 _worker: dict[str, Any] = {}
 
 
 def _worker_init() -> None:
-    from ._context import headless_context
+    from ._lab import headless
 
-    _worker["ctx"] = headless_context()
+    _worker["ctx"] = headless()
 
 
 def _worker_cell(job):
@@ -161,7 +152,7 @@ def render_cells(options, sweep: Sweep, *, time: float = 0.0, frames: int | None
 
     flat = [values for row in sweep.cells for values in row]
     bar = Progress(len(flat), "sweep", progress)
-    cell_options = [replace(options, sets=list(options.sets)) for _ in flat]
+    cell_options = [dict(options) for _ in flat]
     images: list[np.ndarray | None] = [None] * len(flat)
     if jobs > 1 and len(flat) > 1:
         import multiprocessing
@@ -176,9 +167,9 @@ def render_cells(options, sweep: Sweep, *, time: float = 0.0, frames: int | None
                 images[i] = image
                 bar.update(done)
     else:
-        from ._context import headless_context
+        from ._lab import headless
 
-        ctx = ctx or headless_context()
+        ctx = ctx or headless()
         for i, values in enumerate(flat):
             images[i] = _render_cell(ctx, cell_options[i], values, time, frames)
             bar.update(i + 1)
@@ -247,11 +238,13 @@ def contact_sheet(sweep: Sweep, images: list[list[np.ndarray]], gap: int = 6, fo
 def run_sweep(options, varies: list[Vary], output, *, time: float = 0.0, frames: int | None = None, jobs: int = 1,
               progress: bool | None = None):
     """Plan, render and write the sheet; return (sweep, boxes)."""
-    from ._output import atomic_write
-    from ._session import load
     from ._errors import RenderError
+    from ._output import atomic_write
+    from ._scene import load_scene
 
-    scene, _ = load(options)
+    scene = options["scene"]
+    if not hasattr(scene, "params"):
+        scene = load_scene(scene, tuple(options.get("include_dirs", ())))
     sweep = plan_sweep(scene, varies)
     n = sum(len(r) for r in sweep.cells)
     if n > 400:

@@ -1,4 +1,5 @@
-"""Animation export: `render --duration/--jobs`, MP4 through imageio-ffmpeg, parallel frame rendering.
+"""Offline output of a lab's frames: images, sequences, animations, MP4 (imageio-ffmpeg), .npy, and
+parallel frame rendering.
 
 Frame i is at `start + i / fps` with iFrame = i, as in every offline render, so
 a clip rendered by one process or by several is the same clip. A scene that
@@ -25,7 +26,7 @@ import numpy as np
 from ._errors import RenderError, ShaderlabError, UsageError
 from ._output import OutputSpec, Progress, SequenceWriter, atomic_write, write_animation, write_npy, write_png
 
-__all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "is_stateful", "frame_count", "render_clip"]
+__all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "frame_count", "render_to"]
 
 VIDEO_EXTRA_MESSAGE = "writing .mp4 needs imageio-ffmpeg (it brings its own ffmpeg): pip install 'shaderlab[video]'"
 
@@ -42,19 +43,6 @@ def require_ffmpeg():
 def frame_count(duration: float, fps: float) -> int:
     """Frames in a clip of `duration` seconds: the frame times start, start + 1/fps, ... stay below the end."""
     return max(1, math.ceil(duration * fps - 1e-9))
-
-
-def is_stateful(scene) -> bool:
-    """True when a frame depends on the previous one, so frames must be rendered in order."""
-    if any(t.ping_pong for t in scene.targets.values()):
-        return True
-    written_by = {}
-    for p in scene.passes:
-        if p.when != "once":
-            for w in p.writes:
-                written_by.setdefault(w, []).append(p.index)
-    # A target read by a pass that runs before (or is) its every-frame writer carries last frame's pixels.
-    return any(q >= p.index for p in scene.passes for _, t in p.reads for q in written_by.get(t, ()))
 
 
 class VideoWriter:
@@ -165,41 +153,35 @@ def _rgba8(image: np.ndarray) -> np.ndarray:
 _worker: dict[str, Any] = {}
 
 
-def _worker_init(options, size, target, as_float, start, fps) -> None:
-    from ._context import headless_context
-    from ._renderer import Renderer
-    from ._session import load
+def _worker_init(options: dict[str, Any], target: str, as_float: bool) -> None:
+    from ._lab import Lab
 
     try:
-        scene, params = load(options)
-        _worker["renderer"] = Renderer(headless_context(), scene, size, include_dirs=options.include_dirs,
-                                       defines=options.defines, params=params, strict=True)
+        _worker["lab"] = Lab(**options)
     except ShaderlabError as err:
         _worker["error"] = str(err)
-    _worker.update(target=target, as_float=as_float, start=start, fps=fps)
+    _worker.update(target=target, as_float=as_float)
 
 
 def _worker_frame(index: int):
-    from ._render import _inputs
-
     if "error" in _worker:
         return index, None, _worker["error"]
     try:
-        renderer = _worker["renderer"]
-        renderer.render(_inputs(_worker["start"], _worker["fps"], index))
-        return index, renderer.read(_worker["target"], as_float=_worker["as_float"]), None
+        lab = _worker["lab"]
+        lab.goto(index).step()
+        return index, lab.read(_worker["target"], "float32" if _worker["as_float"] else None), None
     except ShaderlabError as err:
         return index, None, str(err)
 
 
-def _parallel_frames(options, size, target, as_float, start, fps, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
+def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
     """Frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     spawn = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=spawn, initializer=_worker_init,
-                             initargs=(options, size, target, as_float, start, fps)) as pool:
+                             initargs=(options, target, as_float)) as pool:
         pending = []
         submitted = 0
         try:
@@ -216,43 +198,40 @@ def _parallel_frames(options, size, target, as_float, start, fps, frames, jobs) 
                 future.cancel()
 
 
-def render_clip(options, spec: OutputSpec, *, size=None, start: float = 0.0, frames: int = 1, fps: float = 60.0,
-                target: str = "screen", jobs: int = 1, progress: bool | None = None, ctx=None) -> int:
-    """Render `frames` fixed-step frames of the scene into `spec`; return the number of processes used."""
-    from ._context import headless_context
-    from ._render import render_frames
-    from ._renderer import Renderer
-    from ._session import load
+def render_to(lab, spec: OutputSpec, *, frames: int = 1, target: str = "screen", jobs: int = 1,
+              options: dict[str, Any] | None = None, progress: bool | None = None) -> int:
+    """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
 
+    The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
+    `options`) they come from `jobs` worker processes, each running a Lab of its own, and the
+    output is the same. Returns the number of processes used.
+    """
     if spec.is_video:
         require_ffmpeg()
-    scene, params = load(options)
-    ctx = ctx or headless_context()
-    # Built here in every case: a compile error or an unknown --target fails once, before any worker starts.
-    renderer = Renderer(ctx, scene, size, include_dirs=options.include_dirs, defines=options.defines,
-                        params=params, strict=True)
-    renderer.read(target)
+    lab.read_check(target)  # an unknown target fails before any frame is rendered
     as_float = spec.is_npy
-    if jobs > 1 and is_stateful(scene):
-        print(f"note: '{scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
+    if jobs > 1 and lab.plan.stateful:
+        print(f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
               "in one process", file=sys.stderr)
         jobs = 1
-    jobs = min(jobs, frames)
-    sink = _Sink(spec, fps, renderer.size, target)
+    jobs = min(jobs, frames) if options is not None else 1
+    sink = _Sink(spec, lab.fps, lab.size, target)
     bar = Progress(frames, "render", progress)
     ok = False
     try:
         if jobs > 1:
-            renderer.release()
-            stream = _parallel_frames(options, size, target, as_float, start, fps, frames, jobs)
+            assert options is not None
+            for i, image in _parallel_frames(options, target, as_float, frames, jobs):
+                sink.put(i, image)
+                bar.update(i + 1)
         else:
-            stream = ((i, renderer.read(target, as_float=as_float)) for i in render_frames(renderer, frames, fps, start))
-        for i, image in stream:
-            sink.put(i, image)
-            bar.update(i + 1)
+            every = spec.is_sequence or spec.is_animation or spec.is_video  # else only the last frame is kept
+            for i in range(frames):
+                lab.step()
+                if every or i == frames - 1:
+                    sink.put(i, lab.read(target, "float32" if as_float else None))
+                bar.update(i + 1)
         ok = True
     finally:
         sink.close(ok)
-        if jobs <= 1:
-            renderer.release()
     return jobs

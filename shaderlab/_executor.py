@@ -1,63 +1,41 @@
-"""The renderer: GL objects for a `Scene` and the per-frame pass loop.
+"""The executor: GL objects for a `Plan` and the per-frame pass loop.
 
-One renderer serves headless and live runs; it is handed a moderngl context
-and never asks where it came from. It owns every GL object it creates. A
-rebuild compiles the new program first and swaps it in only when it compiled
-and linked; a pass with no good program yet draws magenta. Programs and
-targets are cached by what defines them, so a scene edit rebuilds only what
-changed (and a `once` bake is not re-run for an unchanged program and target).
+It is handed a moderngl context and never asks where it came from, and it owns every GL object it
+creates. `apply(plan)` builds what the plan needs, reusing every target and program whose key did
+not change; a new program is compiled and linked before it replaces the old one, so a failed
+rebuild keeps the last good program of that pass running (or magenta where there is none), unless
+the executor is strict (headless renders), where it raises. `frame(inputs)` runs the passes once.
+Everything about *what* to draw was decided by the planner; this module only does it.
 """
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
-from ._camera import CameraState, camera_at
-from ._errors import CompileError, RenderError, SceneError, ShaderlabError
-from ._glsl import Expanded, assemble, diagnostics, expand, format_diagnostics
+from ._camera import camera_at
+from ._errors import CompileError, RenderError, SceneError, ShaderlabError, closest
+from ._glsl import Expanded, diagnostics, format_diagnostics
 from ._mesh import mesh_for
-from ._paths import search_path
-from ._scene import FORMATS, Pass, Scene, Target, display_path
+from ._plan import DEFAULT_CLEAR, PassPlan, Plan, TargetSpec
+from ._scene import FORMATS, Target, display_path
 from ._textures import load_texture
+from ._uniforms import FrameInputs, frame_values
 
-__all__ = ["Renderer", "FrameInputs", "FULLSCREEN_VERTEX"]
+__all__ = ["Executor"]
 
-FULLSCREEN_VERTEX = """#version 430 core
-out vec2 vUV;
-void main() {
-    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    vUV = p;
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 MAGENTA = (1.0, 0.0, 1.0, 1.0)
-_LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
-_GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
-_GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
-_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)\s*\(")
 _STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
-
-
-@dataclass
-class FrameInputs:
-    """Everything a frame depends on besides the scene: the renderer reads no clock."""
-
-    time: float = 0.0
-    time_delta: float = 1.0 / 60.0
-    frame: int = 0
-    mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
-    date: tuple[float, float, float, float] = (2026.0, 0.0, 1.0, 0.0)
-    camera: CameraState | None = None
 
 
 class _TargetGL:
     """One or two textures (ping-pong) plus framebuffers for 2D targets."""
 
-    def __init__(self, ctx, target: Target, size: tuple[int, ...], data: np.ndarray | None):
+    def __init__(self, ctx, spec: TargetSpec, size: tuple[int, ...], data: np.ndarray | None):
+        self.spec = spec
+        target = spec.target
         self.target, self.size = target, size
         comps, dtype, _, _ = FORMATS[target.format]
         count = 2 if target.ping_pong else 1
@@ -116,49 +94,43 @@ class _TargetGL:
             self.depth.release()
 
 
-@dataclass
 class _Program:
-    key: tuple
-    program: Any
-    expanded: dict[str, Expanded]
-    vao: Any = None
-    local_size: tuple[int, int, int] = (1, 1, 1)
-    mesh: Any = None
-    uniforms: dict[str, Any] = field(default_factory=dict)
-    last_values: dict[str, Any] = field(default_factory=dict)
+    """A compiled and linked program, with what a frame needs to run it."""
 
-    @property
-    def dependencies(self) -> frozenset[Path]:
-        deps: set[Path] = set()
-        for e in self.expanded.values():
-            deps |= e.dependencies
-        return frozenset(deps)
+    def __init__(self, plan: PassPlan, program: Any, vao: Any = None):
+        import moderngl
 
-    def release(self):
+        self.key = plan.key
+        self.identity = plan.identity
+        self.program = program
+        self.expanded = {s.name: s.expanded for s in plan.stages if s.expanded is not None}
+        self.vao = vao
+        self.local_size = plan.local_size
+        self.mesh = plan.mesh
+        self.uniforms = {name: program[name] for name in program if isinstance(program[name], moderngl.Uniform)}
+        self.last_values: dict[str, Any] = {}
+
+    def release(self) -> None:
         if self.vao is not None:
             self.vao.release()
         self.program.release()
 
 
-class Renderer:
-    """Builds and runs a scene on a moderngl context.
+class Executor:
+    """Runs plans on a moderngl context.
 
     strict=True (headless render): a compile error raises CompileError.
-    strict=False (live, watch, check): errors are kept in `self.errors` and the
-    frame goes on with the last good program, or magenta where there is none.
+    strict=False (live, watch, check, notebooks): errors are kept in `self.errors` and the frame
+    goes on with the last good program, or magenta where there is none.
     """
 
-    def __init__(self, ctx, scene: Scene, size: tuple[int, int] | None = None, *,
-                 include_dirs: Iterable[str] = (), defines: Iterable[tuple[str, str]] = (),
-                 params: dict[str, Any] | None = None, strict: bool = True):
+    def __init__(self, ctx: Any, *, strict: bool = True):
         self.ctx = ctx
-        self.include_dirs = tuple(include_dirs)
-        self.defines = tuple(defines)
         self.strict = strict
-        self.size = tuple(size or scene.size)
-        self.scene = scene
-        self.params = dict(params) if params is not None else scene.param_values()
+        self.plan: Plan | None = None
+        self.params: dict[str, Any] = {}
         self.errors: dict[int, str] = {}
+        self.file_errors: list[str] = []
         self._targets: dict[str, _TargetGL] = {}
         self._programs: dict[int, _Program | None] = {}
         self._program_cache: dict[tuple, _Program] = {}
@@ -167,54 +139,75 @@ class Renderer:
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
-        self._build()
+
+    @property
+    def size(self) -> tuple[int, int]:
+        assert self.plan is not None
+        return self.plan.size
+
+    @property
+    def scene(self):
+        assert self.plan is not None
+        return self.plan.scene
 
     # ------------------------------------------------------------------ building
 
-    def _build(self) -> None:
-        scene = self.scene
-        wanted: dict[str, tuple] = {"screen": (Target("screen"), self.size)}
-        for name, t in scene.targets.items():
-            size = t.resolved_size(self.size)
-            if t.file is not None and t.size is None:
-                size = None  # taken from the file
-            wanted[name] = (t, size)
+    def apply(self, plan: Plan, params: dict[str, Any] | None = None) -> None:
+        """Make the GL objects of `plan`, reusing what did not change; swap in what compiled.
+
+        A target that cannot be made (too large, a texture file that does not load) raises and
+        leaves the previous plan in place, except in a non-strict executor when a loaded file of a
+        target that exists already goes bad: that target keeps its last good contents.
+        """
+        self.file_errors = []
         new_targets: dict[str, _TargetGL] = {}
         try:
-            for name, (t, size) in wanted.items():
+            for name, spec in plan.targets.items():
                 old = self._targets.get(name)
-                if old is not None and old.target == t and (size is None or old.size == size):
+                if old is not None and old.spec == spec:
                     new_targets[name] = old
                     continue
-                new_targets[name] = self._make_target(t, size)
+                try:
+                    new_targets[name] = self._make_target(spec)
+                except (SceneError, RenderError) as err:
+                    if (self.strict or old is None or spec.target.file is None
+                            or old.target.name != name or old.spec.target.kind != spec.target.kind):
+                        raise
+                    self.file_errors.append(str(err))
+                    new_targets[name] = old
         except ShaderlabError:
             for name, tgl in new_targets.items():  # nothing half-built survives a failed target
                 if self._targets.get(name) is not tgl:
                     tgl.release()
             raise
         for name, old in self._targets.items():
-            if new_targets.get(name) is not old:
+            if old not in new_targets.values():
                 old.release()
         self._targets = new_targets
+        self.plan = plan
+        if params is not None:
+            self.params = dict(params)
+        self._refill_meshes(plan)
 
         before = self._live_programs()
         new_programs: dict[int, _Program | None] = {}
         used_keys: set[tuple] = set()
         self.errors = {}
-        for p in scene.passes:
-            key = self._program_key(p)
-            prog = self._program_cache.get(key)
+        for p in plan.passes:
+            prog = self._program_cache.get(p.key) if p.key is not None else None
             if prog is None:
                 try:
-                    prog = self._compile(p, key)
-                    self._program_cache[key] = prog
+                    if p.error is not None:
+                        raise CompileError(p.error)
+                    prog = self._compile(p)
+                    self._program_cache[p.key] = prog
                 except ShaderlabError as err:  # a compile error, or a mesh file that does not load
                     if self.strict:
                         raise
                     self.errors[p.index] = str(err)
                     # keep the last good program of this pass running (not cached: its sources are stale)
                     prog = self._programs.get(p.index)
-                    if prog is not None and prog.key[:2] != key[:2]:
+                    if prog is not None and prog.identity != p.identity:
                         prog = None
             if prog is not None:
                 used_keys.add(prog.key)
@@ -227,17 +220,21 @@ class Renderer:
         for ident, prog in before.items():
             if ident not in after:
                 prog.release()
+        for i, text in enumerate(self.file_errors):
+            self.errors[-1 - i] = text
 
     def _live_programs(self) -> dict[int, _Program]:
         progs = list(self._program_cache.values()) + [p for p in self._programs.values() if p is not None]
         return {id(p): p for p in progs}
 
-    def _make_target(self, t: Target, size) -> _TargetGL:
+    def _make_target(self, spec: TargetSpec) -> _TargetGL:
+        t, size = spec.target, spec.size
         data = load_texture(t.file, t) if t.file is not None else None
         if data is not None:
             size = tuple(reversed(data.shape[:-1]))
+        assert size is not None
         self._check_size(t, size)
-        return _TargetGL(self.ctx, t, size, data)
+        return _TargetGL(self.ctx, spec, size, data)
 
     def _check_size(self, t: Target, size) -> None:
         limit = self.ctx.info.get("GL_MAX_3D_TEXTURE_SIZE" if t.kind == "3d" else "GL_MAX_TEXTURE_SIZE")
@@ -251,101 +248,31 @@ class Renderer:
                              f"{nbytes / 2**30:.1f} GiB, more than half of this machine's memory "
                              f"({2 * budget / 2**30:.1f} GiB)")
 
-    def _target_kind(self, name: str) -> str:
-        return "2d" if name == "screen" else self.scene.targets[name].kind
-
-    def _declarations(self, p: Pass, stage: str) -> list[tuple[str, str]]:
-        d: list[tuple[str, str]] = [
-            ("iResolution", "uniform vec3 iResolution;"), ("iTime", "uniform float iTime;"),
-            ("iTimeDelta", "uniform float iTimeDelta;"), ("iFrame", "uniform int iFrame;"),
-            ("iFrameRate", "uniform float iFrameRate;"), ("iMouse", "uniform vec4 iMouse;"),
-            ("iDate", "uniform vec4 iDate;"), ("iChannelResolution", "uniform vec3 iChannelResolution[4];"),
-            ("uCameraPos", "uniform vec3 uCameraPos;"), ("uView", "uniform mat4 uView;"),
-            ("uProjection", "uniform mat4 uProjection;"), ("uInvViewProjection", "uniform mat4 uInvViewProjection;"),
-            ("uCameraFov", "uniform float uCameraFov;"),
-            ("iChannelTime", "uniform float iChannelTime[4];"), ("iSampleRate", "uniform float iSampleRate;"),
-        ]
-        for i in range(4):
-            kind = self._target_kind(p.reads[i][1]) if i < len(p.reads) else "2d"
-            d.append((f"iChannel{i}", f"uniform sampler{kind.upper()} iChannel{i};"))
-        for name, param in self.scene.params.items():
-            d.append((name, f"uniform {param.glsl_type} {name};"))
-        for uniform, target in p.reads:
-            d.append((uniform, f"uniform sampler{self._target_kind(target).upper()} {uniform};"))
-        if stage == "compute":
-            for unit, w in enumerate(p.writes):
-                t = self.scene.targets[w]
-                d.append((w, f"layout(binding = {unit}, {FORMATS[t.format][2]}) uniform image{t.kind.upper()} {w};"))
-            d.append(("uImageSize", "uniform ivec3 uImageSize;"))
-        if p.kind == "mesh":
-            d.append(("uModel", "uniform mat4 uModel;"))
-        if stage == "vertex" and p.kind == "mesh":
-            d += [("in_position", "in vec3 in_position;"), ("in_normal", "in vec3 in_normal;"),
-                  ("in_uv", "in vec2 in_uv;")]
-        if stage == "fragment" and p.kind == "fullscreen":
-            d.append(("vUV", "in vec2 vUV;"))
-        return d
-
-    def _program_key(self, p: Pass) -> tuple:
-        stages = {"compute": ("compute",), "fullscreen": ("fragment",), "mesh": ("vertex", "fragment")}[p.kind]
-        decls = tuple((s, tuple(self._declarations(p, s))) for s in stages)
-        return (p.kind, p.sources, self.defines + p.defines, decls)
-
-    def _stage_text(self, p: Pass, stage: str, path: Path) -> tuple[str, Expanded]:
-        expanded = expand(path, search_path(self.include_dirs))
-        decls = self._declarations(p, stage)
-        epilog = ""
-        defines = self.defines + p.defines
-        if _LEGACY_TEXTURE.search(expanded.code):
-            defines += (("texture2D", "texture"), ("textureCube", "texture"))
-        if stage == "fragment":
-            if _GL_FRAGCOLOR.search(expanded.code):
-                # glslViewer / Book of Shaders files write gl_FragColor, which core GLSL removed
-                expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
-            if not _GLOBAL_OUT.search(expanded.code):
-                decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
-            if not expanded.has_main:
-                if not expanded.has_main_image:
-                    raise CompileError(f"{display_path(path)}: defines neither main() nor "
-                                       f"mainImage(out vec4, in vec2)")
-                epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
-        elif not expanded.has_main:
-            raise CompileError(f"{display_path(path)}: a {stage} shader needs a main() function")
-        return assemble(expanded, stage, defines, decls, epilog), expanded
-
-    def _compile(self, p: Pass, key: tuple) -> _Program:
+    def _compile(self, p: PassPlan) -> _Program:
         import moderngl
 
         ctx = self.ctx
-        texts: dict[str, str] = {}
-        expanded: dict[str, Expanded] = {}
-        if p.kind == "compute":
-            texts["compute"], expanded["compute"] = self._stage_text(p, "compute", p.program)
-        elif p.kind == "fullscreen":
-            texts["fragment"], expanded["fragment"] = self._stage_text(p, "fragment", p.program)
-            texts["vertex"] = FULLSCREEN_VERTEX
-        else:
-            texts["vertex"], expanded["vertex"] = self._stage_text(p, "vertex", p.vertex)
-            texts["fragment"], expanded["fragment"] = self._stage_text(p, "fragment", p.fragment)
+        texts = {s.name: s.text for s in p.stages}
+        expanded = {s.name: s.expanded for s in p.stages if s.expanded is not None}
         try:
-            if p.kind == "compute":
+            if "compute" in texts:
                 program = ctx.compute_shader(texts["compute"])
             else:
                 program = ctx.program(vertex_shader=texts["vertex"], fragment_shader=texts["fragment"])
         except moderngl.Error as err:
-            raise self._compile_error(str(err), expanded, p) from None
-        prog = _Program(key=key, program=program, expanded=expanded)
-        prog.uniforms = {name: program[name] for name in program if isinstance(program[name], moderngl.Uniform)}
-        if p.kind == "compute":
-            prog.local_size = _local_size(expanded["compute"].code)
-        elif p.kind == "fullscreen":
-            prog.vao = ctx.vertex_array(program, [])
-        else:
-            prog.vao = self._mesh_vao(p, program)
-            prog.mesh = p.mesh
-        return prog
+            raise self._compile_error(str(err), expanded) from None
+        try:
+            vao = None
+            if p.spec.kind == "fullscreen":
+                vao = ctx.vertex_array(program, [])
+            elif p.spec.kind == "mesh":
+                vao = self._mesh_vao(p, program)
+        except ShaderlabError:
+            program.release()
+            raise
+        return _Program(p, program, vao)
 
-    def _compile_error(self, log: str, expanded: dict[str, Expanded], p: Pass) -> CompileError:
+    def _compile_error(self, log: str, expanded: dict[str, Expanded]) -> CompileError:
         if log.lstrip().startswith("GLSL Linker failed"):
             lines = [line.strip() for line in log.splitlines()[1:]]
             messages = [re.sub(r"^(error|warning):\s*", "", line) for line in lines
@@ -371,13 +298,13 @@ class Renderer:
             text = f"{where}: link error: " + text
         return CompileError(text, diags)
 
-    def _mesh_vao(self, p: Pass, program):
+    def _mesh_vao(self, p: PassPlan, program):
         key = p.mesh
         if key not in self._meshes:
-            verts, tris = mesh_for(p.mesh)
-            self._meshes[key] = (self.ctx.buffer(verts.astype("f4").tobytes()),
-                                 self.ctx.buffer(tris.astype("u4").tobytes()), len(tris))
-        vbo, ibo, _ = self._meshes[key]
+            verts, tris = mesh_for(key)
+            self._meshes[key] = [self.ctx.buffer(verts.astype("f4").tobytes()),
+                                 self.ctx.buffer(tris.astype("u4").tobytes()), len(tris), p.mesh_digest]
+        vbo, ibo, _, _ = self._meshes[key]
         parts, names = [], []
         for name, count in (("in_position", 3), ("in_normal", 3), ("in_uv", 2)):
             if name in program:
@@ -388,35 +315,29 @@ class Renderer:
         return self.ctx.vertex_array(program, [(vbo, " ".join(parts), *names)], index_buffer=ibo,
                                      index_element_size=4)
 
-    # ------------------------------------------------------------------ reloading
+    def _refill_meshes(self, plan: Plan) -> None:
+        """A mesh file whose content changed is read again into the same buffers (every vertex array on
+        them stays valid); one that no longer loads keeps the last good mesh."""
+        for p in plan.passes:
+            entry = self._meshes.get(p.mesh)
+            if entry is None or entry[3] == p.mesh_digest:
+                continue
+            try:
+                verts, tris = mesh_for(p.mesh)
+            except ShaderlabError as err:
+                self.file_errors.append(str(err))
+                continue
+            vbo, ibo = entry[0], entry[1]
+            vbo.orphan(verts.nbytes)
+            vbo.write(verts.astype("f4").tobytes())
+            ibo.orphan(tris.nbytes)
+            ibo.write(tris.astype("u4").tobytes())
+            self._meshes[p.mesh] = [vbo, ibo, len(tris), p.mesh_digest]
+            for prog in self._live_programs().values():
+                if prog.mesh == p.mesh:
+                    prog.vao.vertices = len(tris) * 3
 
-    @property
-    def dependencies(self) -> set[Path]:
-        """Every file this renderer read: the scene's files and every #include reached."""
-        deps = set(self.scene.files)
-        for prog in self._programs.values():
-            if prog is not None:
-                deps |= prog.dependencies
-        return {Path(d).resolve() for d in deps}
-
-    def set_scene(self, scene: Scene, params: dict[str, Any] | None = None) -> None:
-        """Switch to an edited scene, reusing every program and target that did not change.
-
-        If a target of the new scene cannot be made (a missing or bad texture, too
-        large), the old scene stays in place and the error is raised.
-        """
-        previous = (self.scene, self.params)
-        self.scene = scene
-        if params is not None:
-            self.params = dict(params)
-        else:
-            kept = {k: v for k, v in self.params.items() if k in scene.params and _fits(scene.params[k], v)}
-            self.params = {**scene.param_values(), **kept}
-        try:
-            self._build()
-        except ShaderlabError:
-            self.scene, self.params = previous
-            raise
+    # ------------------------------------------------------------------ parameters
 
     def set_params(self, values: dict[str, Any]) -> None:
         """Change parameter values for the next frame.
@@ -426,90 +347,55 @@ class Renderer:
         """
         changed = {k for k, v in values.items() if self.params.get(k) != v}
         self.params.update(values)
-        stale = {prog.key for p in self.scene.passes if p.when == "once"
+        if not changed or self.plan is None:
+            return
+        stale = {prog.key for p in self.plan.passes if p.once
                  for prog in [self._programs.get(p.index)] if prog is not None and changed & set(prog.uniforms)}
         if stale:
             self._once_done = {done for done in self._once_done if done[0] not in stale}
 
-    def reload(self, changed: Iterable[Path]) -> list[str]:
-        """Rebuild the programs, textures and meshes that read a changed file; return new errors."""
-        changed = {Path(c).resolve() for c in changed}
-        file_errors: list[str] = []
-        for name, tgl in list(self._targets.items()):
-            if tgl.target.file is not None and tgl.target.file.resolve() in changed:
-                try:
-                    new = self._make_target(tgl.target, None)
-                except (SceneError, RenderError) as err:
-                    file_errors.append(str(err))
-                    continue
-                tgl.release()
-                self._targets[name] = new
-        for key in [k for k in self._meshes if k.file is not None and k.file.resolve() in changed]:
-            try:
-                verts, tris = mesh_for(key)
-            except ShaderlabError as err:
-                file_errors.append(str(err))  # the last good mesh stays
-                continue
-            vbo, ibo, _ = self._meshes[key]
-            # New storage in the same buffers: every vertex array on them stays valid.
-            vbo.orphan(verts.nbytes)
-            vbo.write(verts.astype("f4").tobytes())
-            ibo.orphan(tris.nbytes)
-            ibo.write(tris.astype("u4").tobytes())
-            self._meshes[key] = (vbo, ibo, len(tris))
-            for prog in self._live_programs().values():
-                if prog.mesh == key:
-                    prog.vao.vertices = len(tris) * 3
-        for key in [k for k, prog in self._program_cache.items() if prog.dependencies & changed]:
-            del self._program_cache[key]  # recompiled by _build; the old one stays in use if that fails
-            self._once_done = {d for d in self._once_done if d[0] != key}
-        self._build()
-        for i, text in enumerate(file_errors):
-            self.errors[-1 - i] = text  # a texture that failed to load keeps its last good contents
-        return list(self.errors.values())
+    def reset(self) -> None:
+        """Forget the frames so far: `once` passes run again and ping-pong targets restart on their front."""
+        self._once_done = set()
+        self.frame_count = 0
 
     # ------------------------------------------------------------------ frames
 
-    def render(self, inputs: FrameInputs) -> None:
+    def frame(self, inputs: FrameInputs) -> None:
+        """Run every pass once with these inputs."""
+        plan = self.plan
+        assert plan is not None, "apply a plan first"
         cam = inputs.camera
-        if cam is None and self.scene.camera is not None:
-            cam = camera_at(self.scene.camera, inputs.time)
-        aspect = self.size[0] / self.size[1]
-        common: dict[str, Any] = {
-            "iTime": inputs.time, "iTimeDelta": inputs.time_delta, "iFrame": inputs.frame,
-            "iFrameRate": 1.0 / inputs.time_delta if inputs.time_delta > 0 else 0.0,
-            "iMouse": inputs.mouse, "iDate": inputs.date, "iSampleRate": 44100.0,
-            "iChannelTime": np.full(4, inputs.time, "f4"),
-            # glslViewer's names, so its shaders run too (they declare these themselves)
-            "u_time": inputs.time, "u_delta": inputs.time_delta, "u_frame": inputs.frame, "u_date": inputs.date,
-            "u_mouse": (inputs.mouse[0], inputs.mouse[1]),
-        }
+        if cam is None and plan.scene.camera is not None:
+            cam = camera_at(plan.scene.camera, inputs.time)
+        aspect = plan.size[0] / plan.size[1]
+        matrices: dict[str, Any] = {}
         if cam is not None:
             if self._camera_cache[0] != (cam, aspect):
                 self._camera_cache = ((cam, aspect), cam.matrices(aspect))
-            common.update(self._camera_cache[1])
+            matrices = self._camera_cache[1]
+        common = frame_values(inputs, matrices)
         common.update(self.params)
         cleared: set[tuple[str, int]] = set()
         depth_cleared: set[tuple[str, int]] = set()
-        for p in self.scene.passes:
+        for p in plan.passes:
             prog = self._programs.get(p.index)
-            once = p.when == "once"
-            if once:
-                once_key = (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.writes))
+            if p.once:
+                once_key = (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.spec.writes))
                 if once_key in self._once_done:
                     continue
             if prog is None:
                 self._draw_magenta(p)
                 continue
             self._run_pass(p, prog, common, cleared, depth_cleared)
-            if once:
+            if p.once:
                 self._once_done.add(once_key)
-            for w in p.writes:
+            for w in p.spec.writes:
                 self._targets[w].swap()
         self.frame_count += 1
 
-    def _draw_magenta(self, p: Pass) -> None:
-        for w in p.writes:
+    def _draw_magenta(self, p: PassPlan) -> None:
+        for w in p.spec.writes:
             tgl = self._targets[w]
             if tgl.target.kind == "2d":
                 fb = tgl.framebuffers[tgl.back_index]
@@ -517,40 +403,38 @@ class Renderer:
                 fb.clear(*MAGENTA)
                 tgl.swap()
 
-    def _run_pass(self, p: Pass, prog: _Program, common: dict[str, Any], cleared: set,
+    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set,
                   depth_cleared: set) -> None:
         ctx = self.ctx
-        first = self._targets[p.writes[0]]
+        spec = p.spec
+        first = self._targets[spec.writes[0]]
         size = first.size
         used = prog.uniforms
         values: dict[str, Any] = {}  # this pass's own values; only what the program kept is computed
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
         values["u_resolution"] = values["iResolution"][:2]
-        unit = 0
-        for i, (uniform, target) in enumerate(p.reads):
-            self._targets[target].front.use(location=unit)
-            if i < 4:
-                values[f"iChannel{i}"] = unit
-            values[uniform] = unit
-            unit += 1
-        for i in range(len(p.reads), 4):
-            if f"iChannel{i}" in used:
+        for b in p.bindings:
+            self._targets[b.target].front.use(location=b.unit)
+            if b.channel is not None:
+                values[f"iChannel{b.channel}"] = b.unit
+            values[b.uniform] = b.unit
+        for channel, unit in p.black_channels:
+            if f"iChannel{channel}" in used:
                 self._black.use(location=unit)
-                values[f"iChannel{i}"] = unit
-                unit += 1
+                values[f"iChannel{channel}"] = unit
         if "iChannelResolution" in used:
             resolutions = np.zeros((4, 3), "f4")
-            for i, (_, target) in enumerate(p.reads[:4]):
-                resolutions[i] = (self._targets[target].size + (1,))[:3]
+            for b in p.bindings[:4]:
+                resolutions[b.unit] = (self._targets[b.target].size + (1,))[:3]
             values["iChannelResolution"] = resolutions
-        if p.kind == "mesh":
+        if spec.kind == "mesh":
             values["uModel"] = _IDENTITY
-        if p.kind == "compute":
+        if spec.kind == "compute":
             values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
         _set_uniforms(prog, common, values)
 
-        if p.kind == "compute":
-            for i, w in enumerate(p.writes):
+        if spec.kind == "compute":
+            for i, w in enumerate(spec.writes):
                 tgl = self._targets[w]
                 tgl.textures[tgl.back_index].bind_to_image(i, read=True, write=True)
             groups = [-(-int(n) // int(l)) for n, l in zip(tuple(size) + (1,) * (3 - len(size)), prog.local_size)]
@@ -558,28 +442,29 @@ class Renderer:
             ctx.memory_barrier()
             return
 
+        mesh = spec.kind == "mesh"
         tgl = first
         back = tgl.back_index
-        fb = tgl.with_depth(ctx)[back] if p.kind == "mesh" else tgl.framebuffers[back]
+        fb = tgl.with_depth(ctx)[back] if mesh else tgl.framebuffers[back]
         fb.use()
-        key = (p.writes[0], back)
+        key = (spec.writes[0], back)
         clear = p.clear
         if clear is None:
-            clear = (0.0, 0.0, 0.0, 1.0) if key not in cleared else False
+            clear = DEFAULT_CLEAR if key not in cleared else False
         if clear is not False:
             fb.clear(*clear, depth=1.0)
-            if p.kind == "mesh":
+            if mesh:
                 depth_cleared.add(key)
-        if p.kind == "mesh" and key not in depth_cleared:
+        if mesh and key not in depth_cleared:
             tgl.depth_only.clear(depth=1.0)
             fb.use()
             depth_cleared.add(key)
         cleared.add(key)
-        if p.kind == "mesh":
+        if mesh:
             import moderngl
 
-            flags = moderngl.DEPTH_TEST if p.depth else 0
-            if p.cull:
+            flags = moderngl.DEPTH_TEST if spec.depth else 0
+            if spec.cull:
                 flags |= moderngl.CULL_FACE
             ctx.enable_only(flags)
             prog.vao.render(moderngl.TRIANGLES)
@@ -596,8 +481,7 @@ class Renderer:
         """Target contents with row 0 at the top: uint8 (h, w, 4), or float32 for float targets/as_float."""
         if name not in self._targets:
             names = ", ".join(self._targets)
-            from ._errors import UsageError, closest
-            raise UsageError(f"--target: no target '{name}'{closest(name, self._targets)}; targets: {names}")
+            raise SceneError(f"no target '{name}'{closest(name, self._targets)}; targets: {names}")
         tgl = self._targets[name]
         if tgl.target.kind == "3d":
             return self.read_3d(name)
@@ -654,7 +538,7 @@ class Renderer:
             t.release()
         for prog in self._live_programs().values():
             prog.release()
-        for vbo, ibo, _ in self._meshes.values():
+        for vbo, ibo, _, _ in self._meshes.values():
             vbo.release(), ibo.release()
         self._black.release()
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
@@ -668,23 +552,6 @@ def _memory_budget() -> int:
         return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2
     except (ValueError, OSError, AttributeError):
         return 8 * 2**30
-
-
-def _fits(param, value) -> bool:
-    try:
-        param.coerce(value, "")
-        return True
-    except SceneError:
-        return False
-
-
-def _local_size(code: str) -> tuple[int, int, int]:
-    size = [1, 1, 1]
-    m = _LOCAL_SIZE.search(code)
-    if m:
-        for axis, value in re.findall(r"local_size_([xyz])\s*=\s*(\d+)", m.group(1)):
-            size["xyz".index(axis)] = int(value)
-    return tuple(size)
 
 
 def _set_uniforms(prog: _Program, common: dict[str, Any], local: dict[str, Any]) -> None:

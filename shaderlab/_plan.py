@@ -1,0 +1,256 @@
+"""The planner: a `Scene`, an output size and the defines in, a `Plan` out. No GL.
+
+A plan is everything the executor needs, as pure data: the targets with their resolved sizes
+(and a digest of any file they load), and for each pass the assembled stage sources (version,
+defines, the uniform prelude from the one registry in `_uniforms`, the `#line`-tagged body),
+the cache key of its program, its texture bindings, how it clears, its work-group size, the
+parameters it reads, and whether it runs once. Planning the same inputs twice gives equal plans,
+so hot reload is "plan again, apply the new plan": whatever kept its key is reused as it is.
+
+A pass whose sources cannot be read or assembled (a missing include, no `main`) gets an `error`
+instead of stages; the executor decides whether that is fatal (headless) or keeps the last good
+program (live). Compiling, linking and GL objects are the executor's job.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable
+
+from ._errors import CompileError, ShaderlabError
+from ._glsl import Expanded, assemble, expand
+from ._paths import search_path
+from ._scene import (
+    FORMATS,
+    ComputePass,
+    FullscreenPass,
+    MeshPass,
+    MeshSpec,
+    Pass,
+    Scene,
+    Target,
+    display_path,
+    is_stateful,
+)
+from ._uniforms import declarations_for
+
+__all__ = ["Plan", "PassPlan", "TargetSpec", "Stage", "Binding", "plan", "FULLSCREEN_VERTEX", "DEFAULT_CLEAR"]
+
+FULLSCREEN_VERTEX = """#version 430 core
+out vec2 vUV;
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    vUV = p;
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
+DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
+"""What a pass's target is cleared to the first time it is drawn in a frame, unless `clear` says otherwise."""
+
+_LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
+_GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
+_GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
+_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)\s*\(")
+_WORD = re.compile(r"\b[A-Za-z_]\w*\b")
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """A target as the executor makes it: the scene's description, a resolved size, the file's digest."""
+
+    target: Target
+    size: tuple[int, ...] | None  # None: the size of the file it loads
+    digest: str | None = None  # content of `target.file`, so an edited texture is a new target
+
+    @property
+    def name(self) -> str:
+        return self.target.name
+
+
+@dataclass(frozen=True)
+class Stage:
+    name: str  # vertex | fragment | compute
+    text: str  # the complete source handed to the driver
+    expanded: Expanded | None  # None for the built-in full-screen vertex stage
+
+
+@dataclass(frozen=True)
+class Binding:
+    """A target sampled by a pass: texture unit `unit`, uniform `uniform`, and iChannel `channel` (< 4)."""
+
+    uniform: str
+    target: str
+    unit: int
+    channel: int | None
+
+
+@dataclass(frozen=True)
+class PassPlan:
+    spec: Pass
+    stages: tuple[Stage, ...]
+    key: tuple[Any, ...] | None  # program cache key (kind and stage texts); None when `error`
+    identity: tuple[Any, ...]  # the pass "as a slot" (kind, index, sources): who may keep a last good program
+    bindings: tuple[Binding, ...]
+    black_channels: tuple[tuple[int, int], ...]  # (iChannel, unit) with nothing bound: a black texture
+    clear: tuple[float, float, float, float] | None | bool  # a colour, False (never), None (on first use)
+    local_size: tuple[int, int, int] = (1, 1, 1)
+    params: frozenset[str] = frozenset()  # scene parameters the program's source mentions
+    mesh: MeshSpec | None = None
+    mesh_digest: str | None = None
+    error: str | None = None
+    dependencies: frozenset[Path] = frozenset()
+
+    @property
+    def index(self) -> int:
+        return self.spec.index
+
+    @property
+    def once(self) -> bool:
+        return self.spec.when == "once"
+
+
+@dataclass(frozen=True)
+class Plan:
+    scene: Scene
+    size: tuple[int, int]
+    targets: dict[str, TargetSpec]
+    passes: tuple[PassPlan, ...]
+    stateful: bool
+    defines: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def errors(self) -> dict[int, str]:
+        return {p.index: p.error for p in self.passes if p.error is not None}
+
+    @property
+    def dependencies(self) -> set[Path]:
+        """Every file the plan read: the scene's files and every #include reached."""
+        deps = {Path(f) for f in self.scene.files}
+        for p in self.passes:
+            deps |= p.dependencies
+        return {d.resolve() for d in deps if d not in self.scene.sources}
+
+
+def _digest(path: Path | None) -> str | None:
+    if path is None:
+        return None
+    try:
+        return hashlib.blake2b(path.read_bytes(), digest_size=16).hexdigest()
+    except OSError:
+        return None  # the executor reports the missing file when it loads it
+
+
+def plan(scene: Scene, size: tuple[int, int] | None = None, *, defines: Iterable[tuple[str, str]] = (),
+         include_dirs: Iterable[str] = ()) -> Plan:
+    """The plan of `scene` at `size` (default: the scene's) with extra `defines` for every program."""
+    out_size = (int((size or scene.size)[0]), int((size or scene.size)[1]))
+    defines = tuple(defines)
+    search = search_path(tuple(include_dirs))
+    targets: dict[str, TargetSpec] = {"screen": TargetSpec(Target("screen"), out_size)}
+    for name, t in scene.targets.items():
+        resolved: tuple[int, ...] | None = t.resolved_size(out_size)
+        if t.file is not None and t.size is None:
+            resolved = None
+        targets[name] = TargetSpec(t, resolved, _digest(t.file))
+    passes = tuple(_plan_pass(scene, p, defines, search) for p in scene.passes)
+    return Plan(scene=scene, size=out_size, targets=targets, passes=passes, stateful=is_stateful(scene),
+                defines=defines)
+
+
+def _target_kind(scene: Scene, name: str) -> str:
+    return "2d" if name == "screen" else scene.targets[name].kind
+
+
+def _declarations(scene: Scene, p: Pass, stage: str, code: str) -> list[tuple[str, str]]:
+    decls = declarations_for(p.kind)
+    for i in range(4):
+        kind = _target_kind(scene, p.reads[i][1]) if i < len(p.reads) else "2d"
+        decls.append((f"iChannel{i}", f"uniform sampler{kind.upper()} iChannel{i};"))
+    words = set(_WORD.findall(code))
+    for name, param in scene.params.items():
+        if name in words:  # only what the program mentions: other parameters never change its source
+            decls.append((name, f"uniform {param.glsl_type} {name};"))
+    for uniform, target in p.reads:
+        decls.append((uniform, f"uniform sampler{_target_kind(scene, target).upper()} {uniform};"))
+    if stage == "compute":
+        for unit, w in enumerate(p.writes):
+            t = scene.targets[w]
+            decls.append((w, f"layout(binding = {unit}, {FORMATS[t.format][2]}) uniform image{t.kind.upper()} {w};"))
+    if isinstance(p, MeshPass) and stage == "vertex":
+        decls += [("in_position", "in vec3 in_position;"), ("in_normal", "in vec3 in_normal;"),
+                  ("in_uv", "in vec2 in_uv;")]
+    if isinstance(p, FullscreenPass) and stage == "fragment":
+        decls.append(("vUV", "in vec2 vUV;"))
+    return decls
+
+
+def _stage(scene: Scene, p: Pass, stage: str, path: Path, defines: tuple[tuple[str, str], ...],
+           search: list[Path]) -> Stage:
+    expanded = expand(path, search, scene.sources)
+    code = expanded.code
+    decls = _declarations(scene, p, stage, code)
+    epilog = ""
+    defines = defines + p.defines
+    if _LEGACY_TEXTURE.search(code):
+        defines += (("texture2D", "texture"), ("textureCube", "texture"))
+    if stage == "fragment":
+        if _GL_FRAGCOLOR.search(code):
+            # glslViewer / Book of Shaders files write gl_FragColor, which core GLSL removed
+            expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
+        if not _GLOBAL_OUT.search(code):
+            decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
+        if not expanded.has_main:
+            if not expanded.has_main_image:
+                raise CompileError(f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)")
+            epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+    elif not expanded.has_main:
+        raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")
+    return Stage(stage, assemble(expanded, stage, defines, decls, epilog), expanded)
+
+
+def _shown(scene: Scene, path: Path) -> str:
+    return f"<{path.name}>" if path in scene.sources else display_path(path)
+
+
+def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], search: list[Path]) -> PassPlan:
+    bindings = tuple(Binding(uniform, target, unit, unit if unit < 4 else None)
+                     for unit, (uniform, target) in enumerate(p.reads))
+    black = tuple((i, len(p.reads) + k) for k, i in enumerate(range(len(p.reads), 4)))
+    clear = None if isinstance(p, ComputePass) else p.clear
+    mesh = p.mesh if isinstance(p, MeshPass) else None
+    identity = (p.kind, p.index, p.sources)
+    common: dict[str, Any] = dict(spec=p, identity=identity, bindings=bindings, black_channels=black, clear=clear,
+                                  mesh=mesh, mesh_digest=_digest(mesh.file) if mesh else None)
+    if isinstance(p, MeshPass):
+        sources = [("vertex", p.vertex), ("fragment", p.fragment)]
+    else:
+        sources = [("compute" if isinstance(p, ComputePass) else "fragment", p.program)]
+    try:
+        stages = [_stage(scene, p, stage, path, defines, search) for stage, path in sources]
+        if isinstance(p, FullscreenPass):
+            stages.insert(0, Stage("vertex", FULLSCREEN_VERTEX, None))
+    except ShaderlabError as err:
+        return PassPlan(stages=(), key=None, error=str(err), **common)
+    deps: set[Path] = set()
+    words: set[str] = set()
+    for s in stages:
+        if s.expanded is not None:
+            deps |= s.expanded.dependencies
+            words |= set(_WORD.findall(s.expanded.code))
+    compute = stages[0].expanded
+    local = _local_size(compute.code) if isinstance(p, ComputePass) and compute is not None else (1, 1, 1)
+    key = (p.kind,) + tuple((s.name, s.text) for s in stages)
+    return PassPlan(stages=tuple(stages), key=key, local_size=local,
+                    params=frozenset(words & set(scene.params)), dependencies=frozenset(deps), **common)
+
+
+def _local_size(code: str) -> tuple[int, int, int]:
+    size = [1, 1, 1]
+    m = _LOCAL_SIZE.search(code)
+    if m:
+        for axis, value in re.findall(r"local_size_([xyz])\s*=\s*(\d+)", m.group(1)):
+            size["xyz".index(axis)] = int(value)
+    return (size[0], size[1], size[2])
