@@ -291,17 +291,10 @@ def cmd_watch(args) -> int:
             write_png(spec.path, lab.read("screen", "uint8"))
 
     draw()
-    reported = "\n".join(lab.errors)
     try:
         while True:
             time.sleep(args.interval)
             if lab.poll():
-                errors = "\n".join(lab.errors)
-                if errors and errors != reported:
-                    print(errors, file=sys.stderr)
-                elif not errors and reported:
-                    print("ok: all programs compiled", file=sys.stderr)
-                reported = errors
                 try:
                     draw()
                 except ShaderlabError as err:  # e.g. the output folder went away: report, keep watching

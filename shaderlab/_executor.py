@@ -180,9 +180,11 @@ class Executor:
                 if self._targets.get(name) is not tgl:
                     tgl.release()
             raise
-        for name, old in self._targets.items():
-            if old not in new_targets.values():
-                old.release()
+        stale = [old for old in self._targets.values() if old not in new_targets.values()]
+        if stale:
+            self._unbind()
+        for old in stale:
+            old.release()
         self._targets = new_targets
         self.plan = plan
         if params is not None:
@@ -222,6 +224,12 @@ class Executor:
                 prog.release()
         for i, text in enumerate(self.file_errors):
             self.errors[-1 - i] = text
+
+    def _unbind(self) -> None:
+        """Bind the default framebuffer before releasing targets: moderngl re-binds "the framebuffer in
+        use" after making a new one, and binding a deleted one is GL_INVALID_OPERATION."""
+        screen = self.ctx.screen if self.ctx.screen is not None else self.ctx.detect_framebuffer(0)
+        screen.use()
 
     def _live_programs(self) -> dict[int, _Program]:
         progs = list(self._program_cache.values()) + [p for p in self._programs.values() if p is not None]
@@ -534,6 +542,7 @@ class Executor:
         return data / 255.0 if dtype == "f1" else data
 
     def release(self) -> None:
+        self._unbind()
         for t in self._targets.values():
             t.release()
         for prog in self._live_programs().values():

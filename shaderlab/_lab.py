@@ -17,7 +17,7 @@ from __future__ import annotations
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 
@@ -115,7 +115,8 @@ class Lab:
                  defines: Mapping[str, Any] | list[tuple[str, str]] | None = None,
                  textures: Mapping[str, str | Path] | None = None, camera: Mapping[str, Any] | None = None,
                  mouse: tuple[float, ...] | None = None, include_dirs: list[str] | tuple[str, ...] = (),
-                 ctx: Any = None, strict: bool = True):
+                 ctx: Any = None, strict: bool = True, log: Callable[[str], None] | None = None,
+                 watch: bool = True):
         self._source = scene
         self._size = _check_size(size)
         self.include_dirs = tuple(str(d) for d in include_dirs)
@@ -128,6 +129,7 @@ class Lab:
         self.start = float(time)
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
+        self.reloads = 0  # how many times reload() ran
         self._loaded = False
         self.scene = self._load()
         for name, value in (params or {}).items():  # checked before any GL work
@@ -148,8 +150,11 @@ class Lab:
         except BaseException:
             self.executor.release()
             raise
-        self._watcher: Watcher | None = None
+        # The files as they are now, so the first poll() sees an edit made after open().
+        self._watcher: Watcher | None = Watcher(self.dependencies) if watch else None
         self._missing: set[Path] = set()
+        self.log = log if log is not None else _stderr
+        self._reported = "\n".join(self.errors)
 
     # ---------------------------------------------------------------- loading
 
@@ -305,6 +310,7 @@ class Lab:
         does not compile keeps its last good program; a texture or mesh that does not load keeps its
         last good contents.
         """
+        self.reloads += 1
         scene = self.scene
         try:
             scene = self._load()
@@ -322,7 +328,10 @@ class Lab:
         return self.errors
 
     def poll(self) -> set[Path]:
-        """Check the files the lab read; reload when one changed. Returns the changed paths."""
+        """Check the files the lab read; reload when one changed. Returns the changed paths.
+
+        New errors (and their end: "ok: all programs compiled") and missing files go to `log`.
+        """
         if self._watcher is None:
             self._watcher = Watcher(self.dependencies)
         changed = self._watcher.poll()
@@ -330,10 +339,16 @@ class Lab:
         new_missing = missing - self._missing
         self._missing = missing
         for path in sorted(new_missing):
-            print(f"warning: {display_path(path)} is missing; keeping the last good version", file=sys.stderr)
+            self.log(f"warning: {display_path(path)} is missing; keeping the last good version")
         if changed:
             self.reload()
             self._watcher.watch(self.dependencies)
+            text = "\n".join(self.errors)
+            if text and text != self._reported:
+                self.log(text)
+            elif not text and self._reported:
+                self.log("ok: all programs compiled")
+            self._reported = text
         return changed
 
     # ---------------------------------------------------------------- description
@@ -361,6 +376,10 @@ class Lab:
 
     def __exit__(self, *exc: Any) -> None:
         self.close()
+
+
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr)
 
 
 def _fits(param: Param, value: Any) -> bool:
@@ -414,7 +433,7 @@ def render(scene: str | Path | Scene, *, size: tuple[int, int] | None = None, ti
     The same pixels, bit for bit, as `shaderlab render` with the same options.
     """
     with Lab(scene, size=size, time=time, fps=fps, params=params, preset=preset, defines=defines,
-             textures=textures, camera=camera, mouse=mouse, include_dirs=include_dirs, ctx=ctx) as lab:
+             textures=textures, camera=camera, mouse=mouse, include_dirs=include_dirs, ctx=ctx, watch=False) as lab:
         lab.read_check(target)
         count = lab.scene.frames if frames is None else frames
         if int(count) != count or count < 1:

@@ -53,8 +53,8 @@ class LiveApp:
         ctx = self.window.ctx
         self.ctx = ctx
         self.lab = Lab(**self.options, ctx=ctx, strict=False)
-        self._reported = ""
-        self._report()
+        for text in self.lab.errors:
+            print(text, file=sys.stderr)
         self.blit = ctx.program(vertex_shader=FULLSCREEN_VERTEX, fragment_shader=_BLIT_FRAGMENT)
         self.blit_vao = ctx.vertex_array(self.blit, [])
         self.timer = FixedTimer(fixed_fps) if fixed_fps else ClockTimer()
@@ -157,8 +157,7 @@ class LiveApp:
     def step(self) -> None:
         now = time.perf_counter()
         if now - self.last_poll > 0.1 or self.fixed:
-            if self.lab.poll():
-                self._report()
+            self.lab.poll()
             self.last_poll = now
         t, dt = self.timer.next_frame()
         paused = isinstance(self.timer, ClockTimer) and self.timer.paused and dt == 0.0
@@ -184,15 +183,6 @@ class LiveApp:
             overlay(self)
         self.frame_ms = (time.perf_counter() - start) * 1000.0
         self._title(dt)
-
-    def _report(self) -> None:
-        """Print new errors once (and 'ok' when they are gone): the terminal is the live log."""
-        text = "\n".join(self.lab.errors)
-        if text and text != self._reported:
-            print(text, file=sys.stderr)
-        elif not text and self._reported:
-            print("ok: all programs compiled", file=sys.stderr)
-        self._reported = text
 
     def _title(self, dt):
         if self.frame % 15:

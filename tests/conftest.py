@@ -31,9 +31,24 @@ def pytest_addoption(parser):
 
 @pytest.fixture(scope="session")
 def ctx():
-    from shaderlab._context import headless_context
+    """The process's shared headless context (the public `shaderlab.headless()`)."""
+    import shaderlab
 
-    return headless_context()
+    return shaderlab.headless()
+
+
+@pytest.fixture(autouse=True)
+def gl_hygiene(request):
+    """GL tests start and end with no GL error pending (moderngl/pyglet style)."""
+    if "ctx" not in request.fixturenames:
+        yield
+        return
+    context = request.getfixturevalue("ctx")
+    before = context.error
+    assert before == "GL_NO_ERROR", f"a GL error was pending before the test: {before}"
+    yield
+    after = context.error
+    assert after == "GL_NO_ERROR", f"the test left a GL error: {after}"
 
 
 @pytest.fixture(scope="session")

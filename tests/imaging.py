@@ -10,25 +10,22 @@ REFERENCES = Path(__file__).resolve().parent / "references"
 FAILURES = Path(__file__).resolve().parent / "_failures"
 
 
-def render(ctx, scene: str | Path, *, size=None, sets: dict[str, str] | None = None, preset=None,
+def render(ctx, scene, *, size=None, sets: dict[str, str] | None = None, preset=None,
            frames: int | None = None, time: float = 0.0, fps: float | None = None, textures=None,
-           camera=None, defines=()):
-    """Render like `shaderlab render` and return the Renderer (call .read(...) on it).
+           camera=None, defines=(), strict: bool = True):
+    """Open a lab like `shaderlab render` would, run its frames, and return it (call .read(...) on it).
 
     sets/camera use command-line syntax: {"coverage": "0.5"}, ["position=0,0,4"].
     """
-    from shaderlab._render import render_frames
-    from shaderlab._renderer import Renderer
-    from shaderlab._session import Options, load
+    import shaderlab
 
-    opts = Options(scene=str(scene), size=size, sets=[f"{k}={v}" for k, v in (sets or {}).items()],
-                   preset=preset, textures=[f"{k}={v}" for k, v in (textures or {}).items()],
-                   camera=list(camera or []), defines=list(defines))
-    sc, params = load(opts)
-    renderer = Renderer(ctx, sc, size, params=params, defines=opts.defines, strict=True)
-    for _ in render_frames(renderer, frames or sc.frames, fps or sc.fps, time):
-        pass
-    return renderer
+    cam = dict(item.split("=", 1) for item in (camera or []))
+    lab = shaderlab.open(str(scene) if not isinstance(scene, shaderlab.Scene) else scene, size=size,
+                         params={k: str(v) for k, v in (sets or {}).items()}, preset=preset,
+                         textures=textures, camera=cam, defines=list(defines), time=time, fps=fps, ctx=ctx,
+                         strict=strict)
+    lab.step(frames or lab.scene.frames)
+    return lab
 
 
 def assert_image_reasonable(image: np.ndarray) -> None:

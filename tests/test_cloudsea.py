@@ -42,7 +42,7 @@ def test_sea_plane_has_at_least_100k_triangles(scene):
     sea = next(p for p in doc["passes"] if p.get("vertex", "").endswith("sea.vert.glsl"))
     nx, nz = sea["mesh"]["segments"]
     assert 2 * nx * nz >= 100_000
-    loaded = next(p for p in load_scene(SCENES / f"{scene}.toml").passes if p.vertex and p.vertex.name == "sea.vert.glsl")
+    loaded = next(p for p in load_scene(SCENES / f"{scene}.toml").passes if getattr(p, "vertex", None) and p.vertex.name == "sea.vert.glsl")
     verts, tris = mesh_for(loaded.mesh)
     assert len(tris) == 2 * nx * nz
     assert len(verts) == (nx + 1) * (nz + 1)
@@ -218,7 +218,7 @@ def test_gradient_noise_glsl_equals_numpy(ctx, origin):
     noise values to 2e-5 (float32 vs float64 arithmetic on values of order 1)."""
     spacing = 95 / 256
     r = render(ctx, TEST_SCENES / "noise_grid.toml", sets={"origin": origin, "spacing": str(spacing)})
-    values = _gl_rows(r.read("values", as_float=True)).astype("f8")
+    values = _gl_rows(r.read("values", "float32")).astype("f8")
     h, w = values.shape[:2]
     ox, oy = (float(c) for c in origin.split(","))
     y, x = np.mgrid[0:h, 0:w] + 0.5
@@ -237,7 +237,7 @@ def test_height_map_pass_equals_numpy(ctx):
     params = {k: v["default"] for k, v in doc["params"].items()}
     time = 7.5
     r = render(ctx, "cloud_sea", size=(32, 18), time=time)
-    height = _gl_rows(r.read("height", as_float=True))[..., 0].astype("f8")
+    height = _gl_rows(r.read("height", "float32"))[..., 0].astype("f8")
     n = height.shape[0]
     y, x = np.mgrid[0:n, 0:n] + 0.5
     uv = np.stack([x / n, y / n], axis=-1)
@@ -277,7 +277,7 @@ def test_constant_depth_offset_equals_analytic_parallax(ctx, height, refine):
     sets = {"test_height": str(height), "depth_uv": str(depth_uv), "min_steps": str(min_steps),
             "max_steps": str(max_steps), "refine_steps": str(refine)}
     r = render(ctx, TEST_SCENES / "relief_offset.toml", sets=sets)
-    out = _gl_rows(r.read("offset", as_float=True)).astype("f8")
+    out = _gl_rows(r.read("offset", "float32")).astype("f8")
     h, w = out.shape[:2]
     y, x = np.mgrid[0:h, 0:w] + 0.5
     vxy = np.stack([(x / w * 2 - 1) * 0.65, (y / h * 2 - 1) * 0.65], axis=-1)
@@ -300,7 +300,7 @@ def test_linear_steps_follow_the_view_angle(ctx):
     min_steps, max_steps, depth = 4, 40, 0.413
     sets = {"test_height": str(1 - depth), "min_steps": str(min_steps), "max_steps": str(max_steps),
             "refine_steps": "0"}
-    out = _gl_rows(render(ctx, TEST_SCENES / "relief_offset.toml", sets=sets).read("offset", as_float=True))
+    out = _gl_rows(render(ctx, TEST_SCENES / "relief_offset.toml", sets=sets).read("offset", "float32"))
     h, w = out.shape[:2]
     y, x = np.mgrid[0:h, 0:w] + 0.5
     vxy = np.stack([(x / w * 2 - 1) * 0.65, (y / h * 2 - 1) * 0.65], axis=-1)
@@ -361,7 +361,7 @@ def test_flythrough_stays_above_the_mountains(ctx):
     base, height = doc["params"]["terrain_base"]["default"], doc["params"]["terrain_height"]["default"]
     mountains = next(p for p in doc["passes"] if p.get("vertex", "").endswith("terrain.vert.glsl"))
     size_x, size_z = mountains["mesh"]["size"]
-    terrain = _gl_rows(render(ctx, "cloud_sea_landscape", size=(32, 18)).read("terrain", as_float=True))[..., 0]
+    terrain = _gl_rows(render(ctx, "cloud_sea_landscape", size=(32, 18)).read("terrain", "float32"))[..., 0]
     n_v, n_u = terrain.shape
     camera = load_scene(path).camera
     times = [k["time"] for k in doc["camera"]["keyframes"]]

@@ -44,11 +44,11 @@ def test_frame_count_covers_the_duration():
 
 
 def test_stateful_scenes_are_detected():
-    from shaderlab._scene import find_scene, load_scene
-    from shaderlab._video import is_stateful
+    import shaderlab
 
-    assert is_stateful(load_scene(find_scene("feedback")))  # ping-pong accumulation
-    assert not is_stateful(load_scene(GRADIENT))
+    assert shaderlab.load_scene("feedback").info()["stateful"]  # ping-pong accumulation
+    assert not shaderlab.load_scene(GRADIENT).info()["stateful"]
+    assert shaderlab.plan(shaderlab.load_scene("phantom_cloud"), (16, 16)).stateful  # a history buffer
 
 
 def test_mp4_has_every_frame_at_the_right_time(tmp_path):
@@ -132,9 +132,9 @@ def test_stateful_scene_renders_in_order_even_with_jobs(tmp_path):
 
 def test_mp4_frames_are_fed_to_ffmpeg_off_the_render_thread(tmp_path, monkeypatch):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="needs the `video` extra")
+    import shaderlab
     from shaderlab._output import parse_output
-    from shaderlab._session import Options
-    from shaderlab._video import render_clip
+    from shaderlab._video import render_to
 
     threads = []
     real = imageio_ffmpeg.write_frames
@@ -155,7 +155,8 @@ def test_mp4_frames_are_fed_to_ffmpeg_off_the_render_thread(tmp_path, monkeypatc
         return wrapper()
 
     monkeypatch.setattr(imageio_ffmpeg, "write_frames", recording)
-    render_clip(Options(scene=GRADIENT, size=(16, 16)), parse_output(str(tmp_path / "c.mp4")), frames=3)
+    with shaderlab.open(GRADIENT, size=(16, 16)) as lab:
+        render_to(lab, parse_output(str(tmp_path / "c.mp4")), frames=3)
     assert len(threads) == 3 and all(t is not threading.main_thread() for t in threads)
     assert (tmp_path / "c.mp4").stat().st_size > 0
 

@@ -25,9 +25,8 @@ pytest.importorskip("imgui_bundle", reason="the panel needs the `panel` extra (i
 @pytest.fixture
 def app():
     from shaderlab._live import LiveApp
-    from shaderlab._session import Options
 
-    live = LiveApp(Options(scene=str(SCENE), size=(480, 360)), fixed_fps=60, visible=True)
+    live = LiveApp({"scene": str(SCENE), "size": (480, 360)}, fixed_fps=60, visible=True)
     yield live
     live.close()
 
@@ -81,12 +80,12 @@ def test_setting_values_through_the_panel_changes_the_uniforms(app, tmp_path):
     app.panel.set_value("level", 3.0)  # a slider stops at the declared range [0, 1]
     app.panel.set_value("lit", False)
     image = shot(app, tmp_path / "b.png")
-    assert app.session.renderer.params["level"] == 1.0
+    assert app.lab.params["level"] == 1.0
     assert np.all(image[row, col] == expected(1.0, 1.0, 7, lit=False))
 
 
 def test_preset_selector_and_copy_as_set(app, tmp_path, capsys):
-    from shaderlab._session import Options, load
+    import shaderlab
 
     show(app)
     row, col = outside_panel(app)
@@ -100,8 +99,9 @@ def test_preset_selector_and_copy_as_set(app, tmp_path, capsys):
     # The copied arguments, given back to the command line, reproduce the panel's values.
     args = text.split()
     assert args[0::2] == ["--set"] * 4
-    _, params = load(Options(scene=str(SCENE), sets=args[1::2]))
-    assert params == app.session.renderer.params
+    scene = shaderlab.load_scene(SCENE)
+    params = {**scene.param_values(), **{n: scene.check_param(n, v) for n, v in (a.split("=", 1) for a in args[1::2])}}
+    assert params == app.lab.params
 
 
 def test_tab_toggles_and_input_over_the_panel_goes_to_imgui(app):
@@ -127,12 +127,11 @@ def test_tab_toggles_and_input_over_the_panel_goes_to_imgui(app):
 
 def test_panel_values_survive_a_hot_reload(tmp_path):
     from shaderlab._live import LiveApp
-    from shaderlab._session import Options
 
     for name in ("uniforms.toml", "uniforms.frag.glsl"):
         shutil.copy(SCENE.parent / name, tmp_path / name)
     scene = tmp_path / "uniforms.toml"
-    app = LiveApp(Options(scene=str(scene), size=(160, 120)), fixed_fps=60, visible=True)
+    app = LiveApp({"scene": str(scene), "size": (160, 120)}, fixed_fps=60, visible=True)
     try:
         app.step()
         app.panel.set_value("level", 0.75)
@@ -145,9 +144,9 @@ def test_panel_values_survive_a_hot_reload(tmp_path):
         frag = tmp_path / "uniforms.frag.glsl"
         frag.write_text(frag.read_text().replace("float(count) / 10.0", "0.0"))
         image = shot(app, tmp_path / "after.png")
-        assert app.session.reloads >= 1 and not app.session.errors
-        assert "count" not in app.session.renderer.params
-        assert app.session.renderer.params["level"] == 0.75  # the panel's value, not the new default
+        assert app.lab.reloads >= 1 and not app.lab.errors
+        assert "count" not in app.lab.params
+        assert app.lab.params["level"] == 0.75  # the panel's value, not the new default
         assert np.all(np.abs(image[-1, -1] - expected(0.75, 0.5, 0)) <= 1)
         # A bad save: the panel shows the compile error with its file and line; the values stay.
         frag.write_text("void main() {\n    fragColor = vec4(no_such_name);\n}\n")
@@ -155,16 +154,15 @@ def test_panel_values_survive_a_hot_reload(tmp_path):
         app.step()
         assert app.panel.shown_error is not None
         assert re.search(r"uniforms\.frag\.glsl:2\b.*no_such_name", app.panel.shown_error)
-        assert app.session.renderer.params["level"] == 0.75
+        assert app.lab.params["level"] == 0.75
     finally:
         app.close()
 
 
 def test_a_parameter_of_a_once_pass_rebakes_it(tmp_path):
     from shaderlab._live import LiveApp
-    from shaderlab._session import Options
 
-    app = LiveApp(Options(scene=str(SCENE.parent / "baked.toml"), size=(64, 48)), fixed_fps=60, visible=True)
+    app = LiveApp({"scene": str(SCENE.parent / "baked.toml"), "size": (64, 48)}, fixed_fps=60, visible=True)
     try:
         first = shot(app, tmp_path / "a.png")
         assert np.all(np.abs(first[..., :3] - round(255 * 0.25)) <= 1)

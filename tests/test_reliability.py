@@ -11,8 +11,7 @@ from pathlib import Path
 
 from PIL import Image
 
-from shaderlab._renderer import FrameInputs
-from shaderlab._session import Options, Session
+import shaderlab
 
 HERE = Path(__file__).resolve().parent
 GRADIENT = HERE / "scenes" / "core" / "gradient.glsl"
@@ -81,8 +80,8 @@ def test_reload_soak_keeps_gl_objects_and_memory_flat(ctx, tmp_path, monkeypatch
     write(tmp_path / "show.glsl", SHOW)
     objects = GLObjects(ctx, monkeypatch)
     logs: list[str] = []
-    session = Session(ctx, Options(scene=str(tmp_path / "scene.toml")), log=logs.append)
-    render = lambda: session.renderer.render(FrameInputs())  # noqa: E731
+    session = shaderlab.open(tmp_path / "scene.toml", ctx=ctx, strict=False, log=logs.append)
+    render = lambda: session.draw(shaderlab.FrameInputs())  # noqa: E731
     render()
     baseline = objects.live
     versions = {
@@ -110,8 +109,8 @@ def test_reload_soak_keeps_gl_objects_and_memory_flat(ctx, tmp_path, monkeypatch
         if cycle == 30:
             rss_start = rss_bytes()
     for frame in range(5000):
-        session.renderer.render(FrameInputs(time=frame / 60, frame=frame))
-    session.renderer.read()
+        session.draw(shaderlab.FrameInputs(time=frame / 60, frame=frame))
+    session.read()
     assert objects.live == baseline
     growth = rss_bytes() - rss_start
     assert growth < 10 * 2**20, f"resident memory grew by {growth / 2**20:.1f} MiB"
@@ -125,10 +124,10 @@ def test_deleted_file_keeps_last_good_state_and_returns(ctx, tmp_path):
     write(tmp_path / "colour.glsl", COLOUR.format(r="1.0"))
     write(tmp_path / "show.glsl", SHOW)
     logs: list[str] = []
-    session = Session(ctx, Options(scene=str(tmp_path / "scene.toml")), log=logs.append)
+    session = shaderlab.open(tmp_path / "scene.toml", ctx=ctx, strict=False, log=logs.append)
     for _ in range(8):
-        session.renderer.render(FrameInputs())
-    before = session.renderer.read()
+        session.draw(shaderlab.FrameInputs())
+    before = session.read()
     (tmp_path / "colour.glsl").unlink()
     assert session.poll() == set()
     assert any("colour.glsl is missing; keeping the last good version" in m for m in logs)
@@ -136,8 +135,8 @@ def test_deleted_file_keeps_last_good_state_and_returns(ctx, tmp_path):
     write(tmp_path / "colour.glsl", COLOUR.format(r="0.0"))
     assert session.poll() == {(tmp_path / "colour.glsl").resolve()}
     for _ in range(8):
-        session.renderer.render(FrameInputs())
-    after = session.renderer.read()
+        session.draw(shaderlab.FrameInputs())
+    after = session.read()
     assert before[4, 4, 0] > 200 and after[4, 4, 0] < 10  # red came from colour(): 1.0, then 0.0
     # An editor that saves by writing a temporary file and renaming it: seen exactly once.
     tmp = tmp_path / ".colour.glsl.swp"

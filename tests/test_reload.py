@@ -7,8 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shaderlab._renderer import FrameInputs
-from shaderlab._session import Options, Session
+import shaderlab
 from shaderlab._watch import Watcher
 
 SCENE = """title = "reload"
@@ -24,9 +23,9 @@ MAIN = '#include "colour.glsl"\nvoid main() {{ fragColor = vec4(colour() * {scal
 COLOUR = "vec2 colour() {{ return vec2({r}, {g}); }}\n"
 
 
-def pixel(session: Session) -> tuple[int, ...]:
-    session.renderer.render(FrameInputs())
-    return tuple(int(v) for v in session.renderer.read()[4, 4, :3])
+def pixel(lab: shaderlab.Lab) -> tuple[int, ...]:
+    lab.draw(shaderlab.FrameInputs())
+    return tuple(int(v) for v in lab.read()[4, 4, :3])
 
 
 def save(path: Path, text: str) -> None:
@@ -41,8 +40,8 @@ def project(tmp_path):
     return tmp_path
 
 
-def make_session(ctx, folder: Path, logs: list) -> Session:
-    return Session(ctx, Options(scene=str(folder / "scene.toml")), log=logs.append)
+def make_session(ctx, folder: Path, logs: list) -> shaderlab.Lab:
+    return shaderlab.open(folder / "scene.toml", ctx=ctx, strict=False, log=logs.append)
 
 
 def test_shader_edit_break_and_fix(ctx, project):
@@ -170,12 +169,12 @@ def test_watch_command_rewrites_image_on_save(tmp_path):
 def test_parameter_that_changes_type_takes_its_new_default(ctx, project):
     s = make_session(ctx, project, [])
     s._keep_params = True  # as in live, where panel values survive reloads
-    s.renderer.set_params({"level": 1.0})
+    s.set(level=1.0)
     save(project / "scene.toml", SCENE.format(level="[0.25, 0.5, 0.75]").replace("range = [0.0, 1.0]\n", ""))
     save(project / "main.glsl", MAIN.format(scale="1.0").replace("level, 1.0", "level.z, 1.0"))
     s.poll()
     assert s.errors == []
-    assert s.renderer.params["level"] == (0.25, 0.5, 0.75)
+    assert s.params["level"] == (0.25, 0.5, 0.75)
     assert pixel(s) == (255, 0, 191)
 
 
@@ -210,21 +209,19 @@ def test_mesh_file_edit_reloads_and_a_broken_one_keeps_the_last(ctx, tmp_path):
     save(tmp_path / "scene.toml", 'size = [16, 16]\n[camera]\nposition = [0, 3, 0.01]\n[[passes]]\nkind = "mesh"\n'
                                   'vertex = "mesh.vert.glsl"\nfragment = "mesh.frag.glsl"\nmesh = { file = "m.obj" }\n')
     s = make_session(ctx, tmp_path, [])
-    s.renderer.render(FrameInputs())
-    small = s.renderer.read()
+    s.draw(shaderlab.FrameInputs())
+    small = s.read()
     save(tmp_path / "m.obj", "v 0 0 0\nf 1 2 x\n")
     s.poll()
-    s.renderer.render(FrameInputs())
-    assert np.array_equal(s.renderer.read(), small)
+    s.draw(shaderlab.FrameInputs())
+    assert np.array_equal(s.read(), small)
     assert any("m.obj:2: malformed OBJ line" in e for e in s.errors)
     save(tmp_path / "m.obj", "v -1 0 -1\nv 1 0 -1\nv -1 0 1\nv 1 0 1\nf 1 3 2\nf 2 3 4\n")
     s.poll()
-    s.renderer.render(FrameInputs())
-    reloaded = s.renderer.read()
-    from shaderlab import Renderer, load_scene
-
-    fresh = Renderer(ctx, load_scene(tmp_path / "scene.toml"))
-    fresh.render(FrameInputs())
+    s.draw(shaderlab.FrameInputs())
+    reloaded = s.read()
+    fresh = shaderlab.open(shaderlab.load_scene(tmp_path / "scene.toml"), ctx=ctx)
+    fresh.draw(shaderlab.FrameInputs())
     assert s.errors == [] and np.array_equal(reloaded, fresh.read())
     assert (reloaded[..., 1] > 0).sum() > (small[..., 1] > 0).sum()
-    fresh.release()
+    fresh.close()

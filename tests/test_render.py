@@ -17,7 +17,7 @@ CORE = HERE / "scenes" / "core"
 def test_ping_pong_accumulates(ctx, frames):
     increment = 0.0625
     r = render(ctx, "feedback", sets={"increment": str(increment)}, frames=frames)
-    accum = r.read("accum", as_float=True)
+    accum = r.read("accum", "float32")
     np.testing.assert_allclose(accum, frames * increment, atol=1e-6)
     # The display pass reads the frame just written (Shadertoy's Buffer A -> Image semantics).
     screen = r.read("screen")
@@ -27,7 +27,7 @@ def test_ping_pong_accumulates(ctx, frames):
 
 def test_compute_writes_3d_texture(ctx):
     r = render(ctx, CORE / "compute3d.toml")
-    volume = r.read_3d("volume")
+    volume = r.read("volume")
     nz, ny, nx = 5, 6, 9
     assert volume.shape == (nz, ny, nx, 4)
     z, y, x = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
@@ -74,13 +74,11 @@ def test_same_inputs_same_pixels(ctx):
 def test_float_target_read_after_rerender_is_current(ctx):
     """Reading a float target right after a new frame returns that frame, as a fresh renderer computes it."""
     r = render(ctx, "homogeneous_box", size=(24, 24))
-    r.params["sigma_t"] = r.params["sigma_t"] * 0.1
-    from shaderlab._renderer import FrameInputs
-
-    r.render(FrameInputs())
-    again = r.read("radiance", as_float=True)
+    r.set(sigma_t=r.params["sigma_t"] * 0.1)
+    r.goto(0).step()
+    again = r.read("radiance", "float32")
     fresh = render(ctx, "homogeneous_box", size=(24, 24),
-                   sets={"sigma_t": repr(r.params["sigma_t"])}).read("radiance", as_float=True)
+                   sets={"sigma_t": repr(r.params["sigma_t"])}).read("radiance", "float32")
     np.testing.assert_allclose(again, fresh, rtol=0, atol=1e-6)
 
 

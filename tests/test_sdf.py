@@ -18,8 +18,8 @@ K = 0.2
 
 def _values(ctx, k=K, span=0.5, b=0.3):
     r = render(ctx, VALUES, sets={"k": str(k), "span": str(span), "b_value": str(b)})
-    values = r.read("values", as_float=True)[::-1]  # row 0 at the bottom, as the shader wrote it
-    r.release()
+    values = r.read("values", "float32")[::-1]  # row 0 at the bottom, as the shader wrote it
+    r.close()
     return values
 
 
@@ -164,8 +164,8 @@ def test_sphere_trace_covers_the_analytic_projection(ctx):
     cam = scene.camera
     centre, radius = np.array(scene.params["centre"].default), scene.params["radius"].default
     r = render(ctx, SCENES / "sphere_trace.toml")
-    trace = r.read("trace", as_float=True).astype("f8")
-    r.release()
+    trace = r.read("trace", "float32").astype("f8")
+    r.close()
 
     rays = _camera_rays(cam.position, cam.target, cam.up, cam.fov, width, height)
     oc = centre - np.asarray(cam.position)
@@ -196,8 +196,8 @@ def test_sphere_trace_covers_the_analytic_projection(ctx):
 
 def test_soft_shadow_against_the_penumbra_of_a_sphere(ctx):
     r = render(ctx, SCENES / "soft_shadow.toml")
-    x, shade = r.read("shadow", as_float=True)[0, :, :2].astype("f8").T
-    r.release()
+    x, shade = r.read("shadow", "float32")[0, :, :2].astype("f8").T
+    r.close()
     # The estimate iq's shadow converges to: min over the ray of k * (distance to the sphere) / t.
     t = np.linspace(0.01, 10.0, 200001)
     clearance = np.sqrt(x[:, None] ** 2 + (t[None, :] - 2.0) ** 2) - 0.5
@@ -219,23 +219,19 @@ PHANTOM_SIZE = (64, 48)
 def _phantom_frames(ctx, sets, frames, change_at=None, change=None):
     """Render phantom_cloud frame by frame; yields (frame, current as float, screen as uint8).
     From frame change_at on, the parameters in `change` apply (as a live slider would set them)."""
-    from shaderlab._render import FIXED_DATE
-    from shaderlab._renderer import FrameInputs, Renderer
-    from shaderlab._session import Options, load
+    import shaderlab
 
-    opts = Options(scene="phantom_cloud", size=PHANTOM_SIZE, sets=[f"{k}={v}" for k, v in sets.items()])
-    scene, params = load(opts)
-    renderer = Renderer(ctx, scene, PHANTOM_SIZE, params=params, strict=True)
+    renderer = shaderlab.open("phantom_cloud", size=PHANTOM_SIZE, params={k: str(v) for k, v in sets.items()},
+                              ctx=ctx)
     try:
         for i in range(frames):
             if i == change_at:
-                renderer.params.update(change)
-            # The same fixed-step inputs as `shaderlab render`: frame i at time i / fps.
-            renderer.render(FrameInputs(time=i / scene.fps, time_delta=1.0 / scene.fps, frame=i,
-                                        date=FIXED_DATE + (i / scene.fps,)))
-            yield i, renderer.read("current", as_float=True).astype("f8"), renderer.read("screen")
+                renderer.set(**change)
+            # The lab's fixed-step loop, as `shaderlab render`: frame i at time i / fps.
+            renderer.step()
+            yield i, renderer.read("current", "float32").astype("f8"), renderer.read("screen")
     finally:
-        renderer.release()
+        renderer.close()
 
 
 def _last(ctx, sets, frames):
@@ -307,7 +303,7 @@ def test_smin_blend_halves_agree_at_strength_zero_and_differ_otherwise(ctx):
     def halves(strength):
         r = render(ctx, "smin_blend", size=(128, 64), sets={"strength": str(strength)})
         image = r.read("screen").astype("i2")
-        r.release()
+        r.close()
         return image[:, 2:62], image[:, 66:126]  # each half without the divider columns
     left, right = halves(0.0)
     assert np.array_equal(left, right)  # both halves are the hard union, eq. 2
@@ -327,7 +323,7 @@ def test_smin_blend_halves_agree_at_strength_zero_and_differ_otherwise(ctx):
 def test_reference_images(ctx, regen, scene, size, preset):
     r = render(ctx, scene, size=size, preset=preset)
     image = r.read("screen")
-    r.release()
+    r.close()
     assert_image_reasonable(image)
     name = scene if preset is None else f"{scene}-{preset}"
     # Same driver: identical; other drivers may move silhouette pixels and round differently.

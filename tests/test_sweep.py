@@ -72,11 +72,10 @@ def test_grid_is_columns_by_row_combinations():
 
 
 def test_sheet_cells_show_each_combination_and_labels(tmp_path):
-    from shaderlab._session import Options
     from shaderlab._sweep import parse_vary, run_sweep
 
     out = tmp_path / "sheet.png"
-    sweep, boxes = run_sweep(Options(scene=SCENE, size=(40, 30), sets=["tint=0,1,0"]),
+    sweep, boxes = run_sweep({"scene": SCENE, "size": (40, 30), "params": {"tint": "0,1,0"}},
                              [parse_vary("level=0:1:3"), parse_vary("count=0,5")], out)
     sheet = np.asarray(Image.open(out).convert("RGB")).astype(int)
     for r, count in enumerate([0, 5]):
@@ -98,10 +97,9 @@ def test_sheet_cells_show_each_combination_and_labels(tmp_path):
 
 def test_jobs_gives_the_same_sheet_as_one_process(tmp_path):
     from shaderlab._scene import find_scene, load_scene
-    from shaderlab._session import Options
     from shaderlab._sweep import parse_vary, run_sweep
 
-    options = Options(scene="feedback", size=(24, 24))
+    options = {"scene": "feedback", "size": (24, 24)}
     vary = [parse_vary("increment=0.05:0.2:4")]
     _, boxes = run_sweep(options, vary, tmp_path / "one.png")
     run_sweep(options, vary, tmp_path / "two.png", jobs=2)

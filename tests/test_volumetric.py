@@ -147,7 +147,7 @@ def single_scatter_reference(grid, sigma_scale, albedo, g, sun_dir, irradiance, 
 
 def test_hg_phase_integrates_to_one_and_mean_cosine_is_g(ctx):
     r = render(ctx, TEST_SCENES / "phase_moments.toml")
-    moments = r.read("moments", as_float=True)[::-1]  # row 0 = bottom row of the target = single lobe
+    moments = r.read("moments", "float32")[::-1]  # row 0 = bottom row of the target = single lobe
     gs = np.array([-0.9, -0.5, 0.0, 0.3, 0.7, 0.9])
     single, dual = moments[0], moments[1]
     np.testing.assert_allclose(single[:, 0], 1.0, atol=1e-3)
@@ -174,7 +174,7 @@ def _at(baked, channel):
 
 
 def test_worley_detail_channels_match_brute_force(worley_bake):
-    baked = worley_bake.read_3d("detail_noise")  # channels: fbm at 1, 2, 4, 8 base cells
+    baked = worley_bake.read("detail_noise")  # channels: fbm at 1, 2, 4, 8 base cells
     seed = 7
     for channel, cells in enumerate((1, 2, 4, 8)):
         expected = worley_fbm_reference(16, cells, seed * 64 + channel * 8, SAMPLED_TEXELS)
@@ -182,7 +182,7 @@ def test_worley_detail_channels_match_brute_force(worley_bake):
 
 
 def test_worley_shape_channels_match_brute_force(worley_bake):
-    baked = worley_bake.read_3d("shape_noise")  # G, B, A: fbm at 2, 4, 8 cells; R: Perlin-Worley
+    baked = worley_bake.read("shape_noise")  # G, B, A: fbm at 2, 4, 8 cells; R: Perlin-Worley
     seed = 7
     for channel, cells, salt in ((1, 2, 8), (2, 4, 16), (3, 8, 24)):
         expected = worley_fbm_reference(16, cells, seed * 64 + salt, SAMPLED_TEXELS)
@@ -193,7 +193,7 @@ def test_worley_shape_channels_match_brute_force(worley_bake):
 def test_worley_tiles_across_faces(worley_bake):
     """Baked with two periods per axis: each half repeats the other exactly, so opposite faces of one
     period are continuous neighbours."""
-    baked = worley_bake.read_3d("two_periods")
+    baked = worley_bake.read("two_periods")
     np.testing.assert_allclose(baked[:, :, :16], baked[:, :, 16:], atol=1e-5)
     np.testing.assert_allclose(baked[:, :16], baked[:, 16:], atol=1e-5)
     np.testing.assert_allclose(baked[:16], baked[16:], atol=1e-5)
@@ -204,8 +204,8 @@ def test_worley_tiles_across_faces(worley_bake):
 
 
 def test_worley_seed_changes_the_noise(ctx):
-    a = render(ctx, TEST_SCENES / "worley_bake.toml").read_3d("detail_noise")
-    b = render(ctx, TEST_SCENES / "worley_bake.toml", sets={"seed": "8"}).read_3d("detail_noise")
+    a = render(ctx, TEST_SCENES / "worley_bake.toml").read("detail_noise")
+    b = render(ctx, TEST_SCENES / "worley_bake.toml", sets={"seed": "8"}).read("detail_noise")
     np.testing.assert_allclose(_at(b, 1), worley_fbm_reference(16, 2, 8 * 64 + 8, SAMPLED_TEXELS), atol=2e-5)
     assert np.abs(a - b).mean() > 0.01
 
@@ -225,7 +225,7 @@ def test_homogeneous_box_transmittance_is_beer_lambert(ctx, steps):
     sigma_t, size = 1.3, (48, 40)
     r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(BOX_CAMERA),
                sets={"sigma_t": sigma_t, "view_steps": steps, "background": "0,0,0"})
-    transmittance = r.read("radiance", as_float=True)[..., 3]
+    transmittance = r.read("radiance", "float32")[..., 3]
     dirs = camera_rays(BOX_CAMERA["position"], BOX_CAMERA["target"], BOX_CAMERA["fov"], *size)
     t_enter, t_exit = box_span(np.array(BOX_CAMERA["position"]), dirs, (1.0, 1.0, 1.0))
     expected = np.exp(-sigma_t * np.maximum(t_exit - t_enter, 0.0))
@@ -251,7 +251,7 @@ def test_slab_single_scattering_unattenuated_sun(ctx, steps):
     size = (32, 32)
     r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(SLAB_CAMERA),
                sets={**SLAB, "sun_shadow": "false", "view_steps": steps})
-    radiance = r.read("radiance", as_float=True)[..., 0]
+    radiance = r.read("radiance", "float32")[..., 0]
     dirs, sun, _, depth = _slab_geometry(size)
     expected = 2.0 * hg_phase(dirs @ sun, 0.4) * 0.8 * (1.0 - np.exp(-1.7 * depth))
     np.testing.assert_allclose(radiance, expected, rtol=1e-2)
@@ -261,7 +261,7 @@ def test_slab_single_scattering_attenuated_sun(ctx):
     size = (32, 32)
     r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(SLAB_CAMERA),
                sets={**SLAB, "sun_shadow": "true", "view_steps": 64, "light_steps": 4})
-    radiance = r.read("radiance", as_float=True)[..., 0]
+    radiance = r.read("radiance", "float32")[..., 0]
     dirs, sun, mu_view, depth = _slab_geometry(size)
     # point at path length t lies t * mu_view below the top; sun path to the top is that / mu_sun
     k = 1.0 + mu_view / sun[1]
@@ -278,7 +278,7 @@ def test_paper_integrator_needs_many_steps_analytic_does_not(ctx):
     def error(integrator, steps):
         r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(SLAB_CAMERA),
                    sets={**SLAB, "sun_shadow": "false", "view_steps": steps, "integrator": integrator})
-        return np.abs(r.read("radiance", as_float=True)[..., 0] / expected - 1.0).mean()
+        return np.abs(r.read("radiance", "float32")[..., 0] / expected - 1.0).mean()
 
     assert error(1, 2) > 0.1
     assert error(1, 400) < 0.01
@@ -313,7 +313,7 @@ def test_density_grid_matches_numpy_integrator(tmp_path):
 def test_density_terms_match_the_paper_equations(ctx):
     """eq. 18 (weather coverage), eq. 19 (shape altering with R = remap) and the height profile."""
     r = render(ctx, TEST_SCENES / "density_terms.toml")
-    terms = r.read("terms", as_float=True)[::-1]  # row 0 = bottom of the target
+    terms = r.read("terms", "float32")[::-1]  # row 0 = bottom of the target
     h = (np.arange(24) + 0.5) / 24
     v = ((np.arange(20) + 0.5) / 20)[:, None]
 
@@ -343,7 +343,7 @@ def test_weather_map_from_png_controls_coverage(ctx, tmp_path):
         Image.fromarray(image, "RGBA").save(path)
         r = render(ctx, "volumetric_clouds", size=(48, 27), textures={"weather": path},
                    sets={"bake_weather": "false"})
-        return r.read("radiance", as_float=True)[..., 3]
+        return r.read("radiance", "float32")[..., 3]
 
     np.testing.assert_array_equal(transmittance(0), 1.0)
     assert transmittance(255)[:13].mean() < 0.2  # the upper half of the view looks into the layer
@@ -355,17 +355,17 @@ def test_weather_map_from_png_controls_coverage(ctx, tmp_path):
 @pytest.fixture(scope="module")
 def clouds(ctx):
     """One small volumetric_clouds renderer (the noise is baked once) re-rendered with other params."""
-    from shaderlab._renderer import FrameInputs
+    import shaderlab
 
     renderer = render(ctx, "volumetric_clouds", size=(64, 36))
     defaults = dict(renderer.params)
 
     def radiance(time=0.0, **params):
-        renderer.params = {**defaults, **params}
-        renderer.render(FrameInputs(time=time, time_delta=1 / 30, frame=1, date=(2026.0, 0.0, 1.0, time)))
+        renderer.set(**{**defaults, **params})
+        renderer.draw(shaderlab.FrameInputs(time=time, time_delta=1 / 30, frame=1, date=(2026.0, 0.0, 1.0, time)))
         # Without a finish, llvmpipe can hand back the previous frame's texels on a re-render.
         ctx.finish()
-        return renderer.read("radiance", as_float=True)
+        return renderer.read("radiance", "float32")
 
     return radiance
 

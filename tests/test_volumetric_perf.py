@@ -40,7 +40,7 @@ def still_reference(ctx):
     def at(size):
         if size not in cache:
             cache[size] = render(ctx, "volumetric_clouds", size=size, sets={**REFERENCE, "wind": "0,0"}).read(
-                "radiance", as_float=True)
+                "radiance", "float32")
         return cache[size]
 
     return at
@@ -50,17 +50,17 @@ def test_tone_map_in_numpy_matches_the_shader(ctx):
     """The PSNR's tone curve is the scene's: numpy on the radiance target equals the 8-bit screen."""
     r = render(ctx, "volumetric_clouds", size=(64, 36))
     screen = r.read("screen")[..., :3].astype("f8")
-    np.testing.assert_allclose(tone_mapped(r.read("radiance", as_float=True)) * 255.0, screen, atol=1.0)
+    np.testing.assert_allclose(tone_mapped(r.read("radiance", "float32")) * 255.0, screen, atol=1.0)
 
 
 def test_fast_march_matches_the_512_step_reference(ctx, still_reference):
     """At 256x144 the fast march measures about 33.7 dB (38.6 dB at 640x360, the bench's size)."""
     reference = still_reference(FAST_SIZE)
-    fast = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={"wind": "0,0"}).read("radiance", as_float=True)
+    fast = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={"wind": "0,0"}).read("radiance", "float32")
     paper = render(ctx, "volumetric_clouds", size=FAST_SIZE,
-                   sets={"march_mode": "0", "view_steps": "64", "wind": "0,0"}).read("radiance", as_float=True)
+                   sets={"march_mode": "0", "view_steps": "64", "wind": "0,0"}).read("radiance", "float32")
     empty = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={"wind": "0,0", "density": "0"}).read(
-        "radiance", as_float=True)
+        "radiance", "float32")
     # the reference is not trivially close to anything: clouds cover a good part of the frame
     assert (reference[..., 3] < 0.5).mean() > 0.1
     assert psnr(empty, reference) < 25.0
@@ -73,7 +73,7 @@ def test_temporal_converges_on_a_still_frame(ctx, still_reference):
     history is a full fast-march frame; before that, unmarched pixels are block copies (worse)."""
     def history(frames):
         r = render(ctx, "volumetric_clouds_temporal", size=SIZE, frames=frames, sets={"wind": "0,0"})
-        return r.read("history", as_float=True)
+        return r.read("history", "float32")
 
     reference = still_reference(SIZE)
     early, converged = history(2), history(16)
@@ -89,10 +89,10 @@ def test_temporal_follows_the_wind(ctx):
     fps, frame = 30.0, 40
     wind = "1.0,0.3"  # 4x the default, so the clouds move several pixels over 16 frames
     history = render(ctx, "volumetric_clouds_temporal", size=SIZE, frames=frame + 1,
-                     sets={"wind": wind}).read("history", as_float=True)
+                     sets={"wind": wind}).read("history", "float32")
     now = render(ctx, "volumetric_clouds", size=SIZE, time=frame / fps,
-                 sets={**REFERENCE, "wind": wind}).read("radiance", as_float=True)
+                 sets={**REFERENCE, "wind": wind}).read("radiance", "float32")
     before = render(ctx, "volumetric_clouds", size=SIZE, time=(frame - 15) / fps,
-                    sets={**REFERENCE, "wind": wind}).read("radiance", as_float=True)
+                    sets={**REFERENCE, "wind": wind}).read("radiance", "float32")
     assert psnr(now, before) < psnr(history, now) - 3.0  # the motion over 15 frames is visible
     assert psnr(history, now) > 30.0
