@@ -36,7 +36,7 @@ def _gl_rows(image: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("scene", ["cloud_sea", "cloud_sea_flat", "cloud_sea_landscape"])
 def test_sea_plane_has_at_least_100k_triangles(scene):
     from shaderlab._mesh import mesh_for
-    from shaderlab._scene import load_scene
+    from shaderlab import load_scene
 
     doc = tomllib.loads((SCENES / f"{scene}.toml").read_text())
     sea = next(p for p in doc["passes"] if p.get("vertex", "").endswith("sea.vert.glsl"))
@@ -108,7 +108,7 @@ def test_loop_subdivision_keeps_a_square_plane_flat_and_square():
 
 
 def test_tool_writes_a_mesh_the_core_loads(tmp_path):
-    from shaderlab._mesh import load_mesh
+    from shaderlab.mesh import load_mesh
 
     tool = _tool()
     for name in ("octa.obj", "octa.ply"):
@@ -123,7 +123,7 @@ def test_tool_writes_a_mesh_the_core_loads(tmp_path):
 
 def test_shipped_loop_plane_file():
     """scenes/meshes/cloud_sea_loop.ply: a 2 x 2 grid (9 vertices, 16 edges, 8 faces) after 6 levels."""
-    from shaderlab._mesh import load_mesh
+    from shaderlab.mesh import load_mesh
 
     path = SCENES / "meshes" / "cloud_sea_loop.ply"
     assert path.stat().st_size < 2 * 2**20
@@ -331,7 +331,7 @@ def _catmull_rom_reference(points: np.ndarray, times: np.ndarray, t: float) -> n
 
 def test_camera_path_passes_through_keyframes():
     from shaderlab._camera import camera_at
-    from shaderlab._scene import load_scene
+    from shaderlab import load_scene
 
     path = SCENES / "cloud_sea_landscape.toml"
     keys = tomllib.loads(path.read_text())["camera"]["keyframes"]
@@ -354,7 +354,7 @@ def test_flythrough_stays_above_the_mountains(ctx):
     """The baked terrain height (world y = terrain_base + terrain_height * h) under the camera path,
     with a margin of 1.5 world units, so an edit of the terrain parameters cannot fly into a peak."""
     from shaderlab._camera import camera_at
-    from shaderlab._scene import load_scene
+    from shaderlab import load_scene
 
     path = SCENES / "cloud_sea_landscape.toml"
     doc = tomllib.loads(path.read_text())

@@ -81,7 +81,7 @@ def test_mp4_of_an_odd_size_is_padded_to_even(tmp_path):
 
 
 def test_missing_video_extra_names_it(tmp_path, monkeypatch, capsys):
-    from shaderlab._cli import main
+    from shaderlab import main
 
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import now fails as if not installed
     assert main(["render", GRADIENT, "--frames", "2", "-o", str(tmp_path / "x.mp4")]) == 2

@@ -157,7 +157,7 @@ def _camera_rays(position, target, up, fov, width, height):
 
 
 def test_sphere_trace_covers_the_analytic_projection(ctx):
-    from shaderlab._scene import load_scene
+    from shaderlab import load_scene
 
     scene = load_scene(SCENES / "sphere_trace.toml")
     width, height = scene.size

@@ -28,10 +28,7 @@ from PIL import Image
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from shaderlab._bench import bench_renderer  # noqa: E402
-from shaderlab._context import headless_context  # noqa: E402
-from shaderlab._renderer import FULLSCREEN_VERTEX, Renderer  # noqa: E402
-from shaderlab._scene import shadertoy_scene  # noqa: E402
+import shaderlab  # noqa: E402
 
 TRIVIAL = ROOT / "tests" / "scenes" / "core" / "gradient.glsl"
 RESULTS: list[dict] = []
@@ -53,11 +50,10 @@ def bench_overhead(ctx, quick: bool) -> None:
     print("overhead: trivial full-screen shader at 512x512, draw + readback per frame")
     size = (512, 512)
     frames = 100 if quick else 400
-    renderer = Renderer(ctx, shadertoy_scene(TRIVIAL), size)
-    program_text = renderer._programs[0].expanded["fragment"]
-    fragment = renderer._stage_text(renderer.scene.passes[0], "fragment", TRIVIAL)[0]
-    del program_text
-    prog = ctx.program(vertex_shader=FULLSCREEN_VERTEX, fragment_shader=fragment)
+    renderer = shaderlab.open(TRIVIAL, size=size, ctx=ctx)
+    # the very program text the lab compiles, from the public planner
+    vertex, fragment = (stage.text for stage in shaderlab.plan(renderer.scene, size).passes[0].stages)
+    prog = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
     vao = ctx.vertex_array(prog, [])
     texture = ctx.texture(size, 4)
     fbo = ctx.framebuffer(color_attachments=[texture])
@@ -75,7 +71,11 @@ def bench_overhead(ctx, quick: bool) -> None:
         return (time.perf_counter() - t0) / frames
 
     def runner() -> float:
-        return sum(bench_renderer(renderer, frames, warmup=0)) / frames
+        t0 = time.perf_counter()
+        for _ in range(frames):  # the lab's own frame loop, reading the screen back like the hand-written one
+            renderer.step()
+            renderer.executor.read_raw()
+        return (time.perf_counter() - t0) / frames
 
     hand_written(), runner()  # warm both
     pairs = [(hand_written(), runner()) for _ in range(5 if quick else 9)]
@@ -83,11 +83,11 @@ def bench_overhead(ctx, quick: bool) -> None:
     ours = statistics.median(p[1] for p in pairs)
     ratio = statistics.median(p[1] / p[0] for p in pairs)
     record("overhead", "hand-written moderngl loop", base * 1e3, "ms")
-    record("overhead", "shaderlab Renderer", ours * 1e3, "ms")
+    record("overhead", "shaderlab Lab.step + readback", ours * 1e3, "ms")
     record("overhead", "ratio shaderlab / hand-written", ratio, "x", "<= 1.05")
     for obj in (vao, prog, fbo, texture):
         obj.release()
-    renderer.release()
+    renderer.close()
 
 
 # ----------------------------------------------------------------------------- 4. sequences
@@ -165,19 +165,17 @@ def bench_reload(ctx, quick: bool) -> None:
             proc.terminate()
             proc.wait()
         # Compile time of the same program in this process: preprocess + compile + link.
-        renderer = Renderer(ctx, shadertoy_scene(shader), (512, 512))
-        p = renderer.scene.passes[0]
+        scene = shaderlab.load_scene(shader)
 
         def compile_once() -> float:
             # a new comment each time, so the driver's shader cache cannot answer (a real edit misses it too)
             shader.write_text(text.format(v="0.5") + f"// {time.perf_counter_ns()}\n")
             t0 = time.perf_counter()
-            prog = renderer._compile(p, ("bench", time.perf_counter()))
-            prog.release()
+            vertex, fragment = (stage.text for stage in shaderlab.plan(scene, (512, 512)).passes[0].stages)
+            ctx.program(vertex_shader=vertex, fragment_shader=fragment).release()
             return time.perf_counter() - t0
 
         compile_s = median_of(compile_once, 7)
-        renderer.release()
     latency = statistics.median(latencies)
     record("reload", "compile + link of the shader", compile_s * 1e3, "ms")
     record("reload", "write -> image on disk (median)", latency * 1e3, "ms")
@@ -186,19 +184,14 @@ def bench_reload(ctx, quick: bool) -> None:
 
 # ----------------------------------------------------------------------------- volumetric helpers
 
-def _clouds_renderer(ctx, scene: str, size, **sets) -> Renderer:
-    from shaderlab._session import Options, load
-
-    sc, params = load(Options(scene=scene, size=size, sets=[f"{k}={v}" for k, v in sets.items()]))
-    return Renderer(ctx, sc, size, params=params)
+def _clouds_renderer(ctx, scene: str, size, **sets) -> "shaderlab.Lab":
+    return shaderlab.open(scene, size=size, params={k: str(v) for k, v in sets.items()}, ctx=ctx)
 
 
-def _clouds_frame(renderer: Renderer, frame: int, fps: float = 30.0) -> float:
+def _clouds_frame(renderer: "shaderlab.Lab", frame: int, fps: float = 30.0) -> float:
     """Seconds for one frame, GL work finished (no readback: the targets are compared in float)."""
-    from shaderlab._renderer import FrameInputs
-
     t0 = time.perf_counter()
-    renderer.render(FrameInputs(time=frame / fps, time_delta=1.0 / fps, frame=frame))
+    renderer.draw(shaderlab.FrameInputs(time=frame / fps, time_delta=1.0 / fps, frame=frame))
     renderer.ctx.finish()
     return time.perf_counter() - t0
 
@@ -295,7 +288,6 @@ def worley_detail_numpy(n: int, base_cells: int, seed: int) -> np.ndarray:
 
 def bench_worley(ctx, quick: bool) -> None:
     print("worley: bake of a 128^3 RGBA texture (4 channels x 3 octaves of Worley F1), GPU vs numpy")
-    from shaderlab._scene import load_scene
 
     n, cells, seed = 128, 2, 1
     with tempfile.TemporaryDirectory() as tmp:
@@ -303,12 +295,12 @@ def bench_worley(ctx, quick: bool) -> None:
         for fmt in ("rgba8", "rgba32f"):
             path = Path(tmp) / f"worley_{fmt}.toml"
             path.write_text(WORLEY_SCENE.format(n=n, fmt=fmt, cells=cells))
-            renderers[fmt] = Renderer(ctx, load_scene(path), (8, 8), params={"seed": seed})
+            renderers[fmt] = shaderlab.open(path, size=(8, 8), params={"seed": seed}, ctx=ctx)
     gpu = renderers["rgba8"]
     _clouds_frame(gpu, 0)
     gpu_s = median_of(lambda: _clouds_frame(gpu, 0), 3 if quick else 7)
     _clouds_frame(renderers["rgba32f"], 0)
-    baked = renderers["rgba32f"].read_3d("worley")
+    baked = renderers["rgba32f"].read("worley")
     numpy_runs = []
     for _ in range(1 if quick else 3):
         t0 = time.perf_counter()
@@ -321,7 +313,7 @@ def bench_worley(ctx, quick: bool) -> None:
     record("worley", "speed-up GPU / numpy", numpy_s / gpu_s, "x")
     record("worley", "max |GPU rgba32f - numpy| over all texels", error * 1e6, "1e-6", "< 100")
     for r in renderers.values():
-        r.release()
+        r.close()
 
 
 # ----------------------------------------------------------------------------- 2./3. volumetric
@@ -368,7 +360,7 @@ def bench_volumetric(ctx, quick: bool) -> None:
     record("volumetric", "  speed-up paper / temporal", paper_s / temporal_s, "x", ">= 12")
     record("volumetric", f"  PSNR temporal frame {last} vs reference of frame {last}", moving, "dB", ">= 30")
     for r in (paper, fast, reference, temporal):
-        r.release()
+        r.close()
 
 
 # ----------------------------------------------------------------------------- scale
@@ -393,7 +385,7 @@ def bench_scale(ctx, quick: bool) -> None:
             _clouds_frame(r, 0)
             ms.append(median_of(lambda: _clouds_frame(r, 0), runs) * 1e3)
             pixels.append(size[0] * size[1] / 1e6)
-            r.release()
+            r.close()
             record("scale", f"{label} {size[0]}x{size[1]}", ms[-1], "ms", f"{ms[-1] / pixels[-1]:.1f} ms/Mpx")
         slope, intercept, r2 = _linear_fit(pixels, ms)
         record("scale", f"{label}: fit ms = a + b * Mpx, b", slope, "ms/Mpx", f"a = {intercept:.1f} ms, R^2 = {r2:.4f}")
@@ -402,7 +394,7 @@ def bench_scale(ctx, quick: bool) -> None:
         r = _clouds_renderer(ctx, "volumetric_clouds", (640, 360), march_mode=0, view_steps=n, light_steps=6)
         _clouds_frame(r, 0)
         ms.append(median_of(lambda: _clouds_frame(r, 0), runs) * 1e3)
-        r.release()
+        r.close()
         record("scale", f"paper 640x360, {n} view steps", ms[-1], "ms", f"{ms[-1] / n:.2f} ms/step")
     slope, intercept, r2 = _linear_fit(steps, ms)
     record("scale", "paper: fit ms = a + b * steps, b", slope, "ms/step", f"a = {intercept:.1f} ms, R^2 = {r2:.4f}")
@@ -418,7 +410,7 @@ def main() -> int:
     parser.add_argument("--json", help="also write the results as JSON to this file")
     parser.add_argument("--only", nargs="*", choices=sorted(SECTIONS), help="run only these sections")
     args = parser.parse_args()
-    ctx = headless_context()
+    ctx = shaderlab.headless()
     print(f"renderer: {ctx.info['GL_RENDERER']}, {os.cpu_count()} CPUs")
     for name, fn in SECTIONS.items():
         if args.only and name not in args.only:

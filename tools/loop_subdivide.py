@@ -20,8 +20,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from shaderlab._mesh import load_mesh, plane, write_obj  # noqa: E402
-from shaderlab._mesh import vertex_normals  # noqa: E402
+from shaderlab.mesh import load_mesh, plane, vertex_normals, write_obj  # noqa: E402
 
 BASES = ("plane", "octahedron", "icosahedron", "cube")
 
