@@ -26,8 +26,8 @@ def load_texture(path: Path, target: Target) -> np.ndarray:
     if path.suffix.lower() == ".npy":
         try:
             data = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as err:
-            raise SceneError(f"{where}: cannot read .npy file: {err}") from None
+        except Exception as err:  # a damaged header can raise almost anything (EOFError, SyntaxError, ...)
+            raise SceneError(f"{where}: cannot read .npy file ({type(err).__name__}: {err})") from None
         if not np.issubdtype(data.dtype, np.floating):
             raise SceneError(f"{where}: expected a float32 array, found dtype {data.dtype}")
         data = data.astype("f4", copy=False)
@@ -49,7 +49,7 @@ def load_texture(path: Path, target: Target) -> np.ndarray:
                 img.load()
                 mode = {1: "L", 2: "LA", 3: "RGB", 4: "RGBA"}[target.components]
                 data = np.asarray(img.convert(mode))
-        except (OSError, UnidentifiedImageError, SyntaxError) as err:
+        except (OSError, UnidentifiedImageError, SyntaxError, ValueError, EOFError, MemoryError) as err:
             raise SceneError(f"{where}: cannot read image: {err}") from None
         if target.kind == "3d":
             raise SceneError(f"{where}: a 3d target cannot load a 2D image; give a .npy of shape (nz, ny, nx)")
