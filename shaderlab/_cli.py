@@ -40,7 +40,7 @@ def _positive(kind):
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a {'whole ' if kind is int else ''}number, found '{text}'")
+            raise argparse.ArgumentTypeError(f"expected a {'whole ' if kind is int else ''}number, found '{text}'") from None
         if not value > 0 or value != value:
             raise argparse.ArgumentTypeError(f"must be greater than 0, found '{text}'")
         return value

@@ -5,7 +5,7 @@ Anything that is not a `ShaderlabError` is a bug and keeps its traceback.
 from __future__ import annotations
 
 import difflib
-from typing import Iterable
+from typing import Any, Iterable
 
 __all__ = ["ShaderlabError", "SceneError", "UsageError", "CompileError", "RenderError", "closest"]
 
@@ -33,7 +33,7 @@ class CompileError(ShaderlabError):
 
     exit_code = 1
 
-    def __init__(self, message: str, diagnostics: list | None = None):
+    def __init__(self, message: str, diagnostics: list[Any] | None = None):
         super().__init__(message)
         self.diagnostics = diagnostics or []
 

@@ -10,7 +10,6 @@ Everything about *what* to draw was decided by the planner; this module only doe
 from __future__ import annotations
 
 import re
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -290,7 +289,7 @@ class Executor:
         sections = _STAGE_HEADER.split(log)
         diags = []
         if len(sections) > 1:
-            for stage_name, body in zip(sections[1::2], sections[2::2]):
+            for stage_name, body in zip(sections[1::2], sections[2::2], strict=False):
                 stage = stage_name.split("_")[0]
                 if stage in expanded:
                     diags += diagnostics(body, expanded[stage])
@@ -445,7 +444,8 @@ class Executor:
             for i, w in enumerate(spec.writes):
                 tgl = self._targets[w]
                 tgl.textures[tgl.back_index].bind_to_image(i, read=True, write=True)
-            groups = [-(-int(n) // int(l)) for n, l in zip(tuple(size) + (1,) * (3 - len(size)), prog.local_size)]
+            groups = [-(-int(n) // int(local)) for n, local in zip(tuple(size) + (1,) * (3 - len(size)), prog.local_size,
+                                                                      strict=True)]
             prog.program.run(*groups)
             ctx.memory_barrier()
             return

@@ -17,8 +17,8 @@ import numpy as np
 
 from ._camera import camera_at, orbit
 from ._context import Window
-from ._output import write_png
 from ._lab import Lab
+from ._output import write_png
 from ._plan import FULLSCREEN_VERTEX
 from ._timer import ClockTimer, FixedTimer
 from ._uniforms import FrameInputs

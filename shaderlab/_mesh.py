@@ -118,7 +118,7 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
         raise SceneError(f"{shown}: not a PLY file")
     header = data[:end].decode("ascii", "replace").splitlines()
     body = data[data.index(b"\n", end) + 1:]
-    fmt = next((l.split()[1] for l in header if l.startswith("format")), "ascii")
+    fmt = next((line.split()[1] for line in header if line.startswith("format")), "ascii")
     elements, current = [], None
     for line in header:
         p = line.split()

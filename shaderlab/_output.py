@@ -92,7 +92,7 @@ def write_png(path: Path, image: np.ndarray) -> None:
     try:
         if fmt == "PNG":
             data = encode_png_fast(np.ascontiguousarray(image))
-            atomic_write(path, lambda tmp: tmp.write_bytes(data))
+            atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
             return
         from PIL import Image
 
@@ -186,7 +186,7 @@ class SequenceWriter:
                 path = self.spec.frame_path(index)
                 try:
                     data = encode_png_fast(image)
-                    atomic_write(path, lambda tmp: tmp.write_bytes(data))
+                    atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
                 except OSError as err:
                     self.error = RenderError(f"cannot write {path}: {err.strerror or err}")
                 except BaseException as err:

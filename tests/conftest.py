@@ -13,11 +13,31 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
+# Test tiers. unit: no GL context at all (scenes, planning, uniforms, GLSL text, file readers), seconds;
+# gl: renders through EGL (or a window under Xvfb); slow: PSNR, soak and wheel-install tests.
+# `pytest -m "not gl"` runs the unit tier, `pytest -m "gl and not slow"` the GL tier, `pytest` all.
+UNIT_MODULES = {"test_plan", "test_scene", "test_scene_fuzz", "test_glsl", "test_output", "test_api", "test_file_fuzz"}
+SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
+SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}
+
+
 def pytest_configure(config):
     config.addinivalue_line("markers", "window_in_process: opens a glfw window in the test process")
+    config.addinivalue_line("markers", "gl: needs an OpenGL context (EGL headless, or a window under Xvfb)")
+    config.addinivalue_line("markers", "slow: PSNR, soak and install tests (part of the default run)")
+
+
+def _tier(item) -> None:
+    module = item.module.__name__.rsplit(".", 1)[-1]
+    if module not in UNIT_MODULES or "ctx" in getattr(item, "fixturenames", ()):
+        item.add_marker(pytest.mark.gl)
+    if module in SLOW_MODULES or item.originalname in SLOW_TESTS:
+        item.add_marker(pytest.mark.slow)
 
 
 def pytest_collection_modifyitems(session, config, items):
+    for item in items:
+        _tier(item)
     """Window tests first: with Mesa, a GLX window context made current in a process that already
     has the headless EGL context current fails with X_GLXMakeCurrent BadAccess (the X error handler
     then ends the process). shaderlab itself never has both in one process; only the test run does."""

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from imaging import assert_image_reasonable, assert_matches_reference, render
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -35,8 +34,8 @@ def _gl_rows(image: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize("scene", ["cloud_sea", "cloud_sea_flat", "cloud_sea_landscape"])
 def test_sea_plane_has_at_least_100k_triangles(scene):
-    from shaderlab._mesh import mesh_for
     from shaderlab import load_scene
+    from shaderlab._mesh import mesh_for
 
     doc = tomllib.loads((SCENES / f"{scene}.toml").read_text())
     sea = next(p for p in doc["passes"] if p.get("vertex", "").endswith("sea.vert.glsl"))
@@ -71,7 +70,7 @@ def test_loop_subdivision_counts_and_closed_surface(base, v0, e0, f0):
         assert len(edges) == e
         assert set(edges.values()) == {2}, "every edge must be shared by exactly two faces"
         assert len(new_positions) - len(edges) + len(new_faces) == 2, "Euler characteristic of a sphere"
-        directed = {(a, b) for tri in new_faces.tolist() for a, b in zip(tri, tri[1:] + tri[:1])}
+        directed = {(a, b) for tri in new_faces.tolist() for a, b in zip(tri, tri[1:] + tri[:1], strict=False)}
         assert len(directed) == 3 * len(new_faces), "orientation must stay consistent"
         assert np.all(np.isfinite(new_positions))
 
@@ -330,8 +329,8 @@ def _catmull_rom_reference(points: np.ndarray, times: np.ndarray, t: float) -> n
 
 
 def test_camera_path_passes_through_keyframes():
-    from shaderlab._camera import camera_at
     from shaderlab import load_scene
+    from shaderlab._camera import camera_at
 
     path = SCENES / "cloud_sea_landscape.toml"
     keys = tomllib.loads(path.read_text())["camera"]["keyframes"]
@@ -353,8 +352,8 @@ def test_camera_path_passes_through_keyframes():
 def test_flythrough_stays_above_the_mountains(ctx):
     """The baked terrain height (world y = terrain_base + terrain_height * h) under the camera path,
     with a margin of 1.5 world units, so an edit of the terrain parameters cannot fly into a peak."""
-    from shaderlab._camera import camera_at
     from shaderlab import load_scene
+    from shaderlab._camera import camera_at
 
     path = SCENES / "cloud_sea_landscape.toml"
     doc = tomllib.loads(path.read_text())

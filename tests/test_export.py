@@ -113,7 +113,7 @@ def test_gif_with_jobs_equals_gif_in_one_process(tmp_path):
 
     one, two = frames(tmp_path / "one.gif"), frames(tmp_path / "two.gif")
     assert len(one) == len(two) == 5
-    assert all(np.array_equal(a, b) for a, b in zip(one, two))
+    assert all(np.array_equal(a, b) for a, b in zip(one, two, strict=False))
     for i, frame in enumerate(one):  # GIF: 255-colour palette per frame, so a few levels of error
         assert np.abs(frame - gradient(32, 16, i / 10)).mean() < 3.0
 

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from imaging import render
 
 HERE = Path(__file__).resolve().parent

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from imaging import assert_image_reasonable, assert_matches_reference, render
 
 SCENES = Path(__file__).resolve().parent / "scenes" / "sdf"
@@ -136,7 +135,7 @@ def test_csg_operators(values):
     assert np.array_equal(values[8][:, 3], np.maximum(sphere, box))   # intersection
     assert np.array_equal(values[9][:, 2], np.maximum(sphere, -box))  # sphere with the box carved out
     # The scattered points reach every case: inside both, inside one only, outside both.
-    assert {(bool(s < 0), bool(b < 0)) for s, b in zip(sphere, box)} == {(True, True), (True, False),
+    assert {(bool(s < 0), bool(b < 0)) for s, b in zip(sphere, box, strict=False)} == {(True, True), (True, False),
                                                                          (False, True), (False, False)}
 
 
@@ -235,8 +234,7 @@ def _phantom_frames(ctx, sets, frames, change_at=None, change=None):
 
 
 def _last(ctx, sets, frames):
-    for _, current, screen in _phantom_frames(ctx, sets, frames):
-        pass
+    *_, (_, current, screen) = _phantom_frames(ctx, sets, frames)
     return current, screen
 
 

@@ -109,7 +109,7 @@ def test_jobs_gives_the_same_sheet_as_one_process(tmp_path):
     # feedback is stateful (ping-pong): every cell starts from zero, so after the scene's frames a
     # cell holds frames * increment, wherever it sits in the grid and whichever process drew it.
     frames = load_scene(find_scene("feedback")).frames
-    for (x, y, w, h), increment in zip(boxes[0], [0.05, 0.1, 0.15, 0.2]):
+    for (x, y, w, h), increment in zip(boxes[0], [0.05, 0.1, 0.15, 0.2], strict=False):
         assert np.all(np.abs(one[y:y + h, x:x + w, :3].astype(int) - round(255 * frames * increment)) <= 1)
 
 

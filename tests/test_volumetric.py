@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from imaging import assert_image_reasonable, assert_matches_reference, render
 
 ROOT = Path(__file__).resolve().parent.parent

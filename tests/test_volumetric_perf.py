@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from imaging import render
 
 SIZE = (128, 72)  # divisible by 4: the temporal scene's 4x4 blocks tile it exactly

@@ -383,7 +383,7 @@ def bench_scale(ctx, quick: bool) -> None:
         for size in sizes:
             r = _clouds_renderer(ctx, "volumetric_clouds", size, **sets)
             _clouds_frame(r, 0)
-            ms.append(median_of(lambda: _clouds_frame(r, 0), runs) * 1e3)
+            ms.append(median_of(lambda r=r: _clouds_frame(r, 0), runs) * 1e3)
             pixels.append(size[0] * size[1] / 1e6)
             r.close()
             record("scale", f"{label} {size[0]}x{size[1]}", ms[-1], "ms", f"{ms[-1] / pixels[-1]:.1f} ms/Mpx")
@@ -393,7 +393,7 @@ def bench_scale(ctx, quick: bool) -> None:
     for n in steps:
         r = _clouds_renderer(ctx, "volumetric_clouds", (640, 360), march_mode=0, view_steps=n, light_steps=6)
         _clouds_frame(r, 0)
-        ms.append(median_of(lambda: _clouds_frame(r, 0), runs) * 1e3)
+        ms.append(median_of(lambda r=r: _clouds_frame(r, 0), runs) * 1e3)
         r.close()
         record("scale", f"paper 640x360, {n} view steps", ms[-1], "ms", f"{ms[-1] / n:.2f} ms/step")
     slope, intercept, r2 = _linear_fit(steps, ms)

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 root = Path(__file__).resolve().parent.parent / "tests" / "bad_inputs"
-shutil.rmtree(root, ignore_errors=True); root.mkdir()
+shutil.rmtree(root, ignore_errors=True)
+root.mkdir()
 OK = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, 0.0, 1.0); }\n"
 PASS = '[[passes]]\nkind = "fullscreen"\nprogram = "main.glsl"\n'
 R = ["render", "scene.toml", "-o", "out.png"]
