@@ -6,6 +6,7 @@
 #include "lib/camera.glsl"
 #include "lib/phase.glsl"
 #include "lib/volume.glsl"
+#include "lib/multiple_scattering.glsl"
 
 #ifdef DENSITY_GRID
 const vec3 BOX_MIN = vec3(-1.0);
@@ -19,13 +20,13 @@ float extinctionAt(vec3 p) { return sigma_t; }
 vec3 backgroundRadiance() { return background; }
 #endif
 
-// Transmittance from p to the box boundary toward the sun, light_steps midpoint samples (eq. 14).
-float sunTransmittance(vec3 p, vec3 sun) {
-    if (!sun_shadow) return 1.0;
+// Optical depth from p to the box boundary toward the sun, light_steps midpoint samples (eq. 14).
+float sunOpticalDepth(vec3 p, vec3 sun) {
+    if (!sun_shadow) return 0.0;
     float dt = distanceToBoxExit(p, sun, BOX_MIN, BOX_MAX) / float(light_steps);
     float optical_depth = 0.0;
     for (int i = 0; i < light_steps; ++i) optical_depth += extinctionAt(p + sun * ((float(i) + 0.5) * dt)) * dt;
-    return beer(optical_depth);
+    return optical_depth;
 }
 
 void main() {
@@ -35,6 +36,9 @@ void main() {
     float phase = phaseHG(dot(rd, sun), g);
     vec3 radiance = vec3(0.0);
     float transmittance = 1.0;
+    // ms_octaves > 1: octaves 1.. of the multiple-scattering approximation (lib/multiple_scattering.glsl).
+    vec3 ms_radiance = vec3(0.0);
+    OctaveTransmittance octaves = startOctaves();
     float t_enter, t_exit;
     if (intersectBox(ro, rd, BOX_MIN, BOX_MAX, t_enter, t_exit)) {
         float dt = (t_exit - t_enter) / float(view_steps);
@@ -42,10 +46,16 @@ void main() {
             vec3 p = ro + rd * (t_enter + (float(i) + 0.5) * dt);
             float extinction = extinctionAt(p);
             if (extinction <= 0.0) continue;
-            vec3 source = vec3(sun_irradiance * phase * sunTransmittance(p, sun));
+            float light_depth = sunOpticalDepth(p, sun);
+            vec3 source = vec3(sun_irradiance * phase * (sun_shadow ? beer(light_depth) : 1.0));
             integrateStep(integrator, radiance, transmittance, source, extinction, albedo, dt);
-            if (transmittance < 1e-5) break;
+            if (ms_octaves > 1) {
+                integrateOctaves(ms_radiance, octaves, ms_octaves, vec3(sun_irradiance), light_depth, dot(rd, sun),
+                                 g, g, 0.0, extinction, albedo, dt, ms_attenuation, ms_contribution, ms_eccentricity);
+            }
+            if (transmittance < 1e-5 && (ms_octaves <= 1 || octaveMinTransmittanceKept(octaves, ms_octaves) < 1e-5)) break;
         }
     }
+    if (ms_octaves > 1) radiance += ms_radiance;
     fragColor = vec4(radiance + transmittance * backgroundRadiance(), transmittance);
 }

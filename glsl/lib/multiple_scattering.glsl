@@ -1,0 +1,45 @@
+// Multiple scattering for ray marchers by Wrenninge et al.'s octaves ("Oz: The Great and Volumetric",
+// SIGGRAPH 2013 talk; Production Volume Rendering course notes 2017): octave i repeats single
+// scattering with the extinction seen by the view AND light paths scaled by a^i (attenuation),
+// the scattered light by b^i (contribution) and the phase eccentricity g by c^i (eccentricity);
+// octave 0 is plain single scattering. b <= a keeps the sum bounded. No #version, no main.
+// Needs lib/phase.glsl.
+
+// Most octaves any scene may ask for (ms_octaves is clamped to it).
+const int MS_MAX_OCTAVES = 8;
+
+// View transmittance of octaves 1 .. MS_MAX_OCTAVES-1 along one ray (index 0 unused: the caller's own).
+struct OctaveTransmittance { float t[MS_MAX_OCTAVES]; };
+
+OctaveTransmittance startOctaves() {
+    OctaveTransmittance o;
+    for (int i = 0; i < MS_MAX_OCTAVES; ++i) o.t[i] = 1.0;
+    return o;
+}
+
+// Smallest view transmittance of octaves 1 .. octaves-1 (the least attenuated is the last): a ray
+// march may stop only when this one, too, is negligible.
+float octaveMinTransmittanceKept(OctaveTransmittance o, int octaves) {
+    return o.t[clamp(octaves, 1, MS_MAX_OCTAVES) - 1];
+}
+
+// Adds octaves 1 .. octaves-1 of one view-march step of length dt to `radiance`.
+// sun_radiance: the light's irradiance (times colour) before phase and shadowing;
+// light_optical_depth: tau toward the light from the sample; cos_theta: dot(view dir, toward light);
+// the phase is the dual HG lobe (g_forward, g_back, back_weight); sigma_t, albedo at the sample;
+// a, b, c: attenuation, contribution and eccentricity factors. Exact per-step integral of
+// b^i sigma_s J_i exp(-a^i sigma_t s) ds, as integrateStepAnalytic.
+void integrateOctaves(inout vec3 radiance, inout OctaveTransmittance o, int octaves, vec3 sun_radiance,
+                      float light_optical_depth, float cos_theta, float g_forward, float g_back,
+                      float back_weight, float sigma_t, float albedo, float dt, float a, float b, float c) {
+    float ai = 1.0, bi = 1.0, ci = 1.0;
+    int count = min(octaves, MS_MAX_OCTAVES);
+    for (int i = 1; i < count; ++i) {
+        ai *= a; bi *= b; ci *= c;
+        float step_transmittance = exp(-ai * sigma_t * dt);
+        float phase = phaseDualHG(cos_theta, ci * g_forward, ci * g_back, back_weight);
+        vec3 source = sun_radiance * phase * exp(-ai * light_optical_depth);
+        radiance += o.t[i] * source * (bi / max(ai, 1e-6)) * albedo * (1.0 - step_transmittance);
+        o.t[i] *= step_transmittance;
+    }
+}

@@ -1,0 +1,35 @@
+// Reference path tracer for the density grid (scene density_grid_path): same medium, sun and camera
+// as physical.frag.glsl (DENSITY_GRID), with every order of scattering up to max_bounces.
+// Progressive: each frame adds samples_per_frame paths per pixel to the running mean in the
+// ping-pong target `radiance` (rgb = mean radiance, a = samples so far), restarting at iFrame 0.
+// Seeded by (pixel, iFrame, seed): the same command gives the same pixels.
+#include "lib/common.glsl"
+#include "lib/camera.glsl"
+#include "lib/phase.glsl"
+#include "lib/volume.glsl"
+
+#define PATH_BOX_MIN vec3(-1.0)
+#define PATH_BOX_MAX vec3(1.0)
+float pathExtinction(vec3 p) { return sigma_t * max(texture(density, (p - PATH_BOX_MIN) / (PATH_BOX_MAX - PATH_BOX_MIN)).r, 0.0); }
+float pathMajorant(ivec3 cell) { return sigma_t * texelFetch(majorant, cell, 0).r; }
+ivec3 pathMajorantCells() { return textureSize(majorant, 0); }
+#include "lib/path_volume.glsl"
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    uint rng = hash_u32(uint(pixel.x) + 8192u * uint(pixel.y))
+             ^ hash_u32(uint(iFrame) * 0x9E3779B9u + hash_u32(uint(seed) + 0x85EBCA6Bu));
+    vec3 sun = normalize(sun_dir);
+    float sum = 0.0;
+    for (int i = 0; i < samples_per_frame; ++i) {
+        // Box filter over the pixel (as Mitsuba's `box` reconstruction filter), or its centre.
+        vec2 offset = pixel_jitter ? vec2(pathRandom(rng), pathRandom(rng)) : vec2(0.5);
+        vec3 rd = cameraRayDir(vec2(pixel) + offset);
+        sum += pathRadiance(cameraRayOrigin(), rd, sun, sun_irradiance, albedo, g, max_bounces, rng);
+    }
+    vec4 previous = texelFetch(radiance, pixel, 0);
+    float count = iFrame == 0 ? 0.0 : previous.a;
+    float added = float(samples_per_frame);
+    float mean = iFrame == 0 ? sum / added : mix(previous.r, sum / added, added / (count + added));
+    fragColor = vec4(vec3(mean), count + added);
+}
