@@ -10,6 +10,7 @@
 #include "lib/camera.glsl"
 #include "lib/phase.glsl"
 #include "lib/volume.glsl"
+#include "lib/multiple_scattering.glsl"
 
 // Fraction of the cloud layer's height at altitude y: 0 at cloud_bottom, 1 at cloud_top.
 float heightFraction(float y) { return saturate((y - cloud_bottom) / (cloud_top - cloud_bottom)); }
@@ -87,10 +88,10 @@ float lightOpticalDepth(vec3 p, vec3 sun) {
 }
 
 // Source radiance J at p with density `cloud` (see integrateStep): sun through the light march, times
-// the phase function, plus ambient sky light.
-vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase) {
+// the phase function, plus ambient sky light. light_depth: the light march's optical depth (returned).
+vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, out float light_depth) {
     float sigma = cloud * extinction;
-    float light_depth = lightOpticalDepth(p, sun);
+    light_depth = lightOpticalDepth(p, sun);
     float sun_transmittance = saturate((beer(light_depth) - darkness_threshold) / (1.0 - darkness_threshold));
     if (use_powder) {
         // Powder darkens thin, sun-facing edges; it fades out when looking toward the sun.
@@ -110,17 +111,32 @@ float interleavedGradientNoise(vec2 pixel, int frame) {
 }
 
 // Running state of a view march: radiance in-scattered so far, transmittance, and the opacity-weighted
-// distance (for the haze).
-struct MarchState { vec3 radiance; float transmittance; float weighted_distance; };
+// distance (for the haze); with ms_octaves > 1 also the multiple-scattering octaves' radiance and
+// view transmittances (lib/multiple_scattering.glsl).
+struct MarchState { vec3 radiance; float transmittance; float weighted_distance; vec3 ms_radiance;
+                    OctaveTransmittance octaves; };
+
+// Whether the rest of the ray can still matter: octave 0 (and, with octaves, the least attenuated one)
+// above min_transmittance.
+bool marchStillVisible(MarchState s, float min_transmittance) {
+    if (s.transmittance >= min_transmittance) return true;
+    return ms_octaves > 1 && octaveMinTransmittanceKept(s.octaves, ms_octaves) >= min_transmittance;
+}
 
 // One view-ray sample at distance t with step length dt and density `cloud` (> 0).
 void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
                float cos_theta, float phase) {
     vec3 p = ro + rd * t;
-    vec3 source = inScattered(p, cloud, sun, cos_theta, phase);
+    float light_depth;
+    vec3 source = inScattered(p, cloud, sun, cos_theta, phase, light_depth);
     float before = s.transmittance;
     integrateStep(integrator, s.radiance, s.transmittance, source, cloud * extinction, albedo, dt);
     s.weighted_distance += (before - s.transmittance) * t;
+    if (ms_octaves > 1) {
+        integrateOctaves(s.ms_radiance, s.octaves, ms_octaves, sun_color * sun_intensity, light_depth, cos_theta,
+                         g_forward, g_back, back_scatter, cloud * extinction, albedo, dt,
+                         ms_attenuation, ms_contribution, ms_eccentricity);
+    }
 }
 
 // The paper's march: view_steps equal steps over [t_enter, t_exit], full density at each, no early exit.
@@ -161,7 +177,7 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
     int empty_run = FAST_EMPTY_RUN;  // start with long steps
     float last_empty = t_enter;
     for (int i = 0; i < 4096; ++i) {
-        if (t >= t_exit || s.transmittance < FAST_MIN_TRANSMITTANCE) break;
+        if (t >= t_exit || !marchStillVisible(s, FAST_MIN_TRANSMITTANCE)) break;
         float fine = fastStepLength(t);
         vec3 p = ro + rd * t;
         if (empty_run >= FAST_EMPTY_RUN) {
@@ -199,13 +215,14 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
     float t_exit = min(max(t_bottom, t_top), max_distance);
     if (abs(rd.y) < 1e-5) { t_enter = 0.0; t_exit = (ro.y > cloud_bottom && ro.y < cloud_top) ? max_distance : 0.0; }
 
-    MarchState s = MarchState(vec3(0.0), 1.0, 0.0);
+    MarchState s = MarchState(vec3(0.0), 1.0, 0.0, vec3(0.0), startOctaves());
     if (t_exit > t_enter) {
         float cos_theta = dot(rd, sun);
         float phase = phaseDualHG(cos_theta, g_forward, g_back, back_scatter);
         if (march_mode == 0) marchFixed(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
         else marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
     }
+    if (ms_octaves > 1) s.radiance += s.ms_radiance;
     // Aerial perspective: distant clouds fade into the horizon haze.
     float opacity = 1.0 - s.transmittance;
     // Without clouds: the middle of the ray's span through the layer, where clouds moving in would be.
