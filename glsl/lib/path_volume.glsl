@@ -11,9 +11,10 @@
 // Conventions as lib/phase.glsl: d points away from the camera, cos_theta = dot(d, direction toward
 // the light); sun: unit vector toward the sun, irradiance: the sun's irradiance on a surface facing it.
 
-// Every walk step of one pixel's invocation counts against this budget: llvmpipe ends a shader's
-// loops after 65,535 iterations in total, so a path that would need more is cut (and reported in
-// pathBudgetExhausted) rather than silently truncated by the driver.
+// Every loop iteration of one invocation (walk steps and bounces) counts against this budget:
+// llvmpipe ends a shader's loops after 65,535 iterations in total, summed over all loops. A sample
+// during which it runs out is cut; the caller drops it (pathBudgetExhausted) instead of counting a
+// truncated, too dark path.
 #ifndef PATH_ITERATION_BUDGET
 #define PATH_ITERATION_BUDGET 60000
 #endif
@@ -138,8 +139,7 @@ float pathRadiance(vec3 ro, vec3 rd, vec3 sun, float irradiance, float albedo, f
     if (!intersectBox(ro, rd, PATH_BOX_MIN, PATH_BOX_MAX, t_enter, t_exit)) return 0.0;
     vec3 p = ro + rd * t_enter, d = rd;
     float throughput = 1.0, radiance = 0.0;
-    path_budget = PATH_ITERATION_BUDGET;
-    for (int bounce = 1; path_budget > 0; ++bounce) {
+    for (int bounce = 1; --path_budget > 0; ++bounce) {
         float t = deltaTrack(p, d, rng);
         if (t < 0.0) break;
         p += d * t;

@@ -2,7 +2,8 @@
 // as physical.frag.glsl (DENSITY_GRID), with every order of scattering up to max_bounces.
 // Progressive: each frame adds samples_per_frame paths per pixel to the running mean in the
 // ping-pong target `radiance` (rgb = mean radiance, a = samples so far), restarting at iFrame 0.
-// Seeded by (pixel, iFrame, seed): the same command gives the same pixels.
+// Seeded by (pixel, iFrame, seed): the same command gives the same pixels. Samples cut by the
+// iteration budget (lib/path_volume.glsl) are left out of the mean; a = the samples that count.
 #include "lib/common.glsl"
 #include "lib/camera.glsl"
 #include "lib/phase.glsl"
@@ -20,16 +21,19 @@ void main() {
     uint rng = hash_u32(uint(pixel.x) + 8192u * uint(pixel.y))
              ^ hash_u32(uint(iFrame) * 0x9E3779B9u + hash_u32(uint(seed) + 0x85EBCA6Bu));
     vec3 sun = normalize(sun_dir);
-    float sum = 0.0;
-    for (int i = 0; i < samples_per_frame; ++i) {
+    float sum = 0.0, added = 0.0;
+    for (int i = 0; i < samples_per_frame && --path_budget > 0; ++i) {
         // Box filter over the pixel (as Mitsuba's `box` reconstruction filter), or its centre.
         vec2 offset = pixel_jitter ? vec2(pathRandom(rng), pathRandom(rng)) : vec2(0.5);
         vec3 rd = cameraRayDir(vec2(pixel) + offset);
-        sum += pathRadiance(cameraRayOrigin(), rd, sun, sun_irradiance, albedo, g, max_bounces, rng);
+        float sample_radiance = pathRadiance(cameraRayOrigin(), rd, sun, sun_irradiance, albedo, g, max_bounces, rng);
+        // A sample cut by the iteration budget is dropped, not counted as a dark path.
+        if (pathBudgetExhausted()) break;
+        sum += sample_radiance;
+        added += 1.0;
     }
     vec4 previous = texelFetch(radiance, pixel, 0);
     float count = iFrame == 0 ? 0.0 : previous.a;
-    float added = float(samples_per_frame);
-    float mean = iFrame == 0 ? sum / added : mix(previous.r, sum / added, added / (count + added));
-    fragColor = vec4(vec3(mean), count + added);
+    float mean = added > 0.0 ? mix(previous.r, sum / added, added / (count + added)) : previous.r;
+    fragColor = vec4(vec3(iFrame == 0 && added == 0.0 ? 0.0 : mean), count + added);
 }
