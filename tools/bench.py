@@ -7,7 +7,8 @@ against its baseline in the same process and run.
 Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG frames),
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
-with PSNR against a 512-step reference), scale (ms/frame against pixels and steps).
+with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 from __future__ import annotations
@@ -408,8 +409,43 @@ def bench_scale(ctx, quick: bool) -> None:
     record("scale", "paper: fit ms = a + b * steps, b", slope, "ms/step", f"a = {intercept:.1f} ms, R^2 = {r2:.4f}")
 
 
+# ----------------------------------------------------------------------------- multiple scattering
+
+def _preset_renderer(ctx, scene: str, size, preset=None, **sets) -> Renderer:
+    from shaderlab._session import Options, load
+
+    sc, params = load(Options(scene=scene, size=size, preset=preset, sets=[f"{k}={v}" for k, v in sets.items()]))
+    return Renderer(ctx, sc, size, params=params)
+
+
+def bench_multiscatter(ctx, quick: bool) -> None:
+    print("multiscatter: cost of the octave multiple-scattering term (preset multiple_scattering) against")
+    print("  single scattering (ms_octaves = 1), frames interleaved in the same run; and the path tracer")
+    runs = 5 if quick else 11
+    for scene, size in (("density_grid", (256, 256)), ("volumetric_clouds", (640, 360)),
+                        ("volumetric_clouds_temporal", (640, 360))):
+        single = _preset_renderer(ctx, scene, size)
+        octaves = _preset_renderer(ctx, scene, size, preset="multiple_scattering")
+        for frame in range(2):
+            _clouds_frame(single, frame), _clouds_frame(octaves, frame)
+        pairs = [(_clouds_frame(single, 2 + i), _clouds_frame(octaves, 2 + i)) for i in range(runs)]
+        n = octaves.params["ms_octaves"]
+        record("multiscatter", f"{scene} {size[0]}x{size[1]}, single scattering",
+               statistics.median(p[0] for p in pairs) * 1e3, "ms")
+        record("multiscatter", f"  {n} octaves", statistics.median(p[1] for p in pairs) * 1e3, "ms")
+        record("multiscatter", "  cost ratio octaves / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
+        single.release(), octaves.release()
+    path = _preset_renderer(ctx, "density_grid_path", (128, 128))
+    _clouds_frame(path, 0)
+    frame_s = median_of(lambda: _clouds_frame(path, 1), runs)
+    record("multiscatter", "density_grid_path 128x128, one sample per pixel (default grid)", frame_s * 1e3, "ms",
+           f"{128 * 128 / frame_s / 1e6:.2f} Mpaths/s")
+    path.release()
+
+
 SECTIONS = {"overhead": bench_overhead, "sequence": bench_sequence, "startup": bench_startup,
-            "reload": bench_reload, "worley": bench_worley, "volumetric": bench_volumetric, "scale": bench_scale}
+            "reload": bench_reload, "worley": bench_worley, "volumetric": bench_volumetric, "scale": bench_scale,
+            "multiscatter": bench_multiscatter}
 
 
 def main() -> int:

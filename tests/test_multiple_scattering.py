@@ -1,0 +1,176 @@
+"""Multiple scattering: the path tracer density_grid_path against Mitsuba 3 and density_grid, and the
+octave model (ms_octaves) of the ray marchers against the path-traced truth and against itself.
+
+Independent sources: Mitsuba 3 volpath renders made by tools/mitsuba_reference.py (tests/data/ms/,
+two sampler seeds each, so their noise is measured, not assumed), density_grid's quadrature (itself
+checked against numpy in test_volumetric.py), the float output of the ray marchers before the
+octave term existed (tests/data/ms/*_single.npy, rendered from the previous commit), and identities
+of the octave sum (b = 0 adds nothing; a = b = c = 1 repeats single scattering N times).
+
+Tolerances (see `_noise`): with R0, R1 the two Mitsuba seeds and P0, P1 two path-tracer seeds, the
+per-bin variance of P - R, P = (P0 + P1) / 2, R = (R0 + R1) / 2, is estimated by
+s^2 = ((R0 - R1) / 2)^2 + ((P0 - P1) / 2)^2 over 4x4-pixel bins. Energies must agree within 4 standard
+deviations of the total plus 1 % (a margin for filtering and float differences between the two
+renderers); the mean absolute binned difference within 1.5x what pure noise gives,
+sqrt(2 / pi) * rms(s), plus 1 % of the mean bin.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from imaging import render
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).resolve().parent / "data" / "ms"
+sys.path.insert(0, str(ROOT / "tools"))
+SIZE = (48, 48)
+CAMERA = ["position=0,0,4", "target=0,0,0", "fov=40"]
+
+
+def bin4(image):
+    h, w = image.shape
+    return image.reshape(h // 4, 4, w // 4, 4).mean(axis=(1, 3))
+
+
+def load_case(name):
+    path = DATA / f"{name}.npz"
+    if not path.is_file():
+        pytest.skip(f"missing Mitsuba reference {path} (run tools/mitsuba_reference.py)")
+    with np.load(path) as z:
+        return json.loads(str(z["params"])), {k: z[k].astype("f8") for k in z.files if k != "params"}
+
+
+def case_sets(params, **extra):
+    sets = {"sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
+            "sun_dir": ",".join(map(str, params["sun_dir"])), "sun_irradiance": params["sun_irradiance"]}
+    return {**sets, **extra}
+
+
+def grid_texture(params):
+    return {"density": DATA / "grids" / f"{params['grid']}.npy"}
+
+
+def path_traced(ctx, params, seed, samples, frames, **extra):
+    r = render(ctx, "density_grid_path", size=SIZE, camera=CAMERA, textures=grid_texture(params), frames=frames,
+               sets=case_sets(params, seed=seed, samples_per_frame=samples, **extra))
+    return r.read("radiance", as_float=True).astype("f8")
+
+
+def _noise(r0, r1, p0, p1):
+    """Per-bin standard deviation estimate of P - R (see the module docstring)."""
+    b = [bin4(x) for x in (r0, r1, p0, p1)]
+    return np.sqrt(((b[0] - b[1]) / 2) ** 2 + ((b[2] - b[3]) / 2) ** 2)
+
+
+def assert_agrees(p0, p1, r0, r1, what):
+    p, r = (p0 + p1) / 2, (r0 + r1) / 2
+    s = _noise(r0, r1, p0, p1)
+    bp, br = bin4(p), bin4(r)
+    energy_sd = np.sqrt((s ** 2).sum())
+    energy_diff = abs(bp.sum() - br.sum())
+    energy_tol = 4.0 * energy_sd + 0.01 * br.sum()
+    mae = np.abs(bp - br).mean()
+    mae_tol = 1.5 * np.sqrt(2.0 / np.pi) * np.sqrt((s ** 2).mean()) + 0.01 * br.mean()
+    detail = (f"{what}: energy ratio {bp.sum() / br.sum():.4f} (tolerance +-{energy_tol / br.sum():.4f}), "
+              f"binned MAE {mae / br.mean():.4f} of the mean (tolerance {mae_tol / br.mean():.4f})")
+    print(detail)
+    assert energy_diff <= energy_tol, detail
+    assert mae <= mae_tol, detail
+
+
+# --------------------------------------------------------------------------- path tracer
+
+
+def test_path_tracer_single_scattering_matches_density_grid(ctx):
+    """max_bounces = 1 through pixel centres is the integral density_grid's quadrature computes."""
+    params, _ = load_case("cumulus_side")
+    p0, p1 = (path_traced(ctx, params, seed, 64, 2, max_bounces=1, pixel_jitter="false")[..., 0] for seed in (0, 1))
+    marched = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
+                     sets=case_sets(params, view_steps=256, light_steps=64)).read("radiance", as_float=True)[..., 0]
+    # density_grid has no noise: its "two seeds" are the same image
+    assert_agrees(p0, p1, marched.astype("f8"), marched.astype("f8"), "path tracer (1 bounce) vs density_grid")
+
+
+@pytest.mark.parametrize("case", ["cumulus_side", "wisps_back"])
+def test_path_tracer_single_scattering_matches_mitsuba(ctx, case):
+    params, ref = load_case(case)
+    p0, p1 = (path_traced(ctx, params, seed, 64, 2, max_bounces=1)[..., 0] for seed in (0, 1))
+    assert_agrees(p0, p1, ref["single_0"], ref["single_1"], f"{case}: path tracer (1 bounce) vs Mitsuba max_depth 2")
+
+
+@pytest.mark.parametrize("case", ["cumulus_front", "puffs_back"])
+def test_path_tracer_multiple_scattering_matches_mitsuba(ctx, case):
+    params, ref = load_case(case)
+    p0, p1 = (path_traced(ctx, params, seed, 32, 16)[..., 0] for seed in (0, 1))
+    assert_agrees(p0, p1, ref["multi_0"], ref["multi_1"], f"{case}: path tracer vs Mitsuba volpath max_depth -1")
+    # and multiple scattering matters here: the single-scattering reference is far darker
+    assert ref["single_0"].sum() < 0.6 * ref["multi_0"].sum()
+
+
+def test_path_tracer_is_deterministic_and_seeded(ctx):
+    params, _ = load_case("puffs_side")
+    a = path_traced(ctx, params, 3, 1, 3)
+    b = path_traced(ctx, params, 3, 1, 3)
+    c = path_traced(ctx, params, 4, 1, 3)
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(a - c)[..., 0].mean() > 1e-4
+    # alpha counts the samples: 3 frames of 1 sample, none cut by the iteration budget
+    np.testing.assert_array_equal(a[..., 3], 3.0)
+
+
+def test_path_tracer_outside_the_box_and_without_scattering_is_black(ctx):
+    params, _ = load_case("puffs_side")
+    radiance = path_traced(ctx, params, 0, 1, 1, pixel_jitter="false")[..., 0]
+    # camera at z = 4, vertical fov 40 degrees: a pixel centre misses the box [-1, 1]^3 when its ray
+    # passes outside the front face (z = 1, 3 units away): |ndc| * tan(20 deg) * 3 > 1
+    half = SIZE[0] / 2
+    ndc = (np.arange(SIZE[0]) + 0.5 - half) / half
+    outside = np.abs(ndc) * np.tan(np.radians(20.0)) * 3.0 > 1.0
+    assert outside.sum() == 4
+    assert np.all(radiance[:, outside] == 0.0) and np.all(radiance[outside, :] == 0.0)
+    assert radiance[~outside][:, ~outside].max() > 0.0
+    # albedo 0 absorbs everything at the first collision
+    np.testing.assert_array_equal(path_traced(ctx, params, 0, 2, 1, albedo=0.0)[..., 0], 0.0)
+
+
+# --------------------------------------------------------------------------- octave model
+
+
+@pytest.mark.parametrize("name,scene,size,sets,target", [
+    ("density_grid", "density_grid", (32, 32), {}, "radiance"),
+    ("volumetric_clouds", "volumetric_clouds", (64, 36), {}, "radiance"),
+    ("volumetric_clouds_paper", "volumetric_clouds", (64, 36),
+     {"march_mode": 0, "view_steps": 32, "light_steps": 6}, "radiance"),
+    ("volumetric_clouds_temporal", "volumetric_clouds_temporal", (64, 36), {}, "history"),
+])
+def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene, size, sets, target):
+    before = np.load(DATA / f"{name}_single.npy")
+    now = render(ctx, scene, size=size, sets={**sets, "ms_octaves": 1}).read(target, as_float=True)
+    np.testing.assert_array_equal(now, before)
+
+
+def _density_grid(ctx, params, **extra):
+    r = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
+               sets=case_sets(params, **extra))
+    return r.read("radiance", as_float=True)[..., 0].astype("f8")
+
+
+def test_octaves_with_no_contribution_add_nothing(ctx):
+    params, _ = load_case("puffs_front")
+    np.testing.assert_array_equal(_density_grid(ctx, params, ms_octaves=6, ms_contribution=0.0),
+                                  _density_grid(ctx, params, ms_octaves=1))
+
+
+@pytest.mark.parametrize("octaves", [2, 5])
+def test_identical_octaves_repeat_single_scattering(ctx, octaves):
+    """a = b = c = 1: every octave is octave 0, so the sum is N times single scattering."""
+    params, _ = load_case("puffs_side")
+    single = _density_grid(ctx, params, ms_octaves=1)
+    repeated = _density_grid(ctx, params, ms_octaves=octaves, ms_attenuation=1.0, ms_contribution=1.0,
+                             ms_eccentricity=1.0)
+    np.testing.assert_allclose(repeated, octaves * single, rtol=1e-5, atol=1e-7)
