@@ -174,3 +174,12 @@ def test_identical_octaves_repeat_single_scattering(ctx, octaves):
     repeated = _density_grid(ctx, params, ms_octaves=octaves, ms_attenuation=1.0, ms_contribution=1.0,
                              ms_eccentricity=1.0)
     np.testing.assert_allclose(repeated, octaves * single, rtol=1e-5, atol=1e-7)
+
+
+def test_path_tracer_reference_image(ctx, regen):
+    """The shipped scene as a user first runs it (its default grid, 64 frames = 64 samples per pixel)."""
+    from imaging import assert_image_reasonable, assert_matches_reference
+
+    image = render(ctx, "density_grid_path", size=(96, 96)).read("screen")
+    assert_image_reasonable(image)
+    assert_matches_reference(image, "density_grid_path", regen, mean_tol=1.0, max_tol=24)
