@@ -139,6 +139,23 @@ def test_path_tracer_outside_the_box_and_without_scattering_is_black(ctx):
     np.testing.assert_array_equal(path_traced(ctx, params, 0, 2, 1, albedo=0.0)[..., 0], 0.0)
 
 
+def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
+    """Live use: samples of old settings never blend into the new image."""
+    from shaderlab._renderer import FrameInputs
+
+    renderer = render(ctx, "density_grid_path", size=(16, 16), frames=3)
+
+    def next_frame(frame, **params):
+        renderer.params = {**renderer.params, **params}
+        renderer.render(FrameInputs(time=frame / 60.0, time_delta=1 / 60.0, frame=frame))
+        ctx.finish()
+        return renderer.read("radiance", as_float=True)[..., 3]
+
+    np.testing.assert_array_equal(next_frame(3), 4.0)  # unchanged: a fourth sample
+    np.testing.assert_array_equal(next_frame(4, sigma_t=5.0), 1.0)  # new sigma_t: starts over
+    np.testing.assert_array_equal(next_frame(5), 2.0)
+
+
 # --------------------------------------------------------------------------- octave model
 
 

@@ -1,7 +1,8 @@
 // Reference path tracer for the density grid (scene density_grid_path): same medium, sun and camera
 // as physical.frag.glsl (DENSITY_GRID), with every order of scattering up to max_bounces.
 // Progressive: each frame adds samples_per_frame paths per pixel to the running mean in the
-// ping-pong target `radiance` (rgb = mean radiance, a = samples so far), restarting at iFrame 0.
+// ping-pong target `radiance` (rgb = mean radiance, a = samples so far), restarting at iFrame 0 and
+// whenever a parameter or the camera changed since the last frame (path_settings.glsl).
 // Seeded by (pixel, iFrame, seed): the same command gives the same pixels. Samples cut by the
 // iteration budget (lib/path_volume.glsl) are left out of the mean; a = the samples that count.
 #include "lib/common.glsl"
@@ -15,6 +16,7 @@ float pathExtinction(vec3 p) { return sigma_t * max(texture(density, (p - PATH_B
 float pathMajorant(ivec3 cell) { return sigma_t * texelFetch(majorant, cell, 0).r; }
 ivec3 pathMajorantCells() { return textureSize(majorant, 0); }
 #include "lib/path_volume.glsl"
+#include "path_settings.glsl"
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -32,8 +34,9 @@ void main() {
         sum += sample_radiance;
         added += 1.0;
     }
-    vec4 previous = texelFetch(radiance, pixel, 0);
-    float count = iFrame == 0 ? 0.0 : previous.a;
+    bool restart = iFrame == 0 || texelFetch(settings, ivec2(0), 0) != pathSettings();
+    vec4 previous = restart ? vec4(0.0) : texelFetch(radiance, pixel, 0);
+    float count = previous.a;
     float mean = added > 0.0 ? mix(previous.r, sum / added, added / (count + added)) : previous.r;
-    fragColor = vec4(vec3(iFrame == 0 && added == 0.0 ? 0.0 : mean), count + added);
+    fragColor = vec4(vec3(mean), count + added);
 }
