@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from imaging import render
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -59,7 +58,7 @@ def grid_texture(params):
 def path_traced(ctx, params, seed, samples, frames, **extra):
     r = render(ctx, "density_grid_path", size=SIZE, camera=CAMERA, textures=grid_texture(params), frames=frames,
                sets=case_sets(params, seed=seed, samples_per_frame=samples, **extra))
-    return r.read("radiance", as_float=True).astype("f8")
+    return r.read("radiance", "float32").astype("f8")
 
 
 def _noise(r0, r1, p0, p1):
@@ -92,7 +91,7 @@ def test_path_tracer_single_scattering_matches_density_grid(ctx):
     params, _ = load_case("cumulus_side")
     p0, p1 = (path_traced(ctx, params, seed, 64, 2, max_bounces=1, pixel_jitter="false")[..., 0] for seed in (0, 1))
     marched = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
-                     sets=case_sets(params, view_steps=256, light_steps=64)).read("radiance", as_float=True)[..., 0]
+                     sets=case_sets(params, view_steps=256, light_steps=64)).read("radiance", "float32")[..., 0]
     # density_grid has no noise: its "two seeds" are the same image
     assert_agrees(p0, p1, marched.astype("f8"), marched.astype("f8"), "path tracer (1 bounce) vs density_grid")
 
@@ -141,15 +140,15 @@ def test_path_tracer_outside_the_box_and_without_scattering_is_black(ctx):
 
 def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
     """Live use: samples of old settings never blend into the new image."""
-    from shaderlab._renderer import FrameInputs
+    import shaderlab
 
     renderer = render(ctx, "density_grid_path", size=(16, 16), frames=3)
 
     def next_frame(frame, **params):
-        renderer.params = {**renderer.params, **params}
-        renderer.render(FrameInputs(time=frame / 60.0, time_delta=1 / 60.0, frame=frame))
+        renderer.set(**params)
+        renderer.draw(shaderlab.FrameInputs(time=frame / 60.0, time_delta=1 / 60.0, frame=frame))
         ctx.finish()
-        return renderer.read("radiance", as_float=True)[..., 3]
+        return renderer.read("radiance", "float32")[..., 3]
 
     np.testing.assert_array_equal(next_frame(3), 4.0)  # unchanged: a fourth sample
     np.testing.assert_array_equal(next_frame(4, sigma_t=5.0), 1.0)  # new sigma_t: starts over
@@ -168,14 +167,14 @@ def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
 ])
 def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene, size, sets, target):
     before = np.load(DATA / f"{name}_single.npy")
-    now = render(ctx, scene, size=size, sets={**sets, "ms_octaves": 1}).read(target, as_float=True)
+    now = render(ctx, scene, size=size, sets={**sets, "ms_octaves": 1}).read(target, "float32")
     np.testing.assert_array_equal(now, before)
 
 
 def _density_grid(ctx, params, **extra):
     r = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
                sets=case_sets(params, **extra))
-    return r.read("radiance", as_float=True)[..., 0].astype("f8")
+    return r.read("radiance", "float32")[..., 0].astype("f8")
 
 
 def test_octaves_with_no_contribution_add_nothing(ctx):

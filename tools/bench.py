@@ -403,11 +403,8 @@ def bench_scale(ctx, quick: bool) -> None:
 
 # ----------------------------------------------------------------------------- multiple scattering
 
-def _preset_renderer(ctx, scene: str, size, preset=None, **sets) -> Renderer:
-    from shaderlab._session import Options, load
-
-    sc, params = load(Options(scene=scene, size=size, preset=preset, sets=[f"{k}={v}" for k, v in sets.items()]))
-    return Renderer(ctx, sc, size, params=params)
+def _preset_renderer(ctx, scene: str, size, preset=None, **sets) -> "shaderlab.Lab":
+    return shaderlab.open(scene, size=size, preset=preset, params={k: str(v) for k, v in sets.items()}, ctx=ctx)
 
 
 def bench_multiscatter(ctx, quick: bool) -> None:

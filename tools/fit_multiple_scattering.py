@@ -54,31 +54,27 @@ class MarcherCases:
     """One density_grid renderer per grid, re-rendered with each case's lighting and the model's params."""
 
     def __init__(self, ctx, names):
-        from shaderlab._render import run_frames
-        from shaderlab._renderer import Renderer
-        from shaderlab._session import Options, load
+        import shaderlab
 
-        self.ctx, self.run_frames = ctx, run_frames
+        self.ctx = ctx
         self.cases = {name: load_reference(name) for name in names}
         self.renderers = {}
         for params, _, _ in self.cases.values():
             grid = params["grid"]
             if grid in self.renderers:
                 continue
-            camera = [f"position={','.join(map(str, CAMERA['position']))}",
-                      f"target={','.join(map(str, CAMERA['target']))}", f"fov={CAMERA['fov']}"]
-            scene, defaults = load(Options(scene="density_grid", size=(SIZE, SIZE), camera=camera,
-                                           textures=[f"density={DATA / 'grids' / f'{grid}.npy'}"]))
-            self.renderers[grid] = (Renderer(ctx, scene, (SIZE, SIZE), params=defaults, strict=True), defaults)
+            lab = shaderlab.open("density_grid", size=(SIZE, SIZE), camera=CAMERA, ctx=ctx,
+                                 textures={"density": DATA / "grids" / f"{grid}.npy"})
+            self.renderers[grid] = (lab, dict(lab.params))
 
     def render(self, name: str, **model) -> np.ndarray:
         params, _, _ = self.cases[name]
         renderer, defaults = self.renderers[params["grid"]]
-        renderer.params = {**defaults, "sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
-                           "sun_dir": tuple(params["sun_dir"]), "sun_irradiance": params["sun_irradiance"], **model}
-        self.run_frames(renderer, 1, 60.0)
+        renderer.set(**{**defaults, "sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
+                        "sun_dir": tuple(params["sun_dir"]), "sun_irradiance": params["sun_irradiance"], **model})
+        renderer.goto(0).step()
         self.ctx.finish()
-        return renderer.read("radiance", as_float=True)[..., 0].astype("f8")
+        return renderer.read("radiance", "float32")[..., 0].astype("f8")
 
     def score(self, names, **model) -> float:
         """Fit objective: mean over cases of the binned error plus |log energy|."""
@@ -137,9 +133,9 @@ def main() -> None:
     parser.add_argument("--model", default=None, help="skip the fit: JSON of ms_* values")
     parser.add_argument("--json", default=None, help="write the model and table to this file")
     args = parser.parse_args()
-    from shaderlab._context import headless_context
+    import shaderlab
 
-    cases = MarcherCases(headless_context(), list(CASES))
+    cases = MarcherCases(shaderlab.headless(), list(CASES))
     model = json.loads(args.model) if args.model else fit(cases, args.octaves)
     rows = table(cases, model)
     print_table(rows, model)
