@@ -1,7 +1,7 @@
 """Shared test fixtures: one headless EGL context per session, scene rendering and
 reference-image comparison (pygfx/wgpu style: references live in tests/references/,
 `pytest --regen-references` rewrites them, a failure writes actual/reference/diff
-images to tests/_failures/; a missing reference is a skip that names the path)."""
+images to tests/_failures/; the tolerance depends on the renderer, see tests/imaging.py)."""
 from __future__ import annotations
 
 import sys
@@ -31,11 +31,22 @@ def pytest_addoption(parser):
 
 @pytest.fixture(scope="session")
 def ctx():
+    import imaging
     from shaderlab._context import headless_context
 
-    return headless_context()
+    context = headless_context()
+    imaging.current_renderer = context.info["GL_RENDERER"]
+    return context
 
 
 @pytest.fixture(scope="session")
 def regen(pytestconfig):
     return pytestconfig.getoption("--regen-references")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    import imaging
+
+    summary = imaging.write_regen_summary()
+    if summary is not None:
+        print(f"\nregenerated references: read {summary} before committing them")
