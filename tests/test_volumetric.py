@@ -147,7 +147,8 @@ def single_scatter_reference(grid, sigma_scale, albedo, g, sun_dir, irradiance, 
 
 def test_hg_phase_integrates_to_one_and_mean_cosine_is_g(ctx):
     r = render(ctx, TEST_SCENES / "phase_moments.toml")
-    moments = r.read("moments", as_float=True)[::-1]  # row 0 = bottom row of the target = single lobe
+    # the shader integrates over mu = cos(theta); the azimuth gives 2 pi (numpy's, not the shader's)
+    moments = 2.0 * np.pi * r.read("moments", as_float=True)[::-1]  # row 0 = bottom row = single lobe
     gs = np.array([-0.9, -0.5, 0.0, 0.3, 0.7, 0.9])
     single, dual = moments[0], moments[1]
     np.testing.assert_allclose(single[:, 0], 1.0, atol=1e-3)

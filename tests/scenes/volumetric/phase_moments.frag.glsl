@@ -1,6 +1,6 @@
 // Row 0: single HG lobe with g from g_values / g_values_more. Row 1: dual lobe phaseDualHG(g, -g/2, 0.3).
-// Writes r = integral of p over the sphere, g = integral of cos(theta) p (the mean cosine).
-// The sphere integral reduces to 2 pi * integral over mu = cos(theta) in [-1, 1] (azimuthal symmetry);
+// Writes r = integral of p over mu = cos(theta) in [-1, 1], g = integral of mu p; the test multiplies
+// by 2 pi (azimuthal symmetry) with numpy's pi, so a wrong PHASE_PI in lib/phase.glsl does not cancel.
 // midpoint rule with 64000 samples (llvmpipe ends loops after 65535 iterations in all), summed in
 // blocks to keep float32 rounding small.
 #include "lib/phase.glsl"
@@ -26,6 +26,5 @@ void main() {
         integral += block_integral;
         mean_cosine += block_mean_cosine;
     }
-    float scale = 2.0 * PHASE_PI * dmu;
-    fragColor = vec4(integral * scale, mean_cosine * scale, 0.0, 1.0);
+    fragColor = vec4(integral * dmu, mean_cosine * dmu, 0.0, 1.0);
 }
