@@ -153,18 +153,28 @@ def test_watch_command_rewrites_image_on_save(tmp_path):
             time.sleep(0.02)
         return False
 
+    import threading
+
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stderr.readline, "")), daemon=True)
+    reader.start()
     red = lambda: int(np.asarray(Image.open(out))[0, 0, 0])  # noqa: E731
     try:
         assert wait_for(lambda: out.exists() and red() == 255)
+        good = out.read_bytes()
         shader.write_text(text.format(v="0.0 +"))
-        time.sleep(0.5)
-        assert red() == 255  # broken save: the last good image stays
+        # the broken save is reported, then the frame is drawn and written again: wait for both
+        assert wait_for(lambda: any("s.glsl:1: error" in line for line in lines))
+        error_at = next(i for i, line in enumerate(lines) if "s.glsl:1: error" in line)
+        assert wait_for(lambda: any(line.startswith("wrote") for line in lines[error_at:]))
+        assert out.read_bytes() == good  # the last good image stays, byte for byte (not magenta)
         shader.write_text(text.format(v="0.5"))
         assert wait_for(lambda: red() == 128)
     finally:
         proc.terminate()
-        _, stderr = proc.communicate(timeout=30)
-    assert "s.glsl:1: error" in stderr
+        proc.wait(timeout=30)
+        reader.join(timeout=30)
+    assert any("s.glsl:1: error" in line for line in lines)
 
 
 def test_parameter_that_changes_type_takes_its_new_default(ctx, project):
