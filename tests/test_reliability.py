@@ -171,16 +171,27 @@ def test_interrupted_sequence_keeps_earlier_frames(tmp_path):
             assert im.size == (512, 512)
 
 
-def test_timeout_ends_a_long_render(tmp_path):
-    out = tmp_path / "long.png"
-    start = time.time()
-    proc = subprocess.run([sys.executable, "-m", "shaderlab", "render", str(GRADIENT), "--size", "1024x1024",
-                           "--frames", "1000000", "--timeout", "1", "-o", str(out)],
+# One frame of this takes minutes on llvmpipe (65,535 iterations per pixel, llvmpipe's loop limit, at
+# 2048x2048): the first draw blocks inside the driver, holding the GIL, far longer than --timeout.
+BUSY = """void mainImage(out vec4 c, in vec2 p) {
+    float x = p.x * 1e-3;
+    for (int i = 0; i < 65535; ++i) x = sin(x * 1.0001 + float(i)) * cos(x + p.y);
+    c = vec4(x, 0.0, 0.0, 1.0);
+}
+"""
+
+
+def test_timeout_ends_a_render_blocked_in_the_driver(tmp_path):
+    shader, out = tmp_path / "busy.glsl", tmp_path / "out" / "long.png"
+    shader.write_text(BUSY)
+    out.parent.mkdir()
+    # the subprocess timeout only guards against a hang; nothing here measures time
+    proc = subprocess.run([sys.executable, "-m", "shaderlab", "render", str(shader), "--size", "2048x2048",
+                           "--frames", "1000", "--timeout", "1", "-o", str(out)],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 1
     assert "timed out after 1 s (--timeout)" in proc.stderr and "Traceback" not in proc.stderr
-    assert time.time() - start < 30
-    assert not out.exists() and list(tmp_path.iterdir()) == []
+    assert list(out.parent.iterdir()) == []
 
 
 def test_commands_never_write_into_sources(tmp_path):
