@@ -1,0 +1,348 @@
+"""Mutation run: plant one small deliberate bug at a time and check that a test fails.
+
+Each mutation is (id, file, exact original text, replacement, tests that cover it). The tool copies
+the project into a scratch folder (never touching the working tree), checks that every original
+text occurs exactly once (a stale mutation, whose text moved or changed, is an error listed before
+anything runs), runs the mapped tests unmutated once (they must pass), then for each mutation writes
+the mutated file, runs its tests and restores the file. A mutation is killed when its tests fail
+(or hang past --timeout). It prints a table and the kill rate; docs/testing.md explains the
+survivors that are equivalent mutations.
+
+    python tools/mutate.py                 # every mutation (about 10-15 minutes on 2 cores)
+    python tools/mutate.py --list          # the table of mutations, without running
+    python tools/mutate.py --only powder-doubled darkness-ignored
+    python tools/mutate.py --match relief  # ids or files containing the text
+    python tools/mutate.py --json out.json
+
+Not part of CI (too slow). Tests run with this interpreter (`.venv/bin/python tools/mutate.py`),
+the scratch copy first on PYTHONPATH so that its `shaderlab` is the one imported, under xvfb-run
+when there is no display.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Mutation:
+    id: str
+    file: str
+    original: str
+    replacement: str
+    tests: tuple[str, ...]
+
+
+def M(id, file, original, replacement, *tests):  # noqa: N802 - a table constructor
+    return Mutation(id, file, original, replacement, tuple(tests))
+
+
+SDF = "tests/test_sdf.py"
+VOL = "tests/test_volumetric.py"
+TERMS = "tests/test_march_terms.py"
+SEA = "tests/test_cloudsea.py"
+PERF = "tests/test_volumetric_perf.py"
+
+MUTATIONS: list[Mutation] = [
+    # ---------------------------------------------------------------- glsl/lib/sdf.glsl
+    M("sdf-sphere-radius", "glsl/lib/sdf.glsl", "return length(p) - radius;", "return length(p) - 0.9 * radius;",
+      SDF + "::test_distance_functions_match_numpy"),
+    M("sdf-box-interior", "glsl/lib/sdf.glsl", "min(max(q.x, max(q.y, q.z)), 0.0);",
+      "min(max(q.x, max(q.y, q.z)), 0.0) * 0.5;", SDF + "::test_distance_functions_match_numpy"),
+    M("sdf-torus-plane", "glsl/lib/sdf.glsl", "vec2 q = vec2(length(p.xz) - radii.x, p.y);",
+      "vec2 q = vec2(length(p.xy) - radii.x, p.z);", SDF + "::test_distance_functions_match_numpy"),
+    M("csg-subtraction-sign", "glsl/lib/sdf.glsl", "return max(distBase, -distCut);",
+      "return max(distBase, distCut);", SDF + "::test_csg_operators"),
+    M("smin-poly-h-sign", "glsl/lib/sdf.glsl", "float h = clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);",
+      "float h = clamp(0.5 + 0.5 * (a - b) / k, 0.0, 1.0);", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
+    M("smin-poly-paper-eq3", "glsl/lib/sdf.glsl", "return mix(b, a, h) - k * h * (1.0 - h);",
+      "return a + (1.0 - h) * b - k * h * (1.0 - h);", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
+    M("smin-cubic-dip", "glsl/lib/sdf.glsl", "return min(a, b) - h * h * h * k * (1.0 / 6.0);",
+      "return min(a, b) - h * h * h * k * (1.0 / 4.0);", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
+    M("smin-exp-natural-log", "glsl/lib/sdf.glsl", "return m - k * log2(exp2((m - a) / k) + exp2((m - b) / k));",
+      "return m - k * log(exp((m - a) / k) + exp((m - b) / k));", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
+    # ---------------------------------------------------------------- glsl/lib/raymarch.glsl
+    M("trace-overstep", "glsl/lib/raymarch.glsl", "rayDist += dist;", "rayDist += 1.6 * dist;",
+      SDF + "::test_sphere_trace_covers_the_analytic_projection", SDF + "::test_reference_images"),
+    M("soft-shadow-classic", "glsl/lib/raymarch.glsl",
+      "shade = min(shade, hardness * closest / max(t - y, 1e-4));", "shade = min(shade, hardness * dist / t);",
+      SDF + "::test_soft_shadow_against_the_penumbra_of_a_sphere"),
+    M("normal-tetra-offset", "glsl/lib/raymarch.glsl", "k.xxx * sceneSDF(p + k.xxx * h));",
+      "k.xxx * sceneSDF(p + k.xxx * h * 3.0));", SDF + "::test_reference_images"),
+    M("rim-light-signed", "glsl/lib/raymarch.glsl", "float facing = abs(dot(normal, rd));",
+      "float facing = dot(normal, rd);", SDF + "::test_reference_images"),
+    # ---------------------------------------------------------------- glsl/lib/phase.glsl
+    M("phase-pi", "glsl/lib/phase.glsl", "const float PHASE_PI = 3.14159265358979;", "const float PHASE_PI = 3.15;",
+      VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g"),
+    M("hg-g-sign", "glsl/lib/phase.glsl", "float denom = 1.0 + g2 - 2.0 * g * cos_theta;",
+      "float denom = 1.0 + g2 + 2.0 * g * cos_theta;", VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g"),
+    M("dual-lobe-weight", "glsl/lib/phase.glsl", "phaseHG(cos_theta, g_back), back_weight);",
+      "phaseHG(cos_theta, g_back), 1.0 - back_weight);", VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g"),
+    # ---------------------------------------------------------------- glsl/lib/volume.glsl
+    M("coverage-eq18", "glsl/lib/volume.glsl", "saturate(global_coverage - 0.5) * w_c1 * 2.0);",
+      "saturate(global_coverage - 0.5) * w_c1 * 1.0);", VOL + "::test_density_terms_match_the_paper_equations"),
+    M("shape-round-bottom", "glsl/lib/volume.glsl", "remap(height_fraction, 0.0, 0.07, 0.0, 1.0)",
+      "remap(height_fraction, 0.0, 0.1, 0.0, 1.0)", TERMS + "::test_density_with_and_without_detail"),
+    M("height-profile", "glsl/lib/volume.glsl", "mix(0.3, 1.0, height_fraction)", "mix(0.4, 1.0, height_fraction)",
+      TERMS + "::test_density_with_and_without_detail"),
+    M("powder-doubled", "glsl/lib/volume.glsl", "return 1.0 - exp(-2.0 * optical_depth);",
+      "return 2.0 * (1.0 - exp(-2.0 * optical_depth));", TERMS + "::test_in_scattered_light"),
+    M("analytic-step-no-transmittance", "glsl/lib/volume.glsl",
+      "radiance += transmittance * source * albedo * (1.0 - step_transmittance);",
+      "radiance += source * albedo * (1.0 - step_transmittance);", VOL + "::test_slab_single_scattering_unattenuated_sun"),
+    M("integrator-select", "glsl/lib/volume.glsl", "if (integrator == 1) integrateStepPaper",
+      "if (integrator != 1) integrateStepPaper", VOL + "::test_paper_integrator_needs_many_steps_analytic_does_not"),
+    M("box-exit", "glsl/lib/volume.glsl", "t_exit = min(min(tmax.x, tmax.y), tmax.z);",
+      "t_exit = min(tmax.x, tmax.y);", VOL + "::test_homogeneous_box_transmittance_is_beer_lambert"),
+    # ---------------------------------------------------------------- glsl/volumetric/march.glsl
+    M("darkness-ignored", "glsl/volumetric/march.glsl",
+      "float sun_transmittance = saturate((beer(light_depth) - darkness_threshold) / (1.0 - darkness_threshold));",
+      "float sun_transmittance = beer(light_depth);", TERMS + "::test_in_scattered_light"),
+    M("powder-argument-doubled", "glsl/volumetric/march.glsl", "powder(2.0 * light_depth",
+      "powder(4.0 * light_depth", TERMS + "::test_in_scattered_light"),
+    M("powder-no-view-fade", "glsl/volumetric/march.glsl", "sigma * 0.05), 0.5 - 0.5 * cos_theta);",
+      "sigma * 0.05), 1.0);", TERMS + "::test_in_scattered_light"),
+    M("ambient-no-height", "glsl/volumetric/march.glsl",
+      "vec3 ambient = ambient_strength * mix(sky_horizon * 0.25, sky_zenith, heightFraction(p.y));",
+      "vec3 ambient = ambient_strength * sky_zenith;", TERMS + "::test_in_scattered_light"),
+    M("perlin-worley-channel", "glsl/volumetric/march.glsl", "float base_shape = remap(s.r,",
+      "float base_shape = remap(s.g,", TERMS + "::test_density_with_and_without_detail"),
+    M("light-march-endpoint", "glsl/volumetric/march.glsl", "sun * ((float(i) + 0.5) * dt), false) * dt;",
+      "sun * ((float(i) + 1.0) * dt), false) * dt;", TERMS + "::test_light_optical_depth"),
+    M("fast-light-early-exit", "glsl/volumetric/march.glsl",
+      "if (depth * extinction * light_absorption > FAST_LIGHT_OPAQUE) break;",
+      "if (depth * extinction * light_absorption > 1.0) break;", TERMS + "::test_light_optical_depth"),
+    M("wind-shear", "glsl/volumetric/march.glsl", "(h * 0.5 / max(length(wind), 1e-3))",
+      "(h * 0.25 / max(length(wind), 1e-3))", TERMS + "::test_density_with_and_without_detail"),
+    M("detail-erosion-edges", "glsl/volumetric/march.glsl", "mix(detail_fbm, 1.0 - detail_fbm, saturate(h * 5.0))",
+      "mix(1.0 - detail_fbm, detail_fbm, saturate(h * 5.0))", TERMS + "::test_density_with_and_without_detail"),
+    M("fast-min-transmittance", "glsl/volumetric/march.glsl", "#define FAST_MIN_TRANSMITTANCE 0.01",
+      "#define FAST_MIN_TRANSMITTANCE 0.3", VOL + "::test_reference_images"),
+    M("sun-disc", "glsl/volumetric/march.glsl", "step(0.99996, cos_sun) * 2.0", "step(0.99996, cos_sun) * 0.5",
+      VOL + "::test_reference_images"),
+    # ---------------------------------------------------------------- glsl/lib/relief.glsl
+    M("relief-shadow-always-lit", "glsl/lib/relief.glsl", "return 1.0 - clamp(occlusion * softness, 0.0, 1.0);",
+      "return 1.0;", "tests/test_relief_shadow.py"),
+    M("relief-shadow-direction", "glsl/lib/relief.glsl", "vec2 toward_light = light_ts.xy / light_ts.z * depth_uv;",
+      "vec2 toward_light = -light_ts.xy / light_ts.z * depth_uv;", "tests/test_relief_shadow.py"),
+    M("relief-parallax-direction", "glsl/lib/relief.glsl", "vec2 parallax = -view_ts.xy / max(view_ts.z, 1e-3)",
+      "vec2 parallax = view_ts.xy / max(view_ts.z, 1e-3)", SEA + "::test_constant_depth_offset_equals_analytic_parallax"),
+    M("relief-hit-depth", "glsl/lib/relief.glsl", "hit_depth = 0.5 * (above + below);", "hit_depth = below;",
+      SEA + "::test_constant_depth_offset_equals_analytic_parallax"),
+    # ---------------------------------------------------------------- glsl/lib/gradient_noise.glsl
+    M("noise-fade-cubic", "glsl/lib/gradient_noise.glsl", "fp = fp * fp * fp * (fp * (fp * 6.0 - 15.0) + 10.0);",
+      "fp = fp * fp * (3.0 - 2.0 * fp);", SEA + "::test_gradient_noise_glsl_equals_numpy"),
+    M("noise-hash-41", "glsl/lib/gradient_noise.glsl", "x = fract(x / 41.0) * 2.0 - 1.0;",
+      "x = fract(x / 43.0) * 2.0 - 1.0;", SEA + "::test_gradient_noise_glsl_equals_numpy"),
+    M("noise-octave-gain", "glsl/lib/gradient_noise.glsl", "weight *= gain;", "weight *= gain * gain;",
+      SEA + "::test_height_map_pass_equals_numpy"),
+    # ---------------------------------------------------------------- glsl/lib/worley.glsl
+    M("worley-neighbourhood", "glsl/lib/worley.glsl", "for (int z = -1; z <= 1; ++z)", "for (int z = 0; z <= 1; ++z)",
+      VOL + "::test_worley_detail_channels_match_brute_force"),
+    M("worley-octave-salt", "glsl/lib/worley.glsl", "0.25 * worleyInverted(p, 2 * cells, salt + 1u)",
+      "0.25 * worleyInverted(p, 2 * cells, salt + 2u)", VOL + "::test_worley_detail_channels_match_brute_force"),
+    M("worley-no-wrap", "glsl/lib/worley.glsl", "ivec3 c = wrapCell(cell, cells);\n    uint index",
+      "ivec3 c = cell;\n    uint index", VOL + "::test_worley_tiles_across_faces"),
+    M("perlin-linear-fade", "glsl/lib/worley.glsl", "vec3 u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);",
+      "vec3 u = f;", TERMS + "::test_shape_noise_red_channel_is_perlin_worley"),
+    M("perlin-worley-remap", "glsl/lib/worley.glsl", "remap(perlin01, -worley01, 1.0, 0.0, 1.0)",
+      "remap(perlin01, worley01 - 1.0, 1.0, 0.0, 1.0)", TERMS + "::test_shape_noise_red_channel_is_perlin_worley"),
+    # ---------------------------------------------------------------- temporal: clouds and phantom history
+    M("bayer-order", "glsl/volumetric/temporal.glsl", "ivec2(0, 0), ivec2(2, 2), ivec2(2, 0)",
+      "ivec2(0, 0), ivec2(2, 0), ivec2(2, 0)", PERF + "::test_temporal_converges_on_a_still_frame"),
+    M("reprojection-no-divide", "glsl/volumetric/temporal.glsl", "return clip.xy / clip.w * 0.5 + 0.5;",
+      "return clip.xy * 0.5 + 0.5;", PERF + "::test_temporal_follows_the_wind"),
+    M("phantom-weights", "glsl/sdf/phantom_blend.frag.glsl", "float weight = 1.0 / float(i);",
+      "float weight = 1.0 / float(i * i);", SDF + "::test_moving_scene_blends_the_last_n_frames_with_weights_1_over_i"),
+    M("phantom-ema-swapped", "glsl/sdf/phantom_ema.frag.glsl", "mix(now, previous, ema_decay)",
+      "mix(previous, now, ema_decay)", SDF + "::test_moving_scene_exponential_average"),
+    # ---------------------------------------------------------------- renderer (planner + executor after the refactor)
+    M("renderer-drop-last-good", "shaderlab/_renderer.py",
+      "prog = self._programs.get(p.index)\n                    if prog is not None and prog.key[:2]",
+      "prog = None\n                    if prog is not None and prog.key[:2]",
+      "tests/test_reload.py::test_watch_command_rewrites_image_on_save"),
+    M("renderer-no-swap", "shaderlab/_renderer.py",
+      "            for w in p.writes:\n                self._targets[w].swap()\n        self.frame_count += 1",
+      "        self.frame_count += 1", "tests/test_render.py::test_ping_pong_accumulates"),
+    M("renderer-no-clear", "shaderlab/_renderer.py",
+      "clear = (0.0, 0.0, 0.0, 1.0) if key not in cleared else False", "clear = False",
+      "tests/test_render.py::test_mesh_pass_covers_analytic_footprint"),
+    M("renderer-iresolution", "shaderlab/_renderer.py",
+      'values["iResolution"] = (float(size[0]), float(size[1]),', 'values["iResolution"] = (float(size[0]), float(size[0]),',
+      "tests/test_render.py::test_shadertoy_file_matches_numpy"),
+    M("renderer-read-flip", "shaderlab/_renderer.py", ".reshape(h, w, comps)[::-1]", ".reshape(h, w, comps)",
+      "tests/test_render.py::test_shadertoy_file_matches_numpy"),
+    M("renderer-work-groups", "shaderlab/_renderer.py", "groups = [-(-int(n) // int(l))", "groups = [(int(n) // int(l))",
+      "tests/test_render.py::test_compute_writes_3d_texture", "tests/test_cloudsea.py::test_height_map_pass_equals_numpy"),
+    M("frame-time", "shaderlab/_render.py", "t = start + i / fps", "t = start + (i + 1) / fps",
+      "tests/test_render.py::test_shadertoy_file_matches_numpy"),
+    # ---------------------------------------------------------------- GLSL preprocessor
+    M("glsl-line-off-by-one", "shaderlab/_glsl.py", 'out.append(f"#line {sid * LINE_STRIDE + number + 1} {sid}")',
+      'out.append(f"#line {sid * LINE_STRIDE + number} {sid}")', "tests/test_glsl.py"),
+    M("glsl-include-twice", "shaderlab/_glsl.py", "                if target not in files:\n                    visit(target)",
+      "                visit(target)", "tests/test_glsl.py::test_each_file_included_once"),
+    M("glsl-no-cycle-check", "shaderlab/_glsl.py", "if target in stack:", "if False:",
+      "tests/test_glsl.py::test_cycle_is_an_error_with_the_chain"),
+    # ---------------------------------------------------------------- watcher
+    M("watch-mtime-only", "shaderlab/_watch.py", "            if new_digest != digest:\n                changed.add(path)",
+      "            changed.add(path)", "tests/test_reload.py::test_watcher_compares_content"),
+    M("watch-truncated-file", "shaderlab/_watch.py", "            if new_sig[1] == 0:\n                continue",
+      "", "tests/test_reload.py::test_watcher_waits_for_content_after_truncation"),
+    # ---------------------------------------------------------------- outputs
+    M("output-not-atomic", "shaderlab/_output.py", "        write(Path(tmp))\n", "        write(path)\n",
+      "tests/test_output.py", "tests/test_cli.py::test_failed_render_keeps_existing_output"),
+    M("png-filter", "shaderlab/_output.py", "np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1:])",
+      "np.add(rows[:, c:], rows[:, :-c], out=raw[:, c + 1:])", "tests/test_output.py::test_fast_png_decodes_to_the_same_pixels"),
+    # ---------------------------------------------------------------- CLI
+    M("timeout-python-timer", "shaderlab/_cli.py",
+      "    faulthandler.dump_traceback_later(seconds, exit=True, file=_timeout_pipe)",
+      '    __import__("threading").Timer(seconds, lambda: (_timeout_pipe.write("x"), _timeout_pipe.flush(), '
+      "os._exit(1))).start()", "tests/test_reliability.py::test_timeout_ends_a_render_blocked_in_the_driver"),
+    M("cli-size-zero", "shaderlab/_cli.py", "if w <= 0 or h <= 0:", "if w < 0 or h < 0:", "tests/test_cli.py::test_usage_errors",
+      "tests/test_bad_inputs.py"),
+    M("cli-exit-code", "shaderlab/_cli.py", "        return err.exit_code\n", "        return 1\n",
+      "tests/test_cli.py::test_usage_errors"),
+    # ---------------------------------------------------------------- scene loader
+    M("scene-unknown-key", "shaderlab/_scene.py", "                if key not in allowed:\n",
+      "                if key not in allowed and False:\n", "tests/test_scene.py", "tests/test_bad_inputs.py"),
+]
+
+
+def check(mutations: list[Mutation], root: Path) -> list[str]:
+    """Messages for every mutation whose original text is not in its file exactly once."""
+    problems = []
+    for m in mutations:
+        path = root / m.file
+        if not path.is_file():
+            problems.append(f"{m.id}: {m.file} does not exist")
+            continue
+        count = path.read_text().count(m.original)
+        if count != 1:
+            problems.append(f"{m.id}: original text found {count} times in {m.file} (expected once): {m.original!r}")
+    ids = [m.id for m in mutations]
+    problems += [f"duplicate mutation id {i}" for i in sorted({i for i in ids if ids.count(i) > 1})]
+    return problems
+
+
+def scratch_copy(destination: Path) -> Path:
+    """The project's tracked and untracked-but-not-ignored files, copied into destination."""
+    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                           capture_output=True, check=True).stdout.decode().split("\0")
+    for name in filter(None, files):
+        source = ROOT / name
+        if source.is_file():
+            target = destination / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target)
+    return destination
+
+
+def pytest_command(tests: tuple[str, ...] | list[str]) -> list[str]:
+    command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+    if not os.environ.get("DISPLAY") and shutil.which("xvfb-run"):
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", *command]
+    return command
+
+
+def run_tests(scratch: Path, tests, timeout: float) -> tuple[str, float, str]:
+    """('pass' | 'fail' | 'timeout', seconds, last output line)."""
+    env = {**os.environ, "PYTHONPATH": str(scratch), "PYTHONDONTWRITEBYTECODE": "1"}
+    env.pop("CI", None)
+    start = time.perf_counter()
+    try:
+        proc = subprocess.run(pytest_command(tests), cwd=scratch, env=env, capture_output=True, text=True,
+                              timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return "timeout", time.perf_counter() - start, f"no result after {timeout:g} s"
+    lines = [line for line in proc.stdout.splitlines() if line.strip()]
+    last = lines[-1] if lines else proc.stderr.strip()[-200:]
+    return ("pass" if proc.returncode == 0 else "fail"), time.perf_counter() - start, last
+
+
+def selected(args) -> list[Mutation]:
+    chosen = MUTATIONS
+    if args.only:
+        unknown = sorted(set(args.only) - {m.id for m in MUTATIONS})
+        if unknown:
+            sys.exit(f"error: unknown mutation id(s): {', '.join(unknown)} (see --list)")
+        chosen = [m for m in chosen if m.id in args.only]
+    if args.match:
+        chosen = [m for m in chosen if args.match in m.id or args.match in m.file]
+    return chosen
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--list", action="store_true", help="print the mutations and exit")
+    parser.add_argument("--only", nargs="+", metavar="ID", help="run only these mutation ids")
+    parser.add_argument("--match", metavar="TEXT", help="run only mutations whose id or file contains TEXT")
+    parser.add_argument("--timeout", type=float, default=300.0, help="seconds per test run (a hang counts as killed)")
+    parser.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    parser.add_argument("--keep", action="store_true", help="keep the scratch copy and print where it is")
+    args = parser.parse_args(argv)
+
+    problems = check(MUTATIONS, ROOT)
+    if problems:
+        print("error: stale mutations (re-target them in tools/mutate.py):", file=sys.stderr)
+        for p in problems:
+            print(f"  {p}", file=sys.stderr)
+        return 2
+    mutations = selected(args)
+    if args.list:
+        for m in mutations:
+            print(f"{m.id:32} {m.file:36} {' '.join(m.tests)}")
+        print(f"{len(mutations)} mutations")
+        return 0
+
+    scratch = Path(tempfile.mkdtemp(prefix="shaderlab-mutate-"))
+    try:
+        scratch_copy(scratch)
+        baseline_tests = sorted({t for m in mutations for t in m.tests})
+        status, seconds, last = run_tests(scratch, baseline_tests, args.timeout * 4)
+        print(f"baseline: {len(baseline_tests)} test selections {status} in {seconds:.0f} s ({last})", flush=True)
+        if status != "pass":
+            print("error: the mapped tests fail without any mutation; fix that first", file=sys.stderr)
+            return 2
+        results = []
+        print(f"{'mutation':32} {'file':36} {'result':9} {'s':>5}  tests", flush=True)
+        for m in mutations:
+            path = scratch / m.file
+            original = path.read_text()
+            path.write_text(original.replace(m.original, m.replacement, 1))
+            try:
+                status, seconds, last = run_tests(scratch, m.tests, args.timeout)
+            finally:
+                path.write_text(original)
+            outcome = "SURVIVED" if status == "pass" else "killed"
+            results.append({"id": m.id, "file": m.file, "outcome": outcome, "status": status,
+                            "seconds": round(seconds, 1), "tests": list(m.tests), "last": last})
+            print(f"{m.id:32} {m.file:36} {outcome:9} {seconds:5.0f}  {' '.join(m.tests)}", flush=True)
+        killed = sum(r["outcome"] == "killed" for r in results)
+        rate = 100.0 * killed / len(results) if results else 0.0
+        survivors = [r["id"] for r in results if r["outcome"] != "killed"]
+        print(f"\nkilled {killed} of {len(results)} mutations: {rate:.1f} %")
+        if survivors:
+            print(f"survived: {', '.join(survivors)} (each must be fixed by a test or explained in docs/testing.md)")
+        if args.json:
+            Path(args.json).write_text(json.dumps({"killed": killed, "total": len(results), "rate": rate,
+                                                   "results": results}, indent=2))
+        return 0
+    finally:
+        if args.keep:
+            print(f"scratch copy kept in {scratch}")
+        else:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
