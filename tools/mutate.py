@@ -52,6 +52,7 @@ VOL = "tests/test_volumetric.py"
 TERMS = "tests/test_march_terms.py"
 SEA = "tests/test_cloudsea.py"
 PERF = "tests/test_volumetric_perf.py"
+GAPS = "tests/test_mutation_gaps.py"
 
 MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- glsl/lib/sdf.glsl
@@ -159,7 +160,8 @@ MUTATIONS: list[Mutation] = [
       "remap(perlin01, worley01 - 1.0, 1.0, 0.0, 1.0)", TERMS + "::test_shape_noise_red_channel_is_perlin_worley"),
     # ---------------------------------------------------------------- temporal: clouds and phantom history
     M("bayer-order", "glsl/volumetric/temporal.glsl", "ivec2(0, 0), ivec2(2, 2), ivec2(2, 0)",
-      "ivec2(0, 0), ivec2(2, 0), ivec2(2, 0)", PERF + "::test_temporal_converges_on_a_still_frame"),
+      "ivec2(0, 0), ivec2(2, 0), ivec2(2, 0)",
+      GAPS + "::test_temporal_march_order_covers_every_block_pixel_and_each_quarter_every_4_frames"),
     M("reprojection-no-divide", "glsl/volumetric/temporal.glsl", "return clip.xy / clip.w * 0.5 + 0.5;",
       "return clip.xy * 0.5 + 0.5;", PERF + "::test_temporal_follows_the_wind"),
     M("phantom-weights", "glsl/sdf/phantom_blend.frag.glsl", "float weight = 1.0 / float(i);",
@@ -176,7 +178,7 @@ MUTATIONS: list[Mutation] = [
       "        self.frame_count += 1", "tests/test_render.py::test_ping_pong_accumulates"),
     M("renderer-no-clear", "shaderlab/_renderer.py",
       "clear = (0.0, 0.0, 0.0, 1.0) if key not in cleared else False", "clear = False",
-      "tests/test_render.py::test_mesh_pass_covers_analytic_footprint"),
+      "tests/test_render.py::test_mesh_pass_covers_analytic_footprint", GAPS + "::test_a_mesh_pass_clears_its_target_every_frame"),
     M("renderer-iresolution", "shaderlab/_renderer.py",
       'values["iResolution"] = (float(size[0]), float(size[1]),', 'values["iResolution"] = (float(size[0]), float(size[0]),',
       "tests/test_render.py::test_shadertoy_file_matches_numpy"),
@@ -185,7 +187,7 @@ MUTATIONS: list[Mutation] = [
     M("renderer-work-groups", "shaderlab/_renderer.py", "groups = [-(-int(n) // int(l))", "groups = [(int(n) // int(l))",
       "tests/test_render.py::test_compute_writes_3d_texture", "tests/test_cloudsea.py::test_height_map_pass_equals_numpy"),
     M("frame-time", "shaderlab/_render.py", "t = start + i / fps", "t = start + (i + 1) / fps",
-      "tests/test_render.py::test_shadertoy_file_matches_numpy"),
+      "tests/test_render.py::test_shadertoy_file_matches_numpy", GAPS + "::test_frame_i_is_at_time_start_plus_i_over_fps"),
     # ---------------------------------------------------------------- GLSL preprocessor
     M("glsl-line-off-by-one", "shaderlab/_glsl.py", 'out.append(f"#line {sid * LINE_STRIDE + number + 1} {sid}")',
       'out.append(f"#line {sid * LINE_STRIDE + number} {sid}")', "tests/test_glsl.py"),
