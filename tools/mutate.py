@@ -14,9 +14,10 @@ survivors that are equivalent mutations.
     python tools/mutate.py --match relief  # ids or files containing the text
     python tools/mutate.py --json out.json
 
-Not part of CI (too slow). Tests run with this interpreter (`.venv/bin/python tools/mutate.py`),
-the scratch copy first on PYTHONPATH so that its `shaderlab` is the one imported, under xvfb-run
-when there is no display.
+Not part of CI (too slow; tests/test_mutate_table.py checks only that the table is not stale).
+Tests run with this interpreter, or the project's .venv when this one lacks the test dependencies
+(so `python tools/mutate.py` works after tools/setup.sh), with the scratch copy first on
+PYTHONPATH so that its `shaderlab` is the one imported, under xvfb-run when there is no display.
 """
 from __future__ import annotations
 
@@ -249,8 +250,18 @@ def scratch_copy(destination: Path) -> Path:
     return destination
 
 
+def test_python() -> str:
+    """This interpreter when it has the test dependencies, else the project's .venv (tools/setup.sh)."""
+    import importlib.util
+
+    venv = ROOT / ".venv" / "bin" / "python"
+    if importlib.util.find_spec("moderngl") is None and venv.is_file():
+        return str(venv)
+    return sys.executable
+
+
 def pytest_command(tests: tuple[str, ...] | list[str]) -> list[str]:
-    command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+    command = [test_python(), "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
     if not os.environ.get("DISPLAY") and shutil.which("xvfb-run"):
         command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", *command]
     return command
