@@ -1,7 +1,7 @@
 """Shared test fixtures: one headless EGL context per session, scene rendering and
 reference-image comparison (pygfx/wgpu style: references live in tests/references/,
 `pytest --regen-references` rewrites them, a failure writes actual/reference/diff
-images to tests/_failures/; a missing reference is a skip that names the path)."""
+images to tests/_failures/; the tolerance depends on the renderer, see tests/imaging.py)."""
 from __future__ import annotations
 
 import sys
@@ -52,9 +52,13 @@ def pytest_addoption(parser):
 @pytest.fixture(scope="session")
 def ctx():
     """The process's shared headless context (the public `shaderlab.headless()`)."""
+    import imaging
+
     import shaderlab
 
-    return shaderlab.headless()
+    context = shaderlab.headless()
+    imaging.current_renderer = context.info["GL_RENDERER"]
+    return context
 
 
 @pytest.fixture(autouse=True)
@@ -74,3 +78,11 @@ def gl_hygiene(request):
 @pytest.fixture(scope="session")
 def regen(pytestconfig):
     return pytestconfig.getoption("--regen-references")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    import imaging
+
+    summary = imaging.write_regen_summary()
+    if summary is not None:
+        print(f"\nregenerated references: read {summary} before committing them")

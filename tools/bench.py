@@ -328,16 +328,16 @@ def bench_volumetric(ctx, quick: bool) -> None:
     fast = _clouds_renderer(ctx, "volumetric_clouds", size)
     reference = _clouds_renderer(ctx, "volumetric_clouds", size, **REFERENCE_MARCH)
     _clouds_frame(reference, 0)
-    still_reference = reference.read("radiance", as_float=True)
+    still_reference = reference.read("radiance", "float32")
     _clouds_frame(paper, 0), _clouds_frame(fast, 0)
     pairs = [(_clouds_frame(paper, 0), _clouds_frame(fast, 0)) for _ in range(runs)]
     paper_s = statistics.median(p[0] for p in pairs)
     record("volumetric", "paper march (mode 0, 64 view / 6 light steps)", paper_s * 1e3, "ms",
-           psnr=psnr(paper.read("radiance", as_float=True), still_reference))
+           psnr=psnr(paper.read("radiance", "float32"), still_reference))
     record("volumetric", "  its PSNR", RESULTS[-1]["psnr"], "dB")
     record("volumetric", "fast march (default, mode 1)", statistics.median(p[1] for p in pairs) * 1e3, "ms")
     record("volumetric", "  speed-up paper / fast", statistics.median(p[0] / p[1] for p in pairs), "x", ">= 5")
-    record("volumetric", "  PSNR fast vs reference", psnr(fast.read("radiance", as_float=True), still_reference),
+    record("volumetric", "  PSNR fast vs reference", psnr(fast.read("radiance", "float32"), still_reference),
            "dB", ">= 35")
 
     # Temporal: the clouds move with the wind, the camera is still. Steady state = after the first
@@ -353,7 +353,7 @@ def bench_volumetric(ctx, quick: bool) -> None:
                 paper_times.append(_clouds_frame(paper, 0))
     last = warm + timed - 1
     _clouds_frame(reference, last)
-    moving = psnr(temporal.read("history", as_float=True), reference.read("radiance", as_float=True))
+    moving = psnr(temporal.read("history", "float32"), reference.read("radiance", "float32"))
     temporal_s = statistics.median(temporal_times)
     paper_s = statistics.median(paper_times)
     record("volumetric", "temporal (1 of 16 pixels/frame), steady state", temporal_s * 1e3, "ms")
