@@ -286,7 +286,7 @@ def perlin_worley_reference(n, cells, salt, texels):
 
 
 def test_shape_noise_red_channel_is_perlin_worley(ctx):
-    baked = render(ctx, TEST_SCENES / "worley_bake.toml").read_3d("shape_noise")  # BASE_CELLS 2, seed 7
+    baked = render(ctx, TEST_SCENES / "worley_bake.toml").read("shape_noise")  # BASE_CELLS 2, seed 7
     texels = np.random.default_rng(21).integers(0, 16, (400, 3))
     x, y, z = texels.T
     expected = perlin_worley_reference(16, 2, 7 * 64, texels)

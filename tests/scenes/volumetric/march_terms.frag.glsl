@@ -19,6 +19,7 @@ void main() {
 #else
     float cos_theta = -1.0 + 2.0 * cell.x / iResolution.x;
     float phase = phaseDualHG(cos_theta, g_forward, g_back, back_scatter);
-    fragColor = vec4(inScattered(p, cloudDensity(p, true), sun, cos_theta, phase), 1.0);
+    float light_depth;
+        fragColor = vec4(inScattered(p, cloudDensity(p, true), sun, cos_theta, phase, light_depth), 1.0);
 #endif
 }
