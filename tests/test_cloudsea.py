@@ -35,14 +35,16 @@ def _gl_rows(image: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("scene", ["cloud_sea", "cloud_sea_flat", "cloud_sea_landscape"])
 def test_sea_plane_has_at_least_100k_triangles(scene):
     from shaderlab import load_scene
-    from shaderlab._mesh import mesh_for
+    from shaderlab.mesh import plane
 
     doc = tomllib.loads((SCENES / f"{scene}.toml").read_text())
+    while "passes" not in doc:  # an extending scene inherits its passes: read the base file itself
+        doc = tomllib.loads((SCENES / f"{doc['extends']}.toml").read_text())
     sea = next(p for p in doc["passes"] if p.get("vertex", "").endswith("sea.vert.glsl"))
     nx, nz = sea["mesh"]["segments"]
     assert 2 * nx * nz >= 100_000
     loaded = next(p for p in load_scene(SCENES / f"{scene}.toml").passes if getattr(p, "vertex", None) and p.vertex.name == "sea.vert.glsl")
-    verts, tris = mesh_for(loaded.mesh)
+    verts, tris = plane(loaded.mesh.size, loaded.mesh.segments)
     assert len(tris) == 2 * nx * nz
     assert len(verts) == (nx + 1) * (nz + 1)
 
