@@ -8,7 +8,7 @@ the mutated file, runs its tests and restores the file. A mutation is killed whe
 (or hang past --timeout). It prints a table and the kill rate; docs/testing.md explains the
 survivors that are equivalent mutations.
 
-    python tools/mutate.py                 # every mutation (about 10-15 minutes on 2 cores)
+    python tools/mutate.py                 # every mutation (about 6 minutes on 2 cores)
     python tools/mutate.py --list          # the table of mutations, without running
     python tools/mutate.py --only powder-doubled darkness-ignored
     python tools/mutate.py --match relief  # ids or files containing the text
