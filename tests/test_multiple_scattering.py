@@ -201,3 +201,17 @@ def test_path_tracer_reference_image(ctx, regen):
     image = render(ctx, "density_grid_path", size=(96, 96)).read("screen")
     assert_image_reasonable(image)
     assert_matches_reference(image, "density_grid_path", regen, mean_tol=1.0, max_tol=24)
+
+
+def test_escape_correction_weights_octave_i_by_p_to_the_i(ctx):
+    """a = b = c = 1 makes every octave equal to single scattering S, so with the escape correction a
+    pixel is S * (1 + P + ... + P^(N-1)), P = 1 - T^(1 / thickness), T its view transmittance (alpha)."""
+    params, _ = load_case("puffs_side")
+    r = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
+               sets=case_sets(params, ms_octaves=4, ms_attenuation=1.0, ms_contribution=1.0, ms_eccentricity=1.0,
+                              ms_thickness=1.5)).read("radiance", as_float=True).astype("f8")
+    single = _density_grid(ctx, params, ms_octaves=1)
+    p = 1.0 - np.maximum(r[..., 3], 1e-30) ** (1.0 / 1.5)
+    expected = single * (1.0 + p + p ** 2 + p ** 3)
+    assert (p[single > 0] < 0.5).any() and (p > 0.9).any()  # thin and thick pixels both tested
+    np.testing.assert_allclose(r[..., 0], expected, rtol=1e-4, atol=1e-7)

@@ -10,7 +10,9 @@ The model: `density_grid` at the same size and camera, rendered in-process with 
 Metrics per case: energy = sum(model) / sum(reference); error = mean |bin(model) - bin(reference)|
 over 4x4-pixel bins, divided by the mean of bin(reference) (so 0.15 = 15 % of the mean brightness).
 Fitted on TRAIN, reported on all cases; HELD_OUT (one per grid and one per lighting) never enter the
-fit. The search: every octave count, then a coarse grid over (a, b, c) refined twice around the best.
+fit. The search: for every octave count, coordinate descent over (a, b, c), then over (a, b, c,
+ms_thickness); both fits are reported side by side (Wrenninge's octaves as published, and with the
+escape correction).
 """
 from __future__ import annotations
 
@@ -89,62 +91,84 @@ class MarcherCases:
         return total / len(names)
 
 
-def fit(cases: MarcherCases, octave_counts) -> dict:
+PARAMETERS = {  # name: (start, lowest, highest, first step)
+    "ms_attenuation": (0.5, 0.02, 1.0, 0.2), "ms_contribution": (0.5, 0.02, 1.0, 0.2),
+    "ms_eccentricity": (0.5, 0.0, 1.0, 0.2), "ms_thickness": (5.0, 0.0, 40.0, 2.0),
+}
+
+
+def fit(cases: MarcherCases, octave_counts, free=tuple(PARAMETERS)) -> dict:
+    """Coordinate descent per octave count: try each parameter one step up and down, keep what
+    lowers the objective, halve the steps when nothing does; parameters not in `free` stay at their
+    off value (ms_thickness = 0: Wrenninge's octaves as published)."""
     best = None
     for octaves in octave_counts:
-        centre, span = (0.5, 0.5, 0.5), 0.4
-        for _ in range(3):
-            axes = [np.clip(np.linspace(c - span, c + span, 5), 0.02, 0.98) for c in centre]
-            for a, b, c in itertools.product(*axes):
-                if b > a + 1e-9:
-                    continue  # b <= a keeps the octave sum bounded
-                model = dict(ms_octaves=octaves, ms_attenuation=float(a), ms_contribution=float(b),
-                             ms_eccentricity=float(c))
-                s = cases.score(TRAIN, **model)
-                if best is None or s < best[0]:
-                    best = (s, model)
-            centre, span = (best[1]["ms_attenuation"], best[1]["ms_contribution"], best[1]["ms_eccentricity"]), span / 3
-        print(f"  up to {octaves} octaves: best objective {best[0]:.4f} {best[1]}", flush=True)
+        model = {"ms_octaves": octaves, **{k: (v[0] if k in free else 0.0) for k, v in PARAMETERS.items()}}
+        steps = {k: PARAMETERS[k][3] for k in free}
+        score = cases.score(TRAIN, **model)
+        for _ in range(6):
+            improved = True
+            while improved:
+                improved = False
+                for name in free:
+                    for sign in (1.0, -1.0):
+                        low, high = PARAMETERS[name][1:3]
+                        trial = {**model, name: float(np.clip(model[name] + sign * steps[name], low, high))}
+                        trial_score = cases.score(TRAIN, **trial)
+                        if trial_score < score - 1e-5:
+                            model, score, improved = trial, trial_score, True
+            steps = {k: v / 2.0 for k, v in steps.items()}
+        print(f"  {octaves} octaves, free {', '.join(free)}: objective {score:.4f} {model}", flush=True)
+        if best is None or score < best[0]:
+            best = (score, model)
     return best[1]
 
 
-def table(cases: MarcherCases, model: dict) -> list[dict]:
+def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
     rows = []
     for name in CASES:
         params, single_ref, multi_ref = cases.cases[name]
-        single = cases.render(name, ms_octaves=1)
-        octave = cases.render(name, **model)
-        rows.append({"case": name, "held_out": name in HELD_OUT, "sigma_t": params["sigma_t"],
-                     "single_energy": metrics(single, multi_ref)[0], "single_error": metrics(single, multi_ref)[1],
-                     "octave_energy": metrics(octave, multi_ref)[0], "octave_error": metrics(octave, multi_ref)[1],
-                     "single_vs_mitsuba_single": metrics(single, single_ref)})
+        row = {"case": name, "held_out": name in HELD_OUT, "sigma_t": params["sigma_t"], "light": params["light"]}
+        for label, model in (("single", {"ms_octaves": 1}), ("octave", octave), ("corrected", corrected)):
+            row[f"{label}_energy"], row[f"{label}_error"] = metrics(cases.render(name, **model), multi_ref)
+        row["single_vs_mitsuba_single"] = metrics(cases.render(name, ms_octaves=1), single_ref)
+        rows.append(row)
     return rows
 
 
-def print_table(rows, model) -> None:
-    print(f"\nmodel: {model}\n")
-    print("| case (sigma_t) | fit | single: energy | single: error | octaves: energy | octaves: error |")
-    print("| --- | --- | --- | --- | --- | --- |")
+def print_table(rows, octave, corrected) -> None:
+    print(f"\noctaves: {octave}\nwith escape correction: {corrected}\n")
+    print("| case (sigma_t) | fit | single: energy, error | octaves: energy, error | octaves + escape: energy, error |")
+    print("| --- | --- | --- | --- | --- |")
     for r in rows:
-        print(f"| {r['case']} ({r['sigma_t']:g}) | {'held out' if r['held_out'] else 'train'} | "
-              f"{r['single_energy']:.3f} | {100 * r['single_error']:.1f} % | "
-              f"{r['octave_energy']:.3f} | {100 * r['octave_error']:.1f} % |")
+        cells = " | ".join(f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in ("single", "octave", "corrected"))
+        print(f"| {r['case']} ({r['sigma_t']:g}) | {'held out' if r['held_out'] else 'train'} | {cells} |")
+    for subset, label in ((TRAIN, "train"), (HELD_OUT, "held out")):
+        picked = [r for r in rows if r["case"] in subset]
+        cells = " | ".join(
+            f"{np.mean([abs(r[f'{k}_energy'] - 1) for r in picked]) * 100:.0f} %, {np.mean([r[f'{k}_error'] for r in picked]) * 100:.0f} %"
+            for k in ("single", "octave", "corrected"))
+        print(f"| mean {label}: abs(energy - 1), error | | {cells} |")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--octaves", type=int, nargs="*", default=[2, 3, 4, 6, 8], help="octave counts to try")
-    parser.add_argument("--model", default=None, help="skip the fit: JSON of ms_* values")
+    parser.add_argument("--models", default=None, help="skip the fit: JSON [octave model, corrected model]")
     parser.add_argument("--json", default=None, help="write the model and table to this file")
     args = parser.parse_args()
     from shaderlab._context import headless_context
 
     cases = MarcherCases(headless_context(), list(CASES))
-    model = json.loads(args.model) if args.model else fit(cases, args.octaves)
-    rows = table(cases, model)
-    print_table(rows, model)
+    if args.models:
+        octave, corrected = json.loads(args.models)
+    else:
+        octave = fit(cases, args.octaves, free=("ms_attenuation", "ms_contribution", "ms_eccentricity"))
+        corrected = fit(cases, args.octaves)
+    rows = table(cases, octave, corrected)
+    print_table(rows, octave, corrected)
     if args.json:
-        Path(args.json).write_text(json.dumps({"model": model, "rows": rows}, indent=1))
+        Path(args.json).write_text(json.dumps({"octave": octave, "corrected": corrected, "rows": rows}, indent=1))
 
 
 if __name__ == "__main__":

@@ -8,12 +8,13 @@
 // Most octaves any scene may ask for (ms_octaves is clamped to it).
 const int MS_MAX_OCTAVES = 8;
 
-// View transmittance of octaves 1 .. MS_MAX_OCTAVES-1 along one ray (index 0 unused: the caller's own).
-struct OctaveTransmittance { float t[MS_MAX_OCTAVES]; };
+// Octaves 1 .. MS_MAX_OCTAVES-1 along one ray (index 0 unused: the caller's own single scattering):
+// view transmittance t[i] and in-scattered radiance l[i] per unit of the light's radiance.
+struct OctaveTransmittance { float t[MS_MAX_OCTAVES]; float l[MS_MAX_OCTAVES]; };
 
 OctaveTransmittance startOctaves() {
     OctaveTransmittance o;
-    for (int i = 0; i < MS_MAX_OCTAVES; ++i) o.t[i] = 1.0;
+    for (int i = 0; i < MS_MAX_OCTAVES; ++i) { o.t[i] = 1.0; o.l[i] = 0.0; }
     return o;
 }
 
@@ -23,14 +24,12 @@ float octaveMinTransmittanceKept(OctaveTransmittance o, int octaves) {
     return o.t[clamp(octaves, 1, MS_MAX_OCTAVES) - 1];
 }
 
-// Adds octaves 1 .. octaves-1 of one view-march step of length dt to `radiance`.
-// sun_radiance: the light's irradiance (times colour) before phase and shadowing;
-// light_optical_depth: tau toward the light from the sample; cos_theta: dot(view dir, toward light);
+// Adds octaves 1 .. octaves-1 of one view-march step of length dt (per unit light; octaveRadiance
+// sums them at the end of the ray). light_optical_depth: tau toward the light from the sample; cos_theta: dot(view dir, toward light);
 // the phase is the dual HG lobe (g_forward, g_back, back_weight); sigma_t, albedo at the sample;
 // a, b, c: attenuation, contribution and eccentricity factors. Exact per-step integral of
 // b^i sigma_s J_i exp(-a^i sigma_t s) ds, as integrateStepAnalytic.
-void integrateOctaves(inout vec3 radiance, inout OctaveTransmittance o, int octaves, vec3 sun_radiance,
-                      float light_optical_depth, float cos_theta, float g_forward, float g_back,
+void integrateOctaves(inout OctaveTransmittance o, int octaves, float light_optical_depth, float cos_theta, float g_forward, float g_back,
                       float back_weight, float sigma_t, float albedo, float dt, float a, float b, float c) {
     float ai = 1.0, bi = 1.0, ci = 1.0;
     int count = min(octaves, MS_MAX_OCTAVES);
@@ -38,8 +37,25 @@ void integrateOctaves(inout vec3 radiance, inout OctaveTransmittance o, int octa
         ai *= a; bi *= b; ci *= c;
         float step_transmittance = exp(-ai * sigma_t * dt);
         float phase = phaseDualHG(cos_theta, ci * g_forward, ci * g_back, back_weight);
-        vec3 source = sun_radiance * phase * exp(-ai * light_optical_depth);
-        radiance += o.t[i] * source * (bi / max(ai, 1e-6)) * albedo * (1.0 - step_transmittance);
+        float source = phase * exp(-ai * light_optical_depth);
+        o.l[i] += o.t[i] * source * (bi / max(ai, 1e-6)) * albedo * (1.0 - step_transmittance);
         o.t[i] *= step_transmittance;
     }
+}
+
+// Radiance of octaves 1 .. octaves-1 at the end of a ray, for a light of radiance sun_radiance
+// (irradiance times colour). thickness > 0 is this project's escape correction: octave i is
+// weighted by P^i with P = 1 - exp(-tau_view / thickness), tau_view the optical depth of the whole
+// view ray (of octave 0). P is a stand-in for the chance that light scattered in this column
+// scatters again before it escapes: near 0 in thin wisps, where the octaves over-brighten, 1 in
+// thick cloud. thickness = 0 turns it off (Wrenninge's octaves unchanged).
+vec3 octaveRadiance(OctaveTransmittance o, int octaves, vec3 sun_radiance, float view_transmittance,
+                    float thickness) {
+    float keep = thickness > 0.0 ? 1.0 - pow(max(view_transmittance, 1e-30), 1.0 / thickness) : 1.0;
+    float weight = 1.0, sum = 0.0;
+    for (int i = 1; i < min(octaves, MS_MAX_OCTAVES); ++i) {
+        weight *= keep;
+        sum += weight * o.l[i];
+    }
+    return sun_radiance * sum;
 }

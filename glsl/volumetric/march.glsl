@@ -113,8 +113,7 @@ float interleavedGradientNoise(vec2 pixel, int frame) {
 // Running state of a view march: radiance in-scattered so far, transmittance, and the opacity-weighted
 // distance (for the haze); with ms_octaves > 1 also the multiple-scattering octaves' radiance and
 // view transmittances (lib/multiple_scattering.glsl).
-struct MarchState { vec3 radiance; float transmittance; float weighted_distance; vec3 ms_radiance;
-                    OctaveTransmittance octaves; };
+struct MarchState { vec3 radiance; float transmittance; float weighted_distance; OctaveTransmittance octaves; };
 
 // Whether the rest of the ray can still matter: octave 0 (and, with octaves, the least attenuated one)
 // above min_transmittance.
@@ -133,9 +132,8 @@ void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cl
     integrateStep(integrator, s.radiance, s.transmittance, source, cloud * extinction, albedo, dt);
     s.weighted_distance += (before - s.transmittance) * t;
     if (ms_octaves > 1) {
-        integrateOctaves(s.ms_radiance, s.octaves, ms_octaves, sun_color * sun_intensity, light_depth, cos_theta,
-                         g_forward, g_back, back_scatter, cloud * extinction, albedo, dt,
-                         ms_attenuation, ms_contribution, ms_eccentricity);
+        integrateOctaves(s.octaves, ms_octaves, light_depth, cos_theta, g_forward, g_back, back_scatter,
+                         cloud * extinction, albedo, dt, ms_attenuation, ms_contribution, ms_eccentricity);
     }
 }
 
@@ -215,14 +213,16 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
     float t_exit = min(max(t_bottom, t_top), max_distance);
     if (abs(rd.y) < 1e-5) { t_enter = 0.0; t_exit = (ro.y > cloud_bottom && ro.y < cloud_top) ? max_distance : 0.0; }
 
-    MarchState s = MarchState(vec3(0.0), 1.0, 0.0, vec3(0.0), startOctaves());
+    MarchState s = MarchState(vec3(0.0), 1.0, 0.0, startOctaves());
     if (t_exit > t_enter) {
         float cos_theta = dot(rd, sun);
         float phase = phaseDualHG(cos_theta, g_forward, g_back, back_scatter);
         if (march_mode == 0) marchFixed(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
         else marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
     }
-    if (ms_octaves > 1) s.radiance += s.ms_radiance;
+    if (ms_octaves > 1) {
+        s.radiance += octaveRadiance(s.octaves, ms_octaves, sun_color * sun_intensity, s.transmittance, ms_thickness);
+    }
     // Aerial perspective: distant clouds fade into the horizon haze.
     float opacity = 1.0 - s.transmittance;
     // Without clouds: the middle of the ray's span through the layer, where clouds moving in would be.

@@ -37,7 +37,6 @@ void main() {
     vec3 radiance = vec3(0.0);
     float transmittance = 1.0;
     // ms_octaves > 1: octaves 1.. of the multiple-scattering approximation (lib/multiple_scattering.glsl).
-    vec3 ms_radiance = vec3(0.0);
     OctaveTransmittance octaves = startOctaves();
     float t_enter, t_exit;
     if (intersectBox(ro, rd, BOX_MIN, BOX_MAX, t_enter, t_exit)) {
@@ -50,12 +49,12 @@ void main() {
             vec3 source = vec3(sun_irradiance * phase * (sun_shadow ? beer(light_depth) : 1.0));
             integrateStep(integrator, radiance, transmittance, source, extinction, albedo, dt);
             if (ms_octaves > 1) {
-                integrateOctaves(ms_radiance, octaves, ms_octaves, vec3(sun_irradiance), light_depth, dot(rd, sun),
-                                 g, g, 0.0, extinction, albedo, dt, ms_attenuation, ms_contribution, ms_eccentricity);
+                integrateOctaves(octaves, ms_octaves, light_depth, dot(rd, sun), g, g, 0.0, extinction, albedo, dt,
+                                 ms_attenuation, ms_contribution, ms_eccentricity);
             }
             if (transmittance < 1e-5 && (ms_octaves <= 1 || octaveMinTransmittanceKept(octaves, ms_octaves) < 1e-5)) break;
         }
     }
-    if (ms_octaves > 1) radiance += ms_radiance;
+    if (ms_octaves > 1) radiance += octaveRadiance(octaves, ms_octaves, vec3(sun_irradiance), transmittance, ms_thickness);
     fragColor = vec4(radiance + transmittance * backgroundRadiance(), transmittance);
 }
