@@ -215,3 +215,77 @@ def test_escape_correction_weights_octave_i_by_p_to_the_i(ctx):
     expected = single * (1.0 + p + p ** 2 + p ** 3)
     assert (p[single > 0] < 0.5).any() and (p > 0.9).any()  # thin and thick pixels both tested
     np.testing.assert_allclose(r[..., 0], expected, rtol=1e-4, atol=1e-7)
+
+
+def _trilinear(volume, p):
+    """GL linear + clamp-to-edge lookup of (nz, ny, nx) `volume` at points p (..., 3) in [-1, 1]^3."""
+    from test_volumetric import trilinear
+
+    return trilinear(volume, p)
+
+
+def test_multiple_scattering_grid_matches_numpy(ctx):
+    """ms_model = 1: the reduced sun grid and the fluence grid (geometric series of Hillaire 2020 in
+    3D) against a numpy implementation of their definitions (ms_fluence.comp.glsl's docstring)."""
+    params, _ = load_case("puffs_side")
+    sigma, albedo, g = params["sigma_t"], params["albedo"], params["g"]
+    r = render(ctx, "density_grid", size=(8, 8), camera=CAMERA, textures=grid_texture(params),
+               sets=case_sets(params, ms_model=1))
+    density = np.load(DATA / "grids" / f"{params['grid']}.npy").astype("f8")
+    sun_grid, fluence = r.read_3d("ms_sun")[..., 0], r.read_3d("ms_fluence")[..., 0]
+    n = sun_grid.shape[0]
+    axis = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    z, y, x = np.meshgrid(axis, axis, axis, indexing="ij")
+    centres = np.stack([x, y, z], axis=-1)
+    reduced = sigma * (1.0 - albedo * g)
+    reduced_albedo = albedo * (1.0 - g) / (1.0 - albedo * g)
+    sun = np.asarray(params["sun_dir"])
+
+    def to_exit(p, d):
+        with np.errstate(divide="ignore"):
+            t = np.maximum((-1.0 - p) / d, (1.0 - p) / d)
+        return np.maximum(t.min(axis=-1), 0.0)
+
+    dt = to_exit(centres, sun) / 48.0
+    depth = sum(reduced * _trilinear(density, centres + sun * ((i + 0.5) * dt)[..., None]) * dt for i in range(48))
+    np.testing.assert_allclose(sun_grid, np.exp(-depth), rtol=2e-3, atol=1e-5)
+
+    cells = np.random.default_rng(5).integers(0, n, (40, 3))
+    p = centres[cells[:, 2], cells[:, 1], cells[:, 0]]
+    k = np.arange(64)
+    dz = 1.0 - (2.0 * k + 1.0) / 64.0
+    phi = 2.39996323 * k
+    dirs = np.stack([np.sqrt(1 - dz * dz) * np.cos(phi), np.sqrt(1 - dz * dz) * np.sin(phi), dz], axis=-1)
+    once = np.zeros(len(p))
+    transfer = np.zeros(len(p))
+    for d in dirs:
+        step = to_exit(p, d) / 24.0
+        transmittance = np.ones(len(p))
+        for j in range(24):
+            q = p + d * ((j + 0.5) * step)[:, None]
+            step_t = np.exp(-reduced * _trilinear(density, q) * step)
+            scattered = transmittance * reduced_albedo * (1.0 - step_t)
+            once += scattered * _trilinear(sun_grid.astype("f8"), q)
+            transfer += scattered
+            transmittance *= step_t
+    expected = (once / 64.0) / np.maximum(1.0 - transfer / 64.0, 1e-3)
+    assert expected.max() > 10.0 * expected.min()  # bright interior and dim edge texels both sampled
+    np.testing.assert_allclose(fluence[cells[:, 2], cells[:, 1], cells[:, 0]], expected, rtol=5e-3, atol=1e-4)
+
+
+@pytest.mark.parametrize("model", [{"ms_octaves": 4}, {"ms_model": 1}], ids=["octaves", "grid"])
+def test_multiple_scattering_models_are_closer_to_mitsuba_than_single_scattering(ctx, model):
+    """Against full multiple scattering (mean of the two Mitsuba seeds): in every case both the energy
+    and the 4x4-binned error improve on single scattering, and the mean error at least halves."""
+    import fit_multiple_scattering as fit
+
+    errors = []
+    for name in fit.CASES:
+        params, ref = load_case(name)
+        truth = (ref["multi_0"] + ref["multi_1"]) / 2.0
+        single, approx = _density_grid(ctx, params, ms_octaves=1), _density_grid(ctx, params, **model)
+        (e_single, err_single), (e_approx, err_approx) = fit.metrics(single, truth), fit.metrics(approx, truth)
+        assert abs(np.log(e_approx)) < abs(np.log(e_single)), (name, e_single, e_approx)
+        assert err_approx < err_single, (name, err_single, err_approx)
+        errors.append((err_single, err_approx))
+    assert np.mean([e[1] for e in errors]) < 0.5 * np.mean([e[0] for e in errors])

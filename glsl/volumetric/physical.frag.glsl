@@ -2,6 +2,8 @@
 // Writes linear radiance: rgb = in-scattered radiance + T * background, a = view transmittance T.
 // DENSITY_GRID: sigma_t * density texture over the box [-1, 1]^3 (texel centres at (i + 0.5) / n),
 // black background. Otherwise: constant sigma_t in the box [-box_half_size, box_half_size].
+// Multiple scattering: ms_octaves > 1 adds the octaves (lib/multiple_scattering.glsl); with the
+// density grid, ms_model = 1 instead takes the similarity-reduced sun and the baked fluence grid.
 #include "lib/common.glsl"
 #include "lib/camera.glsl"
 #include "lib/phase.glsl"
@@ -9,11 +11,14 @@
 #include "lib/multiple_scattering.glsl"
 
 #ifdef DENSITY_GRID
+// ms_model 1 replaces the octaves by the multiple-scattering grid (ms_fluence.comp.glsl).
+#define MS_OCTAVES_ON (ms_octaves > 1 && ms_model == 0)
 const vec3 BOX_MIN = vec3(-1.0);
 const vec3 BOX_MAX = vec3(1.0);
 float extinctionAt(vec3 p) { return sigma_t * max(texture(density, (p - BOX_MIN) / (BOX_MAX - BOX_MIN)).r, 0.0); }
 vec3 backgroundRadiance() { return vec3(0.0); }
 #else
+#define MS_OCTAVES_ON (ms_octaves > 1)
 #define BOX_MIN (-box_half_size)
 #define BOX_MAX (box_half_size)
 float extinctionAt(vec3 p) { return sigma_t; }
@@ -47,14 +52,23 @@ void main() {
             if (extinction <= 0.0) continue;
             float light_depth = sunOpticalDepth(p, sun);
             vec3 source = vec3(sun_irradiance * phase * (sun_shadow ? beer(light_depth) : 1.0));
+#ifdef DENSITY_GRID
+            if (ms_model == 1) {
+                // Similarity: the sun attenuated by the reduced extinction (forward-scattered light
+                // included), plus the isotropic multiply scattered fluence of ms_fluence.comp.glsl.
+                float reduced_sun = sun_shadow ? beer((1.0 - albedo * g) * light_depth) : 1.0;
+                float fluence = texture(ms_fluence, (p - BOX_MIN) / (BOX_MAX - BOX_MIN)).r;
+                source = vec3(sun_irradiance * (phase * reduced_sun + phaseIsotropic() * fluence));
+            }
+#endif
             integrateStep(integrator, radiance, transmittance, source, extinction, albedo, dt);
-            if (ms_octaves > 1) {
+            if (MS_OCTAVES_ON) {
                 integrateOctaves(octaves, ms_octaves, light_depth, dot(rd, sun), g, g, 0.0, extinction, albedo, dt,
                                  ms_attenuation, ms_contribution, ms_eccentricity);
             }
-            if (transmittance < 1e-5 && (ms_octaves <= 1 || octaveMinTransmittanceKept(octaves, ms_octaves) < 1e-5)) break;
+            if (transmittance < 1e-5 && (!MS_OCTAVES_ON || octaveMinTransmittanceKept(octaves, ms_octaves) < 1e-5)) break;
         }
     }
-    if (ms_octaves > 1) radiance += octaveRadiance(octaves, ms_octaves, vec3(sun_irradiance), transmittance, ms_thickness);
+    if (MS_OCTAVES_ON) radiance += octaveRadiance(octaves, ms_octaves, vec3(sun_irradiance), transmittance, ms_thickness);
     fragColor = vec4(radiance + transmittance * backgroundRadiance(), transmittance);
 }
