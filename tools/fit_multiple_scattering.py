@@ -76,8 +76,9 @@ class MarcherCases:
     def render(self, name: str, **model) -> np.ndarray:
         params, _, _ = self.cases[name]
         renderer, defaults = self.renderers[params["grid"]]
-        renderer.params = {**defaults, "sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
-                           "sun_dir": tuple(params["sun_dir"]), "sun_irradiance": params["sun_irradiance"], **model}
+        # set_params, so the multiple-scattering grid bake (a `once` pass) re-runs when its inputs change
+        renderer.set_params({**defaults, "sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
+                             "sun_dir": tuple(params["sun_dir"]), "sun_irradiance": params["sun_irradiance"], **model})
         self.run_frames(renderer, 1, 60.0)
         self.ctx.finish()
         return renderer.read("radiance", as_float=True)[..., 0].astype("f8")
@@ -129,7 +130,8 @@ def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
     for name in CASES:
         params, single_ref, multi_ref = cases.cases[name]
         row = {"case": name, "held_out": name in HELD_OUT, "sigma_t": params["sigma_t"], "light": params["light"]}
-        for label, model in (("single", {"ms_octaves": 1}), ("octave", octave), ("corrected", corrected)):
+        for label, model in (("single", {"ms_octaves": 1}), ("octave", octave), ("corrected", corrected),
+                             ("grid", {"ms_model": 1})):
             row[f"{label}_energy"], row[f"{label}_error"] = metrics(cases.render(name, **model), multi_ref)
         row["single_vs_mitsuba_single"] = metrics(cases.render(name, ms_octaves=1), single_ref)
         rows.append(row)
@@ -138,16 +140,17 @@ def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
 
 def print_table(rows, octave, corrected) -> None:
     print(f"\noctaves: {octave}\nwith escape correction: {corrected}\n")
-    print("| case (sigma_t) | fit | single: energy, error | octaves: energy, error | octaves + escape: energy, error |")
-    print("| --- | --- | --- | --- | --- |")
+    print("| case (sigma_t) | fit | single: energy, error | octaves: energy, error | octaves + escape: energy, error "
+          "| grid (ms_model 1, not fitted): energy, error |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for r in rows:
-        cells = " | ".join(f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in ("single", "octave", "corrected"))
+        cells = " | ".join(f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in ("single", "octave", "corrected", "grid"))
         print(f"| {r['case']} ({r['sigma_t']:g}) | {'held out' if r['held_out'] else 'train'} | {cells} |")
-    for subset, label in ((TRAIN, "train"), (HELD_OUT, "held out")):
+    for subset, label in ((TRAIN, "train"), (HELD_OUT, "held out"), (tuple(CASES), "all")):
         picked = [r for r in rows if r["case"] in subset]
         cells = " | ".join(
             f"{np.mean([abs(r[f'{k}_energy'] - 1) for r in picked]) * 100:.0f} %, {np.mean([r[f'{k}_error'] for r in picked]) * 100:.0f} %"
-            for k in ("single", "octave", "corrected"))
+            for k in ("single", "octave", "corrected", "grid"))
         print(f"| mean {label}: abs(energy - 1), error | | {cells} |")
 
 
