@@ -4,8 +4,9 @@ octave model (ms_octaves) of the ray marchers against the path-traced truth and 
 Independent sources: Mitsuba 3 volpath renders made by tools/mitsuba_reference.py (tests/data/ms/,
 two sampler seeds each, so their noise is measured, not assumed), density_grid's quadrature (itself
 checked against numpy in test_volumetric.py), the float output of the ray marchers before the
-octave term existed (tests/data/ms/*_single.npy, rendered from the previous commit), and identities
-of the octave sum (b = 0 adds nothing; a = b = c = 1 repeats single scattering N times).
+octave term existed (tests/data/ms/*_single.npy, rendered from the previous commit), identities
+of the octave sum (b = 0 adds nothing; a = b = c = 1 repeats single scattering N times; the escape
+weights P^i), and a numpy implementation of the grid model's two bakes (ms_model = 1).
 
 Tolerances (see `_noise`): with R0, R1 the two Mitsuba seeds and P0, P1 two path-tracer seeds, the
 per-bin variance of P - R, P = (P0 + P1) / 2, R = (R0 + R1) / 2, is estimated by
