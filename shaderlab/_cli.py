@@ -70,7 +70,10 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     def scene_options(p, headless: bool = True):
-        p.add_argument("scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml or .glsl path")
+        p.add_argument("scene", metavar="SCENE",
+                       help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path")
+        p.add_argument("images", nargs="*", metavar="IMAGE",
+                       help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)")
         p.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT (default: the scene's)")
         p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
                        help="set a parameter (vectors: comma-separated)")
@@ -83,6 +86,13 @@ def _parser() -> argparse.ArgumentParser:
                        help="load an image or .npy into a named target")
         p.add_argument("--camera", action="append", default=[], metavar="KEY=VALUE",
                        help="override the camera: position, target, up (x,y,z), fov, near, far")
+        p.add_argument("--alpha", action="store_true",
+                       help="keep the alpha a single-file or imported Shadertoy screen writes (default: opaque)")
+        p.add_argument("--mouse", metavar="X,Y[,CX,CY]",
+                       help="offline iMouse: button held at X,Y (pixels, y up) since a click at CX,CY")
+        p.add_argument("--keys", metavar="KEY[,KEY...]",
+                       help="offline keyboard texture: keys held from the first frame (A, SPACE, LEFT, 32, ...)")
+        p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
         if headless:
             p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
@@ -165,7 +175,8 @@ def _options(args):
 
     return Options(scene=args.scene, size=args.size, sets=args.sets, preset=args.preset,
                    defines=args.defines, include_dirs=args.include_dirs, textures=args.textures,
-                   camera=args.camera)
+                   camera=args.camera, images=args.images, alpha=args.alpha, mouse=args.mouse, keys=args.keys,
+                   media=args.media)
 
 
 def _start_timeout(seconds: float | None) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from ._errors import CompileError
+from ._preprocess import Conditionals, strip_comments
 from ._scene import display_path
 
 __all__ = ["Expanded", "Diagnostic", "expand", "assemble", "diagnostics", "format_diagnostics", "LINE_STRIDE"]
@@ -54,6 +55,8 @@ class Expanded:
     files: list[Path]
     version: int = 430
     lines: dict[Path, list[str]] = field(default_factory=dict)
+    active: str | None = None  # comment-free text of the lines compiled with the known defines
+
 
     @property
     def dependencies(self) -> frozenset[Path]:
@@ -61,8 +64,8 @@ class Expanded:
 
     @property
     def code(self) -> str:
-        """The body without comments, for looking at declarations."""
-        return _COMMENTS.sub(" ", self.body)
+        """The compiled lines without comments, for looking at declarations and `main`."""
+        return self.active if self.active is not None else _COMMENTS.sub(" ", self.body)
 
     def declared(self) -> set[str]:
         return set(_DECLARED.findall(self.code))
@@ -103,12 +106,18 @@ def _read_text(path: Path, shown: str) -> str:
         raise CompileError(f"{shown}: shader is not UTF-8 text") from None
 
 
-def expand(root: Path, search_path: Sequence[Path]) -> Expanded:
-    """Expand #include in `root`; raise CompileError for a missing include or a cycle."""
+def expand(root: Path, search_path: Sequence[Path], defines: Iterable[tuple[str, str]] = ()) -> Expanded:
+    """Expand #include in `root`; raise CompileError for a missing include or a cycle.
+
+    `defines` are the ones the program is compiled with: an #include in a
+    disabled #if block is not resolved, and `code` holds only compiled lines.
+    """
     root = Path(root).resolve()
     files: list[Path] = []
     texts: dict[Path, list[str]] = {}
     out: list[str] = []
+    active: list[str] = []
+    conditionals = Conditionals({"GL_core_profile": "1", **{k: v for k, v in defines}})
     version = 430
     stack: list[Path] = []
 
@@ -121,9 +130,17 @@ def expand(root: Path, search_path: Sequence[Path]) -> Expanded:
         if path == root and not "".join(lines).strip():
             raise CompileError(f"{display_path(path)}: shader file is empty")
         texts[path] = lines
+        clean = strip_comments("\n".join(lines)).split("\n")
         out.append(f"#line {sid * LINE_STRIDE + 1} {sid}")
         for number, line in enumerate(lines, start=1):
-            m = _INCLUDE.match(line)
+            code = clean[number - 1] if number <= len(clean) else ""
+            compiled = conditionals.line(code)
+            if compiled:
+                active.append(code)
+            m = _INCLUDE.match(code)
+            if m and not conditionals.active:
+                out.append("")  # in a disabled #if block: not resolved
+                continue
             if m:
                 target = _resolve_include(m.group(1), path, search_path, number)
                 if target in stack:
@@ -138,13 +155,16 @@ def expand(root: Path, search_path: Sequence[Path]) -> Expanded:
             if v or _PRAGMA_ONCE.match(line):
                 if v:
                     version = max(version, int(v.group(1)))
+                    conditionals.defines["__VERSION__"] = str(version)
                 out.append("")
                 continue
             out.append(line)
         stack.pop()
 
+    conditionals.defines["__VERSION__"] = str(version)
     visit(root)
-    return Expanded(root=root, body="\n".join(out) + "\n", files=files, version=version, lines=texts)
+    return Expanded(root=root, body="\n".join(out) + "\n", files=files, version=version, lines=texts,
+                    active="\n".join(active) + "\n")
 
 
 def _resolve_include(name: str, including: Path, search_path: Sequence[Path], line: int) -> Path:

@@ -56,6 +56,7 @@ class LiveApp:
         self.fixed = fixed_fps is not None
         self.frame = 0
         self.mouse = [0.0, 0.0, 0.0, 0.0]
+        self.keys_down: set[int] = set()  # JavaScript key codes, for Shadertoy's keyboard texture
         self.pressed = False
         self.clicked = False
         self.camera_offset = (0.0, 0.0, 1.0)
@@ -84,6 +85,11 @@ class LiveApp:
 
     def _on_key(self, win, key, scancode, action, mods):
         glfw = self.glfw
+        from ._keyboard import glfw_to_js
+
+        code = glfw_to_js(key)
+        if code is not None:
+            (self.keys_down.add if action in (glfw.PRESS, glfw.REPEAT) else self.keys_down.discard)(code)
         if action not in (glfw.PRESS, glfw.REPEAT):
             return
         timer = self.timer
@@ -167,7 +173,7 @@ class LiveApp:
             secs = today.hour * 3600 + today.minute * 60 + today.second + today.microsecond / 1e6
             renderer.render(FrameInputs(time=t, time_delta=dt if dt > 0 else 1 / 60, frame=self.frame,
                                         mouse=tuple(mouse), date=(today.year, today.month - 1, today.day, secs),
-                                        camera=self._camera(t)))
+                                        camera=self._camera(t), keys=tuple(sorted(self.keys_down))))
             self.frame += 1
         self.ctx.screen.use()
         w, h = self.window.framebuffer_size

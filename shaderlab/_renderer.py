@@ -10,13 +10,14 @@ changed (and a `once` bake is not re-run for an unchanged program and target).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 
 from ._camera import CameraState, camera_at
+from ._channels import channel_slots
 from ._errors import CompileError, RenderError, SceneError, ShaderlabError
 from ._glsl import Expanded, assemble, diagnostics, expand, format_diagnostics
 from ._mesh import mesh_for
@@ -49,9 +50,13 @@ class FrameInputs:
     time: float = 0.0
     time_delta: float = 1.0 / 60.0
     frame: int = 0
-    mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    mouse: tuple[float, float, float, float] | None = None  # None: the scene's offline mouse (--mouse)
     date: tuple[float, float, float, float] = (2026.0, 0.0, 1.0, 0.0)
     camera: CameraState | None = None
+    keys: tuple[int, ...] | None = None  # key codes down; None: the scene's offline keys (--keys)
+
+
+_SAMPLERS = {"2d": "sampler2D", "3d": "sampler3D", "cube": "samplerCube", "keyboard": "sampler2D"}
 
 
 class _TargetGL:
@@ -61,8 +66,10 @@ class _TargetGL:
         self.target, self.size = target, size
         comps, dtype, _, _ = FORMATS[target.format]
         count = 2 if target.ping_pong else 1
-        make = ctx.texture3d if target.kind == "3d" else ctx.texture
-        raw = data.tobytes() if data is not None else None
+        make = {"3d": ctx.texture3d, "cube": ctx.texture_cube}.get(target.kind, ctx.texture)
+        raw = data.tobytes() if data is not None and target.kind != "cube" else None
+        if target.kind == "cube" and data is not None:
+            raw = b"".join(face.tobytes() for face in data)
         try:
             self.textures = [make(size, comps, raw, dtype=dtype) for _ in range(count)]
         except Exception as err:  # moderngl raises its own Error for out-of-memory/oversize
@@ -70,9 +77,14 @@ class _TargetGL:
                               f"{list(size)} ({target.format}): {err}") from None
         import moderngl
 
-        filt = moderngl.LINEAR if target.filter == "linear" else moderngl.NEAREST
+        filt = moderngl.NEAREST if target.filter == "nearest" else moderngl.LINEAR
+        self.mipmaps = target.filter == "mipmap"
         for t in self.textures:
-            t.filter = (filt, filt)
+            t.filter = (moderngl.LINEAR_MIPMAP_LINEAR if self.mipmaps else filt, filt)
+            if self.mipmaps:
+                t.build_mipmaps()
+            if target.kind == "cube":
+                continue  # cube maps are sampled seamlessly, without wrap modes
             repeat = target.wrap == "repeat"
             t.repeat_x = t.repeat_y = repeat
             if target.kind == "3d":
@@ -81,8 +93,13 @@ class _TargetGL:
         self.depth = None
         self.depth_framebuffers: list = []
         self.depth_only = None
+        self.face_texture = None
         if target.kind == "2d":
             self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
+        elif target.kind == "cube":
+            # a cube buffer pass draws its six faces stacked into one image, then copies them in
+            self.face_texture = ctx.texture((size[0], 6 * size[0]), comps, dtype=dtype)
+            self.framebuffers = [ctx.framebuffer(color_attachments=[self.face_texture])] * count
         self.front_index = 0
         self.read_buffer: bytearray | None = None
 
@@ -107,9 +124,24 @@ class _TargetGL:
         if self.target.ping_pong:
             self.front_index = 1 - self.front_index
 
+    def after_write(self) -> None:
+        """Finish a write into the back texture: copy a cube buffer's faces in, rebuild mipmaps."""
+        back = self.textures[self.back_index]
+        if self.target.kind == "cube":
+            comps, dtype, _, _ = FORMATS[self.target.format]
+            data = self.framebuffers[0].read(components=comps, dtype=dtype)
+            face_bytes = len(data) // 6
+            for face in range(6):
+                back.write(face, data[face * face_bytes:(face + 1) * face_bytes])
+        if self.mipmaps:
+            back.build_mipmaps()
+
     def release(self):
-        for fb in self.framebuffers + self.depth_framebuffers + ([self.depth_only] if self.depth_only else []):
+        for fb in dict.fromkeys(self.framebuffers + self.depth_framebuffers
+                                + ([self.depth_only] if self.depth_only else [])):
             fb.release()
+        if self.face_texture is not None:
+            self.face_texture.release()
         for t in self.textures:
             t.release()
         if self.depth is not None:
@@ -165,6 +197,9 @@ class Renderer:
         self._meshes: dict[Any, tuple] = {}
         self._once_done: set[tuple] = set()
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
+        from ._keyboard import KeyboardState
+
+        self.keyboard = KeyboardState()
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
         self._build()
@@ -176,7 +211,7 @@ class Renderer:
         wanted: dict[str, tuple] = {"screen": (Target("screen"), self.size)}
         for name, t in scene.targets.items():
             size = t.resolved_size(self.size)
-            if t.file is not None and t.size is None:
+            if (t.file is not None or t.files is not None) and t.size is None:
                 size = None  # taken from the file
             wanted[name] = (t, size)
         new_targets: dict[str, _TargetGL] = {}
@@ -233,6 +268,16 @@ class Renderer:
         return {id(p): p for p in progs}
 
     def _make_target(self, t: Target, size) -> _TargetGL:
+        if t.kind == "keyboard":
+            t = replace(t, format="r8", filter="nearest", wrap="clamp")
+            size = (256, 3)
+        if t.kind == "cube":
+            from ._cubemap import load_cube_faces
+
+            data = load_cube_faces(t) if t.file is not None or t.files is not None else None
+            size = (data[0].shape[1], data[0].shape[0]) if data is not None else tuple(size)
+            self._check_size(t, size)
+            return _TargetGL(self.ctx, t, size, data)
         data = load_texture(t.file, t) if t.file is not None else None
         if data is not None:
             size = tuple(reversed(data.shape[:-1]))
@@ -251,6 +296,9 @@ class Renderer:
                              f"{nbytes / 2**30:.1f} GiB, more than half of this machine's memory "
                              f"({2 * budget / 2**30:.1f} GiB)")
 
+    def _sampler(self, name: str) -> str:
+        return _SAMPLERS[self._target_kind(name)]
+
     def _target_kind(self, name: str) -> str:
         return "2d" if name == "screen" else self.scene.targets[name].kind
 
@@ -264,14 +312,16 @@ class Renderer:
             ("uProjection", "uniform mat4 uProjection;"), ("uInvViewProjection", "uniform mat4 uInvViewProjection;"),
             ("uCameraFov", "uniform float uCameraFov;"),
             ("iChannelTime", "uniform float iChannelTime[4];"), ("iSampleRate", "uniform float iSampleRate;"),
+            ("iGlobalTime", "uniform float iGlobalTime;"),
         ]
-        for i in range(4):
-            kind = self._target_kind(p.reads[i][1]) if i < len(p.reads) else "2d"
-            d.append((f"iChannel{i}", f"uniform sampler{kind.upper()} iChannel{i};"))
+        for i, target in enumerate(channel_slots(p)):
+            sampler = self._sampler(target) if target is not None else "sampler2D"
+            d.append((f"iChannel{i}", f"uniform {sampler} iChannel{i};"))
         for name, param in self.scene.params.items():
             d.append((name, f"uniform {param.glsl_type} {name};"))
         for uniform, target in p.reads:
-            d.append((uniform, f"uniform sampler{self._target_kind(target).upper()} {uniform};"))
+            if not re.fullmatch(r"iChannel[0-3]", uniform):
+                d.append((uniform, f"uniform {self._sampler(target)} {uniform};"))
         if stage == "compute":
             for unit, w in enumerate(p.writes):
                 t = self.scene.targets[w]
@@ -292,10 +342,11 @@ class Renderer:
         return (p.kind, p.sources, self.defines + p.defines, decls)
 
     def _stage_text(self, p: Pass, stage: str, path: Path) -> tuple[str, Expanded]:
-        expanded = expand(path, search_path(self.include_dirs))
+        defines = self.defines + p.defines
+        known = (("SHADERLAB", "1"), (f"SHADERLAB_{stage.upper()}", "1")) + defines
+        expanded = expand(path, search_path(self.include_dirs), known)
         decls = self._declarations(p, stage)
         epilog = ""
-        defines = self.defines + p.defines
         if _LEGACY_TEXTURE.search(expanded.code):
             defines += (("texture2D", "texture"), ("textureCube", "texture"))
         if stage == "fragment":
@@ -304,7 +355,14 @@ class Renderer:
                 expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
             if not _GLOBAL_OUT.search(expanded.code):
                 decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
-            if not expanded.has_main:
+            if p.writes[0] != "screen" and self._target_kind(p.writes[0]) == "cube":
+                if expanded.has_main or not re.search(r"\bvoid\s+mainCubemap\s*\(", expanded.code):
+                    raise CompileError(f"{display_path(path)}: a pass that writes a cube target defines "
+                                       f"mainCubemap(out vec4, in vec2, in vec3, in vec3) and no main()")
+                from ._cubemap import CUBE_EPILOG
+
+                epilog = CUBE_EPILOG
+            elif not expanded.has_main:
                 if not expanded.has_main_image:
                     raise CompileError(f"{display_path(path)}: defines neither main() nor "
                                        f"mainImage(out vec4, in vec2)")
@@ -475,14 +533,21 @@ class Renderer:
         if cam is None and self.scene.camera is not None:
             cam = camera_at(self.scene.camera, inputs.time)
         aspect = self.size[0] / self.size[1]
+        mouse = inputs.mouse
+        if mouse is None:
+            mouse = _offline_mouse(self.scene.mouse, inputs.frame)
+        keyboard = self.keyboard.update(self.scene.keys if inputs.keys is None else inputs.keys)
+        for tgl in self._targets.values():
+            if tgl.target.kind == "keyboard":
+                tgl.front.write(keyboard.tobytes())
         common: dict[str, Any] = {
             "iTime": inputs.time, "iTimeDelta": inputs.time_delta, "iFrame": inputs.frame,
             "iFrameRate": 1.0 / inputs.time_delta if inputs.time_delta > 0 else 0.0,
-            "iMouse": inputs.mouse, "iDate": inputs.date, "iSampleRate": 44100.0,
-            "iChannelTime": np.full(4, inputs.time, "f4"),
+            "iMouse": mouse, "iDate": inputs.date, "iSampleRate": 44100.0,
+            "iChannelTime": np.full(4, inputs.time, "f4"), "iGlobalTime": inputs.time,
             # glslViewer's names, so its shaders run too (they declare these themselves)
             "u_time": inputs.time, "u_delta": inputs.time_delta, "u_frame": inputs.frame, "u_date": inputs.date,
-            "u_mouse": (inputs.mouse[0], inputs.mouse[1]),
+            "u_mouse": (mouse[0], mouse[1]),
         }
         if cam is not None:
             if self._camera_cache[0] != (cam, aspect):
@@ -527,21 +592,27 @@ class Renderer:
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
         values["u_resolution"] = values["iResolution"][:2]
         unit = 0
-        for i, (uniform, target) in enumerate(p.reads):
-            self._targets[target].front.use(location=unit)
-            if i < 4:
-                values[f"iChannel{i}"] = unit
-            values[uniform] = unit
-            unit += 1
-        for i in range(len(p.reads), 4):
-            if f"iChannel{i}" in used:
+        units: dict[str, int] = {}
+        for uniform, target in p.reads:
+            if target not in units:
+                self._targets[target].front.use(location=unit)
+                units[target] = unit
+                unit += 1
+            values[uniform] = units[target]
+            values[f"{uniform}Resolution"] = tuple(float(n) for n in self._targets[target].size[:2])  # glslViewer
+        slots = channel_slots(p)
+        for i, target in enumerate(slots):
+            if target is not None:
+                values[f"iChannel{i}"] = units[target]
+            elif f"iChannel{i}" in used:
                 self._black.use(location=unit)
                 values[f"iChannel{i}"] = unit
                 unit += 1
         if "iChannelResolution" in used:
             resolutions = np.zeros((4, 3), "f4")
-            for i, (_, target) in enumerate(p.reads[:4]):
-                resolutions[i] = (self._targets[target].size + (1,))[:3]
+            for i, target in enumerate(slots):
+                if target is not None:
+                    resolutions[i] = (self._targets[target].size + (1,))[:3]
             values["iChannelResolution"] = resolutions
         if p.kind == "mesh":
             values["uModel"] = _IDENTITY
@@ -561,6 +632,13 @@ class Renderer:
         tgl = first
         back = tgl.back_index
         fb = tgl.with_depth(ctx)[back] if p.kind == "mesh" else tgl.framebuffers[back]
+        if p.writes[0] == "screen":
+            # Shadertoy and glslViewer show the screen opaque whatever alpha the shader writes
+            fb.color_mask = (True, True, True, True)
+            if not self.scene.alpha:
+                fb.color_mask = (False, False, False, True)
+                fb.clear(0.0, 0.0, 0.0, 1.0)
+                fb.color_mask = (True, True, True, False)
         fb.use()
         key = (p.writes[0], back)
         clear = p.clear
@@ -586,6 +664,7 @@ class Renderer:
             ctx.enable_only(0)  # fullscreen passes rely on depth test and culling being off
         else:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
+        tgl.after_write()
 
     # ------------------------------------------------------------------ reading
 
@@ -601,6 +680,10 @@ class Renderer:
         tgl = self._targets[name]
         if tgl.target.kind == "3d":
             return self.read_3d(name)
+        if tgl.target.kind in ("cube", "keyboard"):
+            from ._errors import UsageError
+            raise UsageError(f"--target {name}: a {tgl.target.kind} target cannot be written to an image; "
+                             f"show it through a fullscreen pass")
         comps, dtype, _, _ = FORMATS[tgl.target.format]
         raw = self._read_front(tgl)
         w, h = tgl.size
@@ -658,6 +741,17 @@ class Renderer:
             vbo.release(), ibo.release()
         self._black.release()
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
+
+
+def _offline_mouse(mouse, frame: int) -> tuple[float, float, float, float]:
+    """iMouse of an offline render: the button held at (x, y) since a click at (cx, cy) on frame 0.
+
+    Shadertoy's signs: z > 0 while the button is down, w > 0 only on the frame of the click.
+    """
+    if mouse is None:
+        return (0.0, 0.0, 0.0, 0.0)
+    x, y, cx, cy = mouse
+    return (x, y, abs(cx), abs(cy) if frame == 0 else -abs(cy))
 
 
 def _memory_budget() -> int:

@@ -35,6 +35,8 @@ FORMATS = {
     "r32f": (1, "f4", "r32f", 4),
 }
 PASS_KINDS = ("compute", "fullscreen", "mesh")
+TARGET_KINDS = ("2d", "3d", "cube", "keyboard")
+_CHANNEL = re.compile(r"^iChannel[0-3]$")
 PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color")
 MESH_GENERATORS = ("plane",)
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -175,10 +177,14 @@ class Target:
     wrap: str = "repeat"
     ping_pong: bool = False
     file: Path | None = None
+    files: tuple[Path, ...] | None = None  # a cube map's six faces: +x, -x, +y, -y, +z, -z
+    vflip: bool = True                      # image files: top row of the picture at v = 1
 
     def resolved_size(self, output: tuple[int, int]) -> tuple[int, ...]:
+        if self.kind == "keyboard":
+            return (256, 3)
         if self.size is not None:
-            return self.size
+            return self.size if self.kind != "cube" else (self.size[0], self.size[0])
         scale = 1.0 if self.scale is None else self.scale
         return (max(1, round(output[0] * scale)), max(1, round(output[1] * scale)))
 
@@ -236,6 +242,9 @@ class Scene:
     targets: dict[str, Target] = field(default_factory=dict)
     passes: tuple[Pass, ...] = ()
     shadertoy: bool = False
+    alpha: bool = True                      # False: the screen is opaque (Shadertoy, glslViewer)
+    mouse: tuple[float, float, float, float] | None = None  # offline iMouse (x, y, click x, click y)
+    keys: tuple[int, ...] = ()              # offline keyboard: key codes held from the first frame
 
     @property
     def files(self) -> list[Path]:
@@ -246,6 +255,7 @@ class Scene:
             if p.mesh is not None and p.mesh.file is not None:
                 out.append(p.mesh.file)
         out.extend(t.file for t in self.targets.values() if t.file is not None)
+        out.extend(f for t in self.targets.values() for f in (t.files or ()))
         return out
 
     def param_values(self, preset: str | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -262,7 +272,10 @@ class Scene:
         return values
 
     def with_textures(self, textures: dict[str, Path]) -> "Scene":
-        targets = dict(self.targets)
+        from ._channels import add_file_channels
+
+        scene = add_file_channels(self, textures) if self.shadertoy else self
+        targets = dict(scene.targets)
         for name, path in textures.items():
             if name not in targets:
                 names = ", ".join(targets) or "(none)"
@@ -273,7 +286,7 @@ class Scene:
             if not path.is_file():
                 raise UsageError(f"--texture {name}={path}: file not found")
             targets[name] = replace(targets[name], file=path.resolve(), size=None, scale=None)  # the file's size
-        return replace(self, targets=targets)
+        return replace(scene, targets=targets)
 
 
 # --------------------------------------------------------------------------- checking helpers
@@ -369,11 +382,12 @@ def _identifier(name: str, where: str, what: str) -> str:
 
 # --------------------------------------------------------------------------- loading
 
-_TOP_KEYS = ("title", "description", "size", "frames", "fps", "camera", "params", "presets", "targets", "passes")
+_TOP_KEYS = ("title", "description", "size", "frames", "fps", "camera", "params", "presets", "targets", "passes",
+             "alpha", "mouse", "keys")
 _CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far", "keyframes")
 _KEYFRAME_KEYS = ("time", "position", "target")
 _PARAM_KEYS = ("default", "range", "doc", "type")
-_TARGET_KEYS = ("name", "kind", "size", "scale", "format", "filter", "wrap", "ping_pong", "file")
+_TARGET_KEYS = ("name", "kind", "size", "scale", "format", "filter", "wrap", "ping_pong", "file", "files", "vflip")
 _PASS_KEYS = ("name", "kind", "program", "vertex", "fragment", "reads", "writes", "when", "defines",
               "mesh", "clear", "depth", "cull")
 _MESH_KEYS = ("generator", "file", "size", "segments")
@@ -382,7 +396,7 @@ _MESH_KEYS = ("generator", "file", "size", "segments")
 def find_scene(arg: str) -> Path:
     """A scene name from `shaderlab list`, or a path to a .toml or .glsl file."""
     path = Path(arg)
-    if path.suffix in (".toml", ".glsl", ".frag", ".fs") or os.sep in arg or "/" in arg:
+    if path.suffix in (".toml", ".glsl", ".frag", ".fs", ".json") or os.sep in arg or "/" in arg:
         if not path.is_file():
             raise SceneError(f"{arg}: file not found")
         return path
@@ -410,9 +424,13 @@ def _resolve_file(name: str, base: Path, include_dirs: tuple[str, ...], where: s
     raise SceneError(f"{where}: {what} '{name}' not found (looked in {', '.join(display_path(c.parent) for c in candidates)})")
 
 
-def load_scene(path: Path | str, include_dirs: tuple[str, ...] = ()) -> Scene:
-    """Read and validate a scene file (.toml), or wrap a Shadertoy-style .glsl file."""
+def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Scene:
+    """Read and validate a scene file (.toml), a Shadertoy export (.json), or wrap a single .glsl file."""
     path = Path(path)
+    if path.suffix.lower() == ".json":
+        from ._shadertoy import scene_from_json
+
+        return scene_from_json(path, media=media)
     if path.suffix != ".toml":
         return shadertoy_scene(path)
     shown = display_path(path)
@@ -443,6 +461,13 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
     size = top.vector("size", 2, (640, 360), whole=True, positive=True)
     frames = top.number("frames", 1, positive=True, whole=True)
     fps = top.number("fps", 60.0, positive=True)
+    alpha = top.get("alpha", bool, True)
+    mouse = top.vector("mouse", 4, None, lengths=(2, 4))
+    if mouse is not None and len(mouse) == 2:
+        mouse = mouse + mouse
+    from ._keyboard import key_codes
+
+    keys = key_codes(top.get("keys", list, []), f"{shown} keys")
 
     camera = None
     if top.has("camera"):
@@ -476,7 +501,8 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         for i, body in enumerate(raw_passes)
     )
     return Scene(path=path, name=path.stem, title=title, description=description, size=size, frames=frames,
-                 fps=fps, camera=camera, params=params, presets=presets, targets=targets, passes=passes)
+                 fps=fps, camera=camera, params=params, presets=presets, targets=targets, passes=passes,
+                 alpha=alpha, mouse=mouse, keys=keys)
 
 
 def _parse_camera(t: _Table) -> Camera:
@@ -533,24 +559,42 @@ def _parse_param(name: str, t: _Table) -> Param:
 
 def _parse_target(t: _Table, where: str, base: Path, include_dirs: tuple[str, ...]) -> Target:
     name = _identifier(t.get("name", str, required=True), where, "target")
-    kind = t.choice("kind", ("2d", "3d"), "2d")
+    kind = t.choice("kind", TARGET_KINDS, "2d")
     fmt = t.choice("format", tuple(FORMATS), "rgba8")
     dims = 3 if kind == "3d" else 2
-    size = t.vector("size", dims, None, whole=True, positive=True)
+    size = t.vector("size", dims, None, whole=True, positive=True, lengths=(1, 2) if kind == "cube" else None)
+    if kind == "cube" and size is not None and len(size) == 2 and size[0] != size[1]:
+        raise SceneError(f"{where}: a cube target's faces are square; found size {list(size)}")
     scale = t.number("scale", 1.0, positive=True) if t.has("scale") else None
     if size is not None and scale is not None:
         raise SceneError(f"{where}: give either 'size' or 'scale', not both")
     file = None
     if t.has("file"):
         file = _resolve_file(t.get("file", str), base, include_dirs, where, "texture file", search=False)
+    files = None
+    if t.has("files"):
+        names = t.get("files", list)
+        if kind != "cube" or len(names) != 6 or not all(isinstance(n, str) for n in names):
+            raise SceneError(f"{where}: 'files' takes six image files (+x, -x, +y, -y, +z, -z) "
+                             f"of a kind = \"cube\" target")
+        files = tuple(_resolve_file(n, base, include_dirs, where, "cube face file", search=False) for n in names)
+        if file is not None:
+            raise SceneError(f"{where}: give either 'file' (a cross layout) or 'files' (six faces), not both")
+    if kind == "keyboard" and (size is not None or file is not None or scale is not None):
+        raise SceneError(f"{where}: a keyboard target is always 256x3 and takes no size, scale or file")
+    if kind == "cube" and scale is not None:
+        raise SceneError(f"{where}: a cube target takes 'size' = [n] (or 'file'/'files'), not 'scale'")
+    if kind == "cube" and size is None and file is None and files is None:
+        raise SceneError(f"{where}: a cube target needs 'size' = [n] (a buffer), 'file' (a cross) or 'files'")
     if kind == "3d" and size is None and file is None:
         raise SceneError(f"{where}: a 3d target needs 'size' = [x, y, z] (or a 'file')")
     if kind == "3d" and scale is not None:
         raise SceneError(f"{where}: 'scale' is for 2d targets; give a 3d target a 'size'")
     return Target(name=name, kind=kind, size=size, scale=scale, format=fmt,
-                  filter=t.choice("filter", ("linear", "nearest"), "linear"),
+                  filter=t.choice("filter", ("linear", "nearest", "mipmap"), "linear"),
                   wrap=t.choice("wrap", ("repeat", "clamp"), "repeat"),
-                  ping_pong=t.get("ping_pong", bool, False), file=file)
+                  ping_pong=t.get("ping_pong", bool, False), file=file, files=files,
+                  vflip=t.get("vflip", bool, True))
 
 
 def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
@@ -593,7 +637,8 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
         for uniform, tname in raw_reads.items():
             if not isinstance(tname, str):
                 raise SceneError(f"{where}: reads.{uniform} expected a target name, found {tname!r}")
-            reads.append((_identifier(uniform, where, "read uniform"), target_ref(tname, "reads")))
+            name = uniform if _CHANNEL.match(uniform) else _identifier(uniform, where, "read uniform")
+            reads.append((name, target_ref(tname, "reads")))
     else:
         for tname in raw_reads:
             if not isinstance(tname, str):
@@ -614,19 +659,26 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
     if kind == "compute":
         if "screen" in writes:
             raise SceneError(f"{where}: a compute pass writes images; 'screen' is not one (write a target)")
+        if any(targets[w].kind not in ("2d", "3d") for w in writes):
+            raise SceneError(f"{where}: a compute pass writes 2d or 3d images, not cube or keyboard targets")
         if len({targets[w].kind for w in writes}) > 1:
             raise SceneError(f"{where}: a compute pass's writes must all be 2d or all 3d")
     else:
         if len(writes) != 1:
             raise SceneError(f"{where}: a {kind} pass writes one target, found {list(writes)}")
-        if writes[0] != "screen" and targets[writes[0]].kind != "2d":
-            raise SceneError(f"{where}: a {kind} pass can only write a 2d target; '{writes[0]}' is 3d")
+        wkind = "2d" if writes[0] == "screen" else targets[writes[0]].kind
+        if wkind != "2d" and not (wkind == "cube" and kind == "fullscreen"):
+            raise SceneError(f"{where}: a {kind} pass can only write a 2d target"
+                             f"{' (or a fullscreen pass a cube)' if kind == 'fullscreen' else ''}; "
+                             f"'{writes[0]}' is {wkind}")
     for _, r in reads:
         if r in writes and not targets[r].ping_pong:
             raise SceneError(f"{where}: reads and writes target '{r}'; set ping_pong = true on it to read "
                              f"the previous frame while writing the next")
     for w in writes:
-        if w != "screen" and targets[w].file is not None:
+        if w != "screen" and targets[w].kind == "keyboard":
+            raise SceneError(f"{where}: target '{w}' is the keyboard and cannot be written")
+        if w != "screen" and (targets[w].file is not None or targets[w].files is not None):
             raise SceneError(f"{where}: target '{w}' is loaded from a file and cannot be written")
 
     defines = []
@@ -670,5 +722,12 @@ def shadertoy_scene(path: Path) -> Scene:
     if not path.is_file():
         raise SceneError(f"{shown}: file not found")
     resolved = path.resolve()
-    return Scene(path=resolved, name=path.stem, title=path.stem, description=f"single-file shader {shown}",
-                 passes=(Pass(index=0, name="", kind="fullscreen", program=resolved),), shadertoy=True)
+    scene = Scene(path=resolved, name=path.stem, title=path.stem, description=f"single-file shader {shown}",
+                  passes=(Pass(index=0, name="", kind="fullscreen", program=resolved),), shadertoy=True, alpha=False)
+    from ._channels import glslviewer_buffers
+
+    try:
+        text = path.read_text("utf-8")
+    except (OSError, UnicodeDecodeError):
+        return scene  # the compile step reports it
+    return glslviewer_buffers(scene, text)

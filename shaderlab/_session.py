@@ -32,6 +32,11 @@ class Options:
     include_dirs: list[str] = field(default_factory=list)
     textures: list[str] = field(default_factory=list)
     camera: list[str] = field(default_factory=list)
+    images: list[str] = field(default_factory=list)   # positional images: u_tex0.., iChannel0..3
+    alpha: bool = False                               # keep the alpha a Shadertoy/glslViewer screen writes
+    mouse: str | None = None                          # offline iMouse: X,Y[,CX,CY]
+    keys: str | None = None                           # offline keyboard: KEY[,KEY...]
+    media: str | None = None                          # folder of a Shadertoy import's textures
 
 
 def _split(item: str, flag: str, form: str) -> tuple[str, str]:
@@ -67,13 +72,19 @@ def _camera_override(camera: Camera | None, items: list[str]) -> Camera | None:
 
 def load(options: Options) -> tuple[Scene, dict[str, Any]]:
     """Find and validate the scene, apply --texture and --camera, resolve --preset and --set."""
-    scene = load_scene(find_scene(options.scene), tuple(options.include_dirs))
-    textures = {}
+    scene = load_scene(find_scene(options.scene), tuple(options.include_dirs), media=options.media)
+    from ._channels import image_textures
+
+    textures = image_textures(options.images) if scene.shadertoy else {}
+    if options.images and not scene.shadertoy:
+        raise UsageError(f"{options.images[0]}: image arguments are for single .glsl files; "
+                         f"give a scene's textures with --texture NAME=FILE")
     for item in options.textures:
         name, value = _split(item, "--texture", "NAME=FILE")
         textures[name] = Path(value)
     if textures:
         scene = scene.with_textures(textures)
+    scene = _input_overrides(scene, options)
     if options.camera:
         scene = replace(scene, camera=_camera_override(scene.camera, options.camera))
     overrides = {}
@@ -85,6 +96,30 @@ def load(options: Options) -> tuple[Scene, dict[str, Any]]:
                              f"{closest(name, scene.params)}; it declares: {declared}")
         overrides[name] = scene.params[name].parse(value, f"--set {item}")
     return scene, scene.param_values(options.preset, overrides)
+
+
+def _input_overrides(scene: Scene, options: Options) -> Scene:
+    """--alpha, --mouse and --keys onto the scene."""
+    from ._errors import SceneError
+    from ._keyboard import key_codes
+
+    if options.alpha:
+        scene = replace(scene, alpha=True)
+    if options.mouse is not None:
+        try:
+            mouse = tuple(float(v) for v in options.mouse.split(","))
+        except ValueError:
+            mouse = ()
+        if len(mouse) not in (2, 4) or not all(v == v and abs(v) != float("inf") for v in mouse):
+            raise UsageError(f"--mouse {options.mouse}: expected X,Y or X,Y,CLICKX,CLICKY in pixels")
+        scene = replace(scene, mouse=mouse if len(mouse) == 4 else mouse + mouse)
+    if options.keys is not None:
+        try:
+            keys = key_codes([k for k in options.keys.split(",") if k.strip()], f"--keys {options.keys}")
+        except SceneError as err:
+            raise UsageError(str(err)) from None
+        scene = replace(scene, keys=keys)
+    return scene
 
 
 class Session:

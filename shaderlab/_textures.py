@@ -39,7 +39,7 @@ def load_texture(path: Path, target: Target) -> np.ndarray:
             raise SceneError(f"{where}: expected an array of shape {want} with c <= 4, found shape {data.shape}")
         if not np.all(np.isfinite(data)):
             raise SceneError(f"{where}: array contains NaN or infinite values")
-        if dims == 2:
+        if dims == 2 and target.vflip:
             data = data[::-1]
     else:
         from PIL import Image, UnidentifiedImageError
@@ -55,7 +55,8 @@ def load_texture(path: Path, target: Target) -> np.ndarray:
             raise SceneError(f"{where}: a 3d target cannot load a 2D image; give a .npy of shape (nz, ny, nx)")
         if data.ndim == 2:
             data = data[..., None]
-        data = data[::-1]
+        if target.vflip:
+            data = data[::-1]
         if target.format not in ("rgba8", "r8"):
             data = data.astype("f4") / 255.0
     size = tuple(reversed(data.shape[:-1]))
