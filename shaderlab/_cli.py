@@ -148,6 +148,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="render cells in N processes")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
 
+    p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --key) into a scene folder")
+    p.add_argument("source", metavar="FILE.json|ID")
+    p.add_argument("-o", "--output", metavar="DIR", help="the folder to write (default: named after the shader)")
+    p.add_argument("--media", metavar="DIR", help="folder with the textures and cube maps the shader needs")
+    p.add_argument("--key", help="your Shadertoy API key, to fetch a shader by id")
+
+    p = sub.add_parser("export", help="write a scene as a Shadertoy JSON export, saying what does not fit")
+    p.add_argument("scene", metavar="SCENE")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.json")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+
     p = sub.add_parser("gallery", help="render every scene and preset to PNG with a Markdown and HTML index")
     p.add_argument("scenes", metavar="SCENE", nargs="*", help="only these scenes (default: all of `shaderlab list`)")
     p.add_argument("-o", "--output", default="gallery", metavar="DIR", help="the folder to write (default: gallery)")
@@ -400,8 +411,46 @@ def cmd_gallery(args) -> int:
     return 1 if failed else 0
 
 
+def cmd_import(args) -> int:
+    from ._shadertoy import fetch_shader, import_json, read_export, safe_name
+
+    source = Path(args.source)
+    if source.suffix.lower() == ".json" or source.is_file():
+        if not source.is_file():
+            raise UsageError(f"import {args.source}: file not found")
+        shader = read_export(source)
+    elif args.key:
+        shader = fetch_shader(args.source, args.key)
+    else:
+        raise UsageError(f"import {args.source}: not a file; to fetch a shader by id give --key YOUR_API_KEY")
+    info = shader.get("info", {}) if isinstance(shader.get("info"), dict) else {}
+    out = Path(args.output) if args.output else Path(safe_name(info.get("name", ""), source.stem or "shadertoy"))
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out}: exists and is not a folder")
+    result = import_json(shader, out, args.media)
+    print(result.report())
+    return 0
+
+
+def cmd_export(args) -> int:
+    from ._scene import find_scene, load_scene
+    from ._shadertoy import export_scene
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".json":
+        raise UsageError(f"-o {args.output}: a Shadertoy export is a .json file")
+    scene = load_scene(find_scene(args.scene), tuple(args.include_dirs))
+    problems = export_scene(scene, out, tuple(args.include_dirs))
+    for line in problems:
+        print(f"does not fit Shadertoy: {line}", file=sys.stderr)
+    print(f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""),
+          file=sys.stderr)
+    return 0
+
+
 COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "bench": cmd_bench, "list": cmd_list,
-            "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery}
+            "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery,
+            "import": cmd_import, "export": cmd_export}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -86,6 +86,7 @@ class Diagnostic:
     severity: str
     message: str
     source_line: str = ""
+    candidates: list = field(default_factory=list, compare=False)
 
     def format(self) -> str:
         where = f"{display_path(self.path)}:{self.line}" if self.path else f"<generated>:{self.line}"
@@ -221,7 +222,41 @@ def diagnostics(log: str, expanded: Expanded) -> list[Diagnostic]:
         if key not in seen:
             seen.add(key)
             out.append(d)
-    return out
+    return _fold_candidates(out)
+
+
+_CANDIDATE = re.compile(r"^\s*\w+\s+\w+\s*\(.*\)\s*$")
+_NO_MATCH = re.compile(r"no matching function for call to `(\w+)\(([^)]*)\)'")
+
+
+def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
+    """A driver's list of overload candidates (one message each on Mesa) folded into one line with a hint."""
+    out: list[Diagnostic] = []
+    for d in diags:
+        head = out[-1] if out else None
+        if (head is not None and head.message.endswith("candidates are:") and d.path == head.path
+                and d.line == head.line and _CANDIDATE.match(d.message)):
+            head.candidates.append(d.message.strip())
+            continue
+        out.append(Diagnostic(d.path, d.line, d.severity, d.message, d.source_line))
+    folded = []
+    for d in out:
+        if d.candidates:
+            message = d.message.removesuffix("candidates are:").rstrip("; ")
+            message += f" ({len(d.candidates)} candidates)"
+            m = _NO_MATCH.search(d.message)
+            if m:
+                args = [a.strip() for a in m.group(2).split(",")]
+                if m.group(1).startswith("texture") and args and args[0] == "sampler2D" and "vec3" in args[1:2]:
+                    message += ("; hint: a vec3 lookup needs a cube map: bind a cube target to this channel "
+                                "(kind = \"cube\", or a Cubemap pass); a 2D channel takes vec2")
+                elif m.group(1).startswith("texture") and args and args[0] == "samplerCube" and "vec2" in args[1:2]:
+                    message += "; hint: this channel is a cube map and takes a vec3 direction"
+                else:
+                    message += "; hint: check the argument types"
+            d = Diagnostic(d.path, d.line, d.severity, message, d.source_line)
+        folded.append(d)
+    return folded
 
 
 def format_diagnostics(diags: list[Diagnostic]) -> str:

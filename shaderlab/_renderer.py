@@ -29,9 +29,11 @@ __all__ = ["Renderer", "FrameInputs", "FULLSCREEN_VERTEX"]
 
 FULLSCREEN_VERTEX = """#version 430 core
 out vec2 vUV;
+out vec2 v_texcoord;  // glslViewer's name
 void main() {
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
     vUV = p;
+    v_texcoord = p;
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 """
@@ -39,6 +41,7 @@ MAGENTA = (1.0, 0.0, 1.0, 1.0)
 _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
 _GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
+_VARYING = re.compile(r"\bvarying\b")
 _LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)\s*\(")
 _STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
 
@@ -350,6 +353,8 @@ class Renderer:
         if _LEGACY_TEXTURE.search(expanded.code):
             defines += (("texture2D", "texture"), ("textureCube", "texture"))
         if stage == "fragment":
+            if _VARYING.search(expanded.code):
+                defines += (("varying", "in"),)  # glslViewer / GLSL ES 1.0 fragment inputs
             if _GL_FRAGCOLOR.search(expanded.code):
                 # glslViewer / Book of Shaders files write gl_FragColor, which core GLSL removed
                 expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
