@@ -373,6 +373,10 @@ def cmd_check(args) -> int:
     from ._session import load
 
     scene, params = load(_options(args))
+    from ._shadertoy import unsupported_features
+
+    for line in unsupported_features(scene):
+        print(f"unsupported: {line}", file=sys.stderr)
     renderer = Renderer(headless_context(), scene, args.size, include_dirs=args.include_dirs,
                         defines=args.defines, params=params, strict=False)
     if renderer.errors:
