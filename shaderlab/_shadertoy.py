@@ -219,9 +219,11 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                 settings["wrap"] = "clamp"
             where = f"{pname} iChannel{channel}"
             name = None
-            if itype in ("buffer",) or (itype == "cubemap" and _buffer_of(inp, outputs) == "Cubemap A"
-                                        and "Cubemap A" in target_of):
-                source = _buffer_of(inp, outputs)
+            source = _buffer_of(inp, outputs)
+            if source == "Cubemap A" and source not in target_of:  # a cube pass under another name
+                source = next((str(q.get("name", "")) for q in runnable
+                               if str(q.get("type")).lower() == "cubemap"), source)
+            if itype == "buffer" or (itype == "cubemap" and source in target_of):
                 if source not in target_of:
                     result.notes.append(f"{where}: reads a buffer the export does not contain ({source or inp.get('id')})")
                     continue

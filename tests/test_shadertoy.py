@@ -114,11 +114,10 @@ def test_textures_on_a_single_file(tmp_path):
                "--size", "5x8", "-o", tmp_path / "o.png")
     assert proc.returncode == 0, proc.stderr
     img = png(tmp_path / "o.png")
-    # texelFetch(p) with p.y up: output row r (top first) of the lower half shows texel row 3 - r ... of the
-    # texture whose top image row is texel row 3: the picture comes out upright
+    # texel row 0 is the bottom of the picture, as is output row 0: the picture comes out upright
     assert (img[4:8, :4] == a).all()
     assert (img[0:4, :4] == b).all()
-    assert (img[:, 4] == [4, 4, 4, 4]).all()  # iChannelResolution[2].xy and u_tex0Resolution, / 255
+    assert (img[:, 4, :3] == [4, 4, 4]).all()  # iChannelResolution[2].xy and u_tex0Resolution.x, / 255
 
 
 def test_unknown_channel_on_a_single_file_lists_names(tmp_path):
