@@ -372,6 +372,7 @@ class Renderer:
                     raise CompileError(f"{display_path(path)}: defines neither main() nor "
                                        f"mainImage(out vec4, in vec2)")
                 epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+                defines += _shadertoy_defines(expanded.body)
         elif not expanded.has_main:
             raise CompileError(f"{display_path(path)}: a {stage} shader needs a main() function")
         return assemble(expanded, stage, defines, decls, epilog), expanded
@@ -746,6 +747,21 @@ class Renderer:
             vbo.release(), ibo.release()
         self._black.release()
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
+
+
+def _shadertoy_defines(code: str) -> tuple[tuple[str, str], ...]:
+    """What Shadertoy's GLSL ES 3.00 prelude gives a mainImage file that desktop GLSL 4.30 does not.
+
+    HW_PERFORMANCE as on Shadertoy; words that are keywords in GLSL 4.30 but plain names in
+    GLSL ES 3.00 (a variable called `buffer`) renamed by the preprocessor.
+    """
+    out = []
+    if not re.search(r"#\s*define\s+HW_PERFORMANCE\b", code):
+        out.append(("HW_PERFORMANCE", "1"))
+    for word in ("buffer", "shared", "precise"):
+        if re.search(rf"\b{word}\b", code):
+            out.append((word, f"shaderlab_{word}"))
+    return tuple(out)
 
 
 def _offline_mouse(mouse, frame: int) -> tuple[float, float, float, float]:

@@ -272,7 +272,6 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
             pass_lines.append("reads = { " + ", ".join(f"{k} = {_toml(v)}" for k, v in sorted(reads.items())) + " }")
         if kind != "image":
             pass_lines += [f"writes = {_toml(target_of[pname])}", "clear = false"]
-        pass_lines.append("defines = { HW_PERFORMANCE = 1 }")
         toml_passes.append("\n".join(pass_lines))
     for p in runnable:
         kind = str(p.get("type")).lower()
