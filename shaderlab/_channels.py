@@ -82,3 +82,34 @@ def glslviewer_buffers(scene: Scene, text: str) -> Scene:
                                reads=reads, writes=(write,), defines=((f"{kind}_{n}", "1"),), clear=False))
     main = replace(scene.passes[0], index=len(passes), reads=reads + scene.passes[0].reads)
     return replace(scene, targets=targets, passes=tuple(passes) + (main,))
+
+
+def add_cube_channels(scene: Scene, cubes: dict[str, list[Path]]) -> Scene:
+    """`--cubemap NAME=CROSS` or `NAME=PX,NX,PY,NY,PZ,NZ`: a cube target's files, or a new cube channel."""
+    from ._errors import UsageError, closest
+
+    targets = dict(scene.targets)
+    passes = scene.passes
+    for name, files in cubes.items():
+        for f in files:
+            if not f.is_file():
+                raise UsageError(f"--cubemap {name}=...: file {f} not found")
+        if len(files) not in (1, 6):
+            raise UsageError(f"--cubemap {name}=...: give one cross-layout image or six faces "
+                             f"(+x,-x,+y,-y,+z,-z), found {len(files)} files")
+        spec = dict(file=files[0].resolve(), files=None) if len(files) == 1 else \
+            dict(file=None, files=tuple(f.resolve() for f in files))
+        if name in targets:
+            if targets[name].kind != "cube":
+                raise UsageError(f"--cubemap {name}=...: target '{name}' is {targets[name].kind}, not a cube")
+            targets[name] = replace(targets[name], size=None, **spec)
+        elif scene.shadertoy and _CHANNEL.match(name):
+            targets[name] = Target(name=name, kind="cube", **spec)
+            passes = tuple(replace(p, reads=p.reads + ((name, name),)) if p.writes == ("screen",) else p
+                           for p in passes)
+        else:
+            cubes_there = [t for t, v in targets.items() if v.kind == "cube"]
+            raise UsageError(f"--cubemap {name}=...: scene '{scene.name}' has no cube target '{name}'"
+                             f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
+                             + ("; a single file takes iChannel0..3" if scene.shadertoy else ""))
+    return replace(scene, targets=targets, passes=passes)

@@ -84,6 +84,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="add a folder to the #include search path")
         p.add_argument("--texture", dest="textures", action="append", default=[], metavar="NAME=FILE",
                        help="load an image or .npy into a named target")
+        p.add_argument("--cubemap", dest="cubemaps", action="append", default=[], metavar="NAME=FILE[,...]",
+                       help="a cube map from a 4x3/3x4 cross or six faces +x,-x,+y,-y,+z,-z (iChannelN on a single file)")
         p.add_argument("--camera", action="append", default=[], metavar="KEY=VALUE",
                        help="override the camera: position, target, up (x,y,z), fov, near, far")
         p.add_argument("--alpha", action="store_true",
@@ -187,7 +189,7 @@ def _options(args):
     return Options(scene=args.scene, size=args.size, sets=args.sets, preset=args.preset,
                    defines=args.defines, include_dirs=args.include_dirs, textures=args.textures,
                    camera=args.camera, images=args.images, alpha=args.alpha, mouse=args.mouse, keys=args.keys,
-                   media=args.media)
+                   media=args.media, cubemaps=args.cubemaps)
 
 
 def _start_timeout(seconds: float | None) -> None:

@@ -37,6 +37,7 @@ class Options:
     mouse: str | None = None                          # offline iMouse: X,Y[,CX,CY]
     keys: str | None = None                           # offline keyboard: KEY[,KEY...]
     media: str | None = None                          # folder of a Shadertoy import's textures
+    cubemaps: list[str] = field(default_factory=list)  # NAME=CROSS or NAME=PX,NX,PY,NY,PZ,NZ
 
 
 def _split(item: str, flag: str, form: str) -> tuple[str, str]:
@@ -84,6 +85,14 @@ def load(options: Options) -> tuple[Scene, dict[str, Any]]:
         textures[name] = Path(value)
     if textures:
         scene = scene.with_textures(textures)
+    if options.cubemaps:
+        from ._channels import add_cube_channels
+
+        cubes = {}
+        for item in options.cubemaps:
+            name, value = _split(item, "--cubemap", "NAME=CROSS.png or NAME=PX,NX,PY,NY,PZ,NZ")
+            cubes[name] = [Path(v.strip()) for v in value.split(",")]
+        scene = add_cube_channels(scene, cubes)
     scene = _input_overrides(scene, options)
     if options.camera:
         scene = replace(scene, camera=_camera_override(scene.camera, options.camera))

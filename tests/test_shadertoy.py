@@ -175,7 +175,7 @@ def _panorama_dirs(w, h):
     return np.stack(np.broadcast_arrays(np.cos(lat) * np.sin(lon), np.sin(lat), np.cos(lat) * np.cos(lon)), -1)
 
 
-def _cube_scene(tmp_path, faces, cross: bool):
+def _cube_scene(tmp_path, faces, cross: bool, filter: str = "nearest"):
     names = ["px", "nx", "py", "ny", "pz", "nz"]
     if cross:
         n = faces.shape[1]
@@ -194,7 +194,7 @@ alpha = false
 [[targets]]
 name = "sky"
 kind = "cube"
-filter = "nearest"
+filter = "{filter}"
 {source}
 [[passes]]
 kind = "fullscreen"
@@ -213,6 +213,21 @@ def test_cube_map_from_files_matches_gl_face_table(ctx, tmp_path, cross):
     texel_ok = (np.abs(image[..., 1:3] - expected[..., 1:3]).max(-1) == 0).mean()
     # ties at face edges and texel borders may round either way: tolerance 3 % of pixels
     assert face_ok > 0.97 and texel_ok > 0.97, (face_ok, texel_ok)
+
+
+def test_cubemap_option_on_a_single_file(ctx, tmp_path):
+    faces = _faces()
+    # six files through a scene, linear as a single file's channel: the same picture
+    reference = render(ctx, _cube_scene(tmp_path, faces, cross=False, filter="linear")).read()
+    _cube_scene(tmp_path, faces, cross=True)  # writes cross.png
+    proc = run("render", CORPUS / "cube_lookup.glsl", "--cubemap", f"iChannel0={tmp_path / 'cross.png'}",
+               "--size", "64x32", "-o", tmp_path / "o.png")
+    assert proc.returncode == 0, proc.stderr
+    image = png(tmp_path / "o.png")
+    assert np.array_equal(image[..., :3], reference[..., :3].astype(int))
+    proc = run("render", CORPUS / "cube_lookup.glsl", "--cubemap", f"iChannel0={tmp_path / 'px.png'}",
+               "-o", tmp_path / "bad.png")
+    assert proc.returncode == 2 and "cross" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_cube_buffer_pass_stores_its_ray_directions(ctx):
