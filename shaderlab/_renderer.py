@@ -42,7 +42,11 @@ _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
 _GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
 _VARYING = re.compile(r"\bvarying\b")
-_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)\s*\(")
+_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)(?:Lod|Proj|LodEXT|GradEXT|ProjLodEXT)?\s*\(")
+_LEGACY_NAMES = (("texture2D", "texture"), ("textureCube", "texture"), ("texture2DLod", "textureLod"),
+                 ("textureCubeLod", "textureLod"), ("texture2DProj", "textureProj"),
+                 ("texture2DLodEXT", "textureLod"), ("textureCubeLodEXT", "textureLod"),
+                 ("texture2DGradEXT", "textureGrad"), ("texture2DProjLodEXT", "textureProjLod"))
 _STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
 
 
@@ -71,8 +75,9 @@ class _TargetGL:
         count = 2 if target.ping_pong else 1
         make = {"3d": ctx.texture3d, "cube": ctx.texture_cube}.get(target.kind, ctx.texture)
         raw = data.tobytes() if data is not None and target.kind != "cube" else None
-        if target.kind == "cube" and data is not None:
-            raw = b"".join(face.tobytes() for face in data)
+        if target.kind == "cube":  # zeros until written, like a 2D buffer
+            raw = b"".join(face.tobytes() for face in data) if data is not None else \
+                bytes(6 * size[0] * size[1] * FORMATS[target.format][3])
         try:
             self.textures = [make(size, comps, raw, dtype=dtype) for _ in range(count)]
         except Exception as err:  # moderngl raises its own Error for out-of-memory/oversize
@@ -99,6 +104,9 @@ class _TargetGL:
         self.face_texture = None
         if target.kind == "2d":
             self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
+            if data is None:
+                for fb in self.framebuffers:  # a buffer starts at zero (Shadertoy's do), not undefined
+                    fb.clear(0.0, 0.0, 0.0, 0.0)
         elif target.kind == "cube":
             # a cube buffer pass draws its six faces stacked into one image, then copies them in
             self.face_texture = ctx.texture((size[0], 6 * size[0]), comps, dtype=dtype)
@@ -351,7 +359,7 @@ class Renderer:
         decls = self._declarations(p, stage)
         epilog = ""
         if _LEGACY_TEXTURE.search(expanded.code):
-            defines += (("texture2D", "texture"), ("textureCube", "texture"))
+            defines += _LEGACY_NAMES
         if stage == "fragment":
             if _VARYING.search(expanded.code):
                 defines += (("varying", "in"),)  # glslViewer / GLSL ES 1.0 fragment inputs

@@ -239,6 +239,9 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                 found = [media_dir / f for f in files] if media_dir is not None else []
                 if not found or not all(f.is_file() for f in found):
                     result.missing_media.extend(f for f in files if f not in result.missing_media)
+                    if itype == "cubemap":  # a black cube, so that a vec3 lookup still compiles
+                        targets.setdefault("missing_cube", {"name": "missing_cube", "kind": "cube", "size": [1]})
+                        reads[f"iChannel{channel}"] = "missing_cube"
                     continue
                 media_out.mkdir(exist_ok=True)
                 copied = []
@@ -257,6 +260,9 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                 targets.setdefault(name, spec)
             elif itype in UNSUPPORTED_INPUTS:
                 result.unsupported.append(f"{where}: {UNSUPPORTED_INPUTS[itype]} input (left black)")
+                if itype == "volume":  # a black 3D texture, so that a vec3 lookup still compiles
+                    targets.setdefault("missing_volume", {"name": "missing_volume", "kind": "3d", "size": [1, 1, 1]})
+                    reads[f"iChannel{channel}"] = "missing_volume"
                 continue
             else:
                 result.unsupported.append(f"{where}: input type {itype!r} (left black)")
@@ -306,6 +312,13 @@ def scene_from_json(path: Path, media: str | None = None):
 
     from ._scene import load_scene
 
+    path = Path(path).resolve()
+    try:
+        key = (path, path.stat().st_mtime_ns, str(media))
+    except OSError:
+        key = None
+    if key in _imported:
+        return _imported[key]
     shader = read_export(path)
     folder = Path(tempfile.mkdtemp(prefix="shaderlab-import-"))
     atexit.register(shutil.rmtree, folder, True)
@@ -315,7 +328,13 @@ def scene_from_json(path: Path, media: str | None = None):
     scene = load_scene(result.scene_file)
     from dataclasses import replace
 
-    return replace(scene, name=Path(path).stem)
+    scene = replace(scene, name=Path(path).stem)
+    if key is not None:
+        _imported[key] = scene
+    return scene
+
+
+_imported: dict = {}  # one import per JSON file (and version of it) per process
 
 
 # --------------------------------------------------------------------------- export
