@@ -4,6 +4,7 @@ for these tests). Every expected value is computed here from the shader's formul
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -342,3 +343,32 @@ def test_export_round_trip(ctx, tmp_path):
     assert np.array_equal(a, b)
     proc = run("export", "volumetric_clouds", "-o", tmp_path / "v.json")
     assert "compute" in proc.stderr  # says what does not fit
+
+
+def test_scene_errors_for_the_new_keys(tmp_path):
+    from shaderlab._errors import SceneError
+    from shaderlab._scene import load_scene
+
+    program = (CORPUS / "cube_lookup.glsl").as_posix()
+    cases = {
+        'keys = ["NOPE"]': "unknown key 'NOPE'",
+        "mouse = [1, 2, 3]": "key 'mouse' expected a list of 2 or 4 numbers",
+        '[[targets]]\nname = "k"\nkind = "keyboard"\nsize = [4, 4]': "keyboard target is always 256x3",
+        '[[targets]]\nname = "c"\nkind = "cube"\nsize = [4, 8]': "faces are square",
+        '[[targets]]\nname = "c"\nkind = "cube"\nfiles = ["a.png"]': "six image files",
+        '[[targets]]\nname = "c"\nkind = "cube"': "a cube target needs",
+    }
+    for body, message in cases.items():
+        head, _, targets = body.partition("[[targets]]")
+        text = f'{head}\n{"[[targets]]" + targets if targets else ""}\n[[passes]]\nkind = "fullscreen"\nprogram = "{program}"\n'
+        (tmp_path / "s.toml").write_text(text)
+        with pytest.raises(SceneError, match=re.escape(message)):
+            load_scene(tmp_path / "s.toml")
+
+
+def test_cross_of_the_wrong_shape_is_one_message(tmp_path):
+    Image.fromarray(np.zeros((10, 30, 4), np.uint8), "RGBA").save(tmp_path / "wide.png")
+    proc = run("render", CORPUS / "cube_lookup.glsl", "--cubemap", f"iChannel0={tmp_path / 'wide.png'}",
+               "-o", tmp_path / "o.png")
+    assert proc.returncode == 2 and "wide.png" in proc.stderr and "4x3" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
