@@ -508,7 +508,9 @@ class Renderer:
         changed = {Path(c).resolve() for c in changed}
         file_errors: list[str] = []
         for name, tgl in list(self._targets.items()):
-            if tgl.target.file is not None and tgl.target.file.resolve() in changed:
+            files = {f.resolve() for f in (tgl.target.files or ())} | (
+                {tgl.target.file.resolve()} if tgl.target.file is not None else set())
+            if files & changed:
                 try:
                     new = self._make_target(tgl.target, None)
                 except (SceneError, RenderError) as err:

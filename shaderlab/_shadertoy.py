@@ -450,6 +450,8 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         for uniform, target in p.reads:
             if not re.fullmatch(r"iChannel[0-3]", uniform) and target in slots:
                 aliases.append(f"#define {uniform} iChannel{slots.index(target)}")
+                # Shadertoy declares the channel itself: the file's own declaration would be a second one
+                code = re.sub(rf"^[ \t]*uniform\s+\w+\s+{uniform}\s*;[ \t]*$", "", code, flags=re.M)
         for uniform, target in p.reads:
             if target not in slots:
                 problems.append(f"{p.label}: read '{uniform}' does not fit in iChannel0..3")
@@ -482,7 +484,9 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
             name, ident = buffers[p.writes[0]]
             kind = "cubemap" if name == "Cubemap A" else "buffer"
             outputs = [{"id": ident, "channel": 0}]
-        body = ("\n".join(aliases) + "\n" if aliases else "") + code
+        defines = [f"#define {k} {v}".rstrip() for k, v in p.defines]
+        head = defines + aliases
+        body = ("\n".join(head) + "\n" if head else "") + code
         passes.append({"inputs": inputs, "outputs": outputs, "code": body, "name": name, "description": "",
                        "type": kind})
     doc = {"Shader": {"ver": "0.1", "info": {"id": "", "name": scene.title, "username": "",

@@ -372,3 +372,11 @@ def test_cross_of_the_wrong_shape_is_one_message(tmp_path):
                "-o", tmp_path / "o.png")
     assert proc.returncode == 2 and "wide.png" in proc.stderr and "4x3" in proc.stderr
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_export_of_a_glslviewer_buffer_file_keeps_defines_and_channels(ctx, tmp_path):
+    proc = run("export", CORPUS / "glslviewer_buffers.frag", "-o", tmp_path / "gv.json")
+    assert proc.returncode == 0 and "own main()" in proc.stderr  # what Shadertoy itself would not take
+    a = render(ctx, CORPUS / "glslviewer_buffers.frag", size=(8, 4), frames=3).read()
+    b = render(ctx, tmp_path / "gv.json", size=(8, 4), frames=3).read()
+    assert np.array_equal(a, b)
