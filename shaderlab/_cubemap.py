@@ -26,7 +26,7 @@ from ._errors import SceneError
 from ._scene import Target, display_path
 from ._textures import load_texture
 
-__all__ = ["load_cube_faces", "CUBE_EPILOG", "face_directions"]
+__all__ = ["load_cube_faces", "CUBE_EPILOG"]
 
 # direction of face texel (sc, tc) in [-1, 1]^2, from GL's cube-map selection table
 _FACE_DIRECTIONS = (
@@ -44,18 +44,6 @@ CUBE_EPILOG = """void main() {
     fragColor = vec4(0.0);
     mainCubemap(fragColor, fragCoord, vec3(0.0), normalize(dir));
 }""" % _FACE_DIRECTIONS
-
-
-def face_directions(n: int) -> np.ndarray:
-    """(6, n, n, 3) unit directions of every texel centre, face rows in memory order (numpy twin of the GLSL)."""
-    st = (np.arange(n) + 0.5) / n * 2.0 - 1.0
-    tc, sc = np.meshgrid(st, st, indexing="ij")
-    one = np.ones_like(sc)
-    dirs = np.stack([
-        np.stack([one, -tc, -sc], -1), np.stack([-one, -tc, sc], -1), np.stack([sc, one, tc], -1),
-        np.stack([sc, -one, -tc], -1), np.stack([sc, -tc, one], -1), np.stack([-sc, -tc, -one], -1),
-    ])
-    return dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)
 
 
 def load_cube_faces(target: Target) -> list[np.ndarray]:
