@@ -652,9 +652,9 @@ class Renderer:
             # Shadertoy and glslViewer show the screen opaque whatever alpha the shader writes
             fb.color_mask = (True, True, True, True)
             if not self.scene.alpha:
-                fb.color_mask = (False, False, False, True)
+                fb.color_mask, fb.depth_mask = (False, False, False, True), False  # alpha only
                 fb.clear(0.0, 0.0, 0.0, 1.0)
-                fb.color_mask = (True, True, True, False)
+                fb.color_mask, fb.depth_mask = (True, True, True, False), True
         fb.use()
         key = (p.writes[0], back)
         clear = p.clear
