@@ -71,7 +71,10 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     def scene_options(p, headless: bool = True):
-        p.add_argument("scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml or .glsl path")
+        p.add_argument("scene", metavar="SCENE",
+                       help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path")
+        p.add_argument("images", nargs="*", metavar="IMAGE",
+                       help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)")
         p.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT (default: the scene's)")
         p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
                        help="set a parameter (vectors: comma-separated)")
@@ -82,8 +85,17 @@ def _parser() -> argparse.ArgumentParser:
                        help="add a folder to the #include search path")
         p.add_argument("--texture", dest="textures", action="append", default=[], metavar="NAME=FILE",
                        help="load an image or .npy into a named target")
+        p.add_argument("--cubemap", dest="cubemaps", action="append", default=[], metavar="NAME=FILE[,...]",
+                       help="a cube map from a 4x3/3x4 cross or six faces +x,-x,+y,-y,+z,-z (iChannelN on a single file)")
         p.add_argument("--camera", action="append", default=[], metavar="KEY=VALUE",
                        help="override the camera: position, target, up (x,y,z), fov, near, far")
+        p.add_argument("--alpha", action="store_true",
+                       help="keep the alpha a single-file or imported Shadertoy screen writes (default: opaque)")
+        p.add_argument("--mouse", metavar="X,Y[,CX,CY]",
+                       help="offline iMouse: button held at X,Y (pixels, y up) since a click at CX,CY")
+        p.add_argument("--keys", metavar="KEY[,KEY...]",
+                       help="offline keyboard texture: keys held from the first frame (A, SPACE, LEFT, 32, ...)")
+        p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
         if headless:
             p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
@@ -139,6 +151,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="render cells in N processes")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
 
+    p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --key) into a scene folder")
+    p.add_argument("source", metavar="FILE.json|ID")
+    p.add_argument("-o", "--output", metavar="DIR", help="the folder to write (default: named after the shader)")
+    p.add_argument("--media", metavar="DIR", help="folder with the textures and cube maps the shader needs")
+    p.add_argument("--key", help="your Shadertoy API key, to fetch a shader by id")
+
+    p = sub.add_parser("export", help="write a scene as a Shadertoy JSON export, saying what does not fit")
+    p.add_argument("scene", metavar="SCENE")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.json")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+
     p = sub.add_parser("gallery", help="render every scene and preset to PNG with a Markdown and HTML index")
     p.add_argument("scenes", metavar="SCENE", nargs="*", help="only these scenes (default: all of `shaderlab list`)")
     p.add_argument("-o", "--output", default="gallery", metavar="DIR", help="the folder to write (default: gallery)")
@@ -174,8 +197,14 @@ def _lab_options(args, *, size=None) -> dict:
     from ._lab import _camera_value
     from ._scene import load_scene
 
-    scene = load_scene(args.scene, tuple(args.include_dirs))
-    textures: dict[str, str] = {}
+    scene = load_scene(args.scene, tuple(args.include_dirs), media=getattr(args, "media", None))
+    images = getattr(args, "images", [])
+    if images and not scene.shadertoy:
+        raise UsageError(f"{images[0]}: image arguments are for single .glsl files; "
+                         f"give a scene's textures with --texture NAME=FILE")
+    from ._channels import image_textures
+
+    textures: dict[str, str] = {name: str(path) for name, path in image_textures(images).items()}
     for item in args.textures:
         name, value = _split(item, "--texture", "NAME=FILE")
         try:
@@ -206,9 +235,34 @@ def _lab_options(args, *, size=None) -> dict:
             except SceneError as err:
                 raise UsageError(f"--set {item}: {err}") from None
         params[name] = scene.params[name].parse(value, f"--set {item}")
+    cubemaps: dict[str, list[str]] = {}
+    for item in getattr(args, "cubemaps", []):
+        name, value = _split(item, "--cubemap", "NAME=CROSS.png or NAME=PX,NX,PY,NY,PZ,NZ")
+        cubemaps[name] = [v.strip() for v in value.split(",")]
+    if cubemaps:
+        from ._channels import add_cube_channels
+
+        add_cube_channels(scene.with_textures(textures), {k: [Path(v) for v in vs] for k, vs in cubemaps.items()})
+    mouse = None
+    if getattr(args, "mouse", None) is not None:
+        try:
+            mouse = tuple(float(v) for v in args.mouse.split(","))
+        except ValueError:
+            mouse = ()
+        if len(mouse) not in (2, 4) or not all(v == v and abs(v) != float("inf") for v in mouse):
+            raise UsageError(f"--mouse {args.mouse}: expected X,Y or X,Y,CLICKX,CLICKY in pixels")
+    keys = None
+    if getattr(args, "keys", None) is not None:
+        from ._keyboard import key_codes
+
+        try:
+            keys = key_codes([k for k in args.keys.split(",") if k.strip()], f"--keys {args.keys}")
+        except SceneError as err:
+            raise UsageError(str(err)) from None
     return dict(scene=scene, size=size if size is not None else args.size,
                 params=params, preset=preset, defines=list(args.defines), textures=textures, camera=camera,
-                include_dirs=list(args.include_dirs))
+                include_dirs=list(args.include_dirs), cubemaps=cubemaps, mouse=mouse, keys=keys,
+                alpha=True if getattr(args, "alpha", False) else None)
 
 
 def _open(options: dict, **extra):
@@ -393,6 +447,10 @@ def cmd_info(args) -> int:
 
 def cmd_check(args) -> int:
     options = _lab_options(args)
+    from ._shadertoy import unsupported_features
+
+    for line in unsupported_features(options["scene"]):
+        print(f"unsupported: {line}", file=sys.stderr)
     with _open(options, strict=False) as lab:
         if lab.errors:
             for text in lab.errors:
@@ -432,8 +490,46 @@ def cmd_gallery(args) -> int:
     return 1 if failed else 0
 
 
+def cmd_import(args) -> int:
+    from ._shadertoy import fetch_shader, import_json, read_export, safe_name
+
+    source = Path(args.source)
+    if source.suffix.lower() == ".json" or source.is_file():
+        if not source.is_file():
+            raise UsageError(f"import {args.source}: file not found")
+        shader = read_export(source)
+    elif args.key:
+        shader = fetch_shader(args.source, args.key)
+    else:
+        raise UsageError(f"import {args.source}: not a file; to fetch a shader by id give --key YOUR_API_KEY")
+    info = shader.get("info", {}) if isinstance(shader.get("info"), dict) else {}
+    out = Path(args.output) if args.output else Path(safe_name(info.get("name", ""), source.stem or "shadertoy"))
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out}: exists and is not a folder")
+    result = import_json(shader, out, args.media)
+    print(result.report())
+    return 0
+
+
+def cmd_export(args) -> int:
+    from ._scene import find_scene, load_scene
+    from ._shadertoy import export_scene
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".json":
+        raise UsageError(f"-o {args.output}: a Shadertoy export is a .json file")
+    scene = load_scene(find_scene(args.scene), tuple(args.include_dirs))
+    problems = export_scene(scene, out, tuple(args.include_dirs))
+    for line in problems:
+        print(f"does not fit Shadertoy: {line}", file=sys.stderr)
+    print(f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""),
+          file=sys.stderr)
+    return 0
+
+
 COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "bench": cmd_bench, "list": cmd_list,
-            "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery}
+            "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery,
+            "import": cmd_import, "export": cmd_export}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,8 +38,11 @@ class _TargetGL:
         self.target, self.size = target, size
         comps, dtype, _, _ = FORMATS[target.format]
         count = 2 if target.ping_pong else 1
-        make = ctx.texture3d if target.kind == "3d" else ctx.texture
-        raw = data.tobytes() if data is not None else None
+        make = {"3d": ctx.texture3d, "cube": ctx.texture_cube}.get(target.kind, ctx.texture)
+        raw = data.tobytes() if data is not None and target.kind != "cube" else None
+        if target.kind == "cube":  # zeros until written, like a 2D buffer
+            raw = b"".join(face.tobytes() for face in data) if data is not None else \
+                bytes(6 * size[0] * size[1] * FORMATS[target.format][3])
         try:
             self.textures = [make(size, comps, raw, dtype=dtype) for _ in range(count)]
         except Exception as err:  # moderngl raises its own Error for out-of-memory/oversize
@@ -47,9 +50,14 @@ class _TargetGL:
                               f"{list(size)} ({target.format}): {err}") from None
         import moderngl
 
-        filt = moderngl.LINEAR if target.filter == "linear" else moderngl.NEAREST
+        filt = moderngl.NEAREST if target.filter == "nearest" else moderngl.LINEAR
+        self.mipmaps = target.filter == "mipmap"
         for t in self.textures:
-            t.filter = (filt, filt)
+            t.filter = (moderngl.LINEAR_MIPMAP_LINEAR if self.mipmaps else filt, filt)
+            if self.mipmaps:
+                t.build_mipmaps()
+            if target.kind == "cube":
+                continue  # cube maps are sampled seamlessly, without wrap modes
             repeat = target.wrap == "repeat"
             t.repeat_x = t.repeat_y = repeat
             if target.kind == "3d":
@@ -58,8 +66,16 @@ class _TargetGL:
         self.depth = None
         self.depth_framebuffers: list = []
         self.depth_only = None
+        self.face_texture = None
         if target.kind == "2d":
             self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
+            if data is None:
+                for fb in self.framebuffers:  # a buffer starts at zero (Shadertoy's do), not undefined
+                    fb.clear(0.0, 0.0, 0.0, 0.0)
+        elif target.kind == "cube":
+            # a cube buffer pass draws its six faces stacked into one image, then copies them in
+            self.face_texture = ctx.texture((size[0], 6 * size[0]), comps, dtype=dtype)
+            self.framebuffers = [ctx.framebuffer(color_attachments=[self.face_texture])] * count
         self.front_index = 0
         self.read_buffer: bytearray | None = None
 
@@ -84,9 +100,24 @@ class _TargetGL:
         if self.target.ping_pong:
             self.front_index = 1 - self.front_index
 
+    def after_write(self) -> None:
+        """Finish a write into the back texture: copy a cube buffer's faces in, rebuild mipmaps."""
+        back = self.textures[self.back_index]
+        if self.target.kind == "cube":
+            comps, dtype, _, _ = FORMATS[self.target.format]
+            data = self.framebuffers[0].read(components=comps, dtype=dtype)
+            face_bytes = len(data) // 6
+            for face in range(6):
+                back.write(face, data[face * face_bytes:(face + 1) * face_bytes])
+        if self.mipmaps:
+            back.build_mipmaps()
+
     def release(self):
-        for fb in self.framebuffers + self.depth_framebuffers + ([self.depth_only] if self.depth_only else []):
+        for fb in dict.fromkeys(self.framebuffers + self.depth_framebuffers
+                                + ([self.depth_only] if self.depth_only else [])):
             fb.release()
+        if self.face_texture is not None:
+            self.face_texture.release()
         for t in self.textures:
             t.release()
         if self.depth is not None:
@@ -131,11 +162,15 @@ class Executor:
         self.errors: dict[int, str] = {}
         self.file_errors: list[str] = []
         self._targets: dict[str, _TargetGL] = {}
+        self._keyboards: list[_TargetGL] = []  # Shadertoy keyboard textures, written each frame
         self._programs: dict[int, _Program | None] = {}
         self._program_cache: dict[tuple, _Program] = {}
         self._meshes: dict[Any, tuple] = {}
         self._once_done: set[tuple] = set()
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
+        from ._keyboard import KeyboardState
+
+        self.keyboard = KeyboardState()
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
 
@@ -185,6 +220,7 @@ class Executor:
         for old in stale:
             old.release()
         self._targets = new_targets
+        self._keyboards = [t for t in new_targets.values() if t.target.kind == "keyboard"]
         self.plan = plan
         if params is not None:
             self.params = dict(params)
@@ -236,6 +272,14 @@ class Executor:
 
     def _make_target(self, spec: TargetSpec) -> _TargetGL:
         t, size = spec.target, spec.size
+        if t.kind == "cube":
+            from ._cubemap import load_cube_faces
+
+            faces = load_cube_faces(t) if t.file is not None or t.files is not None else None
+            size = (faces[0].shape[1], faces[0].shape[0]) if faces is not None else size
+            assert size is not None
+            self._check_size(t, size)
+            return _TargetGL(self.ctx, spec, size, faces)
         data = load_texture(t.file, t) if t.file is not None else None
         if data is not None:
             size = tuple(reversed(data.shape[:-1]))
@@ -381,6 +425,10 @@ class Executor:
             if self._camera_cache[0] != (cam, aspect):
                 self._camera_cache = ((cam, aspect), cam.matrices(aspect))
             matrices = self._camera_cache[1]
+        if self._keyboards:
+            keyboard = self.keyboard.update(plan.scene.keys if inputs.keys is None else inputs.keys)
+            for tgl in self._keyboards:
+                tgl.front.write(keyboard.tobytes())
         common = frame_values(inputs, matrices)
         common.update(self.params)
         cleared: set[tuple[str, int]] = set()
@@ -421,18 +469,22 @@ class Executor:
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
         values["u_resolution"] = values["iResolution"][:2]
         for b in p.bindings:
-            self._targets[b.target].front.use(location=b.unit)
-            if b.channel is not None:
-                values[f"iChannel{b.channel}"] = b.unit
+            tgl = self._targets[b.target]
+            tgl.front.use(location=b.unit)
             values[b.uniform] = b.unit
+            values[f"{b.uniform}Resolution"] = (float(tgl.size[0]), float(tgl.size[1]))  # glslViewer's u_texNResolution
+        for channel, target in enumerate(p.channels):
+            if target is not None:
+                values[f"iChannel{channel}"] = p.units[target]
         for channel, unit in p.black_channels:
             if f"iChannel{channel}" in used:
                 self._black.use(location=unit)
                 values[f"iChannel{channel}"] = unit
         if "iChannelResolution" in used:
             resolutions = np.zeros((4, 3), "f4")
-            for b in p.bindings[:4]:
-                resolutions[b.unit] = (self._targets[b.target].size + (1,))[:3]
+            for channel, target in enumerate(p.channels):
+                if target is not None:
+                    resolutions[channel] = (self._targets[target].size + (1,))[:3]
             values["iChannelResolution"] = resolutions
         if spec.kind == "mesh":
             values["uModel"] = _IDENTITY
@@ -454,6 +506,13 @@ class Executor:
         tgl = first
         back = tgl.back_index
         fb = tgl.with_depth(ctx)[back] if mesh else tgl.framebuffers[back]
+        if spec.writes[0] == "screen":
+            # Shadertoy and glslViewer show the screen opaque whatever alpha the shader writes
+            fb.color_mask = (True, True, True, True)
+            if not self.scene.alpha:
+                fb.color_mask, fb.depth_mask = (False, False, False, True), False  # alpha only
+                fb.clear(0.0, 0.0, 0.0, 1.0)
+                fb.color_mask, fb.depth_mask = (True, True, True, False), True
         fb.use()
         key = (spec.writes[0], back)
         clear = p.clear
@@ -479,6 +538,7 @@ class Executor:
             ctx.enable_only(0)  # fullscreen passes rely on depth test and culling being off
         else:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
+        tgl.after_write()
 
     # ------------------------------------------------------------------ reading
 
@@ -493,6 +553,9 @@ class Executor:
         tgl = self._targets[name]
         if tgl.target.kind == "3d":
             return self.read_3d(name)
+        if tgl.target.kind in ("cube", "keyboard"):
+            raise SceneError(f"target '{name}': a {tgl.target.kind} target cannot be read as an image; "
+                             f"show it through a fullscreen pass")
         comps, dtype, _, _ = FORMATS[tgl.target.format]
         raw = self._read_front(tgl)
         w, h = tgl.size

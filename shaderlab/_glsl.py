@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from ._errors import CompileError
+from ._preprocess import Conditionals, strip_comments
 from ._scene import display_path
 
 __all__ = ["Expanded", "Diagnostic", "expand", "assemble", "diagnostics", "format_diagnostics", "LINE_STRIDE"]
@@ -54,15 +55,22 @@ class Expanded:
     files: list[Path]
     version: int = 430
     lines: dict[Path, list[str]] = field(default_factory=dict)
+    active: str | None = None  # comment-free text of the lines compiled with the known defines
+
 
     @property
     def dependencies(self) -> frozenset[Path]:
         return frozenset(self.files)
 
     @property
-    def code(self) -> str:
-        """The body without comments, for looking at declarations."""
+    def text(self) -> str:
+        """Every line without comments, disabled #if blocks and #define bodies included."""
         return _COMMENTS.sub(" ", self.body)
+
+    @property
+    def code(self) -> str:
+        """The compiled lines without comments, for looking at declarations and `main`."""
+        return self.active if self.active is not None else _COMMENTS.sub(" ", self.body)
 
     def declared(self) -> set[str]:
         return set(_DECLARED.findall(self.code))
@@ -83,6 +91,7 @@ class Diagnostic:
     severity: str
     message: str
     source_line: str = ""
+    candidates: list = field(default_factory=list, compare=False)
 
     def format(self) -> str:
         where = f"{display_path(self.path)}:{self.line}" if self.path else f"<generated>:{self.line}"
@@ -105,15 +114,20 @@ def _read_text(path: Path, shown: str, memory: Mapping[Path, str] | None = None)
         raise CompileError(f"{shown}: shader is not UTF-8 text") from None
 
 
-def expand(root: Path, search_path: Sequence[Path], memory: Mapping[Path, str] | None = None) -> Expanded:
+def expand(root: Path, search_path: Sequence[Path], defines: Iterable[tuple[str, str]] = (),
+           memory: Mapping[Path, str] | None = None) -> Expanded:
     """Expand #include in `root`; raise CompileError for a missing include or a cycle.
 
+    `defines` are the ones the program is compiled with: an #include in a
+    disabled #if block is not resolved, and `code` holds only compiled lines.
     `memory` holds in-memory files (a shader given as text) by their resolved path; they win over disk.
     """
     root = Path(root).resolve()
     files: list[Path] = []
     texts: dict[Path, list[str]] = {}
     out: list[str] = []
+    active: list[str] = []
+    conditionals = Conditionals({"GL_core_profile": "1", **{k: v for k, v in defines}})
     version = 430
     stack: list[Path] = []
 
@@ -127,9 +141,17 @@ def expand(root: Path, search_path: Sequence[Path], memory: Mapping[Path, str] |
         if path == root and not "".join(lines).strip():
             raise CompileError(f"{shown}: shader file is empty")
         texts[path] = lines
+        clean = strip_comments("\n".join(lines)).split("\n")
         out.append(f"#line {sid * LINE_STRIDE + 1} {sid}")
         for number, line in enumerate(lines, start=1):
-            m = _INCLUDE.match(line)
+            code = clean[number - 1] if number <= len(clean) else ""
+            compiled = conditionals.line(code)
+            if compiled:
+                active.append(code)
+            m = _INCLUDE.match(code)
+            if m and not conditionals.active:
+                out.append("")  # in a disabled #if block: not resolved
+                continue
             if m:
                 target = _resolve_include(m.group(1), path, search_path, number)
                 if target in stack:
@@ -144,13 +166,16 @@ def expand(root: Path, search_path: Sequence[Path], memory: Mapping[Path, str] |
             if v or _PRAGMA_ONCE.match(line):
                 if v:
                     version = max(version, int(v.group(1)))
+                    conditionals.defines["__VERSION__"] = str(version)
                 out.append("")
                 continue
             out.append(line)
         stack.pop()
 
+    conditionals.defines["__VERSION__"] = str(version)
     visit(root)
-    return Expanded(root=root, body="\n".join(out) + "\n", files=files, version=version, lines=texts)
+    return Expanded(root=root, body="\n".join(out) + "\n", files=files, version=version, lines=texts,
+                    active="\n".join(active) + "\n")
 
 
 def _resolve_include(name: str, including: Path, search_path: Sequence[Path], line: int) -> Path:
@@ -207,7 +232,41 @@ def diagnostics(log: str, expanded: Expanded) -> list[Diagnostic]:
         if key not in seen:
             seen.add(key)
             out.append(d)
-    return out
+    return _fold_candidates(out)
+
+
+_CANDIDATE = re.compile(r"^\s*\w+\s+\w+\s*\(.*\)\s*$")
+_NO_MATCH = re.compile(r"no matching function for call to `(\w+)\(([^)]*)\)'")
+
+
+def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
+    """A driver's list of overload candidates (one message each on Mesa) folded into one line with a hint."""
+    out: list[Diagnostic] = []
+    for d in diags:
+        head = out[-1] if out else None
+        if (head is not None and head.message.endswith("candidates are:") and d.path == head.path
+                and d.line == head.line and _CANDIDATE.match(d.message)):
+            head.candidates.append(d.message.strip())
+            continue
+        out.append(Diagnostic(d.path, d.line, d.severity, d.message, d.source_line))
+    folded = []
+    for d in out:
+        if d.candidates:
+            message = d.message.removesuffix("candidates are:").rstrip("; ")
+            message += f" ({len(d.candidates)} candidates)"
+            m = _NO_MATCH.search(d.message)
+            if m:
+                args = [a.strip() for a in m.group(2).split(",")]
+                if m.group(1).startswith("texture") and args and args[0] == "sampler2D" and "vec3" in args[1:2]:
+                    message += ("; hint: a vec3 lookup needs a cube map: bind a cube target to this channel "
+                                "(kind = \"cube\", or a Cubemap pass); a 2D channel takes vec2")
+                elif m.group(1).startswith("texture") and args and args[0] == "samplerCube" and "vec2" in args[1:2]:
+                    message += "; hint: this channel is a cube map and takes a vec3 direction"
+                else:
+                    message += "; hint: check the argument types"
+            d = Diagnostic(d.path, d.line, d.severity, message, d.source_line)
+        folded.append(d)
+    return folded
 
 
 def format_diagnostics(diags: list[Diagnostic]) -> str:

@@ -44,11 +44,19 @@ def headless() -> Any:
     return _shared_context
 
 
-def offline_inputs(start: float, fps: float, index: int, mouse: tuple[float, float, float, float] = (0.0,) * 4,
+def offline_inputs(start: float, fps: float, index: int, mouse: tuple[float, ...] | None = None,
                    camera: Any = None) -> FrameInputs:
-    """Frame `index` of a fixed-step run: time `start + index / fps`, the fixed offline iDate."""
+    """Frame `index` of a fixed-step run: time `start + index / fps`, the fixed offline iDate.
+
+    `mouse` (x, y, click x, click y) is a button held at (x, y) since a click on frame 0, with
+    Shadertoy's signs: iMouse.z > 0 while the button is down, iMouse.w > 0 only on the click frame.
+    """
     t = start + index / fps
-    return FrameInputs(time=t, time_delta=1.0 / fps, frame=index, mouse=mouse, date=FIXED_DATE + (t % 86400.0,),
+    imouse = (0.0, 0.0, 0.0, 0.0)
+    if mouse is not None:
+        x, y, cx, cy = mouse
+        imouse = (x, y, abs(cx), abs(cy) if index == 0 else -abs(cy))
+    return FrameInputs(time=t, time_delta=1.0 / fps, frame=index, mouse=imouse, date=FIXED_DATE + (t % 86400.0,),
                        camera=camera)
 
 
@@ -114,7 +122,8 @@ class Lab:
                  fps: float | None = None, params: Mapping[str, Any] | None = None, preset: str | None = None,
                  defines: Mapping[str, Any] | list[tuple[str, str]] | None = None,
                  textures: Mapping[str, str | Path] | None = None, camera: Mapping[str, Any] | None = None,
-                 mouse: tuple[float, ...] | None = None, include_dirs: list[str] | tuple[str, ...] = (),
+                 mouse: tuple[float, ...] | None = None, keys: Any = None, alpha: bool | None = None,
+                 cubemaps: Mapping[str, Any] | None = None, include_dirs: list[str] | tuple[str, ...] = (),
                  ctx: Any = None, strict: bool = True, log: Callable[[str], None] | None = None,
                  watch: bool = True):
         self._source = scene
@@ -125,7 +134,9 @@ class Lab:
         self._camera = dict(camera or {})
         self._preset = preset
         self._overrides: dict[str, Any] = {}
-        self.mouse: tuple[float, float, float, float] = _mouse(mouse)
+        self._inputs = dict(mouse=None if mouse is None else _mouse(mouse), keys=_keys(keys), alpha=alpha)
+        self._cubemaps = {k: [Path(f) for f in ([v] if isinstance(v, (str, Path)) else v)]
+                          for k, v in (cubemaps or {}).items()}
         self.start = float(time)
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
@@ -169,9 +180,17 @@ class Lab:
         self._loaded = True
         if self._textures:
             scene = scene.with_textures(self._textures)
+        if self._cubemaps:
+            from ._channels import add_cube_channels
+
+            try:
+                scene = add_cube_channels(scene, self._cubemaps)
+            except UsageError as err:
+                raise SceneError(str(err).replace("--cubemap ", "cubemap ")) from None
         if self._camera:
             scene = replace(scene, camera=camera_override(scene.camera, self._camera))
-        return scene
+        changes = {k: v for k, v in self._inputs.items() if v is not None}
+        return replace(scene, **changes) if changes else scene
 
     def _values(self, scene: Scene) -> dict[str, Any]:
         values = scene.param_values(self._preset)
@@ -233,7 +252,7 @@ class Lab:
         if int(n) != n or n < 0:
             raise UsageError(f"step: expected a number of frames of 0 or more, found {n!r}")
         for _ in range(int(n)):
-            self._frame(offline_inputs(self.start, self.fps, self.frame, self.mouse))
+            self._frame(offline_inputs(self.start, self.fps, self.frame, self.scene.mouse))
         return self
 
     def draw(self, inputs: FrameInputs) -> "Lab":
@@ -404,6 +423,15 @@ def _mouse(mouse: Any) -> tuple[float, float, float, float]:
     return (values[0], values[1], values[2], values[3])
 
 
+
+def _keys(keys: Any) -> tuple[int, ...] | None:
+    if keys is None:
+        return None
+    from ._keyboard import key_codes
+
+    return key_codes([keys] if isinstance(keys, (str, int)) else list(keys), "keys")
+
+
 def _defines(defines: Any) -> tuple[tuple[str, str], ...]:
     if not defines:
         return ()
@@ -426,14 +454,16 @@ def render(scene: str | Path | Scene, *, size: tuple[int, int] | None = None, ti
            frames: int | None = None, fps: float | None = None, params: Mapping[str, Any] | None = None,
            preset: str | None = None, defines: Any = None, textures: Mapping[str, str | Path] | None = None,
            camera: Mapping[str, Any] | None = None, target: str = "screen",
-           mouse: tuple[float, ...] | None = None, dtype: Any = None,
+           mouse: tuple[float, ...] | None = None, keys: Any = None, alpha: bool | None = None,
+           cubemaps: Mapping[str, Any] | None = None, dtype: Any = None,
            include_dirs: list[str] | tuple[str, ...] = (), ctx: Any = None) -> np.ndarray:
     """Render `frames` fixed-step frames (default: the scene's own count) and return `target`.
 
     The same pixels, bit for bit, as `shaderlab render` with the same options.
     """
     with Lab(scene, size=size, time=time, fps=fps, params=params, preset=preset, defines=defines,
-             textures=textures, camera=camera, mouse=mouse, include_dirs=include_dirs, ctx=ctx, watch=False) as lab:
+             textures=textures, camera=camera, mouse=mouse, keys=keys, alpha=alpha, cubemaps=cubemaps,
+             include_dirs=include_dirs, ctx=ctx, watch=False) as lab:
         lab.read_check(target)
         count = lab.scene.frames if frames is None else frames
         if int(count) != count or count < 1:

@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import hashlib
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable
 
+from ._channels import channel_slots
 from ._errors import CompileError, ShaderlabError
 from ._glsl import Expanded, assemble, expand
 from ._paths import search_path
@@ -41,9 +42,11 @@ __all__ = ["Plan", "PassPlan", "TargetSpec", "Stage", "Binding", "plan", "FULLSC
 
 FULLSCREEN_VERTEX = """#version 430 core
 out vec2 vUV;
+out vec2 v_texcoord;  // glslViewer's name
 void main() {
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
     vUV = p;
+    v_texcoord = p;
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 """
@@ -53,7 +56,16 @@ DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
 _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
 _GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
-_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)\s*\(")
+_VARYING = re.compile(r"\bvarying\b")
+_CUBE_MAIN = re.compile(r"\bvoid\s+mainCubemap\s*\(")
+_CHANNEL_READ = re.compile(r"iChannel[0-3]")
+_LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)(?:Lod|Proj|LodEXT|GradEXT|ProjLodEXT)?\s*\(")
+_LEGACY_NAMES = (("texture2D", "texture"), ("textureCube", "texture"), ("texture2DLod", "textureLod"),
+                 ("textureCubeLod", "textureLod"), ("texture2DProj", "textureProj"),
+                 ("texture2DLodEXT", "textureLod"), ("textureCubeLodEXT", "textureLod"),
+                 ("texture2DGradEXT", "textureGrad"), ("texture2DProjLodEXT", "textureProjLod"))
+SAMPLERS = {"2d": "sampler2D", "3d": "sampler3D", "cube": "samplerCube", "keyboard": "sampler2D"}
+KEYBOARD_SIZE = (256, 3)  # Shadertoy's keyboard texture: key code x, rows down / pressed / toggled
 _WORD = re.compile(r"\b[A-Za-z_]\w*\b")
 
 
@@ -79,12 +91,11 @@ class Stage:
 
 @dataclass(frozen=True)
 class Binding:
-    """A target sampled by a pass: texture unit `unit`, uniform `uniform`, and iChannel `channel` (< 4)."""
+    """A target sampled by a pass through uniform `uniform` on texture unit `unit` (one unit per target)."""
 
     uniform: str
     target: str
     unit: int
-    channel: int | None
 
 
 @dataclass(frozen=True)
@@ -94,6 +105,8 @@ class PassPlan:
     key: tuple[Any, ...] | None  # program cache key (kind and stage texts); None when `error`
     identity: tuple[Any, ...]  # the pass "as a slot" (kind, index, sources): who may keep a last good program
     bindings: tuple[Binding, ...]
+    channels: tuple[str | None, ...]  # the target on each of iChannel0..3, or None
+    units: dict[str, int]  # texture unit of each target read
     black_channels: tuple[tuple[int, int], ...]  # (iChannel, unit) with nothing bound: a black texture
     clear: tuple[float, float, float, float] | None | bool  # a colour, False (never), None (on first use)
     local_size: tuple[int, int, int] = (1, 1, 1)
@@ -152,9 +165,14 @@ def plan(scene: Scene, size: tuple[int, int] | None = None, *, defines: Iterable
     targets: dict[str, TargetSpec] = {"screen": TargetSpec(Target("screen"), out_size)}
     for name, t in scene.targets.items():
         resolved: tuple[int, ...] | None = t.resolved_size(out_size)
-        if t.file is not None and t.size is None:
+        if (t.file is not None or t.files is not None) and t.size is None:
             resolved = None
-        targets[name] = TargetSpec(t, resolved, _digest(t.file))
+        if t.kind == "keyboard":  # always Shadertoy's 256x3 r8 texture, sampled texel by texel
+            t = replace(t, format="r8", filter="nearest", wrap="clamp")
+            resolved = KEYBOARD_SIZE
+        files = (t.file,) if t.file is not None else tuple(t.files or ())
+        digest = "+".join(d or "" for d in map(_digest, files)) if files else None
+        targets[name] = TargetSpec(t, resolved, digest)
     passes = tuple(_plan_pass(scene, p, defines, search) for p in scene.passes)
     return Plan(scene=scene, size=out_size, targets=targets, passes=passes, stateful=is_stateful(scene),
                 defines=defines)
@@ -166,15 +184,16 @@ def _target_kind(scene: Scene, name: str) -> str:
 
 def _declarations(scene: Scene, p: Pass, stage: str, code: str) -> list[tuple[str, str]]:
     decls = declarations_for(p.kind)
-    for i in range(4):
-        kind = _target_kind(scene, p.reads[i][1]) if i < len(p.reads) else "2d"
-        decls.append((f"iChannel{i}", f"uniform sampler{kind.upper()} iChannel{i};"))
+    for i, target in enumerate(channel_slots(p)):
+        sampler = SAMPLERS[_target_kind(scene, target)] if target is not None else "sampler2D"
+        decls.append((f"iChannel{i}", f"uniform {sampler} iChannel{i};"))
     words = set(_WORD.findall(code))
     for name, param in scene.params.items():
         if name in words:  # only what the program mentions: other parameters never change its source
             decls.append((name, f"uniform {param.glsl_type} {name};"))
     for uniform, target in p.reads:
-        decls.append((uniform, f"uniform sampler{_target_kind(scene, target).upper()} {uniform};"))
+        if not _CHANNEL_READ.fullmatch(uniform):  # iChannelN reads are declared above
+            decls.append((uniform, f"uniform {SAMPLERS[_target_kind(scene, target)]} {uniform};"))
     if stage == "compute":
         for unit, w in enumerate(p.writes):
             t = scene.targets[w]
@@ -189,23 +208,34 @@ def _declarations(scene: Scene, p: Pass, stage: str, code: str) -> list[tuple[st
 
 def _stage(scene: Scene, p: Pass, stage: str, path: Path, defines: tuple[tuple[str, str], ...],
            search: list[Path]) -> Stage:
-    expanded = expand(path, search, scene.sources)
-    code = expanded.code
-    decls = _declarations(scene, p, stage, code)
-    epilog = ""
     defines = defines + p.defines
+    known = (("SHADERLAB", "1"), (f"SHADERLAB_{stage.upper()}", "1")) + defines
+    expanded = expand(path, search, known, scene.sources)
+    code = expanded.code
+    decls = _declarations(scene, p, stage, expanded.text)  # a parameter may be used through a macro
+    epilog = ""
     if _LEGACY_TEXTURE.search(code):
-        defines += (("texture2D", "texture"), ("textureCube", "texture"))
+        defines += _LEGACY_NAMES
     if stage == "fragment":
+        if _VARYING.search(code):
+            defines += (("varying", "in"),)  # glslViewer / GLSL ES 1.0 fragment inputs
         if _GL_FRAGCOLOR.search(code):
             # glslViewer / Book of Shaders files write gl_FragColor, which core GLSL removed
             expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
         if not _GLOBAL_OUT.search(code):
             decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
-        if not expanded.has_main:
+        if p.writes[0] != "screen" and _target_kind(scene, p.writes[0]) == "cube":
+            if expanded.has_main or not _CUBE_MAIN.search(code):
+                raise CompileError(f"{_shown(scene, path)}: a pass that writes a cube target defines "
+                                   f"mainCubemap(out vec4, in vec2, in vec3, in vec3) and no main()")
+            from ._cubemap import CUBE_EPILOG
+
+            epilog = CUBE_EPILOG
+        elif not expanded.has_main:
             if not expanded.has_main_image:
                 raise CompileError(f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)")
             epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+            defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:
         raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")
     return Stage(stage, assemble(expanded, stage, defines, decls, epilog), expanded)
@@ -216,13 +246,18 @@ def _shown(scene: Scene, path: Path) -> str:
 
 
 def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], search: list[Path]) -> PassPlan:
-    bindings = tuple(Binding(uniform, target, unit, unit if unit < 4 else None)
-                     for unit, (uniform, target) in enumerate(p.reads))
-    black = tuple((i, len(p.reads) + k) for k, i in enumerate(range(len(p.reads), 4)))
+    units: dict[str, int] = {}
+    for _, target in p.reads:
+        units.setdefault(target, len(units))
+    bindings = tuple(Binding(uniform, target, units[target]) for uniform, target in p.reads)
+    channels = tuple(channel_slots(p))
+    free = [i for i, target in enumerate(channels) if target is None]
+    black = tuple((i, len(units) + k) for k, i in enumerate(free))
     clear = None if isinstance(p, ComputePass) else p.clear
     mesh = p.mesh if isinstance(p, MeshPass) else None
     identity = (p.kind, p.index, p.sources)
-    common: dict[str, Any] = dict(spec=p, identity=identity, bindings=bindings, black_channels=black, clear=clear,
+    common: dict[str, Any] = dict(spec=p, identity=identity, bindings=bindings, channels=channels, units=units,
+                                  black_channels=black, clear=clear,
                                   mesh=mesh, mesh_digest=_digest(mesh.file) if mesh else None)
     if isinstance(p, MeshPass):
         sources = [("vertex", p.vertex), ("fragment", p.fragment)]
@@ -239,7 +274,7 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
     for s in stages:
         if s.expanded is not None:
             deps |= s.expanded.dependencies
-            words |= set(_WORD.findall(s.expanded.code))
+            words |= set(_WORD.findall(s.expanded.text))
     compute = stages[0].expanded
     local = _local_size(compute.code) if isinstance(p, ComputePass) and compute is not None else (1, 1, 1)
     key = (p.kind,) + tuple((s.name, s.text) for s in stages)
@@ -254,3 +289,18 @@ def _local_size(code: str) -> tuple[int, int, int]:
         for axis, value in re.findall(r"local_size_([xyz])\s*=\s*(\d+)", m.group(1)):
             size["xyz".index(axis)] = int(value)
     return (size[0], size[1], size[2])
+
+
+def _shadertoy_defines(code: str) -> tuple[tuple[str, str], ...]:
+    """What Shadertoy's GLSL ES 3.00 prelude gives a mainImage file that desktop GLSL 4.30 does not.
+
+    HW_PERFORMANCE as on Shadertoy; words that are keywords in GLSL 4.30 but plain names in
+    GLSL ES 3.00 (a variable called `buffer`) renamed by the preprocessor.
+    """
+    out = []
+    if not re.search(r"#\s*define\s+HW_PERFORMANCE\b", code):
+        out.append(("HW_PERFORMANCE", "1"))
+    for word in ("buffer", "shared", "precise"):
+        if re.search(rf"\b{word}\b", code):
+            out.append((word, f"shaderlab_{word}"))
+    return tuple(out)

@@ -42,6 +42,7 @@ class FrameInputs:
     mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     date: tuple[float, float, float, float] = FIXED_DATE + (0.0,)
     camera: Any = None  # a CameraState, or None: the scene's camera at `time`
+    keys: tuple[int, ...] | None = None  # JavaScript key codes held down; None: the scene's offline `keys`
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,7 @@ BUILTINS: tuple[BuiltinUniform, ...] = (
     # Shadertoy's names and meanings
     _B("iResolution", "vec3", doc="size of the target being written, in pixels (z: depth of 3D, else 1)"),
     _B("iTime", "float", value=lambda f, _c: f.time, doc="seconds"),
+    _B("iGlobalTime", "float", value=lambda f, _c: f.time, doc="iTime's old name (early Shadertoy shaders)"),
     _B("iTimeDelta", "float", value=lambda f, _c: f.time_delta, doc="seconds since the previous frame"),
     _B("iFrame", "int", value=lambda f, _c: f.frame, doc="frame number, from 0"),
     _B("iFrameRate", "float", value=_frame_rate, doc="1 / iTimeDelta"),
