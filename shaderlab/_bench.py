@@ -5,6 +5,7 @@ memory (which waits for the GL work to finish), so the numbers include the
 driver and the readback. Warm-up frames come first and are not counted
 (shader compilation, `once` bakes, first-use allocations).
 """
+
 from __future__ import annotations
 
 import statistics

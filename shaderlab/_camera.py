@@ -4,6 +4,7 @@ Conventions: right-handed world, y up; `uView` maps world to eye space, the eye
 looking down -z; `uProjection` is OpenGL's clip space (z in [-1, 1]). Matrices
 are handed to GL column-major, the way pyrr stores them (row vectors).
 """
+
 from __future__ import annotations
 
 import math
@@ -28,8 +29,9 @@ class CameraState:
     def matrices(self, aspect: float) -> dict[str, np.ndarray]:
         from pyrr import Matrix44  # imported here: scenes without a camera never need it
 
-        view = Matrix44.look_at(np.array(self.position, "f4"), np.array(self.target, "f4"),
-                                np.array(self.up, "f4"), dtype="f4")
+        view = Matrix44.look_at(
+            np.array(self.position, "f4"), np.array(self.target, "f4"), np.array(self.up, "f4"), dtype="f4"
+        )
         projection = Matrix44.perspective_projection(self.fov, aspect, self.near, self.far, dtype="f4")
         # pyrr multiplies row vectors: clip = p * view * projection.
         view_projection = np.asarray(view, "f8") @ np.asarray(projection, "f8")
@@ -52,8 +54,12 @@ def catmull_rom(keys: tuple[Keyframe, ...], time: float, attr: str) -> tuple[flo
     p = [np.array(getattr(keys[min(max(k, 0), len(keys) - 1)], attr)) for k in (i - 1, i, i + 1, i + 2)]
     t = (time - keys[i].time) / (keys[i + 1].time - keys[i].time)
     t2, t3 = t * t, t * t * t
-    value = 0.5 * ((2 * p[1]) + (-p[0] + p[2]) * t + (2 * p[0] - 5 * p[1] + 4 * p[2] - p[3]) * t2
-                   + (-p[0] + 3 * p[1] - 3 * p[2] + p[3]) * t3)
+    value = 0.5 * (
+        (2 * p[1])
+        + (-p[0] + p[2]) * t
+        + (2 * p[0] - 5 * p[1] + 4 * p[2] - p[3]) * t2
+        + (-p[0] + 3 * p[1] - 3 * p[2] + p[3]) * t3
+    )
     return tuple(float(v) for v in value)
 
 
@@ -73,5 +79,6 @@ def orbit(state: CameraState, d_yaw: float, d_pitch: float, zoom: float = 1.0) -
     pitch = math.asin(max(-1.0, min(1.0, offset[1] / max(np.linalg.norm(offset), 1e-9)))) + d_pitch
     pitch = max(-1.5, min(1.5, pitch))
     new = np.array(state.target) + radius * np.array(
-        [math.cos(pitch) * math.sin(yaw), math.sin(pitch), math.cos(pitch) * math.cos(yaw)])
+        [math.cos(pitch) * math.sin(yaw), math.sin(pitch), math.cos(pitch) * math.cos(yaw)]
+    )
     return replace(state, position=tuple(float(v) for v in new))

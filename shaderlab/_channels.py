@@ -8,6 +8,7 @@ positional images) and from glslViewer's conventions in its text:
 pass; each buffer's previous frame is visible to itself) and
 `DOUBLE_BUFFER_0` / `u_doubleBuffer0` (a feedback pass reading its own last frame).
 """
+
 from __future__ import annotations
 
 import re
@@ -78,8 +79,17 @@ def glslviewer_buffers(scene: Scene, text: str) -> Scene:
     for kind, numbers in (("BUFFER", buffers), ("DOUBLE_BUFFER", doubles)):
         for n in numbers:
             write = f"u_buffer{n}" if kind == "BUFFER" else f"u_doubleBuffer{n}"
-            passes.append(FullscreenPass(index=len(passes), name=f"{kind}_{n}", program=program, reads=reads,
-                                         writes=(write,), defines=((f"{kind}_{n}", "1"),), clear=False))
+            passes.append(
+                FullscreenPass(
+                    index=len(passes),
+                    name=f"{kind}_{n}",
+                    program=program,
+                    reads=reads,
+                    writes=(write,),
+                    defines=((f"{kind}_{n}", "1"),),
+                    clear=False,
+                )
+            )
     main = replace(scene.passes[0], index=len(passes), reads=reads + scene.passes[0].reads)
     return replace(scene, targets=targets, passes=tuple(passes) + (main,))
 
@@ -95,21 +105,29 @@ def add_cube_channels(scene: Scene, cubes: dict[str, list[Path]]) -> Scene:
             if not f.is_file():
                 raise UsageError(f"--cubemap {name}=...: file {f} not found")
         if len(files) not in (1, 6):
-            raise UsageError(f"--cubemap {name}=...: give one cross-layout image or six faces "
-                             f"(+x,-x,+y,-y,+z,-z), found {len(files)} files")
-        spec = dict(file=files[0].resolve(), files=None) if len(files) == 1 else \
-            dict(file=None, files=tuple(f.resolve() for f in files))
+            raise UsageError(
+                f"--cubemap {name}=...: give one cross-layout image or six faces "
+                f"(+x,-x,+y,-y,+z,-z), found {len(files)} files"
+            )
+        spec = (
+            dict(file=files[0].resolve(), files=None)
+            if len(files) == 1
+            else dict(file=None, files=tuple(f.resolve() for f in files))
+        )
         if name in targets:
             if targets[name].kind != "cube":
                 raise UsageError(f"--cubemap {name}=...: target '{name}' is {targets[name].kind}, not a cube")
             targets[name] = replace(targets[name], size=None, **spec)
         elif scene.shadertoy and _CHANNEL.match(name):
             targets[name] = Target(name=name, kind="cube", **spec)
-            passes = tuple(replace(p, reads=p.reads + ((name, name),)) if p.writes == ("screen",) else p
-                           for p in passes)
+            passes = tuple(
+                replace(p, reads=p.reads + ((name, name),)) if p.writes == ("screen",) else p for p in passes
+            )
         else:
             cubes_there = [t for t, v in targets.items() if v.kind == "cube"]
-            raise UsageError(f"--cubemap {name}=...: scene '{scene.name}' has no cube target '{name}'"
-                             f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
-                             + ("; a single file takes iChannel0..3" if scene.shadertoy else ""))
+            raise UsageError(
+                f"--cubemap {name}=...: scene '{scene.name}' has no cube target '{name}'"
+                f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
+                + ("; a single file takes iChannel0..3" if scene.shadertoy else "")
+            )
     return replace(scene, targets=targets, passes=passes)

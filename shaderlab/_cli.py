@@ -4,6 +4,7 @@ Exit codes: 0 success, 1 render or compile error, 2 usage or scene error. A
 user error prints one clear message and no traceback (`--debug` shows it).
 Heavy imports (moderngl, numpy, Pillow) happen inside the commands that need them.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,10 +41,13 @@ def _positive(kind):
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a {'whole ' if kind is int else ''}number, found '{text}'") from None
+            raise argparse.ArgumentTypeError(
+                f"expected a {'whole ' if kind is int else ''}number, found '{text}'"
+            ) from None
         if not value > 0 or value != value:
             raise argparse.ArgumentTypeError(f"must be greater than 0, found '{text}'")
         return value
+
     return parse
 
 
@@ -71,46 +75,113 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     def scene_options(p, headless: bool = True):
-        p.add_argument("scene", metavar="SCENE",
-                       help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path")
-        p.add_argument("images", nargs="*", metavar="IMAGE",
-                       help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)")
+        p.add_argument(
+            "scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path"
+        )
+        p.add_argument(
+            "images",
+            nargs="*",
+            metavar="IMAGE",
+            help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)",
+        )
         p.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT (default: the scene's)")
-        p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
-                       help="set a parameter (vectors: comma-separated)")
+        p.add_argument(
+            "--set",
+            dest="sets",
+            action="append",
+            default=[],
+            metavar="NAME=VALUE",
+            help="set a parameter (vectors: comma-separated)",
+        )
         p.add_argument("--preset", help="apply a named preset of parameter values")
-        p.add_argument("-D", dest="defines", action="append", default=[], type=_define, metavar="NAME[=VALUE]",
-                       help="add a #define to every program")
-        p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR",
-                       help="add a folder to the #include search path")
-        p.add_argument("--texture", dest="textures", action="append", default=[], metavar="NAME=FILE",
-                       help="load an image or .npy into a named target")
-        p.add_argument("--cubemap", dest="cubemaps", action="append", default=[], metavar="NAME=FILE[,...]",
-                       help="a cube map from a 4x3/3x4 cross or six faces +x,-x,+y,-y,+z,-z (iChannelN on a single file)")
-        p.add_argument("--camera", action="append", default=[], metavar="KEY=VALUE",
-                       help="override the camera: position, target, up (x,y,z), fov, near, far")
-        p.add_argument("--alpha", action="store_true",
-                       help="keep the alpha a single-file or imported Shadertoy screen writes (default: opaque)")
-        p.add_argument("--mouse", metavar="X,Y[,CX,CY]",
-                       help="offline iMouse: button held at X,Y (pixels, y up) since a click at CX,CY")
-        p.add_argument("--keys", metavar="KEY[,KEY...]",
-                       help="offline keyboard texture: keys held from the first frame (A, SPACE, LEFT, 32, ...)")
+        p.add_argument(
+            "-D",
+            dest="defines",
+            action="append",
+            default=[],
+            type=_define,
+            metavar="NAME[=VALUE]",
+            help="add a #define to every program",
+        )
+        p.add_argument(
+            "-I",
+            dest="include_dirs",
+            action="append",
+            default=[],
+            metavar="DIR",
+            help="add a folder to the #include search path",
+        )
+        p.add_argument(
+            "--texture",
+            dest="textures",
+            action="append",
+            default=[],
+            metavar="NAME=FILE",
+            help="load an image or .npy into a named target",
+        )
+        p.add_argument(
+            "--cubemap",
+            dest="cubemaps",
+            action="append",
+            default=[],
+            metavar="NAME=FILE[,...]",
+            help="a cube map from a 4x3/3x4 cross or six faces +x,-x,+y,-y,+z,-z (iChannelN on a single file)",
+        )
+        p.add_argument(
+            "--camera",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="override the camera: position, target, up (x,y,z), fov, near, far",
+        )
+        p.add_argument(
+            "--alpha",
+            action="store_true",
+            help="keep the alpha a single-file or imported Shadertoy screen writes (default: opaque)",
+        )
+        p.add_argument(
+            "--mouse",
+            metavar="X,Y[,CX,CY]",
+            help="offline iMouse: button held at X,Y (pixels, y up) since a click at CX,CY",
+        )
+        p.add_argument(
+            "--keys",
+            metavar="KEY[,KEY...]",
+            help="offline keyboard texture: keys held from the first frame (A, SPACE, LEFT, 32, ...)",
+        )
         p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
         if headless:
-            p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
-                           help="give up (exit 1) when the command runs longer than this")
+            p.add_argument(
+                "--timeout",
+                type=_positive(float),
+                metavar="SECONDS",
+                help="give up (exit 1) when the command runs longer than this",
+            )
 
     p = sub.add_parser("render", help="render headless to PNG, a frame sequence, an animation or .npy")
     scene_options(p)
-    p.add_argument("-o", "--output", default="out.png",
-                   help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .npy")
+    p.add_argument(
+        "-o",
+        "--output",
+        default="out.png",
+        help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .npy",
+    )
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--frames", type=_positive(int), help="number of frames (default: the scene's, usually 1)")
-    p.add_argument("--duration", type=_positive(float), metavar="SECONDS",
-                   help="render this many seconds at --fps (instead of --frames)")
-    p.add_argument("--jobs", type=_positive(int), default=1, metavar="N",
-                   help="render frames in N processes (stateless scenes; ping-pong scenes render in order)")
+    p.add_argument(
+        "--duration",
+        type=_positive(float),
+        metavar="SECONDS",
+        help="render this many seconds at --fps (instead of --frames)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=_positive(int),
+        default=1,
+        metavar="N",
+        help="render frames in N processes (stateless scenes; ping-pong scenes render in order)",
+    )
     p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--target", default="screen", help="the target to write (default: screen)")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
@@ -142,9 +213,15 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("sweep", help="render a grid of parameter values into a labelled contact sheet")
     scene_options(p)
-    p.add_argument("--vary", action="append", default=[], type=_vary, metavar="NAME=A:B:N|V1,V2,...",
-                   help="values of one parameter: N steps from A to B, or a list (vectors: ';' between values); "
-                        "the first --vary runs along the columns, the others down the rows")
+    p.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        type=_vary,
+        metavar="NAME=A:B:N|V1,V2,...",
+        help="values of one parameter: N steps from A to B, or a list (vectors: ';' between values); "
+        "the first --vary runs along the columns, the others down the rows",
+    )
     p.add_argument("-o", "--output", default="sweep.png", help="the contact sheet (.png or .jpg)")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--frames", type=_positive(int), help="frames per cell (default: the scene's)")
@@ -170,8 +247,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
-    p.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
-                   help="give up (exit 1) when the command runs longer than this")
+    p.add_argument(
+        "--timeout",
+        type=_positive(float),
+        metavar="SECONDS",
+        help="give up (exit 1) when the command runs longer than this",
+    )
     return parser
 
 
@@ -200,8 +281,9 @@ def _lab_options(args, *, size=None) -> dict:
     scene = load_scene(args.scene, tuple(args.include_dirs), media=getattr(args, "media", None))
     images = getattr(args, "images", [])
     if images and not scene.shadertoy:
-        raise UsageError(f"{images[0]}: image arguments are for single .glsl files; "
-                         f"give a scene's textures with --texture NAME=FILE")
+        raise UsageError(
+            f"{images[0]}: image arguments are for single .glsl files; give a scene's textures with --texture NAME=FILE"
+        )
     from ._channels import image_textures
 
     textures: dict[str, str] = {name: str(path) for name, path in image_textures(images).items()}
@@ -259,10 +341,20 @@ def _lab_options(args, *, size=None) -> dict:
             keys = key_codes([k for k in args.keys.split(",") if k.strip()], f"--keys {args.keys}")
         except SceneError as err:
             raise UsageError(str(err)) from None
-    return dict(scene=scene, size=size if size is not None else args.size,
-                params=params, preset=preset, defines=list(args.defines), textures=textures, camera=camera,
-                include_dirs=list(args.include_dirs), cubemaps=cubemaps, mouse=mouse, keys=keys,
-                alpha=True if getattr(args, "alpha", False) else None)
+    return dict(
+        scene=scene,
+        size=size if size is not None else args.size,
+        params=params,
+        preset=preset,
+        defines=list(args.defines),
+        textures=textures,
+        camera=camera,
+        include_dirs=list(args.include_dirs),
+        cubemaps=cubemaps,
+        mouse=mouse,
+        keys=keys,
+        alpha=True if getattr(args, "alpha", False) else None,
+    )
 
 
 def _open(options: dict, **extra):
@@ -293,8 +385,7 @@ def _start_timeout(seconds: float | None) -> None:
 
     read_end, write_end = os.pipe()
     message = f"error: timed out after {seconds:g} s (--timeout); a shader may loop forever\n"
-    code = ("import sys\nif sys.stdin.buffer.read(1):\n    sys.stderr.write(%r)\n    sys.stderr.flush()\n"
-            % message)
+    code = "import sys\nif sys.stdin.buffer.read(1):\n    sys.stderr.write(%r)\n    sys.stderr.flush()\n" % message
     subprocess.Popen([sys.executable, "-c", code], stdin=read_end, close_fds=True)
     os.close(read_end)
     global _timeout_pipe
@@ -320,8 +411,9 @@ def cmd_render(args) -> int:
         worker_options = {**options, "time": args.time, "fps": fps}
         if isinstance(worker_options["scene"], Scene):
             worker_options["scene"] = str(worker_options["scene"].path)  # workers load it themselves
-        render_to(lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options,
-                  progress=args.progress)
+        render_to(
+            lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options, progress=args.progress
+        )
     return 0
 
 
@@ -332,8 +424,9 @@ def cmd_watch(args) -> int:
 
     spec = parse_output(args.output)
     lab = _open(_lab_options(args), time=args.time, strict=False)
-    print(f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)",
-          file=sys.stderr)
+    print(
+        f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr
+    )
     for text in lab.errors:
         print(text, file=sys.stderr)
 
@@ -376,13 +469,14 @@ def cmd_bench(args) -> int:
         raise UsageError(f"--warmup: expected 0 or more frames, found {args.warmup}")
     with _open(_lab_options(args)) as lab:
         result = summary(bench_lab(lab, args.frames, args.warmup))
-        result.update(scene=lab.scene.name, size="x".join(map(str, lab.size)),
-                      renderer=lab.ctx.info["GL_RENDERER"])
+        result.update(scene=lab.scene.name, size="x".join(map(str, lab.size)), renderer=lab.ctx.info["GL_RENDERER"])
     if args.json:
         print(json.dumps(result))
     else:
-        print(f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
-              f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})")
+        print(
+            f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
+            f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})"
+        )
     return 0
 
 
@@ -415,8 +509,10 @@ def cmd_info(args) -> int:
     print(f"size {info['size'][0]}x{info['size'][1]}, frames {info['frames']}, fps {info['fps']:g}")
     if info["camera"]:
         c = info["camera"]
-        print(f"camera position {c['position']} target {c['target']} fov {c['fov']:g}"
-              + (f", {c['keyframes']} keyframes" if c["keyframes"] else ""))
+        print(
+            f"camera position {c['position']} target {c['target']} fov {c['fov']:g}"
+            + (f", {c['keyframes']} keyframes" if c["keyframes"] else "")
+        )
     print("targets:")
     for t in info["targets"]:
         extra = ", ping-pong" if t["ping_pong"] else ""
@@ -470,8 +566,7 @@ def cmd_sweep(args) -> int:
     options = _lab_options(args)
     if hasattr(options["scene"], "path") and not options["scene"].sources:
         options["scene"] = str(options["scene"].path)  # worker processes load it themselves
-    run_sweep(options, args.vary, spec.path, time=args.time, frames=args.frames, jobs=args.jobs,
-              progress=args.progress)
+    run_sweep(options, args.vary, spec.path, time=args.time, frames=args.frames, jobs=args.jobs, progress=args.progress)
     return 0
 
 
@@ -482,11 +577,21 @@ def cmd_gallery(args) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"-o {args.output}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
-    entries = build_gallery(out, args.scenes or None, size=args.size, time=args.time, presets=args.presets,
-                            include_dirs=args.include_dirs, progress=args.progress)
+    entries = build_gallery(
+        out,
+        args.scenes or None,
+        size=args.size,
+        time=args.time,
+        presets=args.presets,
+        include_dirs=args.include_dirs,
+        progress=args.progress,
+    )
     failed = [e for e in entries if e.error]
-    print(f"wrote {len(entries) - len(failed)} image(s), {out / 'index.md'} and {out / 'index.html'}"
-          + (f"; {len(failed)} failed" if failed else ""), file=sys.stderr)
+    print(
+        f"wrote {len(entries) - len(failed)} image(s), {out / 'index.md'} and {out / 'index.html'}"
+        + (f"; {len(failed)} failed" if failed else ""),
+        file=sys.stderr,
+    )
     return 1 if failed else 0
 
 
@@ -522,14 +627,23 @@ def cmd_export(args) -> int:
     problems = export_scene(scene, out, tuple(args.include_dirs))
     for line in problems:
         print(f"does not fit Shadertoy: {line}", file=sys.stderr)
-    print(f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""),
-          file=sys.stderr)
+    print(f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""), file=sys.stderr)
     return 0
 
 
-COMMANDS = {"render": cmd_render, "live": cmd_live, "watch": cmd_watch, "bench": cmd_bench, "list": cmd_list,
-            "info": cmd_info, "check": cmd_check, "sweep": cmd_sweep, "gallery": cmd_gallery,
-            "import": cmd_import, "export": cmd_export}
+COMMANDS = {
+    "render": cmd_render,
+    "live": cmd_live,
+    "watch": cmd_watch,
+    "bench": cmd_bench,
+    "list": cmd_list,
+    "info": cmd_info,
+    "check": cmd_check,
+    "sweep": cmd_sweep,
+    "gallery": cmd_gallery,
+    "import": cmd_import,
+    "export": cmd_export,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,4 +1,5 @@
 """Where GL contexts come from: EGL headless or a glfw window. Nothing else makes one."""
+
 from __future__ import annotations
 
 from ._errors import RenderError
@@ -15,8 +16,9 @@ def headless_context():
     try:
         return moderngl.create_context(standalone=True, backend="egl", require=GL_REQUIRE)
     except Exception as err:
-        raise RenderError(f"cannot create a headless OpenGL {GL_REQUIRE // 100}.{GL_REQUIRE // 10 % 10} "
-                          f"context through EGL: {err}") from None
+        raise RenderError(
+            f"cannot create a headless OpenGL {GL_REQUIRE // 100}.{GL_REQUIRE // 10 % 10} context through EGL: {err}"
+        ) from None
 
 
 class Window:
@@ -28,8 +30,10 @@ class Window:
 
         self.glfw = glfw
         if not glfw.init():
-            raise RenderError("cannot open a window: glfw failed to initialise (is there a display? "
-                              "use `xvfb-run -a shaderlab live ...` without one)")
+            raise RenderError(
+                "cannot open a window: glfw failed to initialise (is there a display? "
+                "use `xvfb-run -a shaderlab live ...` without one)"
+            )
         glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 4)
         glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
         glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)

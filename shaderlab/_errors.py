@@ -2,6 +2,7 @@
 
 Anything that is not a `ShaderlabError` is a bug and keeps its traceback.
 """
+
 from __future__ import annotations
 
 import difflib

@@ -7,6 +7,7 @@ rebuild keeps the last good program of that pass running (or magenta where there
 the executor is strict (headless renders), where it raises. `frame(inputs)` runs the passes once.
 Everything about *what* to draw was decided by the planner; this module only does it.
 """
+
 from __future__ import annotations
 
 import re
@@ -41,13 +42,18 @@ class _TargetGL:
         make = {"3d": ctx.texture3d, "cube": ctx.texture_cube}.get(target.kind, ctx.texture)
         raw = data.tobytes() if data is not None and target.kind != "cube" else None
         if target.kind == "cube":  # zeros until written, like a 2D buffer
-            raw = b"".join(face.tobytes() for face in data) if data is not None else \
-                bytes(6 * size[0] * size[1] * FORMATS[target.format][3])
+            raw = (
+                b"".join(face.tobytes() for face in data)
+                if data is not None
+                else bytes(6 * size[0] * size[1] * FORMATS[target.format][3])
+            )
         try:
             self.textures = [make(size, comps, raw, dtype=dtype) for _ in range(count)]
         except Exception as err:  # moderngl raises its own Error for out-of-memory/oversize
-            raise RenderError(f"target '{target.name}': cannot create a {target.kind} texture of size "
-                              f"{list(size)} ({target.format}): {err}") from None
+            raise RenderError(
+                f"target '{target.name}': cannot create a {target.kind} texture of size "
+                f"{list(size)} ({target.format}): {err}"
+            ) from None
         import moderngl
 
         filt = moderngl.NEAREST if target.filter == "nearest" else moderngl.LINEAR
@@ -83,8 +89,9 @@ class _TargetGL:
         """Framebuffers that also have a depth buffer (made on first use by a mesh pass)."""
         if self.depth is None:
             self.depth = ctx.depth_renderbuffer(self.size)
-            self.depth_framebuffers = [ctx.framebuffer(color_attachments=[t], depth_attachment=self.depth)
-                                       for t in self.textures]
+            self.depth_framebuffers = [
+                ctx.framebuffer(color_attachments=[t], depth_attachment=self.depth) for t in self.textures
+            ]
             self.depth_only = ctx.framebuffer(depth_attachment=self.depth)
         return self.depth_framebuffers
 
@@ -108,13 +115,14 @@ class _TargetGL:
             data = self.framebuffers[0].read(components=comps, dtype=dtype)
             face_bytes = len(data) // 6
             for face in range(6):
-                back.write(face, data[face * face_bytes:(face + 1) * face_bytes])
+                back.write(face, data[face * face_bytes : (face + 1) * face_bytes])
         if self.mipmaps:
             back.build_mipmaps()
 
     def release(self):
-        for fb in dict.fromkeys(self.framebuffers + self.depth_framebuffers
-                                + ([self.depth_only] if self.depth_only else [])):
+        for fb in dict.fromkeys(
+            self.framebuffers + self.depth_framebuffers + ([self.depth_only] if self.depth_only else [])
+        ):
             fb.release()
         if self.face_texture is not None:
             self.face_texture.release()
@@ -204,8 +212,13 @@ class Executor:
                 try:
                     new_targets[name] = self._make_target(spec)
                 except (SceneError, RenderError) as err:
-                    if (self.strict or old is None or spec.target.file is None
-                            or old.target.name != name or old.spec.target.kind != spec.target.kind):
+                    if (
+                        self.strict
+                        or old is None
+                        or spec.target.file is None
+                        or old.target.name != name
+                        or old.spec.target.kind != spec.target.kind
+                    ):
                         raise
                     self.file_errors.append(str(err))
                     new_targets[name] = old
@@ -290,14 +303,17 @@ class Executor:
     def _check_size(self, t: Target, size) -> None:
         limit = self.ctx.info.get("GL_MAX_3D_TEXTURE_SIZE" if t.kind == "3d" else "GL_MAX_TEXTURE_SIZE")
         if limit and max(size) > limit:
-            raise SceneError(f"target '{t.name}': size {list(size)} exceeds this driver's maximum "
-                             f"{t.kind} texture size {limit}")
+            raise SceneError(
+                f"target '{t.name}': size {list(size)} exceeds this driver's maximum {t.kind} texture size {limit}"
+            )
         nbytes = int(np.prod([float(n) for n in size])) * FORMATS[t.format][3] * (2 if t.ping_pong else 1)
         budget = _memory_budget()
         if nbytes > budget:
-            raise SceneError(f"target '{t.name}': size {list(size)} ({t.format}) needs "
-                             f"{nbytes / 2**30:.1f} GiB, more than half of this machine's memory "
-                             f"({2 * budget / 2**30:.1f} GiB)")
+            raise SceneError(
+                f"target '{t.name}': size {list(size)} ({t.format}) needs "
+                f"{nbytes / 2**30:.1f} GiB, more than half of this machine's memory "
+                f"({2 * budget / 2**30:.1f} GiB)"
+            )
 
     def _compile(self, p: PassPlan) -> _Program:
         import moderngl
@@ -326,8 +342,11 @@ class Executor:
     def _compile_error(self, log: str, expanded: dict[str, Expanded]) -> CompileError:
         if log.lstrip().startswith("GLSL Linker failed"):
             lines = [line.strip() for line in log.splitlines()[1:]]
-            messages = [re.sub(r"^(error|warning):\s*", "", line) for line in lines
-                        if line and line != "Program" and set(line) != {"="}]
+            messages = [
+                re.sub(r"^(error|warning):\s*", "", line)
+                for line in lines
+                if line and line != "Program" and set(line) != {"="}
+            ]
             where = ", ".join(display_path(e.root) for e in expanded.values())
             return CompileError(f"{where}: link error: " + "; ".join(messages))
         sections = _STAGE_HEADER.split(log)
@@ -353,8 +372,12 @@ class Executor:
         key = p.mesh
         if key not in self._meshes:
             verts, tris = mesh_for(key)
-            self._meshes[key] = [self.ctx.buffer(verts.astype("f4").tobytes()),
-                                 self.ctx.buffer(tris.astype("u4").tobytes()), len(tris), p.mesh_digest]
+            self._meshes[key] = [
+                self.ctx.buffer(verts.astype("f4").tobytes()),
+                self.ctx.buffer(tris.astype("u4").tobytes()),
+                len(tris),
+                p.mesh_digest,
+            ]
         vbo, ibo, _, _ = self._meshes[key]
         parts, names = [], []
         for name, count in (("in_position", 3), ("in_normal", 3), ("in_uv", 2)):
@@ -363,8 +386,7 @@ class Executor:
                 names.append(name)
             else:
                 parts.append(f"{count * 4}x")
-        return self.ctx.vertex_array(program, [(vbo, " ".join(parts), *names)], index_buffer=ibo,
-                                     index_element_size=4)
+        return self.ctx.vertex_array(program, [(vbo, " ".join(parts), *names)], index_buffer=ibo, index_element_size=4)
 
     def _refill_meshes(self, plan: Plan) -> None:
         """A mesh file whose content changed is read again into the same buffers (every vertex array on
@@ -400,8 +422,13 @@ class Executor:
         self.params.update(values)
         if not changed or self.plan is None:
             return
-        stale = {prog.key for p in self.plan.passes if p.once
-                 for prog in [self._programs.get(p.index)] if prog is not None and changed & set(prog.uniforms)}
+        stale = {
+            prog.key
+            for p in self.plan.passes
+            if p.once
+            for prog in [self._programs.get(p.index)]
+            if prog is not None and changed & set(prog.uniforms)
+        }
         if stale:
             self._once_done = {done for done in self._once_done if done[0] not in stale}
 
@@ -458,8 +485,7 @@ class Executor:
                 fb.clear(*MAGENTA)
                 tgl.swap()
 
-    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set,
-                  depth_cleared: set) -> None:
+    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set, depth_cleared: set) -> None:
         ctx = self.ctx
         spec = p.spec
         first = self._targets[spec.writes[0]]
@@ -496,8 +522,10 @@ class Executor:
             for i, w in enumerate(spec.writes):
                 tgl = self._targets[w]
                 tgl.textures[tgl.back_index].bind_to_image(i, read=True, write=True)
-            groups = [-(-int(n) // int(local)) for n, local in zip(tuple(size) + (1,) * (3 - len(size)), prog.local_size,
-                                                                      strict=True)]
+            groups = [
+                -(-int(n) // int(local))
+                for n, local in zip(tuple(size) + (1,) * (3 - len(size)), prog.local_size, strict=True)
+            ]
             prog.program.run(*groups)
             ctx.memory_barrier()
             return
@@ -554,8 +582,10 @@ class Executor:
         if tgl.target.kind == "3d":
             return self.read_3d(name)
         if tgl.target.kind in ("cube", "keyboard"):
-            raise SceneError(f"target '{name}': a {tgl.target.kind} target cannot be read as an image; "
-                             f"show it through a fullscreen pass")
+            raise SceneError(
+                f"target '{name}': a {tgl.target.kind} target cannot be read as an image; "
+                f"show it through a fullscreen pass"
+            )
         comps, dtype, _, _ = FORMATS[tgl.target.format]
         raw = self._read_front(tgl)
         w, h = tgl.size

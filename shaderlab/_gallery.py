@@ -6,6 +6,7 @@ preset's values where they differ from the defaults). Images are written at
 wide, so the committed README pictures stay small. A scene that fails is listed
 with its error and the others still render; the command then exits 1.
 """
+
 from __future__ import annotations
 
 import html
@@ -21,10 +22,10 @@ __all__ = ["Entry", "gallery_size", "build_gallery", "write_index"]
 
 @dataclass
 class Entry:
-    scene: Any                      # the Scene, or None when it failed to load
-    name: str                       # scene name (file stem)
+    scene: Any  # the Scene, or None when it failed to load
+    name: str  # scene name (file stem)
     preset: str | None = None
-    image: str | None = None        # file name inside the gallery folder
+    image: str | None = None  # file name inside the gallery folder
     params: dict[str, Any] = field(default_factory=dict)
     error: str | None = None
 
@@ -44,8 +45,18 @@ def gallery_size(scene_size: tuple[int, int], size: tuple[int, int] | None, max_
     return max_width, max(1, round(h * max_width / w))
 
 
-def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, time: float = 0.0,
-                  max_width: int = 256, presets: bool = True, include_dirs=(), progress: bool | None = None, ctx=None) -> list[Entry]:
+def build_gallery(
+    out_dir: Path,
+    scenes: list[str] | None = None,
+    *,
+    size=None,
+    time: float = 0.0,
+    max_width: int = 256,
+    presets: bool = True,
+    include_dirs=(),
+    progress: bool | None = None,
+    ctx=None,
+) -> list[Entry]:
     """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes."""
     from ._lab import Lab, headless
     from ._output import Progress, write_png
@@ -68,8 +79,14 @@ def build_gallery(out_dir: Path, scenes: list[str] | None = None, *, size=None, 
             scene = entry.scene
             name = entry.name + (f"--{entry.preset}" if entry.preset else "")
             try:
-                with Lab(scene, size=gallery_size(scene.size, size, max_width), time=time, preset=entry.preset,
-                         include_dirs=include_dirs, ctx=ctx) as lab:
+                with Lab(
+                    scene,
+                    size=gallery_size(scene.size, size, max_width),
+                    time=time,
+                    preset=entry.preset,
+                    include_dirs=include_dirs,
+                    ctx=ctx,
+                ) as lab:
                     write_png(out_dir / f"{name}.png", lab.step(scene.frames).read("screen", "uint8"))
                 entry.image = f"{name}.png"
             except ShaderlabError as err:
@@ -98,9 +115,12 @@ def _description(entry: Entry) -> str:
 def write_index(out_dir: Path, entries: list[Entry]) -> None:
     from ._output import atomic_write
 
-    md = ["# shaderlab gallery", "",
-          "Every scene and preset, rendered by `shaderlab gallery`. "
-          "Parameters show the values used for each picture.", ""]
+    md = [
+        "# shaderlab gallery",
+        "",
+        "Every scene and preset, rendered by `shaderlab gallery`. Parameters show the values used for each picture.",
+        "",
+    ]
     for e in entries:
         md.append(f"## {e.heading}")
         md.append("")
@@ -122,13 +142,16 @@ def write_index(out_dir: Path, entries: list[Entry]) -> None:
     atomic_write(out_dir / "index.md", lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
     esc = html.escape
-    parts = ["<!doctype html>", '<html lang="en"><head><meta charset="utf-8"><title>shaderlab gallery</title>',
-             "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
-             "section{display:inline-block;vertical-align:top;width:330px;margin:0 1em 2em 0}"
-             "img{max-width:320px;image-rendering:pixelated;border:1px solid #ccc}"
-             "table{border-collapse:collapse;font-size:12px}td,th{border-top:1px solid #ddd;padding:2px 4px;"
-             "text-align:left;vertical-align:top}code{font-size:12px}.err{color:#a00}</style></head><body>",
-             "<h1>shaderlab gallery</h1>"]
+    parts = [
+        "<!doctype html>",
+        '<html lang="en"><head><meta charset="utf-8"><title>shaderlab gallery</title>',
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+        "section{display:inline-block;vertical-align:top;width:330px;margin:0 1em 2em 0}"
+        "img{max-width:320px;image-rendering:pixelated;border:1px solid #ccc}"
+        "table{border-collapse:collapse;font-size:12px}td,th{border-top:1px solid #ddd;padding:2px 4px;"
+        "text-align:left;vertical-align:top}code{font-size:12px}.err{color:#a00}</style></head><body>",
+        "<h1>shaderlab gallery</h1>",
+    ]
     for e in entries:
         parts.append(f"<section><h2>{esc(e.heading)}</h2>")
         if e.error:
@@ -142,8 +165,11 @@ def write_index(out_dir: Path, entries: list[Entry]) -> None:
         rows = _param_rows(e)
         if rows:
             parts.append("<table><tr><th>parameter</th><th>value</th><th>range</th><th>what it changes</th></tr>")
-            parts += [f"<tr><td><code>{esc(n)}</code> <small>{esc(t)}</small></td><td>{esc(v)}</td>"
-                      f"<td>{esc(r)}</td><td>{esc(d)}</td></tr>" for n, t, v, r, d in rows]
+            parts += [
+                f"<tr><td><code>{esc(n)}</code> <small>{esc(t)}</small></td><td>{esc(v)}</td>"
+                f"<td>{esc(r)}</td><td>{esc(d)}</td></tr>"
+                for n, t, v, r, d in rows
+            ]
             parts.append("</table>")
         parts.append("</section>")
     parts.append("</body></html>")

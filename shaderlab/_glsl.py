@@ -10,6 +10,7 @@ Line tags: Mesa ignores the source-string number of `#line` in its messages, so
 the tag also encodes the file in the line number: file id `s`, line `n` is
 `#line s*100000+n s`. Messages are decoded from either field.
 """
+
 from __future__ import annotations
 
 import re
@@ -56,7 +57,6 @@ class Expanded:
     version: int = 430
     lines: dict[Path, list[str]] = field(default_factory=dict)
     active: str | None = None  # comment-free text of the lines compiled with the known defines
-
 
     @property
     def dependencies(self) -> frozenset[Path]:
@@ -114,8 +114,12 @@ def _read_text(path: Path, shown: str, memory: Mapping[Path, str] | None = None)
         raise CompileError(f"{shown}: shader is not UTF-8 text") from None
 
 
-def expand(root: Path, search_path: Sequence[Path], defines: Iterable[tuple[str, str]] = (),
-           memory: Mapping[Path, str] | None = None) -> Expanded:
+def expand(
+    root: Path,
+    search_path: Sequence[Path],
+    defines: Iterable[tuple[str, str]] = (),
+    memory: Mapping[Path, str] | None = None,
+) -> Expanded:
     """Expand #include in `root`; raise CompileError for a missing include or a cycle.
 
     `defines` are the ones the program is compiled with: an #include in a
@@ -174,8 +178,14 @@ def expand(root: Path, search_path: Sequence[Path], defines: Iterable[tuple[str,
 
     conditionals.defines["__VERSION__"] = str(version)
     visit(root)
-    return Expanded(root=root, body="\n".join(out) + "\n", files=files, version=version, lines=texts,
-                    active="\n".join(active) + "\n")
+    return Expanded(
+        root=root,
+        body="\n".join(out) + "\n",
+        files=files,
+        version=version,
+        lines=texts,
+        active="\n".join(active) + "\n",
+    )
 
 
 def _resolve_include(name: str, including: Path, search_path: Sequence[Path], line: int) -> Path:
@@ -187,8 +197,13 @@ def _resolve_include(name: str, including: Path, search_path: Sequence[Path], li
     raise CompileError(f'{display_path(including)}:{line}: cannot find include "{name}" (looked in {looked})')
 
 
-def assemble(expanded: Expanded, stage: str, defines: Iterable[tuple[str, str]],
-             declarations: Iterable[tuple[str, str]], epilog: str = "") -> str:
+def assemble(
+    expanded: Expanded,
+    stage: str,
+    defines: Iterable[tuple[str, str]],
+    declarations: Iterable[tuple[str, str]],
+    epilog: str = "",
+) -> str:
     """The full program text: #version, defines, prelude (minus names the file declares), body."""
     declared = expanded.declared()
     head = [f"#version {expanded.version} core", "#define SHADERLAB 1", f"#define SHADERLAB_{stage.upper()} 1"]
@@ -244,8 +259,13 @@ def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     for d in diags:
         head = out[-1] if out else None
-        if (head is not None and head.message.endswith("candidates are:") and d.path == head.path
-                and d.line == head.line and _CANDIDATE.match(d.message)):
+        if (
+            head is not None
+            and head.message.endswith("candidates are:")
+            and d.path == head.path
+            and d.line == head.line
+            and _CANDIDATE.match(d.message)
+        ):
             head.candidates.append(d.message.strip())
             continue
         out.append(Diagnostic(d.path, d.line, d.severity, d.message, d.source_line))
@@ -258,8 +278,10 @@ def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
             if m:
                 args = [a.strip() for a in m.group(2).split(",")]
                 if m.group(1).startswith("texture") and args and args[0] == "sampler2D" and "vec3" in args[1:2]:
-                    message += ("; hint: a vec3 lookup needs a cube map: bind a cube target to this channel "
-                                "(kind = \"cube\", or a Cubemap pass); a 2D channel takes vec2")
+                    message += (
+                        "; hint: a vec3 lookup needs a cube map: bind a cube target to this channel "
+                        '(kind = "cube", or a Cubemap pass); a 2D channel takes vec2'
+                    )
                 elif m.group(1).startswith("texture") and args and args[0] == "samplerCube" and "vec2" in args[1:2]:
                     message += "; hint: this channel is a cube map and takes a vec3 direction"
                 else:

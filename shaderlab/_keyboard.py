@@ -6,6 +6,7 @@ No GL here: `KeyboardState.update()` returns the texels the renderer uploads.
 Offline renders hold the keys of `--keys` (or the scene's `keys`) down from
 the first frame: pressed on frame 0, toggled from then on.
 """
+
 from __future__ import annotations
 
 from typing import Iterable
@@ -18,9 +19,26 @@ __all__ = ["KEY_NAMES", "key_codes", "KeyboardState", "glfw_to_js"]
 
 # JavaScript key codes (KeyboardEvent.keyCode), as Shadertoy's texture uses them
 KEY_NAMES = {
-    "BACKSPACE": 8, "TAB": 9, "ENTER": 13, "SHIFT": 16, "CTRL": 17, "ALT": 18, "PAUSE": 19, "CAPSLOCK": 20,
-    "ESC": 27, "SPACE": 32, "PAGEUP": 33, "PAGEDOWN": 34, "END": 35, "HOME": 36,
-    "LEFT": 37, "UP": 38, "RIGHT": 39, "DOWN": 40, "INSERT": 45, "DELETE": 46,
+    "BACKSPACE": 8,
+    "TAB": 9,
+    "ENTER": 13,
+    "SHIFT": 16,
+    "CTRL": 17,
+    "ALT": 18,
+    "PAUSE": 19,
+    "CAPSLOCK": 20,
+    "ESC": 27,
+    "SPACE": 32,
+    "PAGEUP": 33,
+    "PAGEDOWN": 34,
+    "END": 35,
+    "HOME": 36,
+    "LEFT": 37,
+    "UP": 38,
+    "RIGHT": 39,
+    "DOWN": 40,
+    "INSERT": 45,
+    "DELETE": 46,
     **{chr(c): c for c in range(ord("0"), ord("9") + 1)},
     **{chr(c): c for c in range(ord("A"), ord("Z") + 1)},
     **{f"F{i}": 111 + i for i in range(1, 13)},
@@ -43,8 +61,10 @@ def key_codes(items: Iterable, where: str) -> tuple[int, ...]:
             from ._errors import closest
 
             names = ", ".join(k for k in KEY_NAMES if len(k) > 1)
-            raise SceneError(f"{where}: unknown key {item!r}{closest(str(item).upper(), KEY_NAMES)}; "
-                             f"expected a code 0-255, a letter, a digit or one of: {names}")
+            raise SceneError(
+                f"{where}: unknown key {item!r}{closest(str(item).upper(), KEY_NAMES)}; "
+                f"expected a code 0-255, a letter, a digit or one of: {names}"
+            )
         codes.append(code)
     return tuple(codes)
 
@@ -72,6 +92,28 @@ def glfw_to_js(key: int) -> int | None:
     """A glfw key code as the JavaScript key code Shadertoy's texture uses, or None."""
     if 32 <= key <= 90:  # space, digits and letters share their codes with ASCII
         return key if key == 32 or key >= 48 else None
-    return {256: 27, 257: 13, 258: 9, 259: 8, 260: 45, 261: 46, 262: 39, 263: 37, 264: 40, 265: 38,
-            266: 33, 267: 34, 268: 36, 269: 35, 280: 20, 284: 19, 340: 16, 344: 16, 341: 17, 345: 17,
-            342: 18, 346: 18, **{290 + i: 112 + i for i in range(12)}}.get(key)
+    return {
+        256: 27,
+        257: 13,
+        258: 9,
+        259: 8,
+        260: 45,
+        261: 46,
+        262: 39,
+        263: 37,
+        264: 40,
+        265: 38,
+        266: 33,
+        267: 34,
+        268: 36,
+        269: 35,
+        280: 20,
+        284: 19,
+        340: 16,
+        344: 16,
+        341: 17,
+        345: 17,
+        342: 18,
+        346: 18,
+        **{290 + i: 112 + i for i in range(12)},
+    }.get(key)

@@ -44,8 +44,9 @@ def headless() -> Any:
     return _shared_context
 
 
-def offline_inputs(start: float, fps: float, index: int, mouse: tuple[float, ...] | None = None,
-                   camera: Any = None) -> FrameInputs:
+def offline_inputs(
+    start: float, fps: float, index: int, mouse: tuple[float, ...] | None = None, camera: Any = None
+) -> FrameInputs:
     """Frame `index` of a fixed-step run: time `start + index / fps`, the fixed offline iDate.
 
     `mouse` (x, y, click x, click y) is a button held at (x, y) since a click on frame 0, with
@@ -56,8 +57,9 @@ def offline_inputs(start: float, fps: float, index: int, mouse: tuple[float, ...
     if mouse is not None:
         x, y, cx, cy = mouse
         imouse = (x, y, abs(cx), abs(cy) if index == 0 else -abs(cy))
-    return FrameInputs(time=t, time_delta=1.0 / fps, frame=index, mouse=imouse, date=FIXED_DATE + (t % 86400.0,),
-                       camera=camera)
+    return FrameInputs(
+        time=t, time_delta=1.0 / fps, frame=index, mouse=imouse, date=FIXED_DATE + (t % 86400.0,), camera=camera
+    )
 
 
 def _camera_value(key: str, value: Any) -> Any:
@@ -118,14 +120,28 @@ class Lab:
     `reload()` never raises for a bad save: the last good state stays and `errors` says why.
     """
 
-    def __init__(self, scene: str | Path | Scene, *, size: tuple[int, int] | None = None, time: float = 0.0,
-                 fps: float | None = None, params: Mapping[str, Any] | None = None, preset: str | None = None,
-                 defines: Mapping[str, Any] | list[tuple[str, str]] | None = None,
-                 textures: Mapping[str, str | Path] | None = None, camera: Mapping[str, Any] | None = None,
-                 mouse: tuple[float, ...] | None = None, keys: Any = None, alpha: bool | None = None,
-                 cubemaps: Mapping[str, Any] | None = None, include_dirs: list[str] | tuple[str, ...] = (),
-                 ctx: Any = None, strict: bool = True, log: Callable[[str], None] | None = None,
-                 watch: bool = True):
+    def __init__(
+        self,
+        scene: str | Path | Scene,
+        *,
+        size: tuple[int, int] | None = None,
+        time: float = 0.0,
+        fps: float | None = None,
+        params: Mapping[str, Any] | None = None,
+        preset: str | None = None,
+        defines: Mapping[str, Any] | list[tuple[str, str]] | None = None,
+        textures: Mapping[str, str | Path] | None = None,
+        camera: Mapping[str, Any] | None = None,
+        mouse: tuple[float, ...] | None = None,
+        keys: Any = None,
+        alpha: bool | None = None,
+        cubemaps: Mapping[str, Any] | None = None,
+        include_dirs: list[str] | tuple[str, ...] = (),
+        ctx: Any = None,
+        strict: bool = True,
+        log: Callable[[str], None] | None = None,
+        watch: bool = True,
+    ):
         self._source = scene
         self._size = _check_size(size)
         self.include_dirs = tuple(str(d) for d in include_dirs)
@@ -135,8 +151,9 @@ class Lab:
         self._preset = preset
         self._overrides: dict[str, Any] = {}
         self._inputs = dict(mouse=None if mouse is None else _mouse(mouse), keys=_keys(keys), alpha=alpha)
-        self._cubemaps = {k: [Path(f) for f in ([v] if isinstance(v, (str, Path)) else v)]
-                          for k, v in (cubemaps or {}).items()}
+        self._cubemaps = {
+            k: [Path(f) for f in ([v] if isinstance(v, (str, Path)) else v)] for k, v in (cubemaps or {}).items()
+        }
         self.start = float(time)
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
@@ -155,8 +172,11 @@ class Lab:
         try:
             self.executor.apply(self.plan, self.params)
             if strict and self.executor.errors:
-                first = min(i for i in self.executor.errors if i >= 0) if any(
-                    i >= 0 for i in self.executor.errors) else min(self.executor.errors)
+                first = (
+                    min(i for i in self.executor.errors if i >= 0)
+                    if any(i >= 0 for i in self.executor.errors)
+                    else min(self.executor.errors)
+                )
                 raise CompileError(self.executor.errors[first])
         except BaseException:
             self.executor.release()
@@ -376,13 +396,20 @@ class Lab:
         """What `shaderlab info` prints, as data, with this lab's size, parameter values, time and errors."""
         data = self.scene.info(self.size)
         data["values"] = dict(self.params)
-        data.update(time=self.time, frame=self.frame, fps=self.fps, errors=self.errors,
-                    renderer=self.ctx.info.get("GL_RENDERER", ""))
+        data.update(
+            time=self.time,
+            frame=self.frame,
+            fps=self.fps,
+            errors=self.errors,
+            renderer=self.ctx.info.get("GL_RENDERER", ""),
+        )
         return data
 
     def __repr__(self) -> str:
-        return (f"<shaderlab.Lab '{self.scene.name}' {self.size[0]}x{self.size[1]} frame {self.frame} "
-                f"t={self.time:g}s{' errors' if self.errors else ''}>")
+        return (
+            f"<shaderlab.Lab '{self.scene.name}' {self.size[0]}x{self.size[1]} frame {self.frame} "
+            f"t={self.time:g}s{' errors' if self.errors else ''}>"
+        )
 
     # ---------------------------------------------------------------- lifetime
 
@@ -423,7 +450,6 @@ def _mouse(mouse: Any) -> tuple[float, float, float, float]:
     return (values[0], values[1], values[2], values[3])
 
 
-
 def _keys(keys: Any) -> tuple[int, ...] | None:
     if keys is None:
         return None
@@ -450,20 +476,49 @@ def open_lab(scene: str | Path | Scene, **options: Any) -> Lab:
     return Lab(scene, **options)
 
 
-def render(scene: str | Path | Scene, *, size: tuple[int, int] | None = None, time: float = 0.0,
-           frames: int | None = None, fps: float | None = None, params: Mapping[str, Any] | None = None,
-           preset: str | None = None, defines: Any = None, textures: Mapping[str, str | Path] | None = None,
-           camera: Mapping[str, Any] | None = None, target: str = "screen",
-           mouse: tuple[float, ...] | None = None, keys: Any = None, alpha: bool | None = None,
-           cubemaps: Mapping[str, Any] | None = None, dtype: Any = None,
-           include_dirs: list[str] | tuple[str, ...] = (), ctx: Any = None) -> np.ndarray:
+def render(
+    scene: str | Path | Scene,
+    *,
+    size: tuple[int, int] | None = None,
+    time: float = 0.0,
+    frames: int | None = None,
+    fps: float | None = None,
+    params: Mapping[str, Any] | None = None,
+    preset: str | None = None,
+    defines: Any = None,
+    textures: Mapping[str, str | Path] | None = None,
+    camera: Mapping[str, Any] | None = None,
+    target: str = "screen",
+    mouse: tuple[float, ...] | None = None,
+    keys: Any = None,
+    alpha: bool | None = None,
+    cubemaps: Mapping[str, Any] | None = None,
+    dtype: Any = None,
+    include_dirs: list[str] | tuple[str, ...] = (),
+    ctx: Any = None,
+) -> np.ndarray:
     """Render `frames` fixed-step frames (default: the scene's own count) and return `target`.
 
     The same pixels, bit for bit, as `shaderlab render` with the same options.
     """
-    with Lab(scene, size=size, time=time, fps=fps, params=params, preset=preset, defines=defines,
-             textures=textures, camera=camera, mouse=mouse, keys=keys, alpha=alpha, cubemaps=cubemaps,
-             include_dirs=include_dirs, ctx=ctx, watch=False) as lab:
+    with Lab(
+        scene,
+        size=size,
+        time=time,
+        fps=fps,
+        params=params,
+        preset=preset,
+        defines=defines,
+        textures=textures,
+        camera=camera,
+        mouse=mouse,
+        keys=keys,
+        alpha=alpha,
+        cubemaps=cubemaps,
+        include_dirs=include_dirs,
+        ctx=ctx,
+        watch=False,
+    ) as lab:
         lab.read_check(target)
         count = lab.scene.frames if frames is None else frames
         if int(count) != count or count < 1:

@@ -6,6 +6,7 @@ a left drag orbits the camera of scenes that have one; the wheel zooms.
 The scene renders into its own `screen` target exactly as headless; the
 window shows that texture, so a screenshot equals the headless frame.
 """
+
 from __future__ import annotations
 
 import datetime
@@ -34,8 +35,14 @@ void main() { color = texture(image, vUV); }
 
 
 class LiveApp:
-    def __init__(self, options: dict, fixed_fps: float | None = None, visible: bool = True,
-                 panel: bool = True, show_panel: bool = False):
+    def __init__(
+        self,
+        options: dict,
+        fixed_fps: float | None = None,
+        visible: bool = True,
+        panel: bool = True,
+        show_panel: bool = False,
+    ):
         """`options`: the keyword arguments of `shaderlab.open` (scene, size, params, preset, ...)."""
         from ._scene import load_scene
 
@@ -146,7 +153,7 @@ class LiveApp:
 
     def _on_scroll(self, win, dx, dy):
         yaw, pitch, zoom = self.camera_offset
-        self.camera_offset = (yaw, pitch, zoom * (0.9 ** dy))
+        self.camera_offset = (yaw, pitch, zoom * (0.9**dy))
 
     # ---------------------------------------------------------------- frames
 
@@ -175,9 +182,17 @@ class LiveApp:
         if not paused or self.frame == 0:
             today = datetime.datetime.now()
             secs = today.hour * 3600 + today.minute * 60 + today.second + today.microsecond / 1e6
-            self.lab.draw(FrameInputs(time=t, time_delta=dt if dt > 0 else 1 / 60, frame=self.frame,
-                                      mouse=tuple(mouse), date=(today.year, today.month - 1, today.day, secs),
-                                      camera=self._camera(t), keys=tuple(sorted(self.keys_down))))
+            self.lab.draw(
+                FrameInputs(
+                    time=t,
+                    time_delta=dt if dt > 0 else 1 / 60,
+                    frame=self.frame,
+                    mouse=tuple(mouse),
+                    date=(today.year, today.month - 1, today.day, secs),
+                    camera=self._camera(t),
+                    keys=tuple(sorted(self.keys_down)),
+                )
+            )
             self.frame += 1
         self.ctx.screen.use()
         w, h = self.window.framebuffer_size

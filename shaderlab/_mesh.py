@@ -3,6 +3,7 @@
 A mesh is `(vertices, indices)`: float32 rows of position (3), normal (3), uv (2)
 and uint32 triangle indices. GL buffers are made by the renderer.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -117,7 +118,7 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
     if not data.startswith(b"ply") or end < 0:
         raise SceneError(f"{shown}: not a PLY file")
     header = data[:end].decode("ascii", "replace").splitlines()
-    body = data[data.index(b"\n", end) + 1:]
+    body = data[data.index(b"\n", end) + 1 :]
     fmt = next((line.split()[1] for line in header if line.startswith("format")), "ascii")
     elements, current = [], None
     for line in header:
@@ -127,9 +128,24 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
             elements.append(current)
         elif p and p[0] == "property" and current is not None:
             current[2].append(p[1:])
-    types = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4", "uint": "u4",
-             "float": "f4", "double": "f8", "int8": "i1", "uint8": "u1", "int16": "i2", "uint16": "u2",
-             "int32": "i4", "uint32": "u4", "float32": "f4", "float64": "f8"}
+    types = {
+        "char": "i1",
+        "uchar": "u1",
+        "short": "i2",
+        "ushort": "u2",
+        "int": "i4",
+        "uint": "u4",
+        "float": "f4",
+        "double": "f8",
+        "int8": "i1",
+        "uint8": "u1",
+        "int16": "i2",
+        "uint16": "u2",
+        "int32": "i4",
+        "uint32": "u4",
+        "float32": "f4",
+        "float64": "f8",
+    }
     verts = tris = None
     offset = 0
     tokens = body.decode("ascii", "replace").split() if fmt == "ascii" else None
@@ -137,7 +153,7 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
         if name == "vertex":
             names = [p[-1] for p in props]
             if fmt == "ascii":
-                arr = np.array(tokens[offset:offset + count * len(props)], "f8").reshape(count, len(props))
+                arr = np.array(tokens[offset : offset + count * len(props)], "f8").reshape(count, len(props))
                 offset += count * len(props)
             else:
                 dt = np.dtype([(p[-1], "<" + types[p[0]]) for p in props])
@@ -159,7 +175,7 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
             if fmt == "ascii":
                 for _ in range(count):
                     k = int(tokens[offset])
-                    faces.append([int(x) for x in tokens[offset + 1:offset + 1 + k]])
+                    faces.append([int(x) for x in tokens[offset + 1 : offset + 1 + k]])
                     offset += 1 + k
             else:
                 ct, it = types[props[0][1]], types[props[0][2]]
@@ -192,8 +208,9 @@ def load_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
     if len(tris) == 0 or len(verts) == 0:
         raise SceneError(f"{display_path(path)}: mesh has no faces")
     if int(tris.max()) >= len(verts):
-        raise SceneError(f"{display_path(path)}: a face refers to vertex {int(tris.max())}, "
-                         f"but the mesh has {len(verts)} vertices")
+        raise SceneError(
+            f"{display_path(path)}: a face refers to vertex {int(tris.max())}, but the mesh has {len(verts)} vertices"
+        )
     if not np.all(np.isfinite(verts)):
         raise SceneError(f"{display_path(path)}: mesh has NaN or infinite coordinates")
     return verts, tris

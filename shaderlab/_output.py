@@ -5,6 +5,7 @@ into place, so an interrupted render never leaves a partial file and never
 destroys an existing good one. Frame sequences are encoded on a worker thread
 so encoding overlaps rendering.
 """
+
 from __future__ import annotations
 
 import os
@@ -21,8 +22,17 @@ import numpy as np
 
 from ._errors import RenderError, UsageError
 
-__all__ = ["OutputSpec", "parse_output", "atomic_write", "write_png", "write_npy", "SequenceWriter",
-           "write_animation", "Progress", "ANIMATION_SUFFIXES"]
+__all__ = [
+    "OutputSpec",
+    "parse_output",
+    "atomic_write",
+    "write_png",
+    "write_npy",
+    "SequenceWriter",
+    "write_animation",
+    "Progress",
+    "ANIMATION_SUFFIXES",
+]
 
 ANIMATION_SUFFIXES = (".gif", ".webp", ".apng")
 VIDEO_SUFFIXES = (".mp4",)  # written by shaderlab._video (the `video` extra)
@@ -49,8 +59,10 @@ def parse_output(text: str) -> OutputSpec:
     path = Path(text)
     spec = OutputSpec(path)
     if spec.suffix not in IMAGE_SUFFIXES:
-        raise UsageError(f"-o {text}: unknown output type '{spec.suffix or '(none)'}'; expected one of: "
-                         f"{', '.join(IMAGE_SUFFIXES)} (or a pattern like frames/%04d.png)")
+        raise UsageError(
+            f"-o {text}: unknown output type '{spec.suffix or '(none)'}'; expected one of: "
+            f"{', '.join(IMAGE_SUFFIXES)} (or a pattern like frames/%04d.png)"
+        )
     if spec.is_sequence and (spec.is_animation or spec.is_npy or spec.is_video):
         raise UsageError(f"-o {text}: a %d pattern is for PNG frame sequences")
     parent = path.parent if str(path.parent) else Path(".")
@@ -123,11 +135,18 @@ def write_animation(path: Path, frames: list[np.ndarray], fps: float) -> None:
             rgb = [im.convert("RGB").quantize(colors=255, method=Image.Quantize.MEDIANCUT) for im in images]
             rgb[0].save(tmp, format="GIF", save_all=True, append_images=rgb[1:], duration=duration, loop=0)
         elif suffix == ".webp":
-            images[0].save(tmp, format="WEBP", save_all=True, append_images=images[1:], duration=duration,
-                           loop=0, lossless=True, method=0)
+            images[0].save(
+                tmp,
+                format="WEBP",
+                save_all=True,
+                append_images=images[1:],
+                duration=duration,
+                loop=0,
+                lossless=True,
+                method=0,
+            )
         else:
-            images[0].save(tmp, format="PNG", save_all=True, append_images=images[1:], duration=duration,
-                           loop=0)
+            images[0].save(tmp, format="PNG", save_all=True, append_images=images[1:], duration=duration, loop=0)
 
     try:
         atomic_write(path, save)
@@ -147,15 +166,19 @@ def encode_png_fast(image: np.ndarray, level: int = 1) -> bytes:
     rows = image.reshape(h, w * c)
     raw = np.empty((h, w * c + 1), np.uint8)
     raw[:, 0] = 1  # filter type 1 (sub): difference to the pixel on the left, modulo 256
-    raw[:, 1:c + 1] = rows[:, :c]
-    np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1:])
+    raw[:, 1 : c + 1] = rows[:, :c]
+    np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1 :])
 
     def chunk(kind: bytes, body: bytes) -> bytes:
         return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
 
     header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw.tobytes(), level))
-            + chunk(b"IEND", b""))
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(raw.tobytes(), level))
+        + chunk(b"IEND", b"")
+    )
 
 
 class SequenceWriter:
@@ -171,8 +194,7 @@ class SequenceWriter:
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
         count = workers or max(1, min(2, os.cpu_count() or 1))
-        self.threads = [threading.Thread(target=self._run, name=f"png-writer-{i}", daemon=True)
-                        for i in range(count)]
+        self.threads = [threading.Thread(target=self._run, name=f"png-writer-{i}", daemon=True) for i in range(count)]
         for t in self.threads:
             t.start()
 

@@ -10,6 +10,7 @@ get an event only when ImGui does not want it. Tab shows or hides the panel.
 `ImGuiRenderer` is the GL side only: it turns ImGui draw lists into moderngl
 draw calls and keeps ImGui's textures (the font atlas) on the GPU.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -20,8 +21,10 @@ from ._errors import SceneError, UsageError
 
 __all__ = ["Panel", "ImGuiRenderer", "require_imgui", "set_args"]
 
-PANEL_EXTRA_MESSAGE = ("the live parameter panel needs imgui-bundle: pip install 'shaderlab[panel]' "
-                       "(the window runs without the panel meanwhile)")
+PANEL_EXTRA_MESSAGE = (
+    "the live parameter panel needs imgui-bundle: pip install 'shaderlab[panel]' "
+    "(the window runs without the panel meanwhile)"
+)
 
 _VERTEX = """#version 330 core
 uniform mat4 projection;
@@ -57,8 +60,7 @@ def require_imgui():
 
 def set_args(scene, params: dict[str, Any]) -> str:
     """The values as `--set NAME=VALUE` arguments, in the scene's declaration order."""
-    return " ".join(f"--set {name}={p.format(params[name])}" for name, p in scene.params.items()
-                    if name in params)
+    return " ".join(f"--set {name}={p.format(params[name])}" for name, p in scene.params.items() if name in params)
 
 
 class ImGuiRenderer:
@@ -85,8 +87,12 @@ class ImGuiRenderer:
 
     def _make_vao(self):
         index_size = self.imgui.INDEX_SIZE
-        self.vao = self.ctx.vertex_array(self.program, [(self.vbo, "2f 2f 4f1", "in_position", "in_uv", "in_color")],
-                                         index_buffer=self.ibo, index_element_size=index_size)
+        self.vao = self.ctx.vertex_array(
+            self.program,
+            [(self.vbo, "2f 2f 4f1", "in_position", "in_uv", "in_color")],
+            index_buffer=self.ibo,
+            index_element_size=index_size,
+        )
 
     def _upload(self, buffer_name: str, data: bytes) -> None:
         buffer = getattr(self, buffer_name)
@@ -131,10 +137,24 @@ class ImGuiRenderer:
         left, top = draw_data.display_pos.x, draw_data.display_pos.y
         right, bottom = left + draw_data.display_size.x, top + draw_data.display_size.y
         scale_x, scale_y = fb_w / draw_data.display_size.x, fb_h / draw_data.display_size.y
-        projection = (2.0 / (right - left), 0.0, 0.0, 0.0,
-                      0.0, 2.0 / (top - bottom), 0.0, 0.0,
-                      0.0, 0.0, -1.0, 0.0,
-                      (right + left) / (left - right), (top + bottom) / (bottom - top), 0.0, 1.0)
+        projection = (
+            2.0 / (right - left),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            2.0 / (top - bottom),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -1.0,
+            0.0,
+            (right + left) / (left - right),
+            (top + bottom) / (bottom - top),
+            0.0,
+            1.0,
+        )
         self.program["projection"].value = projection
         self.program["atlas"].value = 0
         ctx.screen.use()
@@ -144,10 +164,16 @@ class ImGuiRenderer:
         ctx.blend_equation = mgl.FUNC_ADD
         try:
             for commands in draw_data.cmd_lists:
-                self._upload("vbo", ctypes.string_at(commands.vtx_buffer.data_address(),
-                                                     commands.vtx_buffer.size() * imgui.VERTEX_SIZE))
-                self._upload("ibo", ctypes.string_at(commands.idx_buffer.data_address(),
-                                                     commands.idx_buffer.size() * imgui.INDEX_SIZE))
+                self._upload(
+                    "vbo",
+                    ctypes.string_at(
+                        commands.vtx_buffer.data_address(), commands.vtx_buffer.size() * imgui.VERTEX_SIZE
+                    ),
+                )
+                self._upload(
+                    "ibo",
+                    ctypes.string_at(commands.idx_buffer.data_address(), commands.idx_buffer.size() * imgui.INDEX_SIZE),
+                )
                 for command in commands.cmd_buffer:
                     x0, y0, x1, y1 = command.clip_rect
                     x0, x1 = (x0 - left) * scale_x, (x1 - left) * scale_x
@@ -173,15 +199,30 @@ class ImGuiRenderer:
 
 
 def _key_map(glfw, imgui) -> dict[int, Any]:
-    keys = {glfw.KEY_TAB: imgui.Key.tab, glfw.KEY_LEFT: imgui.Key.left_arrow, glfw.KEY_RIGHT: imgui.Key.right_arrow,
-            glfw.KEY_UP: imgui.Key.up_arrow, glfw.KEY_DOWN: imgui.Key.down_arrow, glfw.KEY_HOME: imgui.Key.home,
-            glfw.KEY_END: imgui.Key.end, glfw.KEY_DELETE: imgui.Key.delete, glfw.KEY_BACKSPACE: imgui.Key.backspace,
-            glfw.KEY_ENTER: imgui.Key.enter, glfw.KEY_KP_ENTER: imgui.Key.keypad_enter,
-            glfw.KEY_ESCAPE: imgui.Key.escape, glfw.KEY_SPACE: imgui.Key.space,
-            glfw.KEY_LEFT_CONTROL: imgui.Key.left_ctrl, glfw.KEY_RIGHT_CONTROL: imgui.Key.right_ctrl,
-            glfw.KEY_LEFT_SHIFT: imgui.Key.left_shift, glfw.KEY_RIGHT_SHIFT: imgui.Key.right_shift,
-            glfw.KEY_LEFT_ALT: imgui.Key.left_alt, glfw.KEY_RIGHT_ALT: imgui.Key.right_alt,
-            glfw.KEY_MINUS: imgui.Key.minus, glfw.KEY_PERIOD: imgui.Key.period, glfw.KEY_COMMA: imgui.Key.comma}
+    keys = {
+        glfw.KEY_TAB: imgui.Key.tab,
+        glfw.KEY_LEFT: imgui.Key.left_arrow,
+        glfw.KEY_RIGHT: imgui.Key.right_arrow,
+        glfw.KEY_UP: imgui.Key.up_arrow,
+        glfw.KEY_DOWN: imgui.Key.down_arrow,
+        glfw.KEY_HOME: imgui.Key.home,
+        glfw.KEY_END: imgui.Key.end,
+        glfw.KEY_DELETE: imgui.Key.delete,
+        glfw.KEY_BACKSPACE: imgui.Key.backspace,
+        glfw.KEY_ENTER: imgui.Key.enter,
+        glfw.KEY_KP_ENTER: imgui.Key.keypad_enter,
+        glfw.KEY_ESCAPE: imgui.Key.escape,
+        glfw.KEY_SPACE: imgui.Key.space,
+        glfw.KEY_LEFT_CONTROL: imgui.Key.left_ctrl,
+        glfw.KEY_RIGHT_CONTROL: imgui.Key.right_ctrl,
+        glfw.KEY_LEFT_SHIFT: imgui.Key.left_shift,
+        glfw.KEY_RIGHT_SHIFT: imgui.Key.right_shift,
+        glfw.KEY_LEFT_ALT: imgui.Key.left_alt,
+        glfw.KEY_RIGHT_ALT: imgui.Key.right_alt,
+        glfw.KEY_MINUS: imgui.Key.minus,
+        glfw.KEY_PERIOD: imgui.Key.period,
+        glfw.KEY_COMMA: imgui.Key.comma,
+    }
     for letter in "ACVXYZ":
         keys[getattr(glfw, f"KEY_{letter}")] = getattr(imgui.Key, letter.lower())
     return keys
@@ -237,8 +278,11 @@ class Panel:
             raise UsageError(f"scene '{self.scene.name}' declares no parameter '{name}'")
         if param.range is not None and param.type not in ("bool",):
             lo, hi = param.range
-            value = ([min(max(float(v), lo), hi) for v in value] if isinstance(value, (list, tuple))
-                     else min(max(value, lo), hi))
+            value = (
+                [min(max(float(v), lo), hi) for v in value]
+                if isinstance(value, (list, tuple))
+                else min(max(value, lo), hi)
+            )
         if param.type == "int":
             value = int(round(value))
         try:

@@ -3,6 +3,7 @@
 A wheel carries them inside the package (`shaderlab/glsl`, `shaderlab/scenes`);
 a source checkout or an editable install has them beside the package.
 """
+
 from __future__ import annotations
 
 import os

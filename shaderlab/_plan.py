@@ -60,10 +60,17 @@ _VARYING = re.compile(r"\bvarying\b")
 _CUBE_MAIN = re.compile(r"\bvoid\s+mainCubemap\s*\(")
 _CHANNEL_READ = re.compile(r"iChannel[0-3]")
 _LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)(?:Lod|Proj|LodEXT|GradEXT|ProjLodEXT)?\s*\(")
-_LEGACY_NAMES = (("texture2D", "texture"), ("textureCube", "texture"), ("texture2DLod", "textureLod"),
-                 ("textureCubeLod", "textureLod"), ("texture2DProj", "textureProj"),
-                 ("texture2DLodEXT", "textureLod"), ("textureCubeLodEXT", "textureLod"),
-                 ("texture2DGradEXT", "textureGrad"), ("texture2DProjLodEXT", "textureProjLod"))
+_LEGACY_NAMES = (
+    ("texture2D", "texture"),
+    ("textureCube", "texture"),
+    ("texture2DLod", "textureLod"),
+    ("textureCubeLod", "textureLod"),
+    ("texture2DProj", "textureProj"),
+    ("texture2DLodEXT", "textureLod"),
+    ("textureCubeLodEXT", "textureLod"),
+    ("texture2DGradEXT", "textureGrad"),
+    ("texture2DProjLodEXT", "textureProjLod"),
+)
 SAMPLERS = {"2d": "sampler2D", "3d": "sampler3D", "cube": "samplerCube", "keyboard": "sampler2D"}
 KEYBOARD_SIZE = (256, 3)  # Shadertoy's keyboard texture: key code x, rows down / pressed / toggled
 _WORD = re.compile(r"\b[A-Za-z_]\w*\b")
@@ -156,8 +163,13 @@ def _digest(path: Path | None) -> str | None:
         return None  # the executor reports the missing file when it loads it
 
 
-def plan(scene: Scene, size: tuple[int, int] | None = None, *, defines: Iterable[tuple[str, str]] = (),
-         include_dirs: Iterable[str] = ()) -> Plan:
+def plan(
+    scene: Scene,
+    size: tuple[int, int] | None = None,
+    *,
+    defines: Iterable[tuple[str, str]] = (),
+    include_dirs: Iterable[str] = (),
+) -> Plan:
     """The plan of `scene` at `size` (default: the scene's) with extra `defines` for every program."""
     out_size = (int((size or scene.size)[0]), int((size or scene.size)[1]))
     defines = tuple(defines)
@@ -174,8 +186,9 @@ def plan(scene: Scene, size: tuple[int, int] | None = None, *, defines: Iterable
         digest = "+".join(d or "" for d in map(_digest, files)) if files else None
         targets[name] = TargetSpec(t, resolved, digest)
     passes = tuple(_plan_pass(scene, p, defines, search) for p in scene.passes)
-    return Plan(scene=scene, size=out_size, targets=targets, passes=passes, stateful=is_stateful(scene),
-                defines=defines)
+    return Plan(
+        scene=scene, size=out_size, targets=targets, passes=passes, stateful=is_stateful(scene), defines=defines
+    )
 
 
 def _target_kind(scene: Scene, name: str) -> str:
@@ -199,15 +212,19 @@ def _declarations(scene: Scene, p: Pass, stage: str, code: str) -> list[tuple[st
             t = scene.targets[w]
             decls.append((w, f"layout(binding = {unit}, {FORMATS[t.format][2]}) uniform image{t.kind.upper()} {w};"))
     if isinstance(p, MeshPass) and stage == "vertex":
-        decls += [("in_position", "in vec3 in_position;"), ("in_normal", "in vec3 in_normal;"),
-                  ("in_uv", "in vec2 in_uv;")]
+        decls += [
+            ("in_position", "in vec3 in_position;"),
+            ("in_normal", "in vec3 in_normal;"),
+            ("in_uv", "in vec2 in_uv;"),
+        ]
     if isinstance(p, FullscreenPass) and stage == "fragment":
         decls.append(("vUV", "in vec2 vUV;"))
     return decls
 
 
-def _stage(scene: Scene, p: Pass, stage: str, path: Path, defines: tuple[tuple[str, str], ...],
-           search: list[Path]) -> Stage:
+def _stage(
+    scene: Scene, p: Pass, stage: str, path: Path, defines: tuple[tuple[str, str], ...], search: list[Path]
+) -> Stage:
     defines = defines + p.defines
     known = (("SHADERLAB", "1"), (f"SHADERLAB_{stage.upper()}", "1")) + defines
     expanded = expand(path, search, known, scene.sources)
@@ -226,8 +243,10 @@ def _stage(scene: Scene, p: Pass, stage: str, path: Path, defines: tuple[tuple[s
             decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
         if p.writes[0] != "screen" and _target_kind(scene, p.writes[0]) == "cube":
             if expanded.has_main or not _CUBE_MAIN.search(code):
-                raise CompileError(f"{_shown(scene, path)}: a pass that writes a cube target defines "
-                                   f"mainCubemap(out vec4, in vec2, in vec3, in vec3) and no main()")
+                raise CompileError(
+                    f"{_shown(scene, path)}: a pass that writes a cube target defines "
+                    f"mainCubemap(out vec4, in vec2, in vec3, in vec3) and no main()"
+                )
             from ._cubemap import CUBE_EPILOG
 
             epilog = CUBE_EPILOG
@@ -256,9 +275,17 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
     clear = None if isinstance(p, ComputePass) else p.clear
     mesh = p.mesh if isinstance(p, MeshPass) else None
     identity = (p.kind, p.index, p.sources)
-    common: dict[str, Any] = dict(spec=p, identity=identity, bindings=bindings, channels=channels, units=units,
-                                  black_channels=black, clear=clear,
-                                  mesh=mesh, mesh_digest=_digest(mesh.file) if mesh else None)
+    common: dict[str, Any] = dict(
+        spec=p,
+        identity=identity,
+        bindings=bindings,
+        channels=channels,
+        units=units,
+        black_channels=black,
+        clear=clear,
+        mesh=mesh,
+        mesh_digest=_digest(mesh.file) if mesh else None,
+    )
     if isinstance(p, MeshPass):
         sources = [("vertex", p.vertex), ("fragment", p.fragment)]
     else:
@@ -278,8 +305,14 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
     compute = stages[0].expanded
     local = _local_size(compute.code) if isinstance(p, ComputePass) and compute is not None else (1, 1, 1)
     key = (p.kind,) + tuple((s.name, s.text) for s in stages)
-    return PassPlan(stages=tuple(stages), key=key, local_size=local,
-                    params=frozenset(words & set(scene.params)), dependencies=frozenset(deps), **common)
+    return PassPlan(
+        stages=tuple(stages),
+        key=key,
+        local_size=local,
+        params=frozenset(words & set(scene.params)),
+        dependencies=frozenset(deps),
+        **common,
+    )
 
 
 def _local_size(code: str) -> tuple[int, int, int]:

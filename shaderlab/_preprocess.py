@@ -11,6 +11,7 @@ and which names it declares.
 An `#if` expression it cannot evaluate counts as true for both of its
 branches, the same as looking at the text without a preprocessor.
 """
+
 from __future__ import annotations
 
 import re

@@ -4,6 +4,7 @@ Every error names the file and the key, what was expected and what was found,
 and suggests the closest valid key for a typo. The renderer takes a `Scene`
 and never has to re-check it.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,10 +20,24 @@ from ._paths import scenes_dir, search_path
 from ._uniforms import is_reserved
 
 __all__ = [
-    "Param", "Camera", "Keyframe", "Target", "MeshSpec", "Pass", "FullscreenPass", "ComputePass", "MeshPass",
+    "Param",
+    "Camera",
+    "Keyframe",
+    "Target",
+    "MeshSpec",
+    "Pass",
+    "FullscreenPass",
+    "ComputePass",
+    "MeshPass",
     "Scene",
-    "load_scene", "find_scene", "list_scenes", "shadertoy_scene", "display_path", "is_stateful",
-    "FORMATS", "PASS_KINDS",
+    "load_scene",
+    "find_scene",
+    "list_scenes",
+    "shadertoy_scene",
+    "display_path",
+    "is_stateful",
+    "FORMATS",
+    "PASS_KINDS",
 ]
 
 FORMATS = {
@@ -86,8 +101,10 @@ class Param:
                 raise SceneError(f"{where}: expected a whole number for int parameter '{self.name}', found {value!r}")
             values = [value]
         else:
-            if not isinstance(value, (list, tuple)) or len(value) != n or any(
-                isinstance(v, bool) or not isinstance(v, (int, float)) for v in value
+            if (
+                not isinstance(value, (list, tuple))
+                or len(value) != n
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
             ):
                 raise SceneError(
                     f"{where}: expected {n} numbers for {self.type} parameter '{self.name}', found {value!r}"
@@ -121,9 +138,7 @@ class Param:
         try:
             numbers = [float(p) for p in parts]
         except ValueError:
-            raise UsageError(
-                f"{where}: expected {self._expected_form()} for '{self.name}', found '{text}'"
-            ) from None
+            raise UsageError(f"{where}: expected {self._expected_form()} for '{self.name}', found '{text}'") from None
         if len(numbers) != self.components:
             raise UsageError(
                 f"{where}: '{self.name}' is a {self.type} and takes {self._expected_form()}, "
@@ -179,7 +194,7 @@ class Target:
     ping_pong: bool = False
     file: Path | None = None
     files: tuple[Path, ...] | None = None  # a cube map's six faces: +x, -x, +y, -y, +z, -z
-    vflip: bool = True                      # image files: top row of the picture at v = 1
+    vflip: bool = True  # image files: top row of the picture at v = 1
 
     def resolved_size(self, output: tuple[int, int]) -> tuple[int, ...]:
         if self.kind == "keyboard":
@@ -283,9 +298,9 @@ class Scene:
     targets: dict[str, Target] = field(default_factory=dict)
     passes: tuple[Pass, ...] = ()
     shadertoy: bool = False
-    alpha: bool = True                      # False: the screen is opaque (Shadertoy, glslViewer)
+    alpha: bool = True  # False: the screen is opaque (Shadertoy, glslViewer)
     mouse: tuple[float, float, float, float] | None = None  # offline iMouse (x, y, click x, click y)
-    keys: tuple[int, ...] = ()              # offline keyboard: key codes held from the first frame
+    keys: tuple[int, ...] = ()  # offline keyboard: key codes held from the first frame
     sources: Mapping[Path, str] = field(default_factory=dict)  # in-memory files (Scene.from_glsl / from_toml)
     bases: tuple[Path, ...] = ()  # scene files this one extends, nearest first
 
@@ -297,8 +312,9 @@ class Scene:
         return load_scene(scene, include_dirs)
 
     @classmethod
-    def from_toml(cls, text: str, *, base_dir: str | Path | None = None, name: str = "scene",
-                  include_dirs: tuple[str, ...] = ()) -> "Scene":
+    def from_toml(
+        cls, text: str, *, base_dir: str | Path | None = None, name: str = "scene", include_dirs: tuple[str, ...] = ()
+    ) -> "Scene":
         """A scene from TOML text (a notebook cell), validated exactly like a file.
 
         Relative program and texture paths resolve against `base_dir` (default: the working
@@ -311,8 +327,9 @@ class Scene:
         return replace(scene, sources={path: text}, bases=bases)
 
     @classmethod
-    def from_glsl(cls, text: str, *, name: str = "shader", base_dir: str | Path | None = None,
-                  size: tuple[int, int] | None = None) -> "Scene":
+    def from_glsl(
+        cls, text: str, *, name: str = "shader", base_dir: str | Path | None = None, size: tuple[int, int] | None = None
+    ) -> "Scene":
         """A one-pass scene from GLSL text with `mainImage` (Shadertoy) or its own `main`.
 
         `#include` resolves relative to `base_dir` (default: the working folder), then the search path.
@@ -346,8 +363,10 @@ class Scene:
         param = self.params.get(name)
         if param is None:
             declared = ", ".join(self.params) or "(none)"
-            raise SceneError(f"scene '{self.name}' declares no parameter '{name}'"
-                             f"{closest(name, self.params)}; it declares: {declared}")
+            raise SceneError(
+                f"scene '{self.name}' declares no parameter '{name}'"
+                f"{closest(name, self.params)}; it declares: {declared}"
+            )
         if isinstance(value, str):
             try:
                 return param.parse(value, f"parameter '{name}'")
@@ -360,30 +379,82 @@ class Scene:
     def info(self, size: tuple[int, int] | None = None) -> dict[str, Any]:
         """What `shaderlab info` prints, as data: title, passes, targets (with bytes), parameters, presets."""
         size = tuple(size or self.size)  # type: ignore[assignment]
-        targets = [{"name": "screen", "kind": "2d", "size": list(size), "format": "rgba8", "filter": "linear",
-                    "wrap": "repeat", "ping_pong": False, "file": None, "bytes": size[0] * size[1] * 4}]
+        targets = [
+            {
+                "name": "screen",
+                "kind": "2d",
+                "size": list(size),
+                "format": "rgba8",
+                "filter": "linear",
+                "wrap": "repeat",
+                "ping_pong": False,
+                "file": None,
+                "bytes": size[0] * size[1] * 4,
+            }
+        ]
         for t in self.targets.values():
             tsize = t.resolved_size(size)
             nbytes = FORMATS[t.format][3] * (2 if t.ping_pong else 1)
             for n in tsize:
                 nbytes *= n
-            targets.append({"name": t.name, "kind": t.kind, "size": None if t.file and not t.size else list(tsize),
-                            "format": t.format, "filter": t.filter, "wrap": t.wrap, "ping_pong": t.ping_pong,
-                            "file": str(t.file) if t.file else None, "bytes": nbytes})
+            targets.append(
+                {
+                    "name": t.name,
+                    "kind": t.kind,
+                    "size": None if t.file and not t.size else list(tsize),
+                    "format": t.format,
+                    "filter": t.filter,
+                    "wrap": t.wrap,
+                    "ping_pong": t.ping_pong,
+                    "file": str(t.file) if t.file else None,
+                    "bytes": nbytes,
+                }
+            )
         camera = None
         if self.camera is not None:
             c = self.camera
-            camera = {"position": list(c.position), "target": list(c.target), "up": list(c.up), "fov": c.fov,
-                      "near": c.near, "far": c.far, "keyframes": len(c.keyframes)}
+            camera = {
+                "position": list(c.position),
+                "target": list(c.target),
+                "up": list(c.up),
+                "fov": c.fov,
+                "near": c.near,
+                "far": c.far,
+                "keyframes": len(c.keyframes),
+            }
         return {
-            "name": self.name, "title": self.title, "description": self.description.strip(),
-            "path": str(self.path), "extends": [str(b) for b in self.bases],
-            "size": list(size), "frames": self.frames, "fps": self.fps, "camera": camera, "targets": targets,
-            "passes": [{"index": p.index, "name": p.name, "kind": p.kind, "sources": [str(s) for s in p.sources],
-                        "reads": [list(r) for r in p.reads], "writes": list(p.writes), "when": p.when}
-                       for p in self.passes],
-            "params": [{"name": q.name, "type": q.type, "default": q.default,
-                        "range": list(q.range) if q.range else None, "doc": q.doc} for q in self.params.values()],
+            "name": self.name,
+            "title": self.title,
+            "description": self.description.strip(),
+            "path": str(self.path),
+            "extends": [str(b) for b in self.bases],
+            "size": list(size),
+            "frames": self.frames,
+            "fps": self.fps,
+            "camera": camera,
+            "targets": targets,
+            "passes": [
+                {
+                    "index": p.index,
+                    "name": p.name,
+                    "kind": p.kind,
+                    "sources": [str(s) for s in p.sources],
+                    "reads": [list(r) for r in p.reads],
+                    "writes": list(p.writes),
+                    "when": p.when,
+                }
+                for p in self.passes
+            ],
+            "params": [
+                {
+                    "name": q.name,
+                    "type": q.type,
+                    "default": q.default,
+                    "range": list(q.range) if q.range else None,
+                    "doc": q.doc,
+                }
+                for q in self.params.values()
+            ],
             "presets": {k: dict(v) for k, v in self.presets.items()},
             "stateful": is_stateful(self),
         }
@@ -414,8 +485,7 @@ class Scene:
             if name not in targets:
                 names = ", ".join(targets) or "(none)"
                 raise SceneError(
-                    f"scene '{self.name}' has no target '{name}'{closest(name, targets)}; "
-                    f"its targets are: {names}"
+                    f"scene '{self.name}' has no target '{name}'{closest(name, targets)}; its targets are: {names}"
                 )
             if not path.is_file():
                 raise SceneError(f"texture '{name}': file {display_path(path)} not found")
@@ -475,8 +545,16 @@ class _Table:
             )
         return value
 
-    def vector(self, key: str, n: int, default: Any = None, *, whole: bool = False, positive: bool = False,
-               lengths: tuple[int, ...] | None = None) -> tuple | None:
+    def vector(
+        self,
+        key: str,
+        n: int,
+        default: Any = None,
+        *,
+        whole: bool = False,
+        positive: bool = False,
+        lengths: tuple[int, ...] | None = None,
+    ) -> tuple | None:
         value = self.get(key, list, None)
         if value is None:
             return default
@@ -495,36 +573,70 @@ class _Table:
 
 
 def _type_name(kind: type) -> str:
-    return {str: "a string", int: "an integer", float: "a number", bool: "true or false",
-            list: "a list", dict: "a table"}.get(kind, kind.__name__)
+    return {
+        str: "a string",
+        int: "an integer",
+        float: "a number",
+        bool: "true or false",
+        list: "a list",
+        dict: "a table",
+    }.get(kind, kind.__name__)
 
 
 def _kind(value: Any) -> str:
     if isinstance(value, bool):
         return "a boolean"
-    return {str: "a string", int: "an integer", float: "a number", list: "a list",
-            dict: "a table"}.get(type(value), type(value).__name__)
+    return {str: "a string", int: "an integer", float: "a number", list: "a list", dict: "a table"}.get(
+        type(value), type(value).__name__
+    )
 
 
 def _identifier(name: str, where: str, what: str) -> str:
     if not _NAME.match(name):
         raise SceneError(f"{where}: {what} '{name}' is not a valid GLSL identifier (letters, digits, _)")
     if is_reserved(name):
-        raise SceneError(f"{where}: {what} '{name}' clashes with a built-in name (see docs/scene-format.md, "
-                         f"'Uniforms'); rename it")
+        raise SceneError(
+            f"{where}: {what} '{name}' clashes with a built-in name (see docs/scene-format.md, 'Uniforms'); rename it"
+        )
     return name
 
 
 # --------------------------------------------------------------------------- loading
 
-_TOP_KEYS = ("title", "description", "size", "frames", "fps", "camera", "params", "presets", "targets", "passes",
-             "alpha", "mouse", "keys")
+_TOP_KEYS = (
+    "title",
+    "description",
+    "size",
+    "frames",
+    "fps",
+    "camera",
+    "params",
+    "presets",
+    "targets",
+    "passes",
+    "alpha",
+    "mouse",
+    "keys",
+)
 _CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far", "keyframes")
 _KEYFRAME_KEYS = ("time", "position", "target")
 _PARAM_KEYS = ("default", "range", "doc", "type")
 _TARGET_KEYS = ("name", "kind", "size", "scale", "format", "filter", "wrap", "ping_pong", "file", "files", "vflip")
-_PASS_KEYS = ("name", "kind", "program", "vertex", "fragment", "reads", "writes", "when", "defines",
-              "mesh", "clear", "depth", "cull")
+_PASS_KEYS = (
+    "name",
+    "kind",
+    "program",
+    "vertex",
+    "fragment",
+    "reads",
+    "writes",
+    "when",
+    "defines",
+    "mesh",
+    "clear",
+    "depth",
+    "cull",
+)
 _MESH_KEYS = ("generator", "file", "size", "segments")
 
 
@@ -548,15 +660,18 @@ def list_scenes() -> list[Path]:
     return sorted(scenes_dir().glob("*.toml"))
 
 
-def _resolve_file(name: str, base: Path, include_dirs: tuple[str, ...], where: str, what: str,
-                  *, search: bool = True) -> Path:
+def _resolve_file(
+    name: str, base: Path, include_dirs: tuple[str, ...], where: str, what: str, *, search: bool = True
+) -> Path:
     candidates = [base / name]
     if search:
         candidates += [d / name for d in search_path(include_dirs)]
     for c in candidates:
         if c.is_file():
             return c.resolve()
-    raise SceneError(f"{where}: {what} '{name}' not found (looked in {', '.join(display_path(c.parent) for c in candidates)})")
+    raise SceneError(
+        f"{where}: {what} '{name}' not found (looked in {', '.join(display_path(c.parent) for c in candidates)})"
+    )
 
 
 def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Scene:
@@ -592,8 +707,9 @@ def _toml(text: str, shown: str) -> dict[str, Any]:
         msg = str(err)
         m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
         if m:
-            raise SceneError(f"{shown}:{m.group(1)}: invalid TOML: {msg[:m.start()].strip()} "
-                             f"(column {m.group(2)})") from None
+            raise SceneError(
+                f"{shown}:{m.group(1)}: invalid TOML: {msg[: m.start()].strip()} (column {m.group(2)})"
+            ) from None
         raise SceneError(f"{shown}: invalid TOML: {msg}") from None
 
 
@@ -603,8 +719,9 @@ _FILE_KEYS = {"passes": ("program", "vertex", "fragment"), "targets": ("file",)}
 _MERGE_KEYS = ("remove", "replaces")
 
 
-def _document(text: str, path: Path, shown: str, include_dirs: tuple[str, ...],
-              chain: tuple[Path, ...]) -> tuple[dict[str, Any], tuple[Path, ...]]:
+def _document(
+    text: str, path: Path, shown: str, include_dirs: tuple[str, ...], chain: tuple[Path, ...]
+) -> tuple[dict[str, Any], tuple[Path, ...]]:
     """The TOML document of a scene with its `extends` chain merged in; and the base files, nearest first."""
     doc = _toml(text, shown)
     if "extends" not in doc:
@@ -615,15 +732,18 @@ def _document(text: str, path: Path, shown: str, include_dirs: tuple[str, ...],
     candidate = (path.parent / ref) if ref.endswith(".toml") or "/" in ref else scenes_dir() / f"{ref}.toml"
     if not candidate.is_file():
         names = [p.stem for p in list_scenes()]
-        raise SceneError(f"{shown}: extends '{ref}': no such scene{closest(ref, names)} "
-                         f"(a name from `shaderlab list` or a .toml path relative to this file)")
+        raise SceneError(
+            f"{shown}: extends '{ref}': no such scene{closest(ref, names)} "
+            f"(a name from `shaderlab list` or a .toml path relative to this file)"
+        )
     base_path = candidate.resolve()
     if base_path in chain + (path,):
         cycle = " -> ".join(display_path(p) for p in chain + (path, base_path))
         raise SceneError(f"{shown}: extends cycle: {cycle}")
     base_shown = display_path(base_path)
-    base_doc, base_bases = _document(_read_scene_text(base_path, base_shown), base_path, base_shown,
-                                     include_dirs, chain + (path,))
+    base_doc, base_bases = _document(
+        _read_scene_text(base_path, base_shown), base_path, base_shown, include_dirs, chain + (path,)
+    )
     _anchor_files(base_doc, base_path.parent)
     return _merge(base_doc, doc, shown), (base_path, *base_bases)
 
@@ -677,9 +797,11 @@ def _merge_list(base: list[Any], child: list[Any], key: str, shown: str) -> list
         for k, e in enumerate(out):
             if isinstance(e, dict) and e.get("name") == name:
                 return k
-        raise SceneError(f"{shown} [[{key}]] #{i + 1}: {what} '{name}', but the base scene has no such entry"
-                         f"{closest(str(name), [str(n) for n in names if n])}; its entries: "
-                         f"{', '.join(str(n) for n in names if n) or '(none named)'}")
+        raise SceneError(
+            f"{shown} [[{key}]] #{i + 1}: {what} '{name}', but the base scene has no such entry"
+            f"{closest(str(name), [str(n) for n in names if n])}; its entries: "
+            f"{', '.join(str(n) for n in names if n) or '(none named)'}"
+        )
 
     for i, entry in enumerate(child):
         if not isinstance(entry, dict):
@@ -748,9 +870,23 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         _parse_pass(i, _Table(body, f"{shown} [[passes]] #{i + 1}", _PASS_KEYS), base, include_dirs, targets, params)
         for i, body in enumerate(raw_passes)
     )
-    return Scene(path=path, name=path.stem, title=title, description=description, size=size, frames=frames,
-                 fps=fps, camera=camera, params=params, presets=presets, targets=targets, passes=passes,
-                 alpha=alpha, mouse=mouse, keys=keys)
+    return Scene(
+        path=path,
+        name=path.stem,
+        title=title,
+        description=description,
+        size=size,
+        frames=frames,
+        fps=fps,
+        camera=camera,
+        params=params,
+        presets=presets,
+        targets=targets,
+        passes=passes,
+        alpha=alpha,
+        mouse=mouse,
+        keys=keys,
+    )
 
 
 def _parse_camera(t: _Table) -> Camera:
@@ -760,8 +896,9 @@ def _parse_camera(t: _Table) -> Camera:
         for key in _KEYFRAME_KEYS:
             if not k.has(key):
                 raise SceneError(f"{k.where}: missing required key '{key}'")
-        keyframes.append(Keyframe(time=k.number("time", 0.0), position=k.vector("position", 3),
-                                  target=k.vector("target", 3)))
+        keyframes.append(
+            Keyframe(time=k.number("time", 0.0), position=k.vector("position", 3), target=k.vector("target", 3))
+        )
     times = [k.time for k in keyframes]
     if times != sorted(times) or len(set(times)) != len(times):
         raise SceneError(f"{t.where}: keyframes must have strictly increasing times, found {times}")
@@ -772,8 +909,15 @@ def _parse_camera(t: _Table) -> Camera:
     far = t.number("far", 1000.0, positive=True)
     if far <= near:
         raise SceneError(f"{t.where}: 'far' ({far}) must be greater than 'near' ({near})")
-    cam = Camera(position=t.vector("position", 3, (0.0, 0.0, 3.0)), target=t.vector("target", 3, (0.0, 0.0, 0.0)),
-                 up=t.vector("up", 3, (0.0, 1.0, 0.0)), fov=fov, near=near, far=far, keyframes=tuple(keyframes))
+    cam = Camera(
+        position=t.vector("position", 3, (0.0, 0.0, 3.0)),
+        target=t.vector("target", 3, (0.0, 0.0, 0.0)),
+        up=t.vector("up", 3, (0.0, 1.0, 0.0)),
+        fov=fov,
+        near=near,
+        far=far,
+        keyframes=tuple(keyframes),
+    )
     if not keyframes and cam.position == cam.target:
         raise SceneError(f"{t.where}: 'position' and 'target' must differ, both are {list(cam.position)}")
     return cam
@@ -823,8 +967,9 @@ def _parse_target(t: _Table, where: str, base: Path, include_dirs: tuple[str, ..
     if t.has("files"):
         names = t.get("files", list)
         if kind != "cube" or len(names) != 6 or not all(isinstance(n, str) for n in names):
-            raise SceneError(f"{where}: 'files' takes six image files (+x, -x, +y, -y, +z, -z) "
-                             f"of a kind = \"cube\" target")
+            raise SceneError(
+                f"{where}: 'files' takes six image files (+x, -x, +y, -y, +z, -z) of a kind = \"cube\" target"
+            )
         files = tuple(_resolve_file(n, base, include_dirs, where, "cube face file", search=False) for n in names)
         if file is not None:
             raise SceneError(f"{where}: give either 'file' (a cross layout) or 'files' (six faces), not both")
@@ -838,15 +983,24 @@ def _parse_target(t: _Table, where: str, base: Path, include_dirs: tuple[str, ..
         raise SceneError(f"{where}: a 3d target needs 'size' = [x, y, z] (or a 'file')")
     if kind == "3d" and scale is not None:
         raise SceneError(f"{where}: 'scale' is for 2d targets; give a 3d target a 'size'")
-    return Target(name=name, kind=kind, size=size, scale=scale, format=fmt,
-                  filter=t.choice("filter", ("linear", "nearest", "mipmap"), "linear"),
-                  wrap=t.choice("wrap", ("repeat", "clamp"), "repeat"),
-                  ping_pong=t.get("ping_pong", bool, False), file=file, files=files,
-                  vflip=t.get("vflip", bool, True))
+    return Target(
+        name=name,
+        kind=kind,
+        size=size,
+        scale=scale,
+        format=fmt,
+        filter=t.choice("filter", ("linear", "nearest", "mipmap"), "linear"),
+        wrap=t.choice("wrap", ("repeat", "clamp"), "repeat"),
+        ping_pong=t.get("ping_pong", bool, False),
+        file=file,
+        files=files,
+        vflip=t.get("vflip", bool, True),
+    )
 
 
-def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
-                targets: dict[str, Target], params: dict[str, Param]) -> Pass:
+def _parse_pass(
+    i: int, t: _Table, base: Path, include_dirs: tuple[str, ...], targets: dict[str, Target], params: dict[str, Param]
+) -> Pass:
     where = t.where
     kind = t.choice("kind", PASS_KINDS, "fullscreen") if t.has("kind") else None
     if kind is None:
@@ -916,13 +1070,17 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
             raise SceneError(f"{where}: a {kind} pass writes one target, found {list(writes)}")
         wkind = "2d" if writes[0] == "screen" else targets[writes[0]].kind
         if wkind != "2d" and not (wkind == "cube" and kind == "fullscreen"):
-            raise SceneError(f"{where}: a {kind} pass can only write a 2d target"
-                             f"{' (or a fullscreen pass a cube)' if kind == 'fullscreen' else ''}; "
-                             f"'{writes[0]}' is {wkind}")
+            raise SceneError(
+                f"{where}: a {kind} pass can only write a 2d target"
+                f"{' (or a fullscreen pass a cube)' if kind == 'fullscreen' else ''}; "
+                f"'{writes[0]}' is {wkind}"
+            )
     for _, r in reads:
         if r in writes and not targets[r].ping_pong:
-            raise SceneError(f"{where}: reads and writes target '{r}'; set ping_pong = true on it to read "
-                             f"the previous frame while writing the next")
+            raise SceneError(
+                f"{where}: reads and writes target '{r}'; set ping_pong = true on it to read "
+                f"the previous frame while writing the next"
+            )
     for w in writes:
         if w != "screen" and targets[w].kind == "keyboard":
             raise SceneError(f"{where}: target '{w}' is the keyboard and cannot be written")
@@ -946,9 +1104,11 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
                 raise SceneError(f"{mt.where}: mesh file '{mfile.name}' must be .obj or .ply")
             mesh = MeshSpec(file=mfile)
         else:
-            mesh = MeshSpec(generator=mt.choice("generator", MESH_GENERATORS, "plane"),
-                            size=mt.vector("size", 2, (2.0, 2.0), positive=True),
-                            segments=mt.vector("segments", 2, (1, 1), whole=True, positive=True))
+            mesh = MeshSpec(
+                generator=mt.choice("generator", MESH_GENERATORS, "plane"),
+                size=mt.vector("size", 2, (2.0, 2.0), positive=True),
+                segments=mt.vector("segments", 2, (1, 1), whole=True, positive=True),
+            )
 
     clear: Any = None
     if t.has("clear"):
@@ -957,13 +1117,25 @@ def _parse_pass(i: int, t: _Table, base: Path, include_dirs: tuple[str, ...],
         if clear is True:
             clear = (0.0, 0.0, 0.0, 1.0)
 
-    common: dict[str, Any] = dict(index=i, name=name, reads=tuple(reads), writes=writes,
-                                  when=t.choice("when", ("once", "every-frame"), "every-frame"),
-                                  defines=tuple(defines))
+    common: dict[str, Any] = dict(
+        index=i,
+        name=name,
+        reads=tuple(reads),
+        writes=writes,
+        when=t.choice("when", ("once", "every-frame"), "every-frame"),
+        defines=tuple(defines),
+    )
     if kind == "mesh":
         assert vertex is not None and fragment is not None and mesh is not None
-        return MeshPass(vertex=vertex, fragment=fragment, mesh=mesh, clear=clear,
-                        depth=t.get("depth", bool, True), cull=t.get("cull", bool, False), **common)
+        return MeshPass(
+            vertex=vertex,
+            fragment=fragment,
+            mesh=mesh,
+            clear=clear,
+            depth=t.get("depth", bool, True),
+            cull=t.get("cull", bool, False),
+            **common,
+        )
     assert program is not None
     for bad in ("depth", "cull"):
         if t.has(bad):
@@ -984,8 +1156,15 @@ def shadertoy_scene(path: Path) -> Scene:
 
 
 def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene:
-    scene = Scene(path=path, name=path.stem, title=path.stem, description=f"single-file shader {shown}",
-                  passes=(FullscreenPass(index=0, program=path),), shadertoy=True, alpha=False)
+    scene = Scene(
+        path=path,
+        name=path.stem,
+        title=path.stem,
+        description=f"single-file shader {shown}",
+        passes=(FullscreenPass(index=0, program=path),),
+        shadertoy=True,
+        alpha=False,
+    )
     from ._channels import glslviewer_buffers
 
     if text is None:

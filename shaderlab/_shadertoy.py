@@ -14,6 +14,7 @@ Names from the JSON become file names only through `safe_name()`, which
 keeps them inside the output folder. `export_scene()` writes the reverse
 for scenes that fit Shadertoy's model and lists what does not fit.
 """
+
 from __future__ import annotations
 
 import json
@@ -26,15 +27,29 @@ from pathlib import Path
 
 from ._errors import SceneError, UsageError
 
-__all__ = ["ImportResult", "import_json", "scene_from_json", "safe_name", "read_export", "fetch_shader",
-           "export_scene", "UNSUPPORTED_INPUTS"]
+__all__ = [
+    "ImportResult",
+    "import_json",
+    "scene_from_json",
+    "safe_name",
+    "read_export",
+    "fetch_shader",
+    "export_scene",
+    "UNSUPPORTED_INPUTS",
+]
 
 # Buffer output ids: the API's string ids and the numeric ones of older exports
 _BUFFER_IDS = {"4dXGR8": 0, "XsXGR8": 1, "4sXGR8": 2, "XdfGR8": 3, "257": 0, "258": 1, "259": 2, "260": 3}
 _CUBE_IDS = {"4dX3Rr", "41"}
 _BUFFER_NAMES = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
-UNSUPPORTED_INPUTS = {"music": "sound file", "musicstream": "SoundCloud stream", "mic": "microphone",
-                      "webcam": "webcam", "video": "video", "volume": "3D volume texture"}
+UNSUPPORTED_INPUTS = {
+    "music": "sound file",
+    "musicstream": "SoundCloud stream",
+    "mic": "microphone",
+    "webcam": "webcam",
+    "video": "video",
+    "volume": "3D volume texture",
+}
 _SAFE = re.compile(r"[^a-z0-9_-]+")
 _SUFFIX = re.compile(r"\.[A-Za-z0-9]{1,5}")
 
@@ -57,7 +72,7 @@ class ImportResult:
     scene_file: Path
     title: str
     passes: list[str] = field(default_factory=list)
-    media_needed: list[str] = field(default_factory=list)   # "Image iChannel0: texture 'abc.png'"
+    media_needed: list[str] = field(default_factory=list)  # "Image iChannel0: texture 'abc.png'"
     missing_media: list[str] = field(default_factory=list)
     unsupported: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
@@ -103,8 +118,7 @@ def fetch_shader(shader_id: str, key: str) -> dict:
 
     if not re.fullmatch(r"[A-Za-z0-9]{4,16}", shader_id):
         raise UsageError(f"import {shader_id}: expected a Shadertoy shader id such as 'XsXGR8' or a .json file")
-    url = (f"https://www.shadertoy.com/api/v1/shaders/{urllib.parse.quote(shader_id)}"
-           f"?key={urllib.parse.quote(key)}")
+    url = f"https://www.shadertoy.com/api/v1/shaders/{urllib.parse.quote(shader_id)}?key={urllib.parse.quote(key)}"
     try:
         with urllib.request.urlopen(url, timeout=30) as answer:
             doc = json.loads(answer.read().decode("utf-8"))
@@ -179,8 +193,10 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
         result.unsupported.append("the Sound pass (mainSound): audio output is not rendered")
 
     order = {"buffer": 0, "cubemap": 1, "image": 2}
-    runnable = sorted((p for p in passes if str(p.get("type", "")).lower() in order),
-                      key=lambda p: (order[str(p.get("type")).lower()], str(p.get("name", ""))))
+    runnable = sorted(
+        (p for p in passes if str(p.get("type", "")).lower() in order),
+        key=lambda p: (order[str(p.get("type")).lower()], str(p.get("name", ""))),
+    )
     if not any(str(p.get("type", "")).lower() == "image" for p in runnable):
         raise SceneError(f"{title}: the export has no Image pass")
     # target names per pass
@@ -211,8 +227,11 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                 continue
             itype = _input_type(inp)
             sampler = inp.get("sampler", {}) if isinstance(inp.get("sampler"), dict) else {}
-            settings = {"filter": str(sampler.get("filter", "linear")), "wrap": str(sampler.get("wrap", "clamp")),
-                        "vflip": _flag(sampler, "vflip", True)}
+            settings = {
+                "filter": str(sampler.get("filter", "linear")),
+                "wrap": str(sampler.get("wrap", "clamp")),
+                "vflip": _flag(sampler, "vflip", True),
+            }
             if settings["filter"] not in ("linear", "nearest", "mipmap"):
                 settings["filter"] = "linear"
             if settings["wrap"] not in ("clamp", "repeat"):
@@ -221,11 +240,14 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
             name = None
             source = _buffer_of(inp, outputs)
             if source == "Cubemap A" and source not in target_of:  # a cube pass under another name
-                source = next((str(q.get("name", "")) for q in runnable
-                               if str(q.get("type")).lower() == "cubemap"), source)
+                source = next(
+                    (str(q.get("name", "")) for q in runnable if str(q.get("type")).lower() == "cubemap"), source
+                )
             if itype == "buffer" or (itype == "cubemap" and source in target_of):
                 if source not in target_of:
-                    result.notes.append(f"{where}: reads a buffer the export does not contain ({source or inp.get('id')})")
+                    result.notes.append(
+                        f"{where}: reads a buffer the export does not contain ({source or inp.get('id')})"
+                    )
                     continue
                 name = target_of[source]
             elif itype == "keyboard":
@@ -233,8 +255,11 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                 targets.setdefault(name, {"name": name, "kind": "keyboard"})
             elif itype in ("texture", "cubemap"):
                 base = Path(_input_src(inp)).name
-                files = [base] if itype == "texture" else [base] + [
-                    f"{Path(base).stem}_{i}{Path(base).suffix}" for i in range(1, 6)]
+                files = (
+                    [base]
+                    if itype == "texture"
+                    else [base] + [f"{Path(base).stem}_{i}{Path(base).suffix}" for i in range(1, 6)]
+                )
                 result.media_needed.append(f"{where}: {itype} {', '.join(repr(f) for f in files)}")
                 found = [media_dir / f for f in files] if media_dir is not None else []
                 if not found or not all(f.is_file() for f in found):
@@ -251,8 +276,12 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                     shutil.copyfile(f, media_out / dest)
                     copied.append(f"media/{dest}")
                 name = safe_name(f"{itype}_{Path(base).stem}", itype)[:40]
-                spec = {"name": name, "kind": "2d" if itype == "texture" else "cube",
-                        "filter": settings["filter"], "wrap": settings["wrap"]}
+                spec = {
+                    "name": name,
+                    "kind": "2d" if itype == "texture" else "cube",
+                    "filter": settings["filter"],
+                    "wrap": settings["wrap"],
+                }
                 if itype == "texture":
                     spec["file"], spec["vflip"] = copied[0], settings["vflip"]
                 else:
@@ -271,8 +300,10 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
             if name in target_of.values():
                 previous = target_readers.setdefault(name, settings)
                 if previous != settings:
-                    result.notes.append(f"{where}: sampler {settings} differs from another reader's "
-                                        f"{previous} of the same buffer; using the first")
+                    result.notes.append(
+                        f"{where}: sampler {settings} differs from another reader's "
+                        f"{previous} of the same buffer; using the first"
+                    )
         pass_lines = ["[[passes]]", f"name = {_toml(pname)}", 'kind = "fullscreen"', f'program = "{stem}.glsl"']
         if reads:
             pass_lines.append("reads = { " + ", ".join(f"{k} = {_toml(v)}" for k, v in sorted(reads.items())) + " }")
@@ -285,8 +316,14 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
             continue
         name = target_of[str(p.get("name", ""))]
         s = target_readers.get(name, {"filter": "linear", "wrap": "clamp"})
-        spec = {"name": name, "kind": "2d" if kind == "buffer" else "cube", "format": "rgba32f" if kind == "buffer"
-                else "rgba16f", "filter": s["filter"], "wrap": s["wrap"], "ping_pong": True}
+        spec = {
+            "name": name,
+            "kind": "2d" if kind == "buffer" else "cube",
+            "format": "rgba32f" if kind == "buffer" else "rgba16f",
+            "filter": s["filter"],
+            "wrap": s["wrap"],
+            "ping_pong": True,
+        }
         if kind == "cubemap":
             spec["size"] = [512]
             result.notes.append(f"{p.get('name')}: cube faces are 512x512 (Shadertoy: 1024); edit size in scene.toml")
@@ -294,15 +331,21 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
 
     description = str(info.get("description", "") or "")
     by = f"Shadertoy {info.get('id', '')} by {info.get('username', '?')}".strip()
-    lines = [f"title = {_toml(title)}", f"description = {_toml((description + chr(10) + by).strip())}",
-             "size = [640, 360]", "alpha = false", ""]
+    lines = [
+        f"title = {_toml(title)}",
+        f"description = {_toml((description + chr(10) + by).strip())}",
+        "size = [640, 360]",
+        "alpha = false",
+        "",
+    ]
     for spec in targets.values():
         lines.append("[[targets]]")
         lines += [f"{k} = {_toml(v)}" for k, v in spec.items()]
         lines.append("")
     lines += [t + "\n" for t in toml_passes]
-    result.scene_file.write_text("# imported from a Shadertoy export by `shaderlab import`\n"
-                                 + "\n".join(lines), "utf-8")
+    result.scene_file.write_text(
+        "# imported from a Shadertoy export by `shaderlab import`\n" + "\n".join(lines), "utf-8"
+    )
     return result
 
 
@@ -345,8 +388,10 @@ _FEATURES = (
     (r"\bmainVR\s*\(", "mainVR (Shadertoy VR rendering) is not supported: mainImage is used"),
     (r"\bu_scene(?:Depth)?\b", "glslViewer's u_scene / u_sceneDepth (a rendered 3D scene) are not supported"),
     (r"\bu_cubeMap\b|\bu_SH\b", "glslViewer environment maps (u_cubeMap, u_SH) are not supported"),
-    (r"\bMODEL_VERTEX\w*|\bu_modelViewProjectionMatrix\b|\ba_position\b",
-     "glslViewer 3D model shaders (vertex attributes, model matrices) are not supported"),
+    (
+        r"\bMODEL_VERTEX\w*|\bu_modelViewProjectionMatrix\b|\ba_position\b",
+        "glslViewer 3D model shaders (vertex attributes, model matrices) are not supported",
+    ),
     (r"#\s*pragma\s+glslify", "glslify imports (#pragma glslify) are not supported"),
     (r"\bPOSTPROCESSING\b", "glslViewer's POSTPROCESSING pass is not supported"),
 )
@@ -373,8 +418,10 @@ def unsupported_features(scene) -> list[str]:
                 slots = channel_slots(p)
                 for i in range(4):
                     if slots[i] is None and re.search(rf"\biChannel{i}\b", code):
-                        found.append(f"{shown}: iChannel{i} is used but nothing is bound to it (it samples black); "
-                                     f"give --texture iChannel{i}=FILE")
+                        found.append(
+                            f"{shown}: iChannel{i} is used but nothing is bound to it (it samples black); "
+                            f"give --texture iChannel{i}=FILE"
+                        )
     return found
 
 
@@ -403,7 +450,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
     search = list(search_path(include_dirs))
     common_file = scene.path.parent / "common.glsl"
     skip = {common_file.resolve()} if common_file.is_file() else set()
-    buffers: dict[str, tuple[str, str]] = {}   # target -> (pass name, output id)
+    buffers: dict[str, tuple[str, str]] = {}  # target -> (pass name, output id)
     for p in scene.passes:
         if p.kind != "fullscreen":
             problems.append(f"{p.label} is a {p.kind} pass; Shadertoy has only fullscreen passes")
@@ -421,24 +468,50 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
             problems.append(f"target '{w}': Shadertoy has four 2D buffers and one cube buffer; this one is left out")
     passes = []
     if skip:
-        passes.append({"inputs": [], "outputs": [], "code": common_file.read_text("utf-8"), "name": "Common",
-                       "description": "", "type": "common"})
-    params = [f"const {prm.glsl_type} {name} = {_glsl_value(prm, value)};"
-              for name, value in scene.param_values().items() for prm in [scene.params[name]]]
+        passes.append(
+            {
+                "inputs": [],
+                "outputs": [],
+                "code": common_file.read_text("utf-8"),
+                "name": "Common",
+                "description": "",
+                "type": "common",
+            }
+        )
+    params = [
+        f"const {prm.glsl_type} {name} = {_glsl_value(prm, value)};"
+        for name, value in scene.param_values().items()
+        for prm in [scene.params[name]]
+    ]
     if params:
         problems.append("parameters become constants with their default values: " + ", ".join(scene.params))
         if passes:
             passes[0]["code"] = "\n".join(params) + "\n" + passes[0]["code"]
         else:
-            passes.append({"inputs": [], "outputs": [], "code": "\n".join(params) + "\n", "name": "Common",
-                           "description": "", "type": "common"})
+            passes.append(
+                {
+                    "inputs": [],
+                    "outputs": [],
+                    "code": "\n".join(params) + "\n",
+                    "name": "Common",
+                    "description": "",
+                    "type": "common",
+                }
+            )
     screens = [p for p in scene.passes if p.kind == "fullscreen" and p.writes[0] == "screen"]
     if len(screens) != 1:
         problems.append(f"Shadertoy has one Image pass; this scene has {len(screens)} passes that write the screen")
-    ordered = sorted((p for p in scene.passes if p.kind == "fullscreen" and (p.writes[0] in buffers
-                                                                              or p is (screens or [None])[-1])),
-                     key=lambda p: (2 if p.writes[0] == "screen" else 1 if buffers[p.writes[0]][0] == "Cubemap A" else 0,
-                                    "" if p.writes[0] == "screen" else buffers[p.writes[0]][0]))
+    ordered = sorted(
+        (
+            p
+            for p in scene.passes
+            if p.kind == "fullscreen" and (p.writes[0] in buffers or p is (screens or [None])[-1])
+        ),
+        key=lambda p: (
+            2 if p.writes[0] == "screen" else 1 if buffers[p.writes[0]][0] == "Cubemap A" else 0,
+            "" if p.writes[0] == "screen" else buffers[p.writes[0]][0],
+        ),
+    )
     for p in ordered:
         code = _inline(p.program, skip, search, set())
         from ._preprocess import strip_comments
@@ -459,23 +532,54 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
             if target is None:
                 continue
             t = scene.targets[target]
-            sampler = {"filter": t.filter, "wrap": t.wrap, "vflip": "true" if t.vflip else "false",
-                       "srgb": "false", "internal": "byte"}
+            sampler = {
+                "filter": t.filter,
+                "wrap": t.wrap,
+                "vflip": "true" if t.vflip else "false",
+                "srgb": "false",
+                "internal": "byte",
+            }
             if target in buffers:
                 name, ident = buffers[target]
-                src = "/media/previz/cubemap00.png" if name == "Cubemap A" else \
-                    f"/media/previz/buffer0{_BUFFER_NAMES.index(name)}.png"
-                inputs.append({"id": ident, "filepath": src, "type": "cubemap" if name == "Cubemap A" else "buffer",
-                               "channel": channel, "sampler": sampler, "published": 1})
+                src = (
+                    "/media/previz/cubemap00.png"
+                    if name == "Cubemap A"
+                    else f"/media/previz/buffer0{_BUFFER_NAMES.index(name)}.png"
+                )
+                inputs.append(
+                    {
+                        "id": ident,
+                        "filepath": src,
+                        "type": "cubemap" if name == "Cubemap A" else "buffer",
+                        "channel": channel,
+                        "sampler": sampler,
+                        "published": 1,
+                    }
+                )
             elif t.kind == "keyboard":
-                inputs.append({"id": "4dXGRr", "filepath": "/presets/tex00.jpg", "type": "keyboard",
-                               "channel": channel, "sampler": sampler, "published": 1})
+                inputs.append(
+                    {
+                        "id": "4dXGRr",
+                        "filepath": "/presets/tex00.jpg",
+                        "type": "keyboard",
+                        "channel": channel,
+                        "sampler": sampler,
+                        "published": 1,
+                    }
+                )
             elif t.file is not None or t.files is not None:
                 first = (t.files or (t.file,))[0]
                 problems.append(f"target '{target}' is the local file {first.name}; Shadertoy only has its own media")
-                inputs.append({"id": safe_name(target, "tex"), "filepath": f"/media/a/{first.name}",
-                               "type": "cubemap" if t.kind == "cube" else "texture", "channel": channel,
-                               "sampler": sampler, "published": 1})
+                inputs.append(
+                    {
+                        "id": safe_name(target, "tex"),
+                        "filepath": f"/media/a/{first.name}",
+                        "type": "cubemap" if t.kind == "cube" else "texture",
+                        "channel": channel,
+                        "sampler": sampler,
+                        "published": 1,
+                    }
+                )
             else:
                 problems.append(f"{p.label}: channel {channel} reads '{target}', which no exported pass writes")
         if p.writes[0] == "screen":
@@ -487,11 +591,16 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         defines = [f"#define {k} {v}".rstrip() for k, v in p.defines]
         head = defines + aliases
         body = ("\n".join(head) + "\n" if head else "") + code
-        passes.append({"inputs": inputs, "outputs": outputs, "code": body, "name": name, "description": "",
-                       "type": kind})
-    doc = {"Shader": {"ver": "0.1", "info": {"id": "", "name": scene.title, "username": "",
-                                             "description": scene.description, "tags": []},
-                      "renderpass": passes}}
+        passes.append(
+            {"inputs": inputs, "outputs": outputs, "code": body, "name": name, "description": "", "type": kind}
+        )
+    doc = {
+        "Shader": {
+            "ver": "0.1",
+            "info": {"id": "", "name": scene.title, "username": "", "description": scene.description, "tags": []},
+            "renderpass": passes,
+        }
+    }
     tmp = out.with_name(out.name + ".tmp")
     tmp.write_text(json.dumps(doc, indent=1) + "\n", "utf-8")
     tmp.replace(out)

@@ -8,6 +8,7 @@ coverage and phase figures (Fig. 17/18). Each cell is a fresh render of its own,
 so stateful scenes start from frame 0 in every cell. `--jobs N` renders cells
 in N spawned processes, each with its own headless EGL context.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -35,8 +36,10 @@ def parse_vary(text: str) -> Vary:
     """The command-line form only (NAME=...); the values are checked against the scene by `resolve_vary`."""
     name, eq, rest = text.partition("=")
     if not eq or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or not rest.strip():
-        raise UsageError(f"--vary {text}: expected NAME=START:STOP:COUNT or NAME=V1,V2,... "
-                         "(for example coverage=0.3:0.8:4 or g=0.2,0.6,0.85)")
+        raise UsageError(
+            f"--vary {text}: expected NAME=START:STOP:COUNT or NAME=V1,V2,... "
+            "(for example coverage=0.3:0.8:4 or g=0.2,0.6,0.85)"
+        )
     return Vary(name.strip(), rest.strip())
 
 
@@ -46,14 +49,17 @@ def resolve_vary(scene, vary: Vary) -> list[Any]:
     param = scene.params.get(vary.name)
     if param is None:
         declared = ", ".join(scene.params) or "(none)"
-        raise UsageError(f"{where}: scene '{scene.name}' declares no parameter '{vary.name}'"
-                         f"{closest(vary.name, scene.params)}; it declares: {declared}")
+        raise UsageError(
+            f"{where}: scene '{scene.name}' declares no parameter '{vary.name}'"
+            f"{closest(vary.name, scene.params)}; it declares: {declared}"
+        )
     parts = vary.text.split(":")
     if len(parts) == 3 and param.type != "bool":
         start, stop, count = parts
         if not re.fullmatch(r"\s*\d+\s*", count) or int(count) < 1:
-            raise UsageError(f"{where}: COUNT in START:STOP:COUNT must be a whole number of at least 1, "
-                             f"found '{count}'")
+            raise UsageError(
+                f"{where}: COUNT in START:STOP:COUNT must be a whole number of at least 1, found '{count}'"
+            )
         a = np.array(_numbers(start, param, where))
         b = np.array(_numbers(stop, param, where))
         n = int(count)
@@ -61,8 +67,10 @@ def resolve_vary(scene, vary: Vary) -> list[Any]:
         texts = [",".join(repr(float(v)) for v in step) for step in steps]
         if param.type == "int":
             if any(float(s[0]) != round(float(s[0])) for s in steps):
-                raise UsageError(f"{where}: '{vary.name}' is an int and {start}:{stop}:{count} gives "
-                                 "values that are not whole numbers")
+                raise UsageError(
+                    f"{where}: '{vary.name}' is an int and {start}:{stop}:{count} gives "
+                    "values that are not whole numbers"
+                )
             texts = [str(int(round(float(s[0])))) for s in steps]
     elif len(parts) == 1:
         texts = [t for t in re.split(";" if param.components > 1 else ",", vary.text)]
@@ -77,17 +85,18 @@ def resolve_vary(scene, vary: Vary) -> list[Any]:
 def _numbers(text: str, param, where: str) -> list[float]:
     items = text.split(",")
     if len(items) != param.components or not all(re.fullmatch(rf"\s*{_NUMBER}\s*", t) for t in items):
-        raise UsageError(f"{where}: '{text}' is not {param.components} number(s) for the {param.type} "
-                         f"parameter '{param.name}'")
+        raise UsageError(
+            f"{where}: '{text}' is not {param.components} number(s) for the {param.type} parameter '{param.name}'"
+        )
     return [float(t) for t in items]
 
 
 @dataclass
 class Sweep:
     scene: Any
-    columns: tuple[str, list[Any]]            # the first --vary
-    rows: list[tuple[str, list[Any]]]          # the other --vary options (combined)
-    cells: list[list[dict[str, Any]]]          # cells[row][column]: the values set in that cell
+    columns: tuple[str, list[Any]]  # the first --vary
+    rows: list[tuple[str, list[Any]]]  # the other --vary options (combined)
+    cells: list[list[dict[str, Any]]]  # cells[row][column]: the values set in that cell
 
     def label(self, values: dict[str, Any], names) -> str:
         return ", ".join(f"{n} = {_short(values[n])}" for n in names)
@@ -111,8 +120,10 @@ def plan_sweep(scene, varies: list[Vary]) -> Sweep:
     resolved = [(v.name, resolve_vary(scene, v)) for v in varies]
     columns, rows = resolved[0], resolved[1:]
     row_combos = list(itertools.product(*[vals for _, vals in rows])) if rows else [()]
-    cells = [[{columns[0]: c, **{rows[k][0]: combo[k] for k in range(len(rows))}} for c in columns[1]]
-             for combo in row_combos]
+    cells = [
+        [{columns[0]: c, **{rows[k][0]: combo[k] for k in range(len(rows))}} for c in columns[1]]
+        for combo in row_combos
+    ]
     return Sweep(scene, columns, rows, cells)
 
 
@@ -144,8 +155,16 @@ def _worker_cell(job):
         return index, None, str(err)
 
 
-def render_cells(options, sweep: Sweep, *, time: float = 0.0, frames: int | None = None, jobs: int = 1,
-                 ctx=None, progress: bool | None = None) -> list[list[np.ndarray]]:
+def render_cells(
+    options,
+    sweep: Sweep,
+    *,
+    time: float = 0.0,
+    frames: int | None = None,
+    jobs: int = 1,
+    ctx=None,
+    progress: bool | None = None,
+) -> list[list[np.ndarray]]:
     """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1."""
     from ._errors import RenderError
     from ._output import Progress
@@ -159,8 +178,9 @@ def render_cells(options, sweep: Sweep, *, time: float = 0.0, frames: int | None
         from concurrent.futures import ProcessPoolExecutor
 
         work = [(i, cell_options[i], flat[i], time, frames) for i in range(len(flat))]
-        with ProcessPoolExecutor(max_workers=min(jobs, len(flat)), mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_worker_init) as pool:
+        with ProcessPoolExecutor(
+            max_workers=min(jobs, len(flat)), mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init
+        ) as pool:
             for done, (i, image, error) in enumerate(pool.map(_worker_cell, work), 1):
                 if error is not None:
                     raise RenderError(error)
@@ -174,10 +194,11 @@ def render_cells(options, sweep: Sweep, *, time: float = 0.0, frames: int | None
             images[i] = _render_cell(ctx, cell_options[i], values, time, frames)
             bar.update(i + 1)
     width = len(sweep.cells[0])
-    return [images[r * width:(r + 1) * width] for r in range(len(sweep.cells))]
+    return [images[r * width : (r + 1) * width] for r in range(len(sweep.cells))]
 
 
 # ------------------------------------------------------------------ the sheet
+
 
 def _font(size: int):
     from PIL import ImageFont
@@ -204,8 +225,9 @@ def contact_sheet(sweep: Sweep, images: list[list[np.ndarray]], gap: int = 6, fo
     row_names = [name for name, _ in sweep.rows]
     col_labels = [sweep.label(v, [col_name]) for v in sweep.cells[0]]
     row_labels = [sweep.label(row[0], row_names) for row in sweep.cells] if row_names else [""]
-    title = sweep.scene.title + (f"   (columns: {col_name}; rows: {', '.join(row_names)})" if row_names
-                                 else f"   (columns: {col_name})")
+    title = sweep.scene.title + (
+        f"   (columns: {col_name}; rows: {', '.join(row_names)})" if row_names else f"   (columns: {col_name})"
+    )
     line_h = max(text_size("Ag=0.9")[1], font_size) + 4
     left_w = (max(text_size(t)[0] for t in row_labels) + 2 * gap) if row_names else gap
     top_h = 2 * line_h + gap
@@ -235,8 +257,16 @@ def contact_sheet(sweep: Sweep, images: list[list[np.ndarray]], gap: int = 6, fo
     return sheet, boxes
 
 
-def run_sweep(options, varies: list[Vary], output, *, time: float = 0.0, frames: int | None = None, jobs: int = 1,
-              progress: bool | None = None):
+def run_sweep(
+    options,
+    varies: list[Vary],
+    output,
+    *,
+    time: float = 0.0,
+    frames: int | None = None,
+    jobs: int = 1,
+    progress: bool | None = None,
+):
     """Plan, render and write the sheet; return (sweep, boxes)."""
     from ._errors import RenderError
     from ._output import atomic_write

@@ -3,6 +3,7 @@
 No GL here: the renderer uploads what these functions return. Arrays come back
 in GL's texel order (first row is the bottom of the image, x fastest).
 """
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -1,5 +1,6 @@
 """Timers: `next_frame() -> (time, frametime)`. Offline renders and tests use the
 fixed-step timer so output never depends on the clock."""
+
 from __future__ import annotations
 
 import time as _time

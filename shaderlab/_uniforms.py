@@ -110,8 +110,8 @@ BY_NAME: dict[str, BuiltinUniform] = {u.name: u for u in BUILTINS}
 
 # Stage inputs and outputs the planner adds, and the channel samplers: names a scene cannot take either.
 STAGE_NAMES = ("fragColor", "vUV", "in_position", "in_normal", "in_uv")
-RESERVED_NAMES: frozenset[str] = frozenset(BY_NAME) | frozenset(STAGE_NAMES) | frozenset(
-    f"iChannel{i}" for i in range(4)
+RESERVED_NAMES: frozenset[str] = (
+    frozenset(BY_NAME) | frozenset(STAGE_NAMES) | frozenset(f"iChannel{i}" for i in range(4))
 )
 RESERVED_PREFIXES = ("gl_", "iChannel", "SHADERLAB")
 

@@ -12,6 +12,7 @@ Encoding overlaps rendering: PNG sequences use `SequenceWriter` (a worker
 thread); MP4 frames go to ffmpeg, a separate process, through a queue and a
 feeder thread. The ffmpeg binary comes with imageio-ffmpeg (the `video` extra).
 """
+
 from __future__ import annotations
 
 import math
@@ -60,9 +61,17 @@ class VideoWriter:
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
         self.error: BaseException | None = None
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
-        self._frames = ffmpeg.write_frames(str(self.tmp), self.padded, fps=fps, codec="libx264",
-                                           pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=8,
-                                           macro_block_size=1, ffmpeg_log_level="error")
+        self._frames = ffmpeg.write_frames(
+            str(self.tmp),
+            self.padded,
+            fps=fps,
+            codec="libx264",
+            pix_fmt_in="rgb24",
+            pix_fmt_out="yuv420p",
+            quality=8,
+            macro_block_size=1,
+            ffmpeg_log_level="error",
+        )
         self._frames.send(None)
         self.thread = threading.Thread(target=self._run, name="mp4-writer", daemon=True)
         self.thread.start()
@@ -180,8 +189,9 @@ def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[
     from concurrent.futures import ProcessPoolExecutor
 
     spawn = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=spawn, initializer=_worker_init,
-                             initargs=(options, target, as_float)) as pool:
+    with ProcessPoolExecutor(
+        max_workers=jobs, mp_context=spawn, initializer=_worker_init, initargs=(options, target, as_float)
+    ) as pool:
         pending = []
         submitted = 0
         try:
@@ -198,8 +208,16 @@ def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[
                 future.cancel()
 
 
-def render_to(lab, spec: OutputSpec, *, frames: int = 1, target: str = "screen", jobs: int = 1,
-              options: dict[str, Any] | None = None, progress: bool | None = None) -> int:
+def render_to(
+    lab,
+    spec: OutputSpec,
+    *,
+    frames: int = 1,
+    target: str = "screen",
+    jobs: int = 1,
+    options: dict[str, Any] | None = None,
+    progress: bool | None = None,
+) -> int:
     """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
@@ -211,8 +229,11 @@ def render_to(lab, spec: OutputSpec, *, frames: int = 1, target: str = "screen",
     lab.read_check(target)  # an unknown target fails before any frame is rendered
     as_float = spec.is_npy
     if jobs > 1 and lab.plan.stateful:
-        print(f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
-              "in one process", file=sys.stderr)
+        print(
+            f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
+            "in one process",
+            file=sys.stderr,
+        )
         jobs = 1
     jobs = min(jobs, frames) if options is not None else 1
     sink = _Sink(spec, lab.fps, lab.size, target)

@@ -7,6 +7,7 @@ last good state stays in use; so is an empty file, which is almost always an
 editor between truncating and writing. Two saves in one second are both seen because
 the content hash is compared whenever the stat signature moves.
 """
+
 from __future__ import annotations
 
 import hashlib

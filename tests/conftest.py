@@ -2,6 +2,7 @@
 reference-image comparison (pygfx/wgpu style: references live in tests/references/,
 `pytest --regen-references` rewrites them, a failure writes actual/reference/diff
 images to tests/_failures/; the tolerance depends on the renderer, see tests/imaging.py)."""
+
 from __future__ import annotations
 
 import sys
@@ -45,8 +46,12 @@ def pytest_collection_modifyitems(session, config, items):
 
 
 def pytest_addoption(parser):
-    parser.addoption("--regen-references", action="store_true", default=False,
-                     help="rewrite tests/references/*.png from the current renders")
+    parser.addoption(
+        "--regen-references",
+        action="store_true",
+        default=False,
+        help="rewrite tests/references/*.png from the current renders",
+    )
 
 
 @pytest.fixture(scope="session")

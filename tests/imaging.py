@@ -1,4 +1,5 @@
 """Helpers for tests: render a scene headless, compare with a reference image."""
+
 from __future__ import annotations
 
 import os
@@ -11,9 +12,21 @@ REFERENCES = Path(__file__).resolve().parent / "references"
 FAILURES = Path(__file__).resolve().parent / "_failures"
 
 
-def render(ctx, scene, *, size=None, sets: dict[str, str] | None = None, preset=None,
-           frames: int | None = None, time: float = 0.0, fps: float | None = None, textures=None,
-           camera=None, defines=(), strict: bool = True):
+def render(
+    ctx,
+    scene,
+    *,
+    size=None,
+    sets: dict[str, str] | None = None,
+    preset=None,
+    frames: int | None = None,
+    time: float = 0.0,
+    fps: float | None = None,
+    textures=None,
+    camera=None,
+    defines=(),
+    strict: bool = True,
+):
     """Open a lab like `shaderlab render` would, run its frames, and return it (call .read(...) on it).
 
     sets/camera use command-line syntax: {"coverage": "0.5"}, ["position=0,0,4"].
@@ -21,10 +34,19 @@ def render(ctx, scene, *, size=None, sets: dict[str, str] | None = None, preset=
     import shaderlab
 
     cam = dict(item.split("=", 1) for item in (camera or []))
-    lab = shaderlab.open(str(scene) if not isinstance(scene, shaderlab.Scene) else scene, size=size,
-                         params={k: str(v) for k, v in (sets or {}).items()}, preset=preset,
-                         textures=textures, camera=cam, defines=list(defines), time=time, fps=fps, ctx=ctx,
-                         strict=strict)
+    lab = shaderlab.open(
+        str(scene) if not isinstance(scene, shaderlab.Scene) else scene,
+        size=size,
+        params={k: str(v) for k, v in (sets or {}).items()},
+        preset=preset,
+        textures=textures,
+        camera=cam,
+        defines=list(defines),
+        time=time,
+        fps=fps,
+        ctx=ctx,
+        strict=strict,
+    )
     lab.step(frames or lab.scene.frames)
     return lab
 
@@ -34,8 +56,9 @@ def assert_image_reasonable(image: np.ndarray) -> None:
     assert image.size > 0
     data = image.astype("f8")
     assert np.all(np.isfinite(data)), "image has NaN/inf"
-    assert data[..., :3].std() > 1.0 if image.dtype == np.uint8 else data[..., :3].std() > 1e-3, \
+    assert data[..., :3].std() > 1.0 if image.dtype == np.uint8 else data[..., :3].std() > 1e-3, (
         "image is a single colour"
+    )
 
 
 # Reference policy (docs/testing.md): tests/references/RENDERER.txt names the GL_RENDERER that made
@@ -61,9 +84,16 @@ def reference_tolerance(mean_tol: float, max_tol: float, renderer: str | None = 
     renderer = renderer if renderer is not None else current_renderer
     made_by = reference_renderer()
     if renderer is not None and renderer == made_by:
-        return float(REFERENCE_RENDERER_MAX), float(REFERENCE_RENDERER_MAX), f"same renderer as the references ({made_by})"
-    return mean_tol, max_tol, (f"renderer {renderer!r} differs from the references' {made_by!r}: "
-                               "the test's stated cross-driver tolerance")
+        return (
+            float(REFERENCE_RENDERER_MAX),
+            float(REFERENCE_RENDERER_MAX),
+            f"same renderer as the references ({made_by})",
+        )
+    return (
+        mean_tol,
+        max_tol,
+        (f"renderer {renderer!r} differs from the references' {made_by!r}: the test's stated cross-driver tolerance"),
+    )
 
 
 def _record_regen(name: str, image: np.ndarray, path: Path) -> None:
@@ -74,7 +104,9 @@ def _record_regen(name: str, image: np.ndarray, path: Path) -> None:
         return
     old = np.asarray(Image.open(path).convert("RGBA"))
     if old.shape != image.shape:
-        regen_records.append(f"| {name} | size {old.shape[1]}x{old.shape[0]} -> {image.shape[1]}x{image.shape[0]} | - | - | - |")
+        regen_records.append(
+            f"| {name} | size {old.shape[1]}x{old.shape[0]} -> {image.shape[1]}x{image.shape[0]} | - | - | - |"
+        )
         return
     diff = np.abs(image[..., :3].astype("i2") - old[..., :3].astype("i2"))
     changed = float((diff.max(axis=-1) > 0).mean())
@@ -87,16 +119,25 @@ def write_regen_summary() -> Path | None:
     if not regen_records:
         return None
     FAILURES.mkdir(exist_ok=True)
-    lines = ["# Regenerated references", "", f"renderer: {current_renderer}", "",
-             "Look at every CHANGED image before committing it.", "",
-             "| reference | status | mean diff | max diff | pixels changed |", "| --- | --- | --- | --- | --- |",
-             *regen_records, ""]
+    lines = [
+        "# Regenerated references",
+        "",
+        f"renderer: {current_renderer}",
+        "",
+        "Look at every CHANGED image before committing it.",
+        "",
+        "| reference | status | mean diff | max diff | pixels changed |",
+        "| --- | --- | --- | --- | --- |",
+        *regen_records,
+        "",
+    ]
     REGEN_SUMMARY.write_text("\n".join(lines))
     return REGEN_SUMMARY
 
 
-def assert_matches_reference(image: np.ndarray, name: str, regen: bool, *, mean_tol: float,
-                             max_tol: float = 255.0) -> None:
+def assert_matches_reference(
+    image: np.ndarray, name: str, regen: bool, *, mean_tol: float, max_tol: float = 255.0
+) -> None:
     """Compare an (h, w, 4) uint8 image with tests/references/NAME.png.
 
     mean_tol: allowed mean absolute difference over RGB in 0-255 units on a renderer other than the
@@ -130,5 +171,7 @@ def assert_matches_reference(image: np.ndarray, name: str, regen: bool, *, mean_
         Image.fromarray(reference, "RGBA").save(FAILURES / f"{name}-reference.png")
         amplified = np.clip(diff * 8, 0, 255).astype("u1")
         Image.fromarray(amplified, "RGB").save(FAILURES / f"{name}-diff.png")
-        pytest.fail(f"{name}: mean difference {mean:.3f} (tolerance {mean_tol}), "
-                    f"max {peak} (tolerance {max_tol}; {why}); images in {FAILURES}")
+        pytest.fail(
+            f"{name}: mean difference {mean:.3f} (tolerance {mean_tol}), "
+            f"max {peak} (tolerance {max_tol}; {why}); images in {FAILURES}"
+        )

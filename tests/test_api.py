@@ -1,5 +1,6 @@
 """The public Python API: what a notebook or a script sees (`import shaderlab`, render, open/Lab,
 Scene.from_glsl/from_toml), checked against the command line, numpy and the scene's own numbers."""
+
 from __future__ import annotations
 
 import subprocess
@@ -143,23 +144,28 @@ def test_extends_merges_by_the_documented_rules(tmp_path):
         (tmp_path / name).write_text("void main() { fragColor = vec4(level); }\n")
     (tmp_path / "base.toml").write_text(
         'title = "base"\nsize = [8, 8]\n[params.level]\ndefault = 0.5\nrange = [0.0, 1.0]\ndoc = "kept"\n'
-        '[presets.p]\nlevel = 0.1\n[presets.q]\nlevel = 0.2\n'
+        "[presets.p]\nlevel = 0.1\n[presets.q]\nlevel = 0.2\n"
         '[[targets]]\nname = "t1"\n[[targets]]\nname = "t2"\n'
         '[[passes]]\nname = "one"\nkind = "fullscreen"\nprogram = "a.glsl"\nwrites = "t1"\n'
-        '[[passes]]\nname = "two"\nkind = "fullscreen"\nprogram = "b.glsl"\n')
+        '[[passes]]\nname = "two"\nkind = "fullscreen"\nprogram = "b.glsl"\n'
+    )
     (tmp_path / "sub").mkdir()
-    child = ('extends = "../base.toml"\ntitle = "child"\n[params.level]\ndefault = 0.25\n[presets.q]\nlevel = 0.9\n'
-             '[[targets]]\nname = "t2"\nremove = true\n'
-             '[[passes]]\nreplaces = "one"\nname = "uno"\nkind = "fullscreen"\nprogram = "../c.glsl"\nwrites = "t1"\n'
-             '[[passes]]\nname = "two"\nwrites = "t1"\n')
+    child = (
+        'extends = "../base.toml"\ntitle = "child"\n[params.level]\ndefault = 0.25\n[presets.q]\nlevel = 0.9\n'
+        '[[targets]]\nname = "t2"\nremove = true\n'
+        '[[passes]]\nreplaces = "one"\nname = "uno"\nkind = "fullscreen"\nprogram = "../c.glsl"\nwrites = "t1"\n'
+        '[[passes]]\nname = "two"\nwrites = "t1"\n'
+    )
     scene = shaderlab.Scene.from_toml(child, base_dir=tmp_path / "sub")
     assert scene.title == "child" and scene.size == (8, 8)
     level = scene.params["level"]
     assert (level.default, level.range, level.doc) == (0.25, (0.0, 1.0), "kept")
     assert scene.presets == {"p": {"level": 0.1}, "q": {"level": 0.9}}
     assert list(scene.targets) == ["t1"]
-    assert [(p.name, p.program.name, p.writes) for p in scene.passes] == [("uno", "c.glsl", ("t1",)),
-                                                                          ("two", "b.glsl", ("t1",))]
+    assert [(p.name, p.program.name, p.writes) for p in scene.passes] == [
+        ("uno", "c.glsl", ("t1",)),
+        ("two", "b.glsl", ("t1",)),
+    ]
     assert scene.bases == ((tmp_path / "base.toml").resolve(),)
     with pytest.raises(shaderlab.SceneError, match=r"replaces 'onee', but the base scene has no such entry"):
         shaderlab.Scene.from_toml(child.replace('replaces = "one"', 'replaces = "onee"'), base_dir=tmp_path / "sub")
@@ -174,6 +180,9 @@ def test_shipped_extending_scenes_equal_their_bases_where_they_do_not_differ():
     assert flat.params["rpm"].doc == sea.params["rpm"].doc
     assert [p.sources for p in flat.passes] == [p.sources for p in sea.passes]
     temporal = shaderlab.load_scene("volumetric_clouds_temporal")
-    assert [p.name for p in temporal.passes][-3:] == ["march 1 pixel of each 4x4 block", "resolve into the history",
-                                                      "tone map"]
+    assert [p.name for p in temporal.passes][-3:] == [
+        "march 1 pixel of each 4x4 block",
+        "resolve into the history",
+        "tone map",
+    ]
     assert temporal.passes[-1].reads == (("radiance", "history"),)

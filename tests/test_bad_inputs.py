@@ -5,6 +5,7 @@ Each case is a folder with the files of a small project and `case.toml`:
 `code` (the exit code) and `message` (a fragment the first line of stderr must
 contain; empty for cases that must succeed).
 """
+
 from __future__ import annotations
 
 import os
@@ -36,8 +37,9 @@ def test_bad_input(tmp_path, name):
     (work / "case.toml").unlink()
     before = _snapshot(work)
     env = dict(os.environ, PYTHONIOENCODING="utf-8")
-    proc = subprocess.run([sys.executable, "-m", "shaderlab", *case["args"]], cwd=work, capture_output=True,
-                          timeout=120, env=env)
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", *case["args"]], cwd=work, capture_output=True, timeout=120, env=env
+    )
     stderr = proc.stderr.decode("utf-8")
     assert proc.returncode == case["code"], stderr
     assert "Traceback" not in stderr

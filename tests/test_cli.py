@@ -1,4 +1,5 @@
 """The command line: exit codes, output formats, exact sizes, determinism, messages without tracebacks."""
+
 from __future__ import annotations
 
 import subprocess
@@ -14,8 +15,9 @@ GRADIENT = HERE / "scenes" / "core" / "gradient.glsl"
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "shaderlab", *map(str, args)], capture_output=True,
-                          text=True, timeout=120, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "shaderlab", *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd
+    )
 
 
 def test_png_has_exact_size_and_is_deterministic(tmp_path):
@@ -44,29 +46,33 @@ def test_sequence_and_animations(tmp_path):
 
 
 def test_npy_output_is_linear_float(tmp_path):
-    proc = run("render", "feedback", "--frames", "5", "--set", "increment=0.3", "--target", "accum",
-               "-o", tmp_path / "a.npy")
+    proc = run(
+        "render", "feedback", "--frames", "5", "--set", "increment=0.3", "--target", "accum", "-o", tmp_path / "a.npy"
+    )
     assert proc.returncode == 0, proc.stderr
     data = np.load(tmp_path / "a.npy")
     assert data.shape == (32, 32, 4) and data.dtype == np.float32
     np.testing.assert_allclose(data, 1.5, atol=1e-6)  # 5 frames x 0.3, not clamped to 1
 
 
-@pytest.mark.parametrize("args, code, fragment", [
-    (["render", GRADIENT, "--size", "0x10"], 2, "width and height must be at least 1"),
-    (["render", GRADIENT, "--size=-4x10"], 2, "width and height must be at least 1"),
-    (["render", GRADIENT, "--size", "wide"], 2, "expected WIDTHxHEIGHT"),
-    (["render", GRADIENT, "--size", "100000x8"], 2, "exceeds this driver's maximum 2d texture size"),
-    (["render", "feedback", "--set", "incremnt=1"], 2, "did you mean 'increment'?); it declares: increment"),
-    (["render", "feedback", "--set", "increment=nan"], 2, "must be finite"),
-    (["render", "feedback", "--set", "increment=0.1,0.2"], 2, "takes a number, found 2 value(s)"),
-    (["render", "feedback", "--preset", "fast"], 2, "has no preset 'fast'"),
-    (["render", "feedback", "--target", "acum"], 2, "did you mean 'accum'?"),
-    (["render", "no_such_scene"], 2, "no scene named 'no_such_scene'"),
-    (["render", GRADIENT, "-o", "missing_dir/x.png"], 2, "folder 'missing_dir' does not exist"),
-    (["render", GRADIENT, "-o", "x.tiff"], 2, "unknown output type '.tiff'"),
-    (["frobnicate"], 2, "invalid choice: 'frobnicate'"),
-])
+@pytest.mark.parametrize(
+    "args, code, fragment",
+    [
+        (["render", GRADIENT, "--size", "0x10"], 2, "width and height must be at least 1"),
+        (["render", GRADIENT, "--size=-4x10"], 2, "width and height must be at least 1"),
+        (["render", GRADIENT, "--size", "wide"], 2, "expected WIDTHxHEIGHT"),
+        (["render", GRADIENT, "--size", "100000x8"], 2, "exceeds this driver's maximum 2d texture size"),
+        (["render", "feedback", "--set", "incremnt=1"], 2, "did you mean 'increment'?); it declares: increment"),
+        (["render", "feedback", "--set", "increment=nan"], 2, "must be finite"),
+        (["render", "feedback", "--set", "increment=0.1,0.2"], 2, "takes a number, found 2 value(s)"),
+        (["render", "feedback", "--preset", "fast"], 2, "has no preset 'fast'"),
+        (["render", "feedback", "--target", "acum"], 2, "did you mean 'accum'?"),
+        (["render", "no_such_scene"], 2, "no scene named 'no_such_scene'"),
+        (["render", GRADIENT, "-o", "missing_dir/x.png"], 2, "folder 'missing_dir' does not exist"),
+        (["render", GRADIENT, "-o", "x.tiff"], 2, "unknown output type '.tiff'"),
+        (["frobnicate"], 2, "invalid choice: 'frobnicate'"),
+    ],
+)
 def test_usage_errors(tmp_path, args, code, fragment):
     proc = run(*args, cwd=tmp_path)
     assert proc.returncode == code
@@ -112,8 +118,9 @@ def test_list_info_check():
 def test_defines_and_include_dirs(tmp_path):
     (tmp_path / "inc").mkdir()
     (tmp_path / "inc" / "level.glsl").write_text("float level() { return LEVEL; }\n")
-    (tmp_path / "s.glsl").write_text('#include "level.glsl"\nvoid mainImage(out vec4 c, in vec2 p) '
-                                     '{ c = vec4(level(), 0.0, 0.0, 1.0); }\n')
+    (tmp_path / "s.glsl").write_text(
+        '#include "level.glsl"\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(level(), 0.0, 0.0, 1.0); }\n'
+    )
     proc = run("render", "s.glsl", "-I", "inc", "-D", "LEVEL=0.5", "--size", "4x4", "-o", "o.png", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert np.asarray(Image.open(tmp_path / "o.png"))[0, 0, 0] == 128

@@ -1,5 +1,6 @@
 """Polygon cloud sea (paper sec. 1): mesh counts, Loop subdivision, Unity gradient noise against
 numpy, relief parallax mapping against the analytic offset, the camera path, reference images."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -43,7 +44,11 @@ def test_sea_plane_has_at_least_100k_triangles(scene):
     sea = next(p for p in doc["passes"] if p.get("vertex", "").endswith("sea.vert.glsl"))
     nx, nz = sea["mesh"]["segments"]
     assert 2 * nx * nz >= 100_000
-    loaded = next(p for p in load_scene(SCENES / f"{scene}.toml").passes if getattr(p, "vertex", None) and p.vertex.name == "sea.vert.glsl")
+    loaded = next(
+        p
+        for p in load_scene(SCENES / f"{scene}.toml").passes
+        if getattr(p, "vertex", None) and p.vertex.name == "sea.vert.glsl"
+    )
     verts, tris = plane(loaded.mesh.size, loaded.mesh.segments)
     assert len(tris) == 2 * nx * nz
     assert len(verts) == (nx + 1) * (nz + 1)
@@ -58,7 +63,9 @@ def _edge_faces(faces: np.ndarray) -> dict[tuple[int, int], int]:
     return counts
 
 
-@pytest.mark.parametrize("base, v0, e0, f0", [("octahedron", 6, 12, 8), ("icosahedron", 12, 30, 20), ("cube", 8, 18, 12)])
+@pytest.mark.parametrize(
+    "base, v0, e0, f0", [("octahedron", 6, 12, 8), ("icosahedron", 12, 30, 20), ("cube", 8, 18, 12)]
+)
 def test_loop_subdivision_counts_and_closed_surface(base, v0, e0, f0):
     tool = _tool()
     positions, faces = tool.base_mesh(base)
@@ -96,7 +103,7 @@ def test_loop_subdivision_keeps_a_square_plane_flat_and_square():
     tool = _tool()
     positions, faces = tool.base_mesh("plane", (4.0, 2.0), (3, 2))
     new_positions, new_faces = tool.loop_subdivide(positions, faces, 3)
-    assert len(new_faces) == 2 * 3 * 2 * 4 ** 3
+    assert len(new_faces) == 2 * 3 * 2 * 4**3
     assert np.all(new_positions[:, 1] == 0.0)
     np.testing.assert_allclose(new_positions.min(0), [-2.0, 0.0, -1.0], atol=1e-12)
     np.testing.assert_allclose(new_positions.max(0), [2.0, 0.0, 1.0], atol=1e-12)
@@ -275,14 +282,19 @@ def test_constant_depth_offset_equals_analytic_parallax(ctx, height, refine):
     -V.xy / V.z * d in uv. Linear search plus `refine` halvings leaves the depth within
     1 / (steps * 2^(refine + 1)) of a layer (steps >= min_steps), which bounds the tolerance."""
     depth_uv, min_steps, max_steps = 0.08, 8, 32
-    sets = {"test_height": str(height), "depth_uv": str(depth_uv), "min_steps": str(min_steps),
-            "max_steps": str(max_steps), "refine_steps": str(refine)}
+    sets = {
+        "test_height": str(height),
+        "depth_uv": str(depth_uv),
+        "min_steps": str(min_steps),
+        "max_steps": str(max_steps),
+        "refine_steps": str(refine),
+    }
     r = render(ctx, TEST_SCENES / "relief_offset.toml", sets=sets)
     out = _gl_rows(r.read("offset", "float32")).astype("f8")
     h, w = out.shape[:2]
     y, x = np.mgrid[0:h, 0:w] + 0.5
     vxy = np.stack([(x / w * 2 - 1) * 0.65, (y / h * 2 - 1) * 0.65], axis=-1)
-    vz = np.sqrt(1 - np.sum(vxy ** 2, axis=-1))
+    vz = np.sqrt(1 - np.sum(vxy**2, axis=-1))
     depth = 1.0 - height
     expected = -vxy / vz[..., None] * depth * depth_uv
     depth_error = 1.0 / (min_steps * 2 ** (refine + 1))
@@ -299,13 +311,17 @@ def test_linear_steps_follow_the_view_angle(ctx):
     (ceil(d n) - 0.5) / n, with n = round(mix(max_steps, min_steps, V.z)) layers.
     d = 0.413 is on no layer boundary for n in 4..40."""
     min_steps, max_steps, depth = 4, 40, 0.413
-    sets = {"test_height": str(1 - depth), "min_steps": str(min_steps), "max_steps": str(max_steps),
-            "refine_steps": "0"}
+    sets = {
+        "test_height": str(1 - depth),
+        "min_steps": str(min_steps),
+        "max_steps": str(max_steps),
+        "refine_steps": "0",
+    }
     out = _gl_rows(render(ctx, TEST_SCENES / "relief_offset.toml", sets=sets).read("offset", "float32"))
     h, w = out.shape[:2]
     y, x = np.mgrid[0:h, 0:w] + 0.5
     vxy = np.stack([(x / w * 2 - 1) * 0.65, (y / h * 2 - 1) * 0.65], axis=-1)
-    vz = np.sqrt(1 - np.sum(vxy ** 2, axis=-1))
+    vz = np.sqrt(1 - np.sum(vxy**2, axis=-1))
     n = np.floor(max_steps + (min_steps - max_steps) * vz + 0.5)
     expected = (np.ceil(depth * n) - 0.5) / n
     # n can differ by one where mix() lands within float rounding of a half; allow those few pixels.
@@ -327,7 +343,7 @@ def _catmull_rom_reference(points: np.ndarray, times: np.ndarray, t: float) -> n
     idx = np.clip([i - 1, i, i + 1, i + 2], 0, len(points) - 1)
     s = (t - times[i]) / (times[i + 1] - times[i])
     basis = 0.5 * np.array([[0, 2, 0, 0], [-1, 0, 1, 0], [2, -5, 4, -1], [-1, 3, -3, 1]], "f8")
-    return np.array([1, s, s * s, s ** 3]) @ basis @ points[idx]
+    return np.array([1, s, s * s, s**3]) @ basis @ points[idx]
 
 
 def test_camera_path_passes_through_keyframes():
@@ -371,7 +387,7 @@ def test_flythrough_stays_above_the_mountains(ctx):
         u, v = x / size_x + 0.5, z / size_z + 0.5
         i0, i1 = int(np.clip(v * n_v - 3, 0, n_v - 1)), int(np.clip(v * n_v + 3, 0, n_v - 1))
         j0, j1 = int(np.clip(u * n_u - 3, 0, n_u - 1)), int(np.clip(u * n_u + 3, 0, n_u - 1))
-        ground = base + height * terrain[i0:i1 + 1, j0:j1 + 1].max()
+        ground = base + height * terrain[i0 : i1 + 1, j0 : j1 + 1].max()
         assert y > ground + 1.5, f"camera at t={t:.2f} is {y - ground:.2f} above the terrain"
 
 
@@ -386,8 +402,9 @@ REFERENCE_CASES = [
 ]
 
 
-@pytest.mark.parametrize("scene, sets, preset, time", REFERENCE_CASES,
-                         ids=[f"{c[0]}-{c[2] or 'default'}-t{c[3]:g}" for c in REFERENCE_CASES])
+@pytest.mark.parametrize(
+    "scene, sets, preset, time", REFERENCE_CASES, ids=[f"{c[0]}-{c[2] or 'default'}-t{c[3]:g}" for c in REFERENCE_CASES]
+)
 def test_reference_images(ctx, regen, scene, sets, preset, time):
     """160 x 90 renders; tolerance mean 1.0, max 48 (0-255) for driver rounding along triangle edges."""
     image = render(ctx, scene, size=(160, 90), sets=sets, preset=preset, time=time).read("screen")
@@ -400,23 +417,40 @@ def test_reference_images(ctx, regen, scene, sets, preset, time):
 
 # OpenGL 4.5 core spec, table 8.19: major axis -> (face, sc, tc, ma)
 _CUBE_TABLE = {
-    ("x", True): ("px", lambda d: (-d[2], -d[1])), ("x", False): ("nx", lambda d: (d[2], -d[1])),
-    ("y", True): ("py", lambda d: (d[0], d[2])), ("y", False): ("ny", lambda d: (d[0], -d[2])),
-    ("z", True): ("pz", lambda d: (d[0], -d[1])), ("z", False): ("nz", lambda d: (-d[0], -d[1])),
+    ("x", True): ("px", lambda d: (-d[2], -d[1])),
+    ("x", False): ("nx", lambda d: (d[2], -d[1])),
+    ("y", True): ("py", lambda d: (d[0], d[2])),
+    ("y", False): ("ny", lambda d: (d[0], -d[2])),
+    ("z", True): ("pz", lambda d: (d[0], -d[1])),
+    ("z", False): ("nz", lambda d: (-d[0], -d[1])),
 }
 
 
-@pytest.mark.parametrize("target, up", [("1,0.3,0.6", "0,1,0"), ("-1,-0.2,0.4", "0,1,0"), ("0.4,0.1,-1", "0,1,0"),
-                                        ("0.3,1,0.2", "0,0,-1"), ("0.2,-1,0.3", "0,0,1"), ("-0.3,0.2,1", "0,1,0")])
+@pytest.mark.parametrize(
+    "target, up",
+    [
+        ("1,0.3,0.6", "0,1,0"),
+        ("-1,-0.2,0.4", "0,1,0"),
+        ("0.4,0.1,-1", "0,1,0"),
+        ("0.3,1,0.2", "0,0,-1"),
+        ("0.2,-1,0.3", "0,0,1"),
+        ("-0.3,0.2,1", "0,1,0"),
+    ],
+)
 def test_cubemap_sky_follows_the_opengl_face_table(ctx, target, up):
     """Each pixel shows the face texel that GL's cube-map table picks for its view ray (face images
     read from the files, row 0 at the top). Pixels within 0.08 of a quadrant or face edge are skipped."""
     from PIL import Image
 
-    faces = {f: np.asarray(Image.open(TEST_SCENES / "cubemap" / f"{f}.png").convert("RGB"))
-             for f in ("px", "nx", "py", "ny", "pz", "nz")}
-    image = _gl_rows(render(ctx, TEST_SCENES / "cubemap_sky.toml", size=(48, 48),
-                            camera=[f"target={target}", f"up={up}"]).read("screen"))
+    faces = {
+        f: np.asarray(Image.open(TEST_SCENES / "cubemap" / f"{f}.png").convert("RGB"))
+        for f in ("px", "nx", "py", "ny", "pz", "nz")
+    }
+    image = _gl_rows(
+        render(ctx, TEST_SCENES / "cubemap_sky.toml", size=(48, 48), camera=[f"target={target}", f"up={up}"]).read(
+            "screen"
+        )
+    )
     forward = np.array([float(c) for c in target.split(",")])
     forward /= np.linalg.norm(forward)
     right = np.cross(forward, [float(c) for c in up.split(",")])

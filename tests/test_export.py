@@ -4,6 +4,7 @@ tests/scenes/core/gradient.glsl is predicted by numpy: rgb = (x/w, y/h,
 fract(0.25 t)) at pixel centres, with frame i at t = i / fps. feedback adds
 `increment` per frame, so frame i holds (i + 1) * increment.
 """
+
 from __future__ import annotations
 
 import subprocess
@@ -31,8 +32,7 @@ def gradient(w, h, t):
 
 
 def shaderlab(*args, timeout=120):
-    return subprocess.run([sys.executable, "-m", "shaderlab", *args], capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run([sys.executable, "-m", "shaderlab", *args], capture_output=True, text=True, timeout=timeout)
 
 
 def test_frame_count_covers_the_duration():
@@ -54,8 +54,9 @@ def test_stateful_scenes_are_detected():
 def test_mp4_has_every_frame_at_the_right_time(tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="needs the `video` extra")
     out = tmp_path / "clip.mp4"
-    proc = shaderlab("render", GRADIENT, "--duration", "1", "--fps", "10", "--size", "64x32", "-o", str(out),
-                     "--progress")
+    proc = shaderlab(
+        "render", GRADIENT, "--duration", "1", "--fps", "10", "--size", "64x32", "-o", str(out), "--progress"
+    )
     assert proc.returncode == 0, proc.stderr
     assert "10/10" in proc.stderr  # the progress bar reached the end
     reader = imageio_ffmpeg.read_frames(str(out))
@@ -92,8 +93,9 @@ def test_missing_video_extra_names_it(tmp_path, monkeypatch, capsys):
 
 def test_parallel_png_sequence_equals_prediction(tmp_path):
     pattern = tmp_path / "f_%03d.png"
-    proc = shaderlab("render", GRADIENT, "--duration", "0.5", "--fps", "8", "--size", "32x16", "--jobs", "2",
-                     "-o", str(pattern))
+    proc = shaderlab(
+        "render", GRADIENT, "--duration", "0.5", "--fps", "8", "--size", "32x16", "--jobs", "2", "-o", str(pattern)
+    )
     assert proc.returncode == 0, proc.stderr
     files = sorted(tmp_path.glob("f_*.png"))
     assert [f.name for f in files] == [f"f_{i:03d}.png" for i in range(4)]  # ceil(0.5 * 8) frames
@@ -120,8 +122,20 @@ def test_gif_with_jobs_equals_gif_in_one_process(tmp_path):
 
 def test_stateful_scene_renders_in_order_even_with_jobs(tmp_path):
     out = tmp_path / "feedback.webp"
-    proc = shaderlab("render", "feedback", "--duration", "0.5", "--fps", "10", "--jobs", "2",
-                     "--set", "increment=0.1", "-o", str(out))
+    proc = shaderlab(
+        "render",
+        "feedback",
+        "--duration",
+        "0.5",
+        "--fps",
+        "10",
+        "--jobs",
+        "2",
+        "--set",
+        "increment=0.1",
+        "-o",
+        str(out),
+    )
     assert proc.returncode == 0, proc.stderr
     assert "rendering its frames in order" in proc.stderr
     frames = [np.asarray(f.convert("RGB")).astype(int) for f in ImageSequence.Iterator(Image.open(out))]
@@ -152,6 +166,7 @@ def test_mp4_frames_are_fed_to_ffmpeg_off_the_render_thread(tmp_path, monkeypatc
                     return
                 threads.append(threading.current_thread())
                 frames.send(item)
+
         return wrapper()
 
     monkeypatch.setattr(imageio_ffmpeg, "write_frames", recording)

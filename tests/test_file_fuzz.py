@@ -1,6 +1,7 @@
 """Every reader of a user file (scene TOML, GLSL, PNG, .npy, OBJ, PLY) given random bytes, or a valid
 file cut short: it returns a value or raises ShaderlabError naming the file, never anything else;
 and the same files swapped in under a running lab never end it (the last good state stays)."""
+
 from __future__ import annotations
 
 import io
@@ -35,8 +36,10 @@ def _npy() -> bytes:
 
 
 def _ply() -> bytes:
-    header = ("ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-              "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n")
+    header = (
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+    )
     verts = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1]], "<f4").tobytes()
     return header.encode() + verts + bytes([3]) + np.array([0, 2, 1], "<i4").tobytes()
 
@@ -84,7 +87,7 @@ def test_random_and_truncated_bytes_raise_only_shaderlab_errors(name, data):
         blob = data.draw(st.binary(max_size=300))
     else:
         at = data.draw(st.integers(0, len(valid) - 1))
-        blob = valid[:at] + bytes([valid[at] ^ data.draw(st.integers(1, 255))]) + valid[at + 1:]
+        blob = valid[:at] + bytes([valid[at] ^ data.draw(st.integers(1, 255))]) + valid[at + 1 :]
     try:
         read(name, blob)
     except shaderlab.ShaderlabError as err:
@@ -104,12 +107,14 @@ def test_garbage_swapped_in_mid_session_keeps_the_lab_running(ctx, tmp_path_fact
         'size = [8, 8]\n[camera]\nposition = [0, 3, 0.01]\n[[targets]]\nname = "image"\nfile = "image.png"\n'
         '[[passes]]\nkind = "fullscreen"\nprogram = "show.glsl"\nreads = ["image"]\n'
         '[[passes]]\nkind = "mesh"\nvertex = "mesh.vert.glsl"\nfragment = "mesh.frag.glsl"\n'
-        'mesh = { file = "mesh.obj" }\nclear = false\n')
+        'mesh = { file = "mesh.obj" }\nclear = false\n'
+    )
     with shaderlab.open(folder / "scene.toml", ctx=ctx, strict=False, log=lambda m: None) as lab:
         good = lab.step().read().copy()
         valid = VALID[kind]
-        blob = data.draw(st.one_of(st.binary(min_size=1, max_size=200),
-                                   st.integers(1, len(valid) - 1).map(lambda n: valid[:n])))
+        blob = data.draw(
+            st.one_of(st.binary(min_size=1, max_size=200), st.integers(1, len(valid) - 1).map(lambda n: valid[:n]))
+        )
         (folder / kind).write_bytes(blob)
         lab.poll()
         after = lab.step().read()

@@ -4,6 +4,7 @@ The test scene writes its parameters into the pixel colour (red = level,
 green = tint.g, blue = count / 10), so each picture's colour follows from the
 scene file's defaults and preset values alone.
 """
+
 from __future__ import annotations
 
 import re
@@ -72,8 +73,23 @@ def test_a_broken_scene_is_listed_and_the_rest_still_render(tmp_path):
     shutil.copy(SCENE, broken / "uniforms.toml")
     (broken / "uniforms.frag.glsl").write_text("void main() { fragColor = vec4(undeclared_name); }\n")
     out = tmp_path / "gallery"
-    proc = subprocess.run([sys.executable, "-m", "shaderlab", "gallery", str(broken / "uniforms.toml"), "feedback",
-                           "-o", str(out), "--size", "24x16"], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "shaderlab",
+            "gallery",
+            str(broken / "uniforms.toml"),
+            "feedback",
+            "-o",
+            str(out),
+            "--size",
+            "24x16",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 1
     assert "undeclared_name" in proc.stderr and "2 failed" in proc.stderr
     assert np.asarray(Image.open(out / "feedback.png")).shape == (16, 24, 4)
@@ -85,8 +101,12 @@ def test_a_broken_scene_is_listed_and_the_rest_still_render(tmp_path):
 
 def test_output_must_be_a_folder(tmp_path):
     (tmp_path / "file").write_text("x")
-    proc = subprocess.run([sys.executable, "-m", "shaderlab", "gallery", "feedback", "-o", str(tmp_path / "file")],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "gallery", "feedback", "-o", str(tmp_path / "file")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 2 and "is not a folder" in proc.stderr
 
 

@@ -1,4 +1,5 @@
 """Preprocessor: includes, include-once, cycles, #line mapping of real Mesa errors."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -56,8 +57,9 @@ def test_error_in_included_file_maps_to_its_line(ctx, tmp_path, monkeypatch):
     """A real Mesa compile: the error is reported at the include's own file and line."""
     monkeypatch.chdir(tmp_path)
     write(tmp_path, "lib/helpers.glsl", "// helpers\n\nfloat helper() {\n    return missing_name;\n}\n")
-    root = write(tmp_path, "main.glsl",
-                 '#include "lib/helpers.glsl"\nout vec4 color;\nvoid main() { color = vec4(helper()); }\n')
+    root = write(
+        tmp_path, "main.glsl", '#include "lib/helpers.glsl"\nout vec4 color;\nvoid main() { color = vec4(helper()); }\n'
+    )
     e = expand(root, [])
     text = assemble(e, "fragment", [], [("iTime", "uniform float iTime;")])
     import moderngl
@@ -76,25 +78,30 @@ def test_error_in_included_file_maps_to_its_line(ctx, tmp_path, monkeypatch):
 def test_error_in_root_after_include_keeps_line_numbers(ctx, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     write(tmp_path, "inc.glsl", "float a() { return 1.0; }\nfloat b() { return 2.0; }\n")
-    root = write(tmp_path, "root.glsl", '#version 430\n#include "inc.glsl"\nout vec4 c;\nvoid main() {\n'
-                                        '    c = vec4(undefined_here);\n}\n')
+    root = write(
+        tmp_path,
+        "root.glsl",
+        '#version 430\n#include "inc.glsl"\nout vec4 c;\nvoid main() {\n    c = vec4(undefined_here);\n}\n',
+    )
     e = expand(root, [])
     text = assemble(e, "fragment", [("A", "1")], [])
     import moderngl
 
     with pytest.raises(moderngl.Error) as err:
-        ctx.program(vertex_shader="#version 430 core\nvoid main() { gl_Position = vec4(0); }\n",
-                    fragment_shader=text)
+        ctx.program(vertex_shader="#version 430 core\nvoid main() { gl_Position = vec4(0); }\n", fragment_shader=text)
     diags = diagnostics(str(err.value).split("fragment_shader")[-1], e)
     assert (diags[0].path.name, diags[0].line) == ("root.glsl", 5)
     assert diags[0].source_line.strip() == "c = vec4(undefined_here);"
 
 
-@pytest.mark.parametrize("log", [
-    "0(3) : error C1008: undefined variable \"q\"",          # NVIDIA
-    "ERROR: 0:3: 'q' : undeclared identifier",              # AMD / ANGLE / Apple
-    "0:3(5): error: `q' undeclared",                         # Mesa, plain line numbers
-])
+@pytest.mark.parametrize(
+    "log",
+    [
+        '0(3) : error C1008: undefined variable "q"',  # NVIDIA
+        "ERROR: 0:3: 'q' : undeclared identifier",  # AMD / ANGLE / Apple
+        "0:3(5): error: `q' undeclared",  # Mesa, plain line numbers
+    ],
+)
 def test_other_driver_formats(tmp_path, log):
     root = write(tmp_path, "x.glsl", "void main() {\n  float a = 1.0;\n  a = q;\n}\n")
     e = expand(root, [])

@@ -1,4 +1,5 @@
 """`shaderlab live` under a display (Xvfb in the test command): the window shows the headless frame."""
+
 from __future__ import annotations
 
 import os
@@ -19,11 +20,19 @@ def test_live_screenshot_equals_headless_render(tmp_path, scene):
     live = tmp_path / "live.png"
     head = tmp_path / "head.png"
     cmd = [sys.executable, "-m", "shaderlab"]
-    proc = subprocess.run(cmd + ["live", scene, "--frames", "3", "--fixed-fps", "60", "--screenshot", str(live)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        cmd + ["live", scene, "--frames", "3", "--fixed-fps", "60", "--screenshot", str(live)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
-    proc = subprocess.run(cmd + ["render", scene, "--frames", "3", "--fps", "60", "-o", str(head)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        cmd + ["render", scene, "--frames", "3", "--fps", "60", "-o", str(head)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     a = np.asarray(Image.open(live)).astype(int)
     b = np.asarray(Image.open(head)).astype(int)

@@ -11,6 +11,7 @@ The straight, evenly spaced boundaries of the plane tests cannot tell 3/4, 1/8 f
 (the neighbours' midpoint is the vertex itself); a bowl with a round rim and one sharp corner can.
 Each expected point is written out one at a time in plain Python, not with the tool's vectorised code.
 """
+
 from __future__ import annotations
 
 import math
@@ -69,9 +70,9 @@ def test_loop_subdivision_of_an_open_curved_mesh_matches_the_rules():
     vertices, edges = expected_points(positions)
     assert len(new_positions) == len(vertices) + len(edges) and len(new_faces) == 4 * RIM
     # the original vertices keep their indices (V' = V + E)
-    np.testing.assert_allclose(new_positions[:len(vertices)], vertices, atol=1e-12)
+    np.testing.assert_allclose(new_positions[: len(vertices)], vertices, atol=1e-12)
     # every expected edge point is exactly one of the new points
-    produced = new_positions[len(vertices):]
+    produced = new_positions[len(vertices) :]
     distance = np.linalg.norm(produced[:, None, :] - edges[None, :, :], axis=-1)
     assert np.all(distance.min(axis=0) < 1e-12)
     assert sorted(distance.argmin(axis=0)) == list(range(len(edges)))

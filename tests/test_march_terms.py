@@ -6,6 +6,7 @@ Schneider's powder term; the darkness threshold; the ambient gradient; the heigh
 The fast-march and reference-image tests compare the march with itself; these do not: each term is
 written out again below from its definition, so a wrong constant in the shader shows up here.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -20,12 +21,35 @@ SCENE = TEST_SCENES / "march_terms.toml"
 WIDTH, HEIGHT = 32, 16
 
 # Parameters of the test (the scene's defaults except where a value makes a term visible).
-BASE = dict(coverage=0.8, density=1.3, extinction=6.0, light_absorption=1.2, darkness_threshold=0.0,
-            g_forward=0.6, g_back=-0.3, back_scatter=0.2, ambient_strength=0.8, use_powder=True,
-            cloud_bottom=1.5, cloud_top=4.0, shape_size=3.0, detail_size=0.8, detail_strength=0.45,
-            weather_size=5.0, wind=(0.25, 0.05), sun_dir=(-0.55, 0.5, -0.6), sun_color=(1.0, 0.9, 0.7),
-            sun_intensity=12.0, sky_zenith=(0.1, 0.25, 0.65), sky_horizon=(0.5, 0.62, 0.8),
-            light_distance=1.5, light_steps=6, march_mode=0, fast_light_steps=3, grid_scale=0.37)
+BASE = dict(
+    coverage=0.8,
+    density=1.3,
+    extinction=6.0,
+    light_absorption=1.2,
+    darkness_threshold=0.0,
+    g_forward=0.6,
+    g_back=-0.3,
+    back_scatter=0.2,
+    ambient_strength=0.8,
+    use_powder=True,
+    cloud_bottom=1.5,
+    cloud_top=4.0,
+    shape_size=3.0,
+    detail_size=0.8,
+    detail_strength=0.45,
+    weather_size=5.0,
+    wind=(0.25, 0.05),
+    sun_dir=(-0.55, 0.5, -0.6),
+    sun_color=(1.0, 0.9, 0.7),
+    sun_intensity=12.0,
+    sky_zenith=(0.1, 0.25, 0.65),
+    sky_horizon=(0.5, 0.62, 0.8),
+    light_distance=1.5,
+    light_steps=6,
+    march_mode=0,
+    fast_light_steps=3,
+    grid_scale=0.37,
+)
 TIME = 2.0
 
 
@@ -38,6 +62,7 @@ def _cli(value):
 
 
 # --------------------------------------------------------------------------- textures
+
 
 def _textures(tmp_path_factory):
     """Small random noise textures, biased so that most of the layer has cloud, as .npy files."""
@@ -77,6 +102,7 @@ def sample_repeat(texture, coords):
 
 # --------------------------------------------------------------------------- numpy terms
 
+
 def sat(x):
     return np.clip(x, 0.0, 1.0)
 
@@ -115,15 +141,17 @@ class Clouds:
         shaped = sat(remap(base_shape * altering, 1.0 - p["coverage"] * coverage_here, 1.0, 0.0, 1.0))
         # height profile: (0.3 + 0.7 h) ramped in over h in [0, 0.1], faded out over [0.9, 1], times the
         # weather map's A, the global density and 2
-        profile = ((0.3 + 0.7 * h) * sat(h / 0.1) * sat((1.0 - h) / 0.1)
-                   * w[..., 3] * p["density"] * 2.0)
+        profile = (0.3 + 0.7 * h) * sat(h / 0.1) * sat((1.0 - h) / 0.1) * w[..., 3] * p["density"] * 2.0
         empty = (coverage_here * altering <= 0.0) | (shaped <= 0.0)
         if not with_detail:
             return np.where(empty, 0.0, shaped * profile)
         d = sample_repeat(self.detail, (moved + wind * self.time * 1.5) / p["detail_size"])
         detail_fbm = sat(remap(0.625 * d[..., 0] + 0.25 * d[..., 1] + 0.125 * d[..., 2], 0.3, 0.7, 0.0, 1.0))
-        erosion = (p["detail_strength"] * np.exp(-p["coverage"] * 0.75)
-                   * (detail_fbm + (1.0 - 2.0 * detail_fbm) * sat(h * 5.0)))
+        erosion = (
+            p["detail_strength"]
+            * np.exp(-p["coverage"] * 0.75)
+            * (detail_fbm + (1.0 - 2.0 * detail_fbm) * sat(h * 5.0))
+        )
         return np.where(empty, 0.0, sat(remap(shaped, erosion, 1.0, 0.0, 1.0)) * profile)
 
     def light_optical_depth(self, pos, sun):
@@ -139,11 +167,11 @@ class Clouds:
                 depth += self.density(pos + sun * ((i + 0.5) * dt)[..., None], False) * dt
             return depth * scale
         n = p["fast_light_steps"]
-        first = reach / (2.0 ** n - 1.0)
+        first = reach / (2.0**n - 1.0)
         start = np.zeros_like(depth)
         active = np.ones(depth.shape, bool)
         for i in range(n):
-            dt = first * 2.0 ** i
+            dt = first * 2.0**i
             depth += np.where(active, self.density(pos + sun * (start + 0.5 * dt)[..., None], False) * dt, 0.0)
             start += dt
             active &= depth * scale <= 5.3
@@ -173,8 +201,9 @@ def grid_points(p):
     i = np.arange(WIDTH) + 0.5
     j = (np.arange(HEIGHT) + 0.5)[::-1]
     x = np.broadcast_to(p["grid_scale"] * i + 0.11, (HEIGHT, WIDTH))
-    y = np.broadcast_to((p["cloud_bottom"] - 0.1 + j / HEIGHT * (p["cloud_top"] - p["cloud_bottom"] + 0.2))[:, None],
-                        (HEIGHT, WIDTH))
+    y = np.broadcast_to(
+        (p["cloud_bottom"] - 0.1 + j / HEIGHT * (p["cloud_top"] - p["cloud_bottom"] + 0.2))[:, None], (HEIGHT, WIDTH)
+    )
     z = np.broadcast_to(0.23 * i + 0.7, (HEIGHT, WIDTH))
     cos_theta = np.broadcast_to(-1.0 + 2.0 * i / WIDTH, (HEIGHT, WIDTH))
     return np.stack([x, y, z], axis=-1), cos_theta
@@ -186,8 +215,13 @@ def terms(ctx, tmp_path_factory):
 
     def run(**changes):
         params = {**BASE, **changes}
-        r = render(ctx, SCENE, sets={k: _cli(v) for k, v in params.items()}, time=TIME,
-                   textures={k: str(v) for k, v in files.items()})
+        r = render(
+            ctx,
+            SCENE,
+            sets={k: _cli(v) for k, v in params.items()},
+            time=TIME,
+            textures={k: str(v) for k, v in files.items()},
+        )
         model = Clouds(params, shape, detail, weather, TIME)
         return r.read("density_terms", "float32"), r.read("lighting", "float32")[..., :3], model
 
@@ -219,14 +253,18 @@ def test_light_optical_depth(terms, march_mode):
     np.testing.assert_allclose(shader[..., 2], expected, rtol=1e-3, atol=1e-3)
 
 
-@pytest.mark.parametrize("case", [
-    dict(),                                        # in-scattering with powder and ambient
-    dict(use_powder=False),                        # without powder
-    dict(darkness_threshold=0.4),                  # darkness threshold (the storm preset's kind)
-    dict(darkness_threshold=0.4, use_powder=False),
-    dict(ambient_strength=2.5, sun_intensity=0.0),  # ambient alone
-    dict(march_mode=1, back_scatter=0.5, g_back=-0.4),
-], ids=["powder", "no-powder", "darkness", "darkness-no-powder", "ambient", "fast-light"])
+@pytest.mark.parametrize(
+    "case",
+    [
+        dict(),  # in-scattering with powder and ambient
+        dict(use_powder=False),  # without powder
+        dict(darkness_threshold=0.4),  # darkness threshold (the storm preset's kind)
+        dict(darkness_threshold=0.4, use_powder=False),
+        dict(ambient_strength=2.5, sun_intensity=0.0),  # ambient alone
+        dict(march_mode=1, back_scatter=0.5, g_back=-0.4),
+    ],
+    ids=["powder", "no-powder", "darkness", "darkness-no-powder", "ambient", "fast-light"],
+)
 def test_in_scattered_light(terms, case):
     _, shader, model = terms(**case)
     params = {**BASE, **case}
@@ -245,13 +283,14 @@ def test_darkness_threshold_and_powder_change_the_light(terms):
 
 # --------------------------------------------------------------------------- Perlin-Worley shape channel
 
+
 def perlin_tileable(p, cells, salt):
     """Gradient noise with quintic fade, `cells` lattice cells per period, unit gradients from the
     lowbias32 hash as in lib/worley.glsl (z uniform in [-1, 1], azimuth uniform), scaled by 1.5."""
     q = p * cells
     i0 = np.floor(q).astype(np.int64)
     f = q - i0
-    u = f ** 3 * (f * (f * 6.0 - 15.0) + 10.0)
+    u = f**3 * (f * (f * 6.0 - 15.0) + 10.0)
     corners = []
     with np.errstate(over="ignore"):
         for k in range(8):

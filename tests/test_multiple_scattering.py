@@ -16,6 +16,7 @@ renderers); the mean absolute binned difference within 1.5 mean(s) plus 1 % of t
 Gaussian noise mean(s) is about 1.1x the mean absolute difference of two unbiased estimates, so
 this allows about 1.7x the noise; a bias of a few per cent fails it.
 """
+
 from __future__ import annotations
 
 import json
@@ -47,8 +48,13 @@ def load_case(name):
 
 
 def case_sets(params, **extra):
-    sets = {"sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
-            "sun_dir": ",".join(map(str, params["sun_dir"])), "sun_irradiance": params["sun_irradiance"]}
+    sets = {
+        "sigma_t": params["sigma_t"],
+        "albedo": params["albedo"],
+        "g": params["g"],
+        "sun_dir": ",".join(map(str, params["sun_dir"])),
+        "sun_irradiance": params["sun_irradiance"],
+    }
     return {**sets, **extra}
 
 
@@ -57,8 +63,15 @@ def grid_texture(params):
 
 
 def path_traced(ctx, params, seed, samples, frames, **extra):
-    r = render(ctx, "density_grid_path", size=SIZE, camera=CAMERA, textures=grid_texture(params), frames=frames,
-               sets=case_sets(params, seed=seed, samples_per_frame=samples, **extra))
+    r = render(
+        ctx,
+        "density_grid_path",
+        size=SIZE,
+        camera=CAMERA,
+        textures=grid_texture(params),
+        frames=frames,
+        sets=case_sets(params, seed=seed, samples_per_frame=samples, **extra),
+    )
     return r.read("radiance", "float32").astype("f8")
 
 
@@ -72,13 +85,15 @@ def assert_agrees(p0, p1, r0, r1, what):
     p, r = (p0 + p1) / 2, (r0 + r1) / 2
     s = _noise(r0, r1, p0, p1)
     bp, br = bin4(p), bin4(r)
-    energy_sd = np.sqrt((s ** 2).sum())
+    energy_sd = np.sqrt((s**2).sum())
     energy_diff = abs(bp.sum() - br.sum())
     energy_tol = 4.0 * energy_sd + 0.01 * br.sum()
     mae = np.abs(bp - br).mean()
     mae_tol = 1.5 * s.mean() + 0.01 * br.mean()
-    detail = (f"{what}: energy ratio {bp.sum() / br.sum():.4f} (tolerance +-{energy_tol / br.sum():.4f}), "
-              f"binned MAE {mae / br.mean():.4f} of the mean (tolerance {mae_tol / br.mean():.4f})")
+    detail = (
+        f"{what}: energy ratio {bp.sum() / br.sum():.4f} (tolerance +-{energy_tol / br.sum():.4f}), "
+        f"binned MAE {mae / br.mean():.4f} of the mean (tolerance {mae_tol / br.mean():.4f})"
+    )
     print(detail)
     assert energy_diff <= energy_tol, detail
     assert mae <= mae_tol, detail
@@ -91,8 +106,14 @@ def test_path_tracer_single_scattering_matches_density_grid(ctx):
     """max_bounces = 1 through pixel centres is the integral density_grid's quadrature computes."""
     params, _ = load_case("cumulus_side")
     p0, p1 = (path_traced(ctx, params, seed, 64, 2, max_bounces=1, pixel_jitter="false")[..., 0] for seed in (0, 1))
-    marched = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
-                     sets=case_sets(params, view_steps=256, light_steps=64)).read("radiance", "float32")[..., 0]
+    marched = render(
+        ctx,
+        "density_grid",
+        size=SIZE,
+        camera=CAMERA,
+        textures=grid_texture(params),
+        sets=case_sets(params, view_steps=256, light_steps=64),
+    ).read("radiance", "float32")[..., 0]
     # density_grid has no noise: its "two seeds" are the same image
     assert_agrees(p0, p1, marched.astype("f8"), marched.astype("f8"), "path tracer (1 bounce) vs density_grid")
 
@@ -159,13 +180,21 @@ def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
 # --------------------------------------------------------------------------- octave model
 
 
-@pytest.mark.parametrize("name,scene,size,sets,target", [
-    ("density_grid", "density_grid", (32, 32), {}, "radiance"),
-    ("volumetric_clouds", "volumetric_clouds", (64, 36), {}, "radiance"),
-    ("volumetric_clouds_paper", "volumetric_clouds", (64, 36),
-     {"march_mode": 0, "view_steps": 32, "light_steps": 6}, "radiance"),
-    ("volumetric_clouds_temporal", "volumetric_clouds_temporal", (64, 36), {}, "history"),
-])
+@pytest.mark.parametrize(
+    "name,scene,size,sets,target",
+    [
+        ("density_grid", "density_grid", (32, 32), {}, "radiance"),
+        ("volumetric_clouds", "volumetric_clouds", (64, 36), {}, "radiance"),
+        (
+            "volumetric_clouds_paper",
+            "volumetric_clouds",
+            (64, 36),
+            {"march_mode": 0, "view_steps": 32, "light_steps": 6},
+            "radiance",
+        ),
+        ("volumetric_clouds_temporal", "volumetric_clouds_temporal", (64, 36), {}, "history"),
+    ],
+)
 def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene, size, sets, target):
     before = np.load(DATA / f"{name}_single.npy")
     now = render(ctx, scene, size=size, sets={**sets, "ms_octaves": 1}).read(target, "float32")
@@ -173,15 +202,17 @@ def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene,
 
 
 def _density_grid(ctx, params, **extra):
-    r = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
-               sets=case_sets(params, **extra))
+    r = render(
+        ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params), sets=case_sets(params, **extra)
+    )
     return r.read("radiance", "float32")[..., 0].astype("f8")
 
 
 def test_octaves_with_no_contribution_add_nothing(ctx):
     params, _ = load_case("puffs_front")
-    np.testing.assert_array_equal(_density_grid(ctx, params, ms_octaves=6, ms_contribution=0.0),
-                                  _density_grid(ctx, params, ms_octaves=1))
+    np.testing.assert_array_equal(
+        _density_grid(ctx, params, ms_octaves=6, ms_contribution=0.0), _density_grid(ctx, params, ms_octaves=1)
+    )
 
 
 @pytest.mark.parametrize("octaves", [2, 5])
@@ -189,8 +220,9 @@ def test_identical_octaves_repeat_single_scattering(ctx, octaves):
     """a = b = c = 1: every octave is octave 0, so the sum is N times single scattering."""
     params, _ = load_case("puffs_side")
     single = _density_grid(ctx, params, ms_octaves=1)
-    repeated = _density_grid(ctx, params, ms_octaves=octaves, ms_attenuation=1.0, ms_contribution=1.0,
-                             ms_eccentricity=1.0)
+    repeated = _density_grid(
+        ctx, params, ms_octaves=octaves, ms_attenuation=1.0, ms_contribution=1.0, ms_eccentricity=1.0
+    )
     np.testing.assert_allclose(repeated, octaves * single, rtol=1e-5, atol=1e-7)
 
 
@@ -207,12 +239,23 @@ def test_escape_correction_weights_octave_i_by_p_to_the_i(ctx):
     """a = b = c = 1 makes every octave equal to single scattering S, so with the escape correction a
     pixel is S * (1 + P + ... + P^(N-1)), P = 1 - T^(1 / thickness), T its view transmittance (alpha)."""
     params, _ = load_case("puffs_side")
-    r = render(ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params),
-               sets=case_sets(params, ms_octaves=4, ms_attenuation=1.0, ms_contribution=1.0, ms_eccentricity=1.0,
-                              ms_thickness=1.5)).read("radiance", "float32").astype("f8")
+    r = (
+        render(
+            ctx,
+            "density_grid",
+            size=SIZE,
+            camera=CAMERA,
+            textures=grid_texture(params),
+            sets=case_sets(
+                params, ms_octaves=4, ms_attenuation=1.0, ms_contribution=1.0, ms_eccentricity=1.0, ms_thickness=1.5
+            ),
+        )
+        .read("radiance", "float32")
+        .astype("f8")
+    )
     single = _density_grid(ctx, params, ms_octaves=1)
     p = 1.0 - np.maximum(r[..., 3], 1e-30) ** (1.0 / 1.5)
-    expected = single * (1.0 + p + p ** 2 + p ** 3)
+    expected = single * (1.0 + p + p**2 + p**3)
     assert (p[single > 0] < 0.5).any() and (p > 0.9).any()  # thin and thick pixels both tested
     np.testing.assert_allclose(r[..., 0], expected, rtol=1e-4, atol=1e-7)
 
@@ -229,8 +272,14 @@ def test_multiple_scattering_grid_matches_numpy(ctx):
     3D) against a numpy implementation of their definitions (ms_fluence.comp.glsl's docstring)."""
     params, _ = load_case("puffs_side")
     sigma, albedo, g = params["sigma_t"], params["albedo"], params["g"]
-    r = render(ctx, "density_grid", size=(8, 8), camera=CAMERA, textures=grid_texture(params),
-               sets=case_sets(params, ms_model=1))
+    r = render(
+        ctx,
+        "density_grid",
+        size=(8, 8),
+        camera=CAMERA,
+        textures=grid_texture(params),
+        sets=case_sets(params, ms_model=1),
+    )
     density = np.load(DATA / "grids" / f"{params['grid']}.npy").astype("f8")
     sun_grid, fluence = r.read("ms_sun")[..., 0], r.read("ms_fluence")[..., 0]
     n = sun_grid.shape[0]

@@ -1,5 +1,6 @@
 """tools/mutate.py's table stays in step with the code: every original text occurs exactly once in
 its file and every mapped test exists (the run itself is slow and not part of CI; see docs/testing.md)."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -36,9 +37,11 @@ def test_every_mapped_test_exists():
 def test_a_stale_mutation_is_reported(tmp_path):
     tool = _tool()
     (tmp_path / "a.glsl").write_text("float f() { return 1.0; }\nfloat g() { return 1.0; }\n")
-    stale = [tool.Mutation("gone", "a.glsl", "return 2.0;", "return 3.0;", ("tests",)),
-             tool.Mutation("twice", "a.glsl", "return 1.0;", "return 3.0;", ("tests",)),
-             tool.Mutation("missing-file", "b.glsl", "x", "y", ("tests",))]
+    stale = [
+        tool.Mutation("gone", "a.glsl", "return 2.0;", "return 3.0;", ("tests",)),
+        tool.Mutation("twice", "a.glsl", "return 1.0;", "return 3.0;", ("tests",)),
+        tool.Mutation("missing-file", "b.glsl", "x", "y", ("tests",)),
+    ]
     problems = tool.check(stale, tmp_path)
     assert len(problems) == 3
     assert "gone: original text found 0 times" in problems[0]

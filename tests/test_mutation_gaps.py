@@ -1,5 +1,6 @@
 """Tests for gaps a mutation run (tools/mutate.py) found: each checks a documented property that
 the other tests let through."""
+
 from __future__ import annotations
 
 import math
@@ -32,7 +33,9 @@ def test_a_mesh_pass_clears_its_target_every_frame(ctx):
     x = (np.arange(n) + 0.5) / n * 2 - 1
     y = x[:, None]
     margin = 1.5 / n * 2
-    old_only = (np.abs(x)[None, :] < scale - margin) & (x[None, :] < 0.5 * scale - margin) & (np.abs(y) < scale - margin)
+    old_only = (
+        (np.abs(x)[None, :] < scale - margin) & (x[None, :] < 0.5 * scale - margin) & (np.abs(y) < scale - margin)
+    )
     new = (x[None, :] > 0.5 * scale + margin) & (x[None, :] < 2.5 * scale - margin) & (np.abs(y) < scale - margin)
     assert old_only.sum() > 50 and new.sum() > 50
     assert np.all(image[old_only] == [0, 0, 0, 255])

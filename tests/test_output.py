@@ -1,4 +1,5 @@
 """Output encoders against an independent decoder (Pillow), and atomic writes."""
+
 from __future__ import annotations
 
 import io

@@ -4,6 +4,7 @@ The test scene writes its parameters into the pixel colour (red = level, green =
 tint.g, blue = count / 10, black when lit is false), so the expected pixel of
 every value is known without the program: round(255 * value).
 """
+
 from __future__ import annotations
 
 import os
@@ -17,8 +18,10 @@ from PIL import Image
 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scenes" / "teaching" / "uniforms.toml"
-pytestmark = [pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)"),
-              pytest.mark.window_in_process]
+pytestmark = [
+    pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)"),
+    pytest.mark.window_in_process,
+]
 pytest.importorskip("imgui_bundle", reason="the panel needs the `panel` extra (imgui-bundle)")
 
 
@@ -38,8 +41,9 @@ def shot(app, path: Path) -> np.ndarray:
 
 
 def expected(level, green, count, lit=True):
-    return np.array([round(255 * level), round(255 * green), round(255 * count / 10), 255]) * (1 if lit else
-                                                                                             np.array([0, 0, 0, 1]))
+    return np.array([round(255 * level), round(255 * green), round(255 * count / 10), 255]) * (
+        1 if lit else np.array([0, 0, 0, 1])
+    )
 
 
 def show(app) -> None:
@@ -63,7 +67,7 @@ def test_panel_changes_only_the_pixels_under_it(app, tmp_path):
     x, y, w, h = app.panel.rect
     assert w > 100 and h > 100  # a real panel, not a speck
     inside = np.zeros(hidden.shape[:2], bool)
-    inside[y:y + h, x:x + w] = True
+    inside[y : y + h, x : x + w] = True
     changed = np.any(shown != hidden, axis=2)
     assert changed[inside].mean() > 0.5  # the panel covers its rectangle
     assert not changed[~inside].any()  # and nothing else

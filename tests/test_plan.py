@@ -1,4 +1,5 @@
 """The planner and the uniform registry: pure data, no GL context (unit tier)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,7 +11,7 @@ from shaderlab import _uniforms
 from shaderlab._plan import plan
 
 HERE = Path(__file__).resolve().parent
-SCENE = '''[params.level]
+SCENE = """[params.level]
 default = 0.5
 [params.other]
 default = 1.0
@@ -26,7 +27,7 @@ writes = "history"
 kind = "fullscreen"
 program = "b.glsl"
 reads = ["history"]
-'''
+"""
 
 
 @pytest.fixture
@@ -49,8 +50,9 @@ def test_a_program_gets_only_the_parameters_it_mentions(folder):
     assert first.params == {"level"} and second.params == frozenset()
     assert "uniform float level;" in first.stages[1].text and "other" not in first.stages[1].text
     # A new parameter that no program mentions changes no program's source or key.
-    more = shaderlab.Scene.from_toml(SCENE.replace("[[targets]]", "[params.extra]\ndefault = 2.0\n[[targets]]"),
-                                     base_dir=folder)
+    more = shaderlab.Scene.from_toml(
+        SCENE.replace("[[targets]]", "[params.extra]\ndefault = 2.0\n[[targets]]"), base_dir=folder
+    )
     assert [p.key for p in plan(more).passes] == [p.key for p in plan(scene).passes]
 
 

@@ -1,5 +1,6 @@
 """The reference-image policy of tests/imaging.py: exact on the renderer that made the references,
 the test's stated tolerance elsewhere, a missing reference fails under CI."""
+
 from __future__ import annotations
 
 import imaging

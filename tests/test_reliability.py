@@ -1,5 +1,6 @@
 """Long sessions and lost output: reload soak with GL-object and memory accounting, vanishing files,
 interrupted renders, --timeout, and no writes into sources."""
+
 from __future__ import annotations
 
 import os
@@ -15,8 +16,17 @@ import shaderlab
 
 HERE = Path(__file__).resolve().parent
 GRADIENT = HERE / "scenes" / "core" / "gradient.glsl"
-FACTORIES = ("program", "compute_shader", "texture", "texture3d", "framebuffer", "depth_renderbuffer",
-             "renderbuffer", "buffer", "vertex_array")
+FACTORIES = (
+    "program",
+    "compute_shader",
+    "texture",
+    "texture3d",
+    "framebuffer",
+    "depth_renderbuffer",
+    "renderbuffer",
+    "buffer",
+    "vertex_array",
+)
 
 SCENE = """title = "soak"
 size = [{w}, 8]
@@ -36,8 +46,10 @@ kind = "fullscreen"
 program = "show.glsl"
 reads = ["history"]
 """
-MAIN = ('#include "colour.glsl"\nvoid main() {{ fragColor = mix(texture(history, vUV), '
-        'vec4(colour() * {scale}, level, 1.0), 0.5); }}\n')
+MAIN = (
+    '#include "colour.glsl"\nvoid main() {{ fragColor = mix(texture(history, vUV), '
+    "vec4(colour() * {scale}, level, 1.0), 0.5); }}\n"
+)
 COLOUR = "vec2 colour() {{ return vec2({r}, 0.5); }}\n"
 SHOW = "void main() { fragColor = texture(history, vUV); }\n"
 
@@ -87,8 +99,11 @@ def test_reload_soak_keeps_gl_objects_and_memory_flat(ctx, tmp_path, monkeypatch
     versions = {
         "main.glsl": [MAIN.format(scale="0.5"), MAIN.format(scale="0.5 +"), MAIN.format(scale="0.25")],
         "colour.glsl": [COLOUR.format(r="0.2"), COLOUR.format(r="oops"), COLOUR.format(r="0.7")],
-        "scene.toml": [SCENE.format(w=8, level=0.5), SCENE.format(w=8, level=0.5).replace("[[passes]]", "[[pass]]", 1),
-                       SCENE.format(w=8, level=0.25)],
+        "scene.toml": [
+            SCENE.format(w=8, level=0.5),
+            SCENE.format(w=8, level=0.5).replace("[[passes]]", "[[pass]]", 1),
+            SCENE.format(w=8, level=0.25),
+        ],
     }
     rss_start = None
     broken: dict[str, bool] = {}
@@ -151,9 +166,23 @@ def test_interrupted_sequence_keeps_earlier_frames(tmp_path):
     """Ctrl-C in the middle of a sequence: frames 0..K-1 are complete PNGs, nothing partial is left."""
     out = tmp_path / "frames"
     out.mkdir()
-    proc = subprocess.Popen([sys.executable, "-m", "shaderlab", "render", str(GRADIENT), "--size", "512x512",
-                             "--frames", "100000", "-o", str(out / "f%05d.png")],
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "shaderlab",
+            "render",
+            str(GRADIENT),
+            "--size",
+            "512x512",
+            "--frames",
+            "100000",
+            "-o",
+            str(out / "f%05d.png"),
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while len(list(out.glob("f*.png"))) < 5 and time.time() < deadline:
         time.sleep(0.05)
@@ -185,9 +214,26 @@ def test_timeout_ends_a_render_blocked_in_the_driver(tmp_path):
     shader.write_text(BUSY)
     out.parent.mkdir()
     # the subprocess timeout only guards against a hang; nothing here measures time
-    proc = subprocess.run([sys.executable, "-m", "shaderlab", "render", str(shader), "--size", "2048x2048",
-                           "--frames", "1000", "--timeout", "1", "-o", str(out)],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "shaderlab",
+            "render",
+            str(shader),
+            "--size",
+            "2048x2048",
+            "--frames",
+            "1000",
+            "--timeout",
+            "1",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 1
     assert "timed out after 1 s (--timeout)" in proc.stderr and "Traceback" not in proc.stderr
     assert list(out.parent.iterdir()) == []
@@ -201,9 +247,14 @@ def test_commands_never_write_into_sources(tmp_path):
     write(project / "colour.glsl", COLOUR.format(r="1.0"))
     write(project / "show.glsl", SHOW)
     snapshot = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in project.iterdir()}
-    for args in (["render", "scene.toml", "-o", str(tmp_path / "o.png"), "--frames", "3"], ["check", "scene.toml"],
-                 ["info", "scene.toml"], ["render", "scene.toml", "--target", "history", "-o", str(tmp_path / "h.npy")]):
-        proc = subprocess.run([sys.executable, "-m", "shaderlab", *args], cwd=project, capture_output=True, text=True,
-                              timeout=60)
+    for args in (
+        ["render", "scene.toml", "-o", str(tmp_path / "o.png"), "--frames", "3"],
+        ["check", "scene.toml"],
+        ["info", "scene.toml"],
+        ["render", "scene.toml", "--target", "history", "-o", str(tmp_path / "h.npy")],
+    ):
+        proc = subprocess.run(
+            [sys.executable, "-m", "shaderlab", *args], cwd=project, capture_output=True, text=True, timeout=60
+        )
         assert proc.returncode == 0, proc.stderr
     assert {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in project.iterdir()} == snapshot

@@ -2,6 +2,7 @@
 for u < 0.5 and a floor at depth 1 beyond it. A floor point at distance d from the wall, lit from
 over the wall at tan(elevation) t, sees the light iff d > depth_uv * t: the light ray climbs the
 whole relief depth while moving depth_uv * t across. Expected values come from that geometry."""
+
 from __future__ import annotations
 
 from pathlib import Path

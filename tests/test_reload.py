@@ -1,4 +1,5 @@
 """Hot reload: edits to shaders, includes and the scene file; broken saves keep the last good state."""
+
 from __future__ import annotations
 
 import os
@@ -51,7 +52,7 @@ def test_shader_edit_break_and_fix(ctx, project):
     save(project / "main.glsl", MAIN.format(scale="0.5"))
     assert s.poll() == {(project / "main.glsl").resolve()}
     assert pixel(s) == (128, 0, 0)
-    save(project / "main.glsl", MAIN.format(scale="0.5 +") )
+    save(project / "main.glsl", MAIN.format(scale="0.5 +"))
     s.poll()
     assert pixel(s) == (128, 0, 0)  # the last good program keeps running
     assert any("main.glsl:2: error" in e for e in s.errors)
@@ -138,8 +139,11 @@ def test_watch_command_rewrites_image_on_save(tmp_path):
     out = tmp_path / "out.png"
     text = "void mainImage(out vec4 c, in vec2 p) {{ c = vec4({v}, 0.0, 0.0, 1.0); }}\n"
     shader.write_text(text.format(v="1.0"))
-    proc = subprocess.Popen([sys.executable, "-m", "shaderlab", "watch", str(shader), "--size", "4x4", "-o", str(out)],
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shaderlab", "watch", str(shader), "--size", "4x4", "-o", str(out)],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
     def wait_for(predicate, timeout=30.0):
         deadline = time.time() + timeout
@@ -201,8 +205,10 @@ def test_watcher_waits_for_content_after_truncation(tmp_path):
 def test_scene_edit_with_an_impossible_target_keeps_the_last_good_scene(ctx, project):
     s = make_session(ctx, project, [])
     good = SCENE.format(level=0.0)
-    save(project / "scene.toml", good + '[[targets]]\nname = "huge"\nkind = "3d"\nsize = [2048, 2048, 2048]\n'
-                                        'format = "rgba32f"\n')
+    save(
+        project / "scene.toml",
+        good + '[[targets]]\nname = "huge"\nkind = "3d"\nsize = [2048, 2048, 2048]\nformat = "rgba32f"\n',
+    )
     s.poll()
     assert pixel(s) == (255, 0, 0)
     assert any("target 'huge'" in e and "GiB" in e for e in s.errors)
@@ -216,8 +222,11 @@ def test_mesh_file_edit_reloads_and_a_broken_one_keeps_the_last(ctx, tmp_path):
     for name in ("mesh.vert.glsl", "mesh.frag.glsl"):
         save(tmp_path / name, (core / name).read_text())
     save(tmp_path / "m.obj", "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv -0.5 0 0.5\nf 1 3 2\n")
-    save(tmp_path / "scene.toml", 'size = [16, 16]\n[camera]\nposition = [0, 3, 0.01]\n[[passes]]\nkind = "mesh"\n'
-                                  'vertex = "mesh.vert.glsl"\nfragment = "mesh.frag.glsl"\nmesh = { file = "m.obj" }\n')
+    save(
+        tmp_path / "scene.toml",
+        'size = [16, 16]\n[camera]\nposition = [0, 3, 0.01]\n[[passes]]\nkind = "mesh"\n'
+        'vertex = "mesh.vert.glsl"\nfragment = "mesh.frag.glsl"\nmesh = { file = "m.obj" }\n',
+    )
     s = make_session(ctx, tmp_path, [])
     s.draw(shaderlab.FrameInputs())
     small = s.read()

@@ -1,4 +1,5 @@
 """Rendering: ping-pong feedback, compute into 3D textures, Shadertoy mode, mesh passes, outputs."""
+
 from __future__ import annotations
 
 import math
@@ -76,8 +77,9 @@ def test_float_target_read_after_rerender_is_current(ctx):
     r.set(sigma_t=r.params["sigma_t"] * 0.1)
     r.goto(0).step()
     again = r.read("radiance", "float32")
-    fresh = render(ctx, "homogeneous_box", size=(24, 24),
-                   sets={"sigma_t": repr(r.params["sigma_t"])}).read("radiance", "float32")
+    fresh = render(ctx, "homogeneous_box", size=(24, 24), sets={"sigma_t": repr(r.params["sigma_t"])}).read(
+        "radiance", "float32"
+    )
     np.testing.assert_allclose(again, fresh, rtol=0, atol=1e-6)
 
 

@@ -1,4 +1,5 @@
 """Scene validation: each class of bad input gives its message (file, key, expected, found) and exit 2."""
+
 from __future__ import annotations
 
 import subprocess
@@ -16,29 +17,46 @@ PASS = '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\n'
 CASES = {
     "bad_toml": ('title = "x\n' + PASS, r"scene\.toml:1: invalid TOML"),
     "unknown_top_key": ('titel = "x"\n' + PASS, r"scene\.toml: unknown key 'titel' \(did you mean 'title'\?\)"),
-    "unknown_pass_key": ('[[passes]]\nkind = "fullscreen"\nprogam = "p.glsl"\n',
-                         r"\[\[passes\]\] #1: unknown key 'progam' \(did you mean 'program'\?\)"),
-    "bad_pass_kind": ('[[passes]]\nkind = "fragmnt"\nprogram = "p.glsl"\n',
-                      r"\[\[passes\]\] #1: kind 'fragmnt' is not valid.*; expected one of: compute, fullscreen, mesh"),
-    "missing_program": ('[[passes]]\nkind = "fullscreen"\nprogram = "nope.glsl"\n',
-                        r"\[\[passes\]\] #1: program 'nope\.glsl' not found"),
+    "unknown_pass_key": (
+        '[[passes]]\nkind = "fullscreen"\nprogam = "p.glsl"\n',
+        r"\[\[passes\]\] #1: unknown key 'progam' \(did you mean 'program'\?\)",
+    ),
+    "bad_pass_kind": (
+        '[[passes]]\nkind = "fragmnt"\nprogram = "p.glsl"\n',
+        r"\[\[passes\]\] #1: kind 'fragmnt' is not valid.*; expected one of: compute, fullscreen, mesh",
+    ),
+    "missing_program": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "nope.glsl"\n',
+        r"\[\[passes\]\] #1: program 'nope\.glsl' not found",
+    ),
     "wrong_type": ('size = "big"\n' + PASS, r"scene\.toml: key 'size' expected a list, found a string 'big'"),
-    "bad_size": ('size = [0, 10]\n' + PASS, r"key 'size' expected numbers greater than 0, found \[0, 10\]"),
-    "bad_format": ('[[targets]]\nname = "t"\nformat = "rgb9"\n' + PASS,
-                   r"\[\[targets\]\] #1: format 'rgb9' is not valid \(did you mean 'rgba8'\?\); expected one of: rgba8, r8"),
-    "unknown_read": ('[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nreads = ["histroy"]\n'
-                     '[[targets]]\nname = "history"\n',
-                     r"reads names unknown target 'histroy' \(did you mean 'history'\?\)"),
-    "param_out_of_range": ('[params.k]\ndefault = 2.0\nrange = [0.0, 1.0]\n' + PASS,
-                           r"\[params\.k\] default: parameter 'k' = 2\.0 is outside its range \[0, 1\]"),
-    "param_no_default": ('[params.k]\nrange = [0.0, 1.0]\n' + PASS, r"\[params\.k\]: missing required key 'default'"),
-    "preset_unknown_param": ('[params.k]\ndefault = 0.5\n[presets.p]\nkk = 1.0\n' + PASS,
-                             r"\[presets\.p\]: unknown key 'kk' \(did you mean 'k'\?\)"),
+    "bad_size": ("size = [0, 10]\n" + PASS, r"key 'size' expected numbers greater than 0, found \[0, 10\]"),
+    "bad_format": (
+        '[[targets]]\nname = "t"\nformat = "rgb9"\n' + PASS,
+        r"\[\[targets\]\] #1: format 'rgb9' is not valid \(did you mean 'rgba8'\?\); expected one of: rgba8, r8",
+    ),
+    "unknown_read": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nreads = ["histroy"]\n[[targets]]\nname = "history"\n',
+        r"reads names unknown target 'histroy' \(did you mean 'history'\?\)",
+    ),
+    "param_out_of_range": (
+        "[params.k]\ndefault = 2.0\nrange = [0.0, 1.0]\n" + PASS,
+        r"\[params\.k\] default: parameter 'k' = 2\.0 is outside its range \[0, 1\]",
+    ),
+    "param_no_default": ("[params.k]\nrange = [0.0, 1.0]\n" + PASS, r"\[params\.k\]: missing required key 'default'"),
+    "preset_unknown_param": (
+        "[params.k]\ndefault = 0.5\n[presets.p]\nkk = 1.0\n" + PASS,
+        r"\[presets\.p\]: unknown key 'kk' \(did you mean 'k'\?\)",
+    ),
     "no_passes": ('title = "x"\n', r"a scene needs at least one \[\[passes\]\] entry"),
-    "feedback_without_ping_pong": ('[[targets]]\nname = "t"\n[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\n'
-                                   'reads = ["t"]\nwrites = "t"\n', r"set ping_pong = true"),
-    "compute_writes_screen": ('[[passes]]\nkind = "compute"\nprogram = "p.glsl"\nwrites = "screen"\n',
-                              r"'screen' is not one"),
+    "feedback_without_ping_pong": (
+        '[[targets]]\nname = "t"\n[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nreads = ["t"]\nwrites = "t"\n',
+        r"set ping_pong = true",
+    ),
+    "compute_writes_screen": (
+        '[[passes]]\nkind = "compute"\nprogram = "p.glsl"\nwrites = "screen"\n',
+        r"'screen' is not one",
+    ),
     "3d_without_size": ('[[targets]]\nname = "v"\nkind = "3d"\n' + PASS, r"a 3d target needs 'size'"),
 }
 
@@ -61,8 +79,12 @@ def test_bad_scene_message(tmp_path, name):
 def test_bad_scene_cli_exit_code_and_no_traceback(tmp_path, name):
     text, pattern = CASES[name]
     path = make_scene(tmp_path, text)
-    proc = subprocess.run([sys.executable, "-m", "shaderlab", "render", str(path), "-o", str(tmp_path / "o.png")],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "render", str(path), "-o", str(tmp_path / "o.png")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.startswith("error: ")
@@ -71,10 +93,13 @@ def test_bad_scene_cli_exit_code_and_no_traceback(tmp_path, name):
 
 
 def test_valid_scene_round_trip(tmp_path):
-    text = ('title = "T"\nsize = [32, 16]\n[camera]\nposition = [0, 1, 2]\n[params.v]\ndefault = [1, 2, 3]\n'
-            '[params.n]\ndefault = 3\ntype = "int"\nrange = [0, 9]\n[presets.fast]\nn = 1\n'
-            '[[targets]]\nname = "half"\nscale = 0.5\nformat = "rgba16f"\nping_pong = true\n' + PASS +
-            'reads = { src = "half" }\n')
+    text = (
+        'title = "T"\nsize = [32, 16]\n[camera]\nposition = [0, 1, 2]\n[params.v]\ndefault = [1, 2, 3]\n'
+        '[params.n]\ndefault = 3\ntype = "int"\nrange = [0, 9]\n[presets.fast]\nn = 1\n'
+        '[[targets]]\nname = "half"\nscale = 0.5\nformat = "rgba16f"\nping_pong = true\n'
+        + PASS
+        + 'reads = { src = "half" }\n'
+    )
     scene = load_scene(make_scene(tmp_path, text))
     assert scene.size == (32, 16)
     assert scene.params["v"].type == "vec3" and scene.params["v"].default == (1.0, 2.0, 3.0)

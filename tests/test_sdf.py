@@ -1,6 +1,7 @@
 """Geometric clouds (paper sec. 2): the SDF library evaluated in a shader against numpy, the
 sphere tracer against an analytic sphere, the phantom history against its formula (eq. 5 as
 intended) and reference images of every scene."""
+
 from __future__ import annotations
 
 import math
@@ -29,6 +30,7 @@ def values(ctx):
 
 # ------------------------------------------------------------------ numpy references
 
+
 def smin_polynomial(a, b, k):
     if k <= 0:
         return np.minimum(a, b)
@@ -38,7 +40,7 @@ def smin_polynomial(a, b, k):
 
 def smin_cubic(a, b, k):
     h = np.maximum(k - np.abs(a - b), 0.0) / k
-    return np.minimum(a, b) - h ** 3 * k / 6.0
+    return np.minimum(a, b) - h**3 * k / 6.0
 
 
 def smin_exponential(a, b, k):
@@ -46,6 +48,7 @@ def smin_exponential(a, b, k):
 
 
 # ------------------------------------------------------------------ smooth minimum
+
 
 def test_smin_strength_zero_is_min_exactly(ctx):
     v = _values(ctx, k=0.0)[0].astype("f8")
@@ -76,7 +79,7 @@ def test_smin_dip_at_equal_arguments(values):
     c = v[:, 0]
     np.testing.assert_allclose(v[:, 1], c - K / 4, atol=2e-6)  # polynomial: k/4
     np.testing.assert_allclose(v[:, 2], c - K / 6, atol=2e-6)  # cubic: k/6
-    np.testing.assert_allclose(v[:, 3], c - K, atol=2e-5)      # exponential: k * log2(2)
+    np.testing.assert_allclose(v[:, 3], c - K, atol=2e-5)  # exponential: k * log2(2)
 
 
 def test_smin_derivative_is_continuous_across_the_blend_edge(values):
@@ -86,7 +89,7 @@ def test_smin_derivative_is_continuous_across_the_blend_edge(values):
     # Analytic d/da: polynomial h (iq's weight), cubic 1 - h^2/2 below b and h^2/2 above.
     h_poly = np.clip(0.5 + 0.5 * (b - a) / K, 0, 1)
     h_cubic = np.maximum(K - np.abs(a - b), 0.0) / K
-    d_cubic = np.where(a < b, 1 - h_cubic ** 2 / 2, h_cubic ** 2 / 2)
+    d_cubic = np.where(a < b, 1 - h_cubic**2 / 2, h_cubic**2 / 2)
     for measured, analytic in ((v0[:, 2], h_poly), (v1[:, 2], d_cubic)):
         slope = np.diff(measured) / step  # one-sided differences between neighbouring pixels
         mid = 0.5 * (analytic[1:] + analytic[:-1])
@@ -102,6 +105,7 @@ def test_smin_derivative_is_continuous_across_the_blend_edge(values):
 
 
 # ------------------------------------------------------------------ distance functions
+
 
 def _box(p, half):
     q = np.abs(p) - half
@@ -121,7 +125,7 @@ def test_distance_functions_match_numpy(values):
     # The rounded box keeps its outer size: off the rounded edges, in front of a face, the
     # distance is the plain distance to that face of the unrounded box.
     q = np.abs(p[2]) - (half - 0.2)
-    in_front_of_face = (np.sum(q > 0, axis=1) == 1)
+    in_front_of_face = np.sum(q > 0, axis=1) == 1
     assert in_front_of_face.sum() > 5
     axis = np.argmax(q, axis=1)
     face_distance = np.abs(p[2])[np.arange(len(axis)), axis] - half[axis]
@@ -131,15 +135,20 @@ def test_distance_functions_match_numpy(values):
 def test_csg_operators(values):
     sphere, box = values[8][:, 0], values[8][:, 1]
     np.testing.assert_allclose(sphere, np.linalg.norm(values[3][:, :3].astype("f8"), axis=1) - 0.8, atol=1e-5)
-    assert np.array_equal(values[8][:, 2], np.minimum(sphere, box))   # union (eq. 2)
-    assert np.array_equal(values[8][:, 3], np.maximum(sphere, box))   # intersection
+    assert np.array_equal(values[8][:, 2], np.minimum(sphere, box))  # union (eq. 2)
+    assert np.array_equal(values[8][:, 3], np.maximum(sphere, box))  # intersection
     assert np.array_equal(values[9][:, 2], np.maximum(sphere, -box))  # sphere with the box carved out
     # The scattered points reach every case: inside both, inside one only, outside both.
-    assert {(bool(s < 0), bool(b < 0)) for s, b in zip(sphere, box, strict=False)} == {(True, True), (True, False),
-                                                                         (False, True), (False, False)}
+    assert {(bool(s < 0), bool(b < 0)) for s, b in zip(sphere, box, strict=False)} == {
+        (True, True),
+        (True, False),
+        (False, True),
+        (False, False),
+    }
 
 
 # ------------------------------------------------------------------ sphere tracer
+
 
 def _camera_rays(position, target, up, fov, width, height):
     """World-space unit rays through pixel centres, row 0 at the top (built from first principles)."""
@@ -169,14 +178,13 @@ def test_sphere_trace_covers_the_analytic_projection(ctx):
     rays = _camera_rays(cam.position, cam.target, cam.up, cam.fov, width, height)
     oc = centre - np.asarray(cam.position)
     along = rays @ oc
-    miss2 = oc @ oc - along ** 2                       # squared distance from centre to the ray
-    covered = (miss2 < radius ** 2) & (along > 0)
+    miss2 = oc @ oc - along**2  # squared distance from centre to the ray
+    covered = (miss2 < radius**2) & (along > 0)
     traced = trace[..., 0] > 0
     assert covered.sum() > 500
 
     padded = np.pad(covered, 1, mode="edge")
-    neighbours = [padded[1 + dy:1 + dy + height, 1 + dx:1 + dx + width]
-                  for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+    neighbours = [padded[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width] for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
     silhouette = np.any(neighbours, axis=0) & ~np.all(neighbours, axis=0)
     wrong = traced != covered
     assert not np.any(wrong & ~silhouette), "pixels off by more than one pixel at the silhouette"
@@ -185,7 +193,7 @@ def test_sphere_trace_covers_the_analytic_projection(ctx):
     # Away from the silhouette the hit distance and the normal match the analytic intersection;
     # a hit stops up to epsilon / cos(incidence) short, which grows without bound at grazing rays.
     interior = traced & covered & ~silhouette
-    t_exact = along[interior] - np.sqrt(radius ** 2 - miss2[interior])
+    t_exact = along[interior] - np.sqrt(radius**2 - miss2[interior])
     np.testing.assert_allclose(trace[..., 0][interior], t_exact, atol=1e-3)
     hit = np.asarray(cam.position) + rays[interior] * t_exact[:, None]
     normal = (hit - centre) / radius
@@ -201,13 +209,13 @@ def test_soft_shadow_against_the_penumbra_of_a_sphere(ctx):
     t = np.linspace(0.01, 10.0, 200001)
     clearance = np.sqrt(x[:, None] ** 2 + (t[None, :] - 2.0) ** 2) - 0.5
     penumbra = np.clip(np.min(8.0 * clearance / t[None, :], axis=1), 0.0, 1.0)
-    assert np.all(shade[x < 0.5] == 0.0)                     # the ray hits the sphere: umbra
+    assert np.all(shade[x < 0.5] == 0.0)  # the ray hits the sphere: umbra
     assert np.all(shade[x > 0.5 + 2.0 / 8.0 * 1.1] == 1.0)  # clearance > t / k all along: lit
     # iq's closest-approach estimate between two samples is a lower bound on the true clearance,
     # so the penumbra is never lighter than the exact one and (measured) at most ~0.075 darker.
     assert np.all(shade <= penumbra + 1e-3)
     assert np.all(shade >= penumbra - 0.1)
-    assert np.all(np.diff(shade) >= -1e-6)                  # lighter the further the ray passes
+    assert np.all(np.diff(shade) >= -1e-6)  # lighter the further the ray passes
 
 
 # ------------------------------------------------------------------ phantom history
@@ -220,8 +228,7 @@ def _phantom_frames(ctx, sets, frames, change_at=None, change=None):
     From frame change_at on, the parameters in `change` apply (as a live slider would set them)."""
     import shaderlab
 
-    renderer = shaderlab.open("phantom_cloud", size=PHANTOM_SIZE, params={k: str(v) for k, v in sets.items()},
-                              ctx=ctx)
+    renderer = shaderlab.open("phantom_cloud", size=PHANTOM_SIZE, params={k: str(v) for k, v in sets.items()}, ctx=ctx)
     try:
         for i in range(frames):
             if i == change_at:
@@ -258,7 +265,7 @@ def test_moving_scene_blends_the_last_n_frames_with_weights_1_over_i(ctx):
     history = []
     largest_trail = 0.0
     for frame, current, screen in _phantom_frames(ctx, {"history_mode": "1", "history_length": str(n)}, 12):
-        history.insert(0, current[..., :3])              # history[0] is the newest (i = 1)
+        history.insert(0, current[..., :3])  # history[0] is the newest (i = 1)
         recent = history[:n]
         weights = 1.0 / np.arange(1, len(recent) + 1)
         expected = np.tensordot(weights / weights.sum(), np.stack(recent), axes=1)
@@ -272,8 +279,9 @@ def test_changing_n_mid_run_drops_frames_from_the_old_ring(ctx):
     # Frames 8 and 9 sit in tiles 0 and 1 of the N = 8 ring; with N = 3 they belong in tiles 2
     # and 0, so the blend must skip them and restart from the frames rendered since the change.
     since_change = []
-    frames = _phantom_frames(ctx, {"history_mode": "1", "history_length": "8"}, 14,
-                             change_at=10, change={"history_length": 3})
+    frames = _phantom_frames(
+        ctx, {"history_mode": "1", "history_length": "8"}, 14, change_at=10, change={"history_length": 3}
+    )
     for frame, current, screen in frames:
         if frame < 10:
             continue
@@ -303,6 +311,7 @@ def test_smin_blend_halves_agree_at_strength_zero_and_differ_otherwise(ctx):
         image = r.read("screen").astype("i2")
         r.close()
         return image[:, 2:62], image[:, 66:126]  # each half without the divider columns
+
     left, right = halves(0.0)
     assert np.array_equal(left, right)  # both halves are the hard union, eq. 2
     left, right = halves(0.2)
@@ -311,13 +320,17 @@ def test_smin_blend_halves_agree_at_strength_zero_and_differ_otherwise(ctx):
 
 # ------------------------------------------------------------------ reference images
 
-@pytest.mark.parametrize("scene, size, preset", [
-    ("sdf_primitives", (160, 90), None),
-    ("smin_blend", (160, 80), None),
-    ("cartoon_cloud", (160, 90), None),
-    ("phantom_cloud", (160, 90), None),
-    ("phantom_cloud", (160, 90), "exponential"),
-])
+
+@pytest.mark.parametrize(
+    "scene, size, preset",
+    [
+        ("sdf_primitives", (160, 90), None),
+        ("smin_blend", (160, 80), None),
+        ("cartoon_cloud", (160, 90), None),
+        ("phantom_cloud", (160, 90), None),
+        ("phantom_cloud", (160, 90), "exponential"),
+    ],
+)
 def test_reference_images(ctx, regen, scene, size, preset):
     r = render(ctx, scene, size=size, preset=preset)
     image = r.read("screen")

@@ -1,6 +1,7 @@
 """Shadertoy and glslViewer content as it runs there: alpha, #ifdef main, channels, cube maps,
 keyboard, glslViewer buffers, legacy names, JSON import/export. Corpus: tests/shadertoy/ (written
 for these tests). Every expected value is computed here from the shader's formula or with numpy."""
+
 from __future__ import annotations
 
 import json
@@ -18,8 +19,9 @@ CORPUS = Path(__file__).resolve().parent / "shadertoy"
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "shaderlab", *map(str, args)], capture_output=True,
-                          text=True, timeout=120, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "shaderlab", *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd
+    )
 
 
 def png(path) -> np.ndarray:
@@ -39,9 +41,32 @@ def test_conditionals_follow_the_preprocessor():
     assert evaluate("defined(A) && B > 2", {"A": "", "B": "3"}) == 1
     assert evaluate("!defined A || 0", {"A": "1"}) == 0
     assert evaluate("(X << 2) == 8 && X / 2 == 1", {"X": "2"}) == 1
-    lines = ["a", "#ifdef OTHER", "b", "#elif X", "c", "#else", "d", "#endif",
-             "#define Y", "#ifndef Y", "e", "#endif", "#if F(1)", "f", "#else", "g", "#endif",
-             "#if 0", "#if 1", "h", "#endif", "#else", "i", "#endif"]
+    lines = [
+        "a",
+        "#ifdef OTHER",
+        "b",
+        "#elif X",
+        "c",
+        "#else",
+        "d",
+        "#endif",
+        "#define Y",
+        "#ifndef Y",
+        "e",
+        "#endif",
+        "#if F(1)",
+        "f",
+        "#else",
+        "g",
+        "#endif",
+        "#if 0",
+        "#if 1",
+        "h",
+        "#endif",
+        "#else",
+        "i",
+        "#endif",
+    ]
     c = Conditionals({"X": "1"})
     # an #if we cannot evaluate keeps both branches (like reading the text without a preprocessor)
     assert [line for line in lines if c.line(line)] == ["a", "c", "f", "g", "i"]
@@ -110,8 +135,17 @@ def _grid(tmp_path, name, seed):
 def test_textures_on_a_single_file(tmp_path):
     a, b = _grid(tmp_path, "a.png", 1), _grid(tmp_path, "b.png", 2)
     # --texture iChannel2=... and a positional image (u_tex0, glslViewer style)
-    proc = run("render", CORPUS / "channels.glsl", tmp_path / "b.png", "--texture", f"iChannel2={tmp_path / 'a.png'}",
-               "--size", "5x8", "-o", tmp_path / "o.png")
+    proc = run(
+        "render",
+        CORPUS / "channels.glsl",
+        tmp_path / "b.png",
+        "--texture",
+        f"iChannel2={tmp_path / 'a.png'}",
+        "--size",
+        "5x8",
+        "-o",
+        tmp_path / "o.png",
+    )
     assert proc.returncode == 0, proc.stderr
     img = png(tmp_path / "o.png")
     # texel row 0 is the bottom of the picture, as is output row 0: the picture comes out upright
@@ -122,14 +156,28 @@ def test_textures_on_a_single_file(tmp_path):
 
 def test_unknown_channel_on_a_single_file_lists_names(tmp_path):
     _grid(tmp_path, "a.png", 1)
-    proc = run("render", CORPUS / "channels.glsl", "--texture", f"iChanel0={tmp_path / 'a.png'}", "-o", tmp_path / "o.png")
+    proc = run(
+        "render", CORPUS / "channels.glsl", "--texture", f"iChanel0={tmp_path / 'a.png'}", "-o", tmp_path / "o.png"
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "iChanel0" in proc.stderr
 
 
 def test_legacy_names_and_offline_mouse(tmp_path):
-    proc = run("render", CORPUS / "legacy.glsl", "--size", "3x1", "--time", "2.5", "--mouse", "30,40,20,10",
-               "--frames", "2", "-o", tmp_path / "f%d.png")
+    proc = run(
+        "render",
+        CORPUS / "legacy.glsl",
+        "--size",
+        "3x1",
+        "--time",
+        "2.5",
+        "--mouse",
+        "30,40,20,10",
+        "--frames",
+        "2",
+        "-o",
+        tmp_path / "f%d.png",
+    )
     assert proc.returncode == 0, proc.stderr
     first, second = png(tmp_path / "f0.png"), png(tmp_path / "f1.png")
     assert tuple(first[0, 0, :3]) == (u8(0.25), u8(0.3), u8(0.4))  # iGlobalTime = iTime, iMouse.xy
@@ -158,8 +206,9 @@ def _cube_lookup(faces, dirs):
     n = faces.shape[1]
     x, y, z = dirs[..., 0], dirs[..., 1], dirs[..., 2]
     ax, ay, az = abs(x), abs(y), abs(z)
-    face = np.where((ax >= ay) & (ax >= az), np.where(x > 0, 0, 1), np.where(ay >= az, np.where(y > 0, 2, 3),
-                                                                          np.where(z > 0, 4, 5)))
+    face = np.where(
+        (ax >= ay) & (ax >= az), np.where(x > 0, 0, 1), np.where(ay >= az, np.where(y > 0, 2, 3), np.where(z > 0, 4, 5))
+    )
     sc = np.select([face == 0, face == 1, face == 2, face == 3, face == 4], [-z, z, x, x, x], -x)
     tc = np.select([face == 0, face == 1, face == 2, face == 3, face == 4], [-y, -y, z, -z, -y], -y)
     ma = np.select([face < 2, face < 4], [ax, ay], az)
@@ -181,7 +230,7 @@ def _cube_scene(tmp_path, faces, cross: bool, filter: str = "nearest"):
         n = faces.shape[1]
         image = np.zeros((3 * n, 4 * n, 4), np.uint8)
         for f, (r, c) in enumerate([(1, 2), (1, 0), (0, 1), (2, 1), (1, 1), (1, 3)]):
-            image[r * n:(r + 1) * n, c * n:(c + 1) * n] = faces[f]
+            image[r * n : (r + 1) * n, c * n : (c + 1) * n] = faces[f]
         Image.fromarray(image, "RGBA").save(tmp_path / "cross.png")
         source = 'file = "cross.png"'
     else:
@@ -198,7 +247,7 @@ filter = "{filter}"
 {source}
 [[passes]]
 kind = "fullscreen"
-program = "{(CORPUS / 'cube_lookup.glsl').as_posix()}"
+program = "{(CORPUS / "cube_lookup.glsl").as_posix()}"
 reads = {{ iChannel0 = "sky" }}
 """)
     return tmp_path / "cube.toml"
@@ -220,13 +269,27 @@ def test_cubemap_option_on_a_single_file(ctx, tmp_path):
     # six files through a scene, linear as a single file's channel: the same picture
     reference = render(ctx, _cube_scene(tmp_path, faces, cross=False, filter="linear")).read()
     _cube_scene(tmp_path, faces, cross=True)  # writes cross.png
-    proc = run("render", CORPUS / "cube_lookup.glsl", "--cubemap", f"iChannel0={tmp_path / 'cross.png'}",
-               "--size", "64x32", "-o", tmp_path / "o.png")
+    proc = run(
+        "render",
+        CORPUS / "cube_lookup.glsl",
+        "--cubemap",
+        f"iChannel0={tmp_path / 'cross.png'}",
+        "--size",
+        "64x32",
+        "-o",
+        tmp_path / "o.png",
+    )
     assert proc.returncode == 0, proc.stderr
     image = png(tmp_path / "o.png")
     assert np.array_equal(image[..., :3], reference[..., :3].astype(int))
-    proc = run("render", CORPUS / "cube_lookup.glsl", "--cubemap", f"iChannel0={tmp_path / 'px.png'}",
-               "-o", tmp_path / "bad.png")
+    proc = run(
+        "render",
+        CORPUS / "cube_lookup.glsl",
+        "--cubemap",
+        f"iChannel0={tmp_path / 'px.png'}",
+        "-o",
+        tmp_path / "bad.png",
+    )
     assert proc.returncode == 2 and "cross" in proc.stderr and "Traceback" not in proc.stderr
 
 
@@ -238,8 +301,9 @@ def test_cube_buffer_pass_stores_its_ray_directions(ctx):
 
 
 def test_vec3_lookup_on_a_2d_channel_is_one_line_with_a_hint(tmp_path):
-    (tmp_path / "c.glsl").write_text("void mainImage(out vec4 c, in vec2 f) {\n"
-                                     "    c = texture(iChannel2, vec3(f, 1.0));\n}\n")
+    (tmp_path / "c.glsl").write_text(
+        "void mainImage(out vec4 c, in vec2 f) {\n    c = texture(iChannel2, vec3(f, 1.0));\n}\n"
+    )
     proc = run("check", tmp_path / "c.glsl")
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     lines = [line for line in proc.stderr.splitlines() if "error" in line]
@@ -250,12 +314,13 @@ def test_vec3_lookup_on_a_2d_channel_is_one_line_with_a_hint(tmp_path):
 
 
 def test_keyboard_texture_down_pressed_toggled(tmp_path):
-    proc = run("render", CORPUS / "keyboard.json", "--size", "3x1", "--keys", "A", "--frames", "2",
-               "-o", tmp_path / "k%d.png")
+    proc = run(
+        "render", CORPUS / "keyboard.json", "--size", "3x1", "--keys", "A", "--frames", "2", "-o", tmp_path / "k%d.png"
+    )
     assert proc.returncode == 0, proc.stderr
     assert tuple(png(tmp_path / "k0.png")[0, 0, :3]) == (255, 255, 255)  # down, pressed this frame, toggled
-    assert tuple(png(tmp_path / "k1.png")[0, 0, :3]) == (255, 0, 255)    # still down, no new press
-    assert png(tmp_path / "k1.png")[0, 2, 0] == 0                         # space is not held
+    assert tuple(png(tmp_path / "k1.png")[0, 0, :3]) == (255, 0, 255)  # still down, no new press
+    assert png(tmp_path / "k1.png")[0, 2, 0] == 0  # space is not held
     proc = run("render", CORPUS / "keyboard.json", "--size", "3x1", "-o", tmp_path / "none.png")
     assert proc.returncode == 0 and (png(tmp_path / "none.png")[..., :3] == 0).all()
     proc = run("render", CORPUS / "keyboard.json", "--keys", "SPACEBAR", "-o", tmp_path / "bad.png")
@@ -278,9 +343,9 @@ def test_glslviewer_buffers_double_buffer_and_v_texcoord(ctx):
     image = r.read().astype(int)
     x = (np.arange(8) + 0.5) / 8
     y = (np.arange(4)[::-1] + 0.5) / 4
-    assert (image[0, :, 0] == u8(x)).all()                 # BUFFER_0 -> u_buffer0
-    assert (image[..., 1] == u8(3 * 0.125)).all()          # DOUBLE_BUFFER_0 accumulated over 3 frames
-    assert (image[:, 0, 2] == u8(y)).all()                 # v_texcoord.y
+    assert (image[0, :, 0] == u8(x)).all()  # BUFFER_0 -> u_buffer0
+    assert (image[..., 1] == u8(3 * 0.125)).all()  # DOUBLE_BUFFER_0 accumulated over 3 frames
+    assert (image[:, 0, 2] == u8(y)).all()  # v_texcoord.y
     assert (image[..., 3] == 255).all()
 
 
@@ -291,14 +356,21 @@ def test_four_buffer_import_with_common(ctx, tmp_path):
     proc = run("import", CORPUS / "four_buffers.json", "-o", tmp_path / "four")
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in (tmp_path / "four").iterdir()) == [
-        "buffer_a.glsl", "buffer_b.glsl", "buffer_c.glsl", "buffer_d.glsl", "common.glsl", "image.glsl", "scene.toml"]
+        "buffer_a.glsl",
+        "buffer_b.glsl",
+        "buffer_c.glsl",
+        "buffer_d.glsl",
+        "common.glsl",
+        "image.glsl",
+        "scene.toml",
+    ]
     for source in (tmp_path / "four" / "scene.toml", CORPUS / "four_buffers.json"):
         image = render(ctx, source, size=(8, 4), frames=3).read().astype(int)  # frames 0, 1, 2
         x = (np.arange(8) + 0.5) / 8
-        assert (image[0, :, 0] == u8(x)).all()                # B = twice(A.r) this frame, shown * 0.5
-        assert (image[..., 1] == u8(3 * 0.25)).all()          # A reads its own previous frame: 3 steps
+        assert (image[0, :, 0] == u8(x)).all()  # B = twice(A.r) this frame, shown * 0.5
+        assert (image[..., 1] == u8(3 * 0.25)).all()  # A reads its own previous frame: 3 steps
         assert (image[..., 2] == u8(0.1 + 0.2 + 0.5 * 0.2)).all()  # C = D of frame 1, D = 0.2, D.a = 0.5 kept
-        assert (image[..., 3] == 255).all()                   # Image alpha 0 shown opaque
+        assert (image[..., 3] == 255).all()  # Image alpha 0 shown opaque
 
 
 def test_texture_samplers_media_and_unsupported(ctx, tmp_path):
@@ -321,8 +393,10 @@ def test_texture_samplers_media_and_unsupported(ctx, tmp_path):
 
 
 def test_check_names_unsupported_features(tmp_path):
-    (tmp_path / "s.glsl").write_text("vec2 mainSound(int s, float t) { return vec2(0.0); }\n"
-                                     "void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n")
+    (tmp_path / "s.glsl").write_text(
+        "vec2 mainSound(int s, float t) { return vec2(0.0); }\n"
+        "void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n"
+    )
     proc = run("check", tmp_path / "s.glsl")
     assert "mainSound" in proc.stderr and "not supported" in proc.stderr
     proc = run("check", CORPUS / "texture_samplers.json")
@@ -366,8 +440,14 @@ def test_scene_errors_for_the_new_keys(tmp_path):
 
 def test_cross_of_the_wrong_shape_is_one_message(tmp_path):
     Image.fromarray(np.zeros((10, 30, 4), np.uint8), "RGBA").save(tmp_path / "wide.png")
-    proc = run("render", CORPUS / "cube_lookup.glsl", "--cubemap", f"iChannel0={tmp_path / 'wide.png'}",
-               "-o", tmp_path / "o.png")
+    proc = run(
+        "render",
+        CORPUS / "cube_lookup.glsl",
+        "--cubemap",
+        f"iChannel0={tmp_path / 'wide.png'}",
+        "-o",
+        tmp_path / "o.png",
+    )
     assert proc.returncode == 2 and "wide.png" in proc.stderr and "4x3" in proc.stderr
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 

@@ -4,6 +4,7 @@ results and a numpy integrator, and reference images of every scene and preset.
 Every expected value comes from numpy (brute force or a fine-step integrator) or a closed form;
 nothing here is copied from the shaders' output.
 """
+
 from __future__ import annotations
 
 import subprocess
@@ -24,7 +25,7 @@ TEST_SCENES = Path(__file__).resolve().parent / "scenes" / "volumetric"
 def hg_phase(cos_theta, g):
     """Henyey-Greenstein phase (paper eq. 11), per steradian."""
     denom = 1.0 + g * g - 2.0 * g * cos_theta
-    return (1.0 - g * g) / (4.0 * np.pi * denom ** 1.5)
+    return (1.0 - g * g) / (4.0 * np.pi * denom**1.5)
 
 
 def camera_rays(position, target, fov_deg, width, height, up=(0.0, 1.0, 0.0)):
@@ -108,14 +109,18 @@ def trilinear(volume, p):
     for dz in (0, 1):
         for dy in (0, 1):
             for dx in (0, 1):
-                w = ((f[..., 0] if dx else 1 - f[..., 0]) * (f[..., 1] if dy else 1 - f[..., 1])
-                     * (f[..., 2] if dz else 1 - f[..., 2]))
+                w = (
+                    (f[..., 0] if dx else 1 - f[..., 0])
+                    * (f[..., 1] if dy else 1 - f[..., 1])
+                    * (f[..., 2] if dz else 1 - f[..., 2])
+                )
                 result = result + w * volume[i0[..., 2] + dz, i0[..., 1] + dy, i0[..., 0] + dx]
     return result
 
 
-def single_scatter_reference(grid, sigma_scale, albedo, g, sun_dir, irradiance, origin, dirs,
-                             view_steps=160, light_steps=40):
+def single_scatter_reference(
+    grid, sigma_scale, albedo, g, sun_dir, irradiance, origin, dirs, view_steps=160, light_steps=40
+):
     """Fine-step numpy quadrature of L = int T(t) sigma_s(t) p(theta) E T_sun(t) dt through [-1, 1]^3."""
     sun = np.asarray(sun_dir, "f8") / np.linalg.norm(sun_dir)
     t_enter, t_exit = box_span(origin, dirs, (1.0, 1.0, 1.0))
@@ -216,15 +221,23 @@ BOX_CAMERA = dict(position=(0.6, 0.9, 3.5), target=(0.0, 0.0, 0.0), fov=45.0)
 
 
 def _camera_args(cam):
-    return [f"position={','.join(map(str, cam['position']))}", f"target={','.join(map(str, cam['target']))}",
-            f"fov={cam['fov']}"]
+    return [
+        f"position={','.join(map(str, cam['position']))}",
+        f"target={','.join(map(str, cam['target']))}",
+        f"fov={cam['fov']}",
+    ]
 
 
 @pytest.mark.parametrize("steps", [1, 5, 64])
 def test_homogeneous_box_transmittance_is_beer_lambert(ctx, steps):
     sigma_t, size = 1.3, (48, 40)
-    r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(BOX_CAMERA),
-               sets={"sigma_t": sigma_t, "view_steps": steps, "background": "0,0,0"})
+    r = render(
+        ctx,
+        "homogeneous_box",
+        size=size,
+        camera=_camera_args(BOX_CAMERA),
+        sets={"sigma_t": sigma_t, "view_steps": steps, "background": "0,0,0"},
+    )
     transmittance = r.read("radiance", "float32")[..., 3]
     dirs = camera_rays(BOX_CAMERA["position"], BOX_CAMERA["target"], BOX_CAMERA["fov"], *size)
     t_enter, t_exit = box_span(np.array(BOX_CAMERA["position"]), dirs, (1.0, 1.0, 1.0))
@@ -234,8 +247,15 @@ def test_homogeneous_box_transmittance_is_beer_lambert(ctx, steps):
 
 
 SLAB_CAMERA = dict(position=(0.0, 3.0, 0.5), target=(0.2, 0.0, 0.0), fov=30.0)
-SLAB = {"box_half_size": "60,0.5,60", "background": "0,0,0", "albedo": "0.8", "g": "0.4",
-        "sun_dir": "0.3,0.8,-0.2", "sun_irradiance": "2.0", "sigma_t": "1.7"}
+SLAB = {
+    "box_half_size": "60,0.5,60",
+    "background": "0,0,0",
+    "albedo": "0.8",
+    "g": "0.4",
+    "sun_dir": "0.3,0.8,-0.2",
+    "sun_irradiance": "2.0",
+    "sigma_t": "1.7",
+}
 
 
 def _slab_geometry(size):
@@ -249,8 +269,13 @@ def _slab_geometry(size):
 @pytest.mark.parametrize("steps", [1, 3, 32])
 def test_slab_single_scattering_unattenuated_sun(ctx, steps):
     size = (32, 32)
-    r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(SLAB_CAMERA),
-               sets={**SLAB, "sun_shadow": "false", "view_steps": steps})
+    r = render(
+        ctx,
+        "homogeneous_box",
+        size=size,
+        camera=_camera_args(SLAB_CAMERA),
+        sets={**SLAB, "sun_shadow": "false", "view_steps": steps},
+    )
     radiance = r.read("radiance", "float32")[..., 0]
     dirs, sun, _, depth = _slab_geometry(size)
     expected = 2.0 * hg_phase(dirs @ sun, 0.4) * 0.8 * (1.0 - np.exp(-1.7 * depth))
@@ -259,8 +284,13 @@ def test_slab_single_scattering_unattenuated_sun(ctx, steps):
 
 def test_slab_single_scattering_attenuated_sun(ctx):
     size = (32, 32)
-    r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(SLAB_CAMERA),
-               sets={**SLAB, "sun_shadow": "true", "view_steps": 64, "light_steps": 4})
+    r = render(
+        ctx,
+        "homogeneous_box",
+        size=size,
+        camera=_camera_args(SLAB_CAMERA),
+        sets={**SLAB, "sun_shadow": "true", "view_steps": 64, "light_steps": 4},
+    )
     radiance = r.read("radiance", "float32")[..., 0]
     dirs, sun, mu_view, depth = _slab_geometry(size)
     # point at path length t lies t * mu_view below the top; sun path to the top is that / mu_sun
@@ -276,8 +306,13 @@ def test_paper_integrator_needs_many_steps_analytic_does_not(ctx):
     expected = 2.0 * hg_phase(dirs @ sun, 0.4) * 0.8 * (1.0 - np.exp(-1.7 * depth))
 
     def error(integrator, steps):
-        r = render(ctx, "homogeneous_box", size=size, camera=_camera_args(SLAB_CAMERA),
-                   sets={**SLAB, "sun_shadow": "false", "view_steps": steps, "integrator": integrator})
+        r = render(
+            ctx,
+            "homogeneous_box",
+            size=size,
+            camera=_camera_args(SLAB_CAMERA),
+            sets={**SLAB, "sun_shadow": "false", "view_steps": steps, "integrator": integrator},
+        )
         return np.abs(r.read("radiance", "float32")[..., 0] / expected - 1.0).mean()
 
     assert error(1, 2) > 0.1
@@ -291,10 +326,37 @@ def test_density_grid_matches_numpy_integrator(tmp_path):
     grid = rng.uniform(0.0, 1.0, (16, 16, 16)).astype("f4")
     grid_path, out = tmp_path / "grid.npy", tmp_path / "L.npy"
     np.save(grid_path, grid)
-    command = [sys.executable, "-m", "shaderlab", "render", "density_grid", "--texture", f"density={grid_path}",
-               "--set", "sigma_t=4", "--set", "albedo=1", "--set", "g=0.5", "--set", "sun_dir=0,0.6,0.8",
-               "--set", "sun_irradiance=3", "--camera", "position=0,0,4", "--camera", "target=0,0,0",
-               "--camera", "fov=40", "--size", "64x64", "--target", "radiance", "-o", str(out)]
+    command = [
+        sys.executable,
+        "-m",
+        "shaderlab",
+        "render",
+        "density_grid",
+        "--texture",
+        f"density={grid_path}",
+        "--set",
+        "sigma_t=4",
+        "--set",
+        "albedo=1",
+        "--set",
+        "g=0.5",
+        "--set",
+        "sun_dir=0,0.6,0.8",
+        "--set",
+        "sun_irradiance=3",
+        "--camera",
+        "position=0,0,4",
+        "--camera",
+        "target=0,0,0",
+        "--camera",
+        "fov=40",
+        "--size",
+        "64x64",
+        "--target",
+        "radiance",
+        "-o",
+        str(out),
+    ]
     subprocess.run(command, check=True, cwd=ROOT, capture_output=True)
     radiance = np.load(out)
     assert radiance.shape == (64, 64, 4)
@@ -341,8 +403,7 @@ def test_weather_map_from_png_controls_coverage(ctx, tmp_path):
         image[..., 2:4] = 255
         path = tmp_path / f"weather_{red_green}.png"
         Image.fromarray(image, "RGBA").save(path)
-        r = render(ctx, "volumetric_clouds", size=(48, 27), textures={"weather": path},
-                   sets={"bake_weather": "false"})
+        r = render(ctx, "volumetric_clouds", size=(48, 27), textures={"weather": path}, sets={"bake_weather": "false"})
         return r.read("radiance", "float32")[..., 3]
 
     np.testing.assert_array_equal(transmittance(0), 1.0)
@@ -394,8 +455,9 @@ REFERENCES = [
 ]
 
 
-@pytest.mark.parametrize("scene,preset,size,mean_tol,max_tol", REFERENCES,
-                         ids=[f"{s}-{p or 'default'}" for s, p, *_ in REFERENCES])
+@pytest.mark.parametrize(
+    "scene,preset,size,mean_tol,max_tol", REFERENCES, ids=[f"{s}-{p or 'default'}" for s, p, *_ in REFERENCES]
+)
 def test_reference_images(ctx, regen, scene, preset, size, mean_tol, max_tol):
     image = render(ctx, scene, size=size, preset=preset).read("screen")
     assert_image_reasonable(image)

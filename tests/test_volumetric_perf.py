@@ -6,6 +6,7 @@ what tools/bench.py reports. The bench's targets are 35 dB (fast) and 30 dB (tem
 these small renders state their own bounds below, a little under what they measure, so the jitter
 pattern at a small size does not flake.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -39,7 +40,8 @@ def still_reference(ctx):
     def at(size):
         if size not in cache:
             cache[size] = render(ctx, "volumetric_clouds", size=size, sets={**REFERENCE, "wind": "0,0"}).read(
-                "radiance", "float32")
+                "radiance", "float32"
+            )
         return cache[size]
 
     return at
@@ -56,10 +58,12 @@ def test_fast_march_matches_the_512_step_reference(ctx, still_reference):
     """At 256x144 the fast march measures about 33.7 dB (38.6 dB at 640x360, the bench's size)."""
     reference = still_reference(FAST_SIZE)
     fast = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={"wind": "0,0"}).read("radiance", "float32")
-    paper = render(ctx, "volumetric_clouds", size=FAST_SIZE,
-                   sets={"march_mode": "0", "view_steps": "64", "wind": "0,0"}).read("radiance", "float32")
+    paper = render(
+        ctx, "volumetric_clouds", size=FAST_SIZE, sets={"march_mode": "0", "view_steps": "64", "wind": "0,0"}
+    ).read("radiance", "float32")
     empty = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={"wind": "0,0", "density": "0"}).read(
-        "radiance", "float32")
+        "radiance", "float32"
+    )
     # the reference is not trivially close to anything: clouds cover a good part of the frame
     assert (reference[..., 3] < 0.5).mean() > 0.1
     assert psnr(empty, reference) < 25.0
@@ -70,6 +74,7 @@ def test_fast_march_matches_the_512_step_reference(ctx, still_reference):
 def test_temporal_converges_on_a_still_frame(ctx, still_reference):
     """No wind: after 16 frames every pixel was marched once (Bayer order over 4x4 blocks) and the
     history is a full fast-march frame; before that, unmarched pixels are block copies (worse)."""
+
     def history(frames):
         r = render(ctx, "volumetric_clouds_temporal", size=SIZE, frames=frames, sets={"wind": "0,0"})
         return r.read("history", "float32")
@@ -87,11 +92,14 @@ def test_temporal_follows_the_wind(ctx):
     rendered at the same time; far closer than the frame a still history would show."""
     fps, frame = 30.0, 40
     wind = "1.0,0.3"  # 4x the default, so the clouds move several pixels over 16 frames
-    history = render(ctx, "volumetric_clouds_temporal", size=SIZE, frames=frame + 1,
-                     sets={"wind": wind}).read("history", "float32")
-    now = render(ctx, "volumetric_clouds", size=SIZE, time=frame / fps,
-                 sets={**REFERENCE, "wind": wind}).read("radiance", "float32")
-    before = render(ctx, "volumetric_clouds", size=SIZE, time=(frame - 15) / fps,
-                    sets={**REFERENCE, "wind": wind}).read("radiance", "float32")
+    history = render(ctx, "volumetric_clouds_temporal", size=SIZE, frames=frame + 1, sets={"wind": wind}).read(
+        "history", "float32"
+    )
+    now = render(ctx, "volumetric_clouds", size=SIZE, time=frame / fps, sets={**REFERENCE, "wind": wind}).read(
+        "radiance", "float32"
+    )
+    before = render(
+        ctx, "volumetric_clouds", size=SIZE, time=(frame - 15) / fps, sets={**REFERENCE, "wind": wind}
+    ).read("radiance", "float32")
     assert psnr(now, before) < psnr(history, now) - 3.0  # the motion over 15 frames is visible
     assert psnr(history, now) > 30.0

@@ -11,6 +11,7 @@ with PSNR against a 512-step reference), scale (ms/frame against pixels and step
 multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
 Numbers are medians of several runs. Tests never assert on these times.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -46,6 +47,7 @@ def median_of(fn, runs: int) -> float:
 
 
 # ----------------------------------------------------------------------------- 1. overhead
+
 
 def bench_overhead(ctx, quick: bool) -> None:
     print("overhead: trivial full-screen shader at 512x512, draw + readback per frame")
@@ -93,34 +95,82 @@ def bench_overhead(ctx, quick: bool) -> None:
 
 # ----------------------------------------------------------------------------- 4. sequences
 
+
 def bench_sequence(quick: bool) -> None:
     print("sequence: 120 frames of a trivial shader at 512x512 to PNG files")
     runs = []
     for _ in range(3 if quick else 5):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "512x512",
-                            "--frames", "120", "-o", os.path.join(tmp, "f%04d.png")], check=True, cwd=ROOT)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "shaderlab",
+                    "render",
+                    str(TRIVIAL),
+                    "--size",
+                    "512x512",
+                    "--frames",
+                    "120",
+                    "-o",
+                    os.path.join(tmp, "f%04d.png"),
+                ],
+                check=True,
+                cwd=ROOT,
+            )
             total = time.perf_counter() - t0
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "512x512",
-                            "-o", os.path.join(tmp, "one.png")], check=True, cwd=ROOT)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "shaderlab",
+                    "render",
+                    str(TRIVIAL),
+                    "--size",
+                    "512x512",
+                    "-o",
+                    os.path.join(tmp, "one.png"),
+                ],
+                check=True,
+                cwd=ROOT,
+            )
             single = time.perf_counter() - t0
         runs.append(((total - single) / 119, total / 120))
     record("sequence", "ms per frame (whole process / 120)", statistics.median(r[1] for r in runs) * 1e3, "ms")
-    record("sequence", "ms per extra frame (minus a 1-frame run)", statistics.median(r[0] for r in runs) * 1e3,
-           "ms", "<= 5")
+    record(
+        "sequence",
+        "ms per extra frame (minus a 1-frame run)",
+        statistics.median(r[0] for r in runs) * 1e3,
+        "ms",
+        "<= 5",
+    )
 
 
 # ----------------------------------------------------------------------------- 5. start-up
 
+
 def bench_startup(quick: bool) -> None:
     print("startup: `shaderlab render FILE.glsl -o a.png` at 512x512, whole process")
     with tempfile.TemporaryDirectory() as tmp:
+
         def once() -> float:
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "512x512",
-                            "-o", os.path.join(tmp, "a.png")], check=True)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "shaderlab",
+                    "render",
+                    str(TRIVIAL),
+                    "--size",
+                    "512x512",
+                    "-o",
+                    os.path.join(tmp, "a.png"),
+                ],
+                check=True,
+            )
             return time.perf_counter() - t0
 
         def python_only() -> float:
@@ -136,6 +186,7 @@ def bench_startup(quick: bool) -> None:
 
 # ----------------------------------------------------------------------------- 6. hot reload
 
+
 def bench_reload(ctx, quick: bool) -> None:
     print("reload: watch mode, source write -> new image on disk")
     with tempfile.TemporaryDirectory() as tmp:
@@ -143,8 +194,10 @@ def bench_reload(ctx, quick: bool) -> None:
         out = Path(tmp) / "out.png"
         text = "void mainImage(out vec4 c, in vec2 p) {{ c = vec4({v}, p / iResolution.xy, 1.0); }}\n"
         shader.write_text(text.format(v="0.0"))
-        proc = subprocess.Popen([sys.executable, "-m", "shaderlab", "watch", str(shader), "--size", "512x512",
-                                 "-o", str(out)], stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "shaderlab", "watch", str(shader), "--size", "512x512", "-o", str(out)],
+            stderr=subprocess.DEVNULL,
+        )
         try:
             while not out.exists():
                 time.sleep(0.01)
@@ -184,6 +237,7 @@ def bench_reload(ctx, quick: bool) -> None:
 
 
 # ----------------------------------------------------------------------------- volumetric helpers
+
 
 def _clouds_renderer(ctx, scene: str, size, **sets) -> "shaderlab.Lab":
     return shaderlab.open(scene, size=size, params={k: str(v) for k, v in sets.items()}, ctx=ctx)
@@ -249,7 +303,7 @@ def _feature_points(cells: int, salt: int) -> np.ndarray:
     (lib/worley.glsl worleyFeatureOffset)."""
     with np.errstate(over="ignore"):
         base = _lowbias32(np.array([salt], np.uint32) * np.uint32(0x9E3779B9) + np.uint32(cells))
-        index = np.arange(cells ** 3, dtype=np.uint32)
+        index = np.arange(cells**3, dtype=np.uint32)
         h = base + np.uint32(3) * index
         units = [(_lowbias32(h + np.uint32(k)) >> np.uint32(8)).astype("f4") / 16777216.0 for k in range(3)]
     return np.stack(units, axis=-1).reshape(cells, cells, cells, 3)
@@ -319,6 +373,7 @@ def bench_worley(ctx, quick: bool) -> None:
 
 # ----------------------------------------------------------------------------- 2./3. volumetric
 
+
 def bench_volumetric(ctx, quick: bool) -> None:
     print("volumetric: volumetric_clouds at 640x360, paper's fixed-step march vs fast march vs temporal;")
     print("  PSNR of the tone-mapped frame (peak 1) against a 512-step, 24-light-step reference of the same frame")
@@ -332,13 +387,19 @@ def bench_volumetric(ctx, quick: bool) -> None:
     _clouds_frame(paper, 0), _clouds_frame(fast, 0)
     pairs = [(_clouds_frame(paper, 0), _clouds_frame(fast, 0)) for _ in range(runs)]
     paper_s = statistics.median(p[0] for p in pairs)
-    record("volumetric", "paper march (mode 0, 64 view / 6 light steps)", paper_s * 1e3, "ms",
-           psnr=psnr(paper.read("radiance", "float32"), still_reference))
+    record(
+        "volumetric",
+        "paper march (mode 0, 64 view / 6 light steps)",
+        paper_s * 1e3,
+        "ms",
+        psnr=psnr(paper.read("radiance", "float32"), still_reference),
+    )
     record("volumetric", "  its PSNR", RESULTS[-1]["psnr"], "dB")
     record("volumetric", "fast march (default, mode 1)", statistics.median(p[1] for p in pairs) * 1e3, "ms")
     record("volumetric", "  speed-up paper / fast", statistics.median(p[0] / p[1] for p in pairs), "x", ">= 5")
-    record("volumetric", "  PSNR fast vs reference", psnr(fast.read("radiance", "float32"), still_reference),
-           "dB", ">= 35")
+    record(
+        "volumetric", "  PSNR fast vs reference", psnr(fast.read("radiance", "float32"), still_reference), "dB", ">= 35"
+    )
 
     # Temporal: the clouds move with the wind, the camera is still. Steady state = after the first
     # 16 frames every pixel has been marched at least once; timed frames come after 2 full cycles.
@@ -365,6 +426,7 @@ def bench_volumetric(ctx, quick: bool) -> None:
 
 
 # ----------------------------------------------------------------------------- scale
+
 
 def _linear_fit(xs, ys):
     slope, intercept = np.polyfit(xs, ys, 1)
@@ -403,6 +465,7 @@ def bench_scale(ctx, quick: bool) -> None:
 
 # ----------------------------------------------------------------------------- multiple scattering
 
+
 def _preset_renderer(ctx, scene: str, size, preset=None, **sets) -> "shaderlab.Lab":
     return shaderlab.open(scene, size=size, preset=preset, params={k: str(v) for k, v in sets.items()}, ctx=ctx)
 
@@ -411,26 +474,43 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     print("multiscatter: cost of the octave multiple-scattering term (preset multiple_scattering) against")
     print("  single scattering (ms_octaves = 1), frames interleaved in the same run; and the path tracer")
     runs = 5 if quick else 11
-    for scene, size in (("density_grid", (256, 256)), ("volumetric_clouds", (640, 360)),
-                        ("volumetric_clouds_temporal", (640, 360))):
+    for scene, size in (
+        ("density_grid", (256, 256)),
+        ("volumetric_clouds", (640, 360)),
+        ("volumetric_clouds_temporal", (640, 360)),
+    ):
         single = _preset_renderer(ctx, scene, size)
         octaves = _preset_renderer(ctx, scene, size, preset="multiple_scattering")
         for frame in range(2):
             _clouds_frame(single, frame), _clouds_frame(octaves, frame)
         pairs = [(_clouds_frame(single, 2 + i), _clouds_frame(octaves, 2 + i)) for i in range(runs)]
         n = octaves.params["ms_octaves"]
-        record("multiscatter", f"{scene} {size[0]}x{size[1]}, single scattering",
-               statistics.median(p[0] for p in pairs) * 1e3, "ms")
+        record(
+            "multiscatter",
+            f"{scene} {size[0]}x{size[1]}, single scattering",
+            statistics.median(p[0] for p in pairs) * 1e3,
+            "ms",
+        )
         record("multiscatter", f"  {n} octaves", statistics.median(p[1] for p in pairs) * 1e3, "ms")
-        record("multiscatter", "  cost ratio octaves / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
+        record(
+            "multiscatter",
+            "  cost ratio octaves / single",
+            statistics.median(p[1] / p[0] for p in pairs),
+            "x",
+            "<= 1.3",
+        )
         single.release(), octaves.release()
     single = _preset_renderer(ctx, "density_grid", (256, 256))
     grid = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=1)
     bake_s = _clouds_frame(grid, 0)  # first frame: the two grid bakes and a frame
     _clouds_frame(single, 0)
     pairs = [(_clouds_frame(single, 1 + i), _clouds_frame(grid, 1 + i)) for i in range(runs)]
-    record("multiscatter", "density_grid 256x256, ms_model 1 (grid), per frame", statistics.median(p[1] for p in pairs) * 1e3,
-           "ms")
+    record(
+        "multiscatter",
+        "density_grid 256x256, ms_model 1 (grid), per frame",
+        statistics.median(p[1] for p in pairs) * 1e3,
+        "ms",
+    )
     record("multiscatter", "  cost ratio grid / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
     record("multiscatter", "  first frame: both 32^3 grid bakes + a frame", bake_s * 1e3, "ms")
     single.release(), grid.release()
@@ -438,14 +518,26 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     path = _preset_renderer(ctx, "density_grid_path", (128, 128))
     _clouds_frame(path, 0)
     frame_s = median_of(lambda: _clouds_frame(path, 1), runs)
-    record("multiscatter", "density_grid_path 128x128, one sample per pixel (default grid)", frame_s * 1e3, "ms",
-           f"{128 * 128 / frame_s / 1e6:.2f} Mpaths/s")
+    record(
+        "multiscatter",
+        "density_grid_path 128x128, one sample per pixel (default grid)",
+        frame_s * 1e3,
+        "ms",
+        f"{128 * 128 / frame_s / 1e6:.2f} Mpaths/s",
+    )
     path.release()
 
 
-SECTIONS = {"overhead": bench_overhead, "sequence": bench_sequence, "startup": bench_startup,
-            "reload": bench_reload, "worley": bench_worley, "volumetric": bench_volumetric, "scale": bench_scale,
-            "multiscatter": bench_multiscatter}
+SECTIONS = {
+    "overhead": bench_overhead,
+    "sequence": bench_sequence,
+    "startup": bench_startup,
+    "reload": bench_reload,
+    "worley": bench_worley,
+    "volumetric": bench_volumetric,
+    "scale": bench_scale,
+    "multiscatter": bench_multiscatter,
+}
 
 
 def main() -> int:

@@ -14,6 +14,7 @@ fit. The search: for every octave count, coordinate descent over (a, b, c), then
 ms_thickness); both fits are reported side by side (Wrenninge's octaves as published, and with the
 escape correction).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -64,16 +65,30 @@ class MarcherCases:
             grid = params["grid"]
             if grid in self.renderers:
                 continue
-            lab = shaderlab.open("density_grid", size=(SIZE, SIZE), camera=CAMERA, ctx=ctx,
-                                 textures={"density": DATA / "grids" / f"{grid}.npy"})
+            lab = shaderlab.open(
+                "density_grid",
+                size=(SIZE, SIZE),
+                camera=CAMERA,
+                ctx=ctx,
+                textures={"density": DATA / "grids" / f"{grid}.npy"},
+            )
             self.renderers[grid] = (lab, dict(lab.params))
 
     def render(self, name: str, **model) -> np.ndarray:
         params, _, _ = self.cases[name]
         renderer, defaults = self.renderers[params["grid"]]
         # Lab.set re-runs the `once` multiple-scattering grid bake when a parameter it reads changes
-        renderer.set(**{**defaults, "sigma_t": params["sigma_t"], "albedo": params["albedo"], "g": params["g"],
-                        "sun_dir": tuple(params["sun_dir"]), "sun_irradiance": params["sun_irradiance"], **model})
+        renderer.set(
+            **{
+                **defaults,
+                "sigma_t": params["sigma_t"],
+                "albedo": params["albedo"],
+                "g": params["g"],
+                "sun_dir": tuple(params["sun_dir"]),
+                "sun_irradiance": params["sun_irradiance"],
+                **model,
+            }
+        )
         renderer.goto(0).step()
         self.ctx.finish()
         return renderer.read("radiance", "float32")[..., 0].astype("f8")
@@ -88,8 +103,10 @@ class MarcherCases:
 
 
 PARAMETERS = {  # name: (start, lowest, highest, first step)
-    "ms_attenuation": (0.5, 0.02, 1.0, 0.2), "ms_contribution": (0.5, 0.02, 1.0, 0.2),
-    "ms_eccentricity": (0.5, 0.0, 1.0, 0.2), "ms_thickness": (5.0, 0.0, 40.0, 2.0),
+    "ms_attenuation": (0.5, 0.02, 1.0, 0.2),
+    "ms_contribution": (0.5, 0.02, 1.0, 0.2),
+    "ms_eccentricity": (0.5, 0.0, 1.0, 0.2),
+    "ms_thickness": (5.0, 0.0, 40.0, 2.0),
 }
 
 
@@ -125,8 +142,12 @@ def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
     for name in CASES:
         params, single_ref, multi_ref = cases.cases[name]
         row = {"case": name, "held_out": name in HELD_OUT, "sigma_t": params["sigma_t"], "light": params["light"]}
-        for label, model in (("single", {"ms_octaves": 1}), ("octave", octave), ("corrected", corrected),
-                             ("grid", {"ms_model": 1})):
+        for label, model in (
+            ("single", {"ms_octaves": 1}),
+            ("octave", octave),
+            ("corrected", corrected),
+            ("grid", {"ms_model": 1}),
+        ):
             row[f"{label}_energy"], row[f"{label}_error"] = metrics(cases.render(name, **model), multi_ref)
         row["single_vs_mitsuba_single"] = metrics(cases.render(name, ms_octaves=1), single_ref)
         rows.append(row)
@@ -135,17 +156,22 @@ def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
 
 def print_table(rows, octave, corrected) -> None:
     print(f"\noctaves: {octave}\nwith escape correction: {corrected}\n")
-    print("| case (sigma_t) | fit | single: energy, error | octaves: energy, error | octaves + escape: energy, error "
-          "| grid (ms_model 1, not fitted): energy, error |")
+    print(
+        "| case (sigma_t) | fit | single: energy, error | octaves: energy, error | octaves + escape: energy, error "
+        "| grid (ms_model 1, not fitted): energy, error |"
+    )
     print("| --- | --- | --- | --- | --- | --- |")
     for r in rows:
-        cells = " | ".join(f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in ("single", "octave", "corrected", "grid"))
+        cells = " | ".join(
+            f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in ("single", "octave", "corrected", "grid")
+        )
         print(f"| {r['case']} ({r['sigma_t']:g}) | {'held out' if r['held_out'] else 'train'} | {cells} |")
     for subset, label in ((TRAIN, "train"), (HELD_OUT, "held out"), (tuple(CASES), "all")):
         picked = [r for r in rows if r["case"] in subset]
         cells = " | ".join(
             f"{np.mean([abs(r[f'{k}_energy'] - 1) for r in picked]) * 100:.0f} %, {np.mean([r[f'{k}_error'] for r in picked]) * 100:.0f} %"
-            for k in ("single", "octave", "corrected", "grid"))
+            for k in ("single", "octave", "corrected", "grid")
+        )
         print(f"| mean {label}: abs(energy - 1), error | | {cells} |")
 
 

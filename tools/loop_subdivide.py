@@ -11,6 +11,7 @@ loads. For the cloud sea itself the scenes use the core's grid generator
         --iterations 6 -o scenes/meshes/cloud_sea_loop.ply
     python tools/loop_subdivide.py my_mesh.obj --iterations 2 -o my_mesh_smooth.obj
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,8 +33,9 @@ def weld(positions: np.ndarray, faces: np.ndarray, decimals: int = 6) -> tuple[n
     return positions[first], inverse.reshape(-1)[faces]
 
 
-def loop_subdivide(positions: np.ndarray, faces: np.ndarray, iterations: int,
-                   keep_corners: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def loop_subdivide(
+    positions: np.ndarray, faces: np.ndarray, iterations: int, keep_corners: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """`iterations` levels of Loop subdivision (Loop 1987, with Hoppe et al.'s boundary rules).
 
     Interior: edge points 3/8 (v0 + v1) + 1/8 (v2 + v3), vertices (1 - n beta) v + beta sum(neighbours)
@@ -104,8 +106,9 @@ def _loop_level(positions: np.ndarray, faces: np.ndarray, keep_corners: bool) ->
     mid = (edge_of + n_vertices).reshape(-1, 3)  # edge points of (a, b), (b, c), (c, a)
     a, b, c = faces[:, 0], faces[:, 1], faces[:, 2]
     ab, bc, ca = mid[:, 0], mid[:, 1], mid[:, 2]
-    new_faces = np.concatenate([np.stack([a, ab, ca], 1), np.stack([b, bc, ab], 1),
-                                np.stack([c, ca, bc], 1), np.stack([ab, bc, ca], 1)])
+    new_faces = np.concatenate(
+        [np.stack([a, ab, ca], 1), np.stack([b, bc, ab], 1), np.stack([c, ca, bc], 1), np.stack([ab, bc, ca], 1)]
+    )
     return np.concatenate([vertex_points, edge_points]), new_faces
 
 
@@ -131,8 +134,9 @@ def base_mesh(name: str, size=(2.0, 2.0), segments=(1, 1)) -> tuple[np.ndarray, 
     raise ValueError(f"unknown base mesh '{name}'; expected one of: {', '.join(BASES)}")
 
 
-def vertex_attributes(positions: np.ndarray, faces: np.ndarray, uv_mode: str,
-                      uv_bounds: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+def vertex_attributes(
+    positions: np.ndarray, faces: np.ndarray, uv_mode: str, uv_bounds: tuple[np.ndarray, np.ndarray] | None = None
+) -> np.ndarray:
     """Interleaved rows position (3), normal (3), uv (2) as the core's mesh loaders return them.
 
     uv_mode "planar": u along x, v along z over uv_bounds (the input's x-z box, so a shrunken
@@ -155,12 +159,21 @@ def vertex_attributes(positions: np.ndarray, faces: np.ndarray, uv_mode: str,
 
 def write_ply(path: Path, verts: np.ndarray, tris: np.ndarray) -> None:
     """Binary little-endian PLY: x y z nx ny nz u v (float) and uchar/uint triangle lists."""
-    header = "\n".join([
-        "ply", "format binary_little_endian 1.0", "comment written by tools/loop_subdivide.py",
-        f"element vertex {len(verts)}",
-        *[f"property float {n}" for n in ("x", "y", "z", "nx", "ny", "nz", "u", "v")],
-        f"element face {len(tris)}", "property list uchar uint vertex_indices", "end_header",
-    ]) + "\n"
+    header = (
+        "\n".join(
+            [
+                "ply",
+                "format binary_little_endian 1.0",
+                "comment written by tools/loop_subdivide.py",
+                f"element vertex {len(verts)}",
+                *[f"property float {n}" for n in ("x", "y", "z", "nx", "ny", "nz", "u", "v")],
+                f"element face {len(tris)}",
+                "property list uchar uint vertex_indices",
+                "end_header",
+            ]
+        )
+        + "\n"
+    )
     faces = np.zeros(len(tris), np.dtype([("count", "u1"), ("index", "<u4", (3,))]))
     faces["count"], faces["index"] = 3, tris
     tmp = path.with_name(path.name + ".tmp")
@@ -172,13 +185,29 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("input", nargs="?", help="mesh to subdivide (.obj or .ply); or use --base")
     parser.add_argument("--base", choices=BASES, help="start from a built-in mesh instead of a file")
-    parser.add_argument("--size", type=float, nargs=2, default=(2.0, 2.0), metavar=("X", "Z"),
-                        help="plane size for --base plane (world units)")
-    parser.add_argument("--segments", type=int, nargs=2, default=(1, 1), metavar=("NX", "NZ"),
-                        help="plane grid for --base plane (2*NX*NZ triangles before subdivision)")
+    parser.add_argument(
+        "--size",
+        type=float,
+        nargs=2,
+        default=(2.0, 2.0),
+        metavar=("X", "Z"),
+        help="plane size for --base plane (world units)",
+    )
+    parser.add_argument(
+        "--segments",
+        type=int,
+        nargs=2,
+        default=(1, 1),
+        metavar=("NX", "NZ"),
+        help="plane grid for --base plane (2*NX*NZ triangles before subdivision)",
+    )
     parser.add_argument("--iterations", "-n", type=int, default=1, help="levels of Loop subdivision (x4 faces each)")
-    parser.add_argument("--uv", choices=("planar", "spherical"), default=None,
-                        help="uv layout of the result (default: planar for planes and files, spherical for solids)")
+    parser.add_argument(
+        "--uv",
+        choices=("planar", "spherical"),
+        default=None,
+        help="uv layout of the result (default: planar for planes and files, spherical for solids)",
+    )
     parser.add_argument("-o", "--output", required=True, help="output mesh (.obj or .ply)")
     args = parser.parse_args(argv)
     if (args.input is None) == (args.base is None):

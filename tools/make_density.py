@@ -3,6 +3,7 @@
 The default is a soft cumulus-like blob (a few overlapping Gaussian puffs with a flat base),
 deterministic for a given seed:  python tools/make_density.py scenes/data/density_default.npy
 """
+
 from __future__ import annotations
 
 import argparse

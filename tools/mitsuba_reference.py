@@ -19,6 +19,7 @@ sign convention), lit by a `directional` emitter of the given irradiance travell
 a perspective camera with vertical fov and a box pixel filter; black background.
 Mitsuba is only a tool dependency (the `mitsuba` extra); the tests read the committed files.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -89,7 +90,7 @@ def grid_wisps(n: int = GRID_SIZE, seed: int = 3) -> np.ndarray:
     rng = np.random.default_rng(seed)
     _, y, _ = np.meshgrid(_axis(n), _axis(n), _axis(n), indexing="ij")
     noise = 0.6 * _value_noise(n, 3, rng) + 0.4 * _value_noise(n, 6, rng)
-    layer = np.exp(-((y + 0.1) / 0.45) ** 2)
+    layer = np.exp(-(((y + 0.1) / 0.45) ** 2))
     return np.clip(1.6 * (noise + 0.25) * layer, 0.0, 1.0).astype("f4")
 
 
@@ -111,34 +112,52 @@ ALBEDO, G, IRRADIANCE = 0.99, 0.8, 3.0
 def case_params(name: str) -> dict:
     grid, light, sigma = CASES[name]
     sun = np.asarray(LIGHTS[light], "f8")
-    return {"grid": grid, "light": light, "sigma_t": sigma, "albedo": ALBEDO, "g": G,
-            "sun_dir": (sun / np.linalg.norm(sun)).tolist(), "sun_irradiance": IRRADIANCE}
+    return {
+        "grid": grid,
+        "light": light,
+        "sigma_t": sigma,
+        "albedo": ALBEDO,
+        "g": G,
+        "sun_dir": (sun / np.linalg.norm(sun)).tolist(),
+        "sun_irradiance": IRRADIANCE,
+    }
 
 
 def render_mitsuba(mi, grid: np.ndarray, params: dict, size: int, spp: int, max_depth: int, seed: int):
     T = mi.ScalarTransform4f
     sun = np.asarray(params["sun_dir"])
-    scene = mi.load_dict({
-        "type": "scene",
-        "integrator": {"type": "volpath", "max_depth": max_depth, "rr_depth": 1000},
-        "sensor": {
-            "type": "perspective", "fov": CAMERA["fov"], "fov_axis": "y",
-            "to_world": T().look_at(origin=list(CAMERA["position"]), target=list(CAMERA["target"]), up=[0, 1, 0]),
-            "film": {"type": "hdrfilm", "width": size, "height": size, "rfilter": {"type": "box"}},
-            "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
-        },
-        "sun": {"type": "directional", "direction": (-sun).tolist(), "irradiance": params["sun_irradiance"]},
-        "medium_box": {
-            "type": "cube", "bsdf": {"type": "null"},
-            "interior": {
-                "type": "heterogeneous", "albedo": params["albedo"], "scale": params["sigma_t"],
-                "phase": {"type": "hg", "g": params["g"]},
-                "sigma_t": {"type": "gridvolume", "grid": mi.VolumeGrid(grid[..., None]),
-                            "filter_type": "trilinear", "wrap_mode": "clamp",
-                            "to_world": T().translate([-1.0, -1.0, -1.0]) @ T().scale(2.0)},
+    scene = mi.load_dict(
+        {
+            "type": "scene",
+            "integrator": {"type": "volpath", "max_depth": max_depth, "rr_depth": 1000},
+            "sensor": {
+                "type": "perspective",
+                "fov": CAMERA["fov"],
+                "fov_axis": "y",
+                "to_world": T().look_at(origin=list(CAMERA["position"]), target=list(CAMERA["target"]), up=[0, 1, 0]),
+                "film": {"type": "hdrfilm", "width": size, "height": size, "rfilter": {"type": "box"}},
+                "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
             },
-        },
-    })
+            "sun": {"type": "directional", "direction": (-sun).tolist(), "irradiance": params["sun_irradiance"]},
+            "medium_box": {
+                "type": "cube",
+                "bsdf": {"type": "null"},
+                "interior": {
+                    "type": "heterogeneous",
+                    "albedo": params["albedo"],
+                    "scale": params["sigma_t"],
+                    "phase": {"type": "hg", "g": params["g"]},
+                    "sigma_t": {
+                        "type": "gridvolume",
+                        "grid": mi.VolumeGrid(grid[..., None]),
+                        "filter_type": "trilinear",
+                        "wrap_mode": "clamp",
+                        "to_world": T().translate([-1.0, -1.0, -1.0]) @ T().scale(2.0),
+                    },
+                },
+            },
+        }
+    )
     image = np.asarray(mi.render(scene, spp=spp), dtype="f8")
     return image[..., 0] if image.ndim == 3 else image
 
@@ -148,7 +167,11 @@ def main() -> None:
     parser.add_argument("--spp", type=int, default=1024, help="samples per pixel per seed (default 1024)")
     parser.add_argument("--size", type=int, default=48, help="image size in pixels (default 48)")
     parser.add_argument("--only", nargs="*", default=None, help="cases to render (default: all)")
-    parser.add_argument("--variant", default="scalar_rgb", help="Mitsuba variant (default scalar_rgb; the llvm variants need an LLVM that Dr.Jit supports)")
+    parser.add_argument(
+        "--variant",
+        default="scalar_rgb",
+        help="Mitsuba variant (default scalar_rgb; the llvm variants need an LLVM that Dr.Jit supports)",
+    )
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
     args = parser.parse_args()
     if args.list:
@@ -171,11 +194,15 @@ def main() -> None:
         t0 = time.perf_counter()
         for kind, depth in (("single", 2), ("multi", -1)):
             for seed in (0, 1):
-                images[f"{kind}_{seed}"] = render_mitsuba(mi, grid, params, args.size, args.spp, depth, seed).astype("f4")
+                images[f"{kind}_{seed}"] = render_mitsuba(mi, grid, params, args.size, args.spp, depth, seed).astype(
+                    "f4"
+                )
         np.savez_compressed(DATA / f"{name}.npz", **images, params=json.dumps({**params, "spp": args.spp}))
         single, multi = images["single_0"] + images["single_1"], images["multi_0"] + images["multi_1"]
-        print(f"{name:<16} single/multi energy {single.sum() / multi.sum():.3f}  "
-              f"({time.perf_counter() - t0:.1f} s)", flush=True)
+        print(
+            f"{name:<16} single/multi energy {single.sum() / multi.sum():.3f}  ({time.perf_counter() - t0:.1f} s)",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

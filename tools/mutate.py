@@ -19,6 +19,7 @@ Tests run with this interpreter, or the project's .venv when this one lacks the 
 (so `python tools/mutate.py` works after tools/setup.sh), with the scratch copy first on
 PYTHONPATH so that its `shaderlab` is the one imported, under xvfb-run when there is no display.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -57,172 +58,515 @@ GAPS = "tests/test_mutation_gaps.py"
 
 MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- glsl/lib/sdf.glsl
-    M("sdf-sphere-radius", "glsl/lib/sdf.glsl", "return length(p) - radius;", "return length(p) - 0.9 * radius;",
-      SDF + "::test_distance_functions_match_numpy"),
-    M("sdf-box-interior", "glsl/lib/sdf.glsl", "min(max(q.x, max(q.y, q.z)), 0.0);",
-      "min(max(q.x, max(q.y, q.z)), 0.0) * 0.5;", SDF + "::test_distance_functions_match_numpy"),
-    M("sdf-torus-plane", "glsl/lib/sdf.glsl", "vec2 q = vec2(length(p.xz) - radii.x, p.y);",
-      "vec2 q = vec2(length(p.xy) - radii.x, p.z);", SDF + "::test_distance_functions_match_numpy"),
-    M("csg-subtraction-sign", "glsl/lib/sdf.glsl", "return max(distBase, -distCut);",
-      "return max(distBase, distCut);", SDF + "::test_csg_operators"),
-    M("smin-poly-h-sign", "glsl/lib/sdf.glsl", "float h = clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);",
-      "float h = clamp(0.5 + 0.5 * (a - b) / k, 0.0, 1.0);", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
-    M("smin-poly-paper-eq3", "glsl/lib/sdf.glsl", "return mix(b, a, h) - k * h * (1.0 - h);",
-      "return a + (1.0 - h) * b - k * h * (1.0 - h);", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
-    M("smin-cubic-dip", "glsl/lib/sdf.glsl", "return min(a, b) - h * h * h * k * (1.0 / 6.0);",
-      "return min(a, b) - h * h * h * k * (1.0 / 4.0);", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
-    M("smin-exp-natural-log", "glsl/lib/sdf.glsl", "return m - k * log2(exp2((m - a) / k) + exp2((m - b) / k));",
-      "return m - k * log(exp((m - a) / k) + exp((m - b) / k));", SDF + "::test_smin_matches_numpy_inside_the_blend", SDF + "::test_smin_dip_at_equal_arguments"),
+    M(
+        "sdf-sphere-radius",
+        "glsl/lib/sdf.glsl",
+        "return length(p) - radius;",
+        "return length(p) - 0.9 * radius;",
+        SDF + "::test_distance_functions_match_numpy",
+    ),
+    M(
+        "sdf-box-interior",
+        "glsl/lib/sdf.glsl",
+        "min(max(q.x, max(q.y, q.z)), 0.0);",
+        "min(max(q.x, max(q.y, q.z)), 0.0) * 0.5;",
+        SDF + "::test_distance_functions_match_numpy",
+    ),
+    M(
+        "sdf-torus-plane",
+        "glsl/lib/sdf.glsl",
+        "vec2 q = vec2(length(p.xz) - radii.x, p.y);",
+        "vec2 q = vec2(length(p.xy) - radii.x, p.z);",
+        SDF + "::test_distance_functions_match_numpy",
+    ),
+    M(
+        "csg-subtraction-sign",
+        "glsl/lib/sdf.glsl",
+        "return max(distBase, -distCut);",
+        "return max(distBase, distCut);",
+        SDF + "::test_csg_operators",
+    ),
+    M(
+        "smin-poly-h-sign",
+        "glsl/lib/sdf.glsl",
+        "float h = clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);",
+        "float h = clamp(0.5 + 0.5 * (a - b) / k, 0.0, 1.0);",
+        SDF + "::test_smin_matches_numpy_inside_the_blend",
+        SDF + "::test_smin_dip_at_equal_arguments",
+    ),
+    M(
+        "smin-poly-paper-eq3",
+        "glsl/lib/sdf.glsl",
+        "return mix(b, a, h) - k * h * (1.0 - h);",
+        "return a + (1.0 - h) * b - k * h * (1.0 - h);",
+        SDF + "::test_smin_matches_numpy_inside_the_blend",
+        SDF + "::test_smin_dip_at_equal_arguments",
+    ),
+    M(
+        "smin-cubic-dip",
+        "glsl/lib/sdf.glsl",
+        "return min(a, b) - h * h * h * k * (1.0 / 6.0);",
+        "return min(a, b) - h * h * h * k * (1.0 / 4.0);",
+        SDF + "::test_smin_matches_numpy_inside_the_blend",
+        SDF + "::test_smin_dip_at_equal_arguments",
+    ),
+    M(
+        "smin-exp-natural-log",
+        "glsl/lib/sdf.glsl",
+        "return m - k * log2(exp2((m - a) / k) + exp2((m - b) / k));",
+        "return m - k * log(exp((m - a) / k) + exp((m - b) / k));",
+        SDF + "::test_smin_matches_numpy_inside_the_blend",
+        SDF + "::test_smin_dip_at_equal_arguments",
+    ),
     # ---------------------------------------------------------------- glsl/lib/raymarch.glsl
-    M("trace-overstep", "glsl/lib/raymarch.glsl", "rayDist += dist;", "rayDist += 1.6 * dist;",
-      SDF + "::test_sphere_trace_covers_the_analytic_projection", SDF + "::test_reference_images"),
-    M("soft-shadow-classic", "glsl/lib/raymarch.glsl",
-      "shade = min(shade, hardness * closest / max(t - y, 1e-4));", "shade = min(shade, hardness * dist / t);",
-      SDF + "::test_soft_shadow_against_the_penumbra_of_a_sphere"),
-    M("normal-tetra-offset", "glsl/lib/raymarch.glsl", "k.xxx * sceneSDF(p + k.xxx * h));",
-      "k.xxx * sceneSDF(p + k.xxx * h * 3.0));", SDF + "::test_reference_images"),
-    M("rim-light-signed", "glsl/lib/raymarch.glsl", "float facing = abs(dot(normal, rd));",
-      "float facing = dot(normal, rd);", SDF + "::test_reference_images"),
+    M(
+        "trace-overstep",
+        "glsl/lib/raymarch.glsl",
+        "rayDist += dist;",
+        "rayDist += 1.6 * dist;",
+        SDF + "::test_sphere_trace_covers_the_analytic_projection",
+        SDF + "::test_reference_images",
+    ),
+    M(
+        "soft-shadow-classic",
+        "glsl/lib/raymarch.glsl",
+        "shade = min(shade, hardness * closest / max(t - y, 1e-4));",
+        "shade = min(shade, hardness * dist / t);",
+        SDF + "::test_soft_shadow_against_the_penumbra_of_a_sphere",
+    ),
+    M(
+        "normal-tetra-offset",
+        "glsl/lib/raymarch.glsl",
+        "k.xxx * sceneSDF(p + k.xxx * h));",
+        "k.xxx * sceneSDF(p + k.xxx * h * 3.0));",
+        SDF + "::test_reference_images",
+    ),
+    M(
+        "rim-light-signed",
+        "glsl/lib/raymarch.glsl",
+        "float facing = abs(dot(normal, rd));",
+        "float facing = dot(normal, rd);",
+        SDF + "::test_reference_images",
+    ),
     # ---------------------------------------------------------------- glsl/lib/phase.glsl
-    M("phase-pi", "glsl/lib/phase.glsl", "const float PHASE_PI = 3.14159265358979;", "const float PHASE_PI = 3.15;",
-      VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g"),
-    M("hg-g-sign", "glsl/lib/phase.glsl", "float denom = 1.0 + g2 - 2.0 * g * cos_theta;",
-      "float denom = 1.0 + g2 + 2.0 * g * cos_theta;", VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g"),
-    M("dual-lobe-weight", "glsl/lib/phase.glsl", "phaseHG(cos_theta, g_back), back_weight);",
-      "phaseHG(cos_theta, g_back), 1.0 - back_weight);", VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g"),
+    M(
+        "phase-pi",
+        "glsl/lib/phase.glsl",
+        "const float PHASE_PI = 3.14159265358979;",
+        "const float PHASE_PI = 3.15;",
+        VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g",
+    ),
+    M(
+        "hg-g-sign",
+        "glsl/lib/phase.glsl",
+        "float denom = 1.0 + g2 - 2.0 * g * cos_theta;",
+        "float denom = 1.0 + g2 + 2.0 * g * cos_theta;",
+        VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g",
+    ),
+    M(
+        "dual-lobe-weight",
+        "glsl/lib/phase.glsl",
+        "phaseHG(cos_theta, g_back), back_weight);",
+        "phaseHG(cos_theta, g_back), 1.0 - back_weight);",
+        VOL + "::test_hg_phase_integrates_to_one_and_mean_cosine_is_g",
+    ),
     # ---------------------------------------------------------------- glsl/lib/volume.glsl
-    M("coverage-eq18", "glsl/lib/volume.glsl", "saturate(global_coverage - 0.5) * w_c1 * 2.0);",
-      "saturate(global_coverage - 0.5) * w_c1 * 1.0);", VOL + "::test_density_terms_match_the_paper_equations"),
-    M("shape-round-bottom", "glsl/lib/volume.glsl", "remap(height_fraction, 0.0, 0.07, 0.0, 1.0)",
-      "remap(height_fraction, 0.0, 0.1, 0.0, 1.0)", TERMS + "::test_density_with_and_without_detail"),
-    M("height-profile", "glsl/lib/volume.glsl", "mix(0.3, 1.0, height_fraction)", "mix(0.4, 1.0, height_fraction)",
-      TERMS + "::test_density_with_and_without_detail"),
-    M("powder-doubled", "glsl/lib/volume.glsl", "return 1.0 - exp(-2.0 * optical_depth);",
-      "return 2.0 * (1.0 - exp(-2.0 * optical_depth));", TERMS + "::test_in_scattered_light"),
-    M("analytic-step-no-transmittance", "glsl/lib/volume.glsl",
-      "radiance += transmittance * source * albedo * (1.0 - step_transmittance);",
-      "radiance += source * albedo * (1.0 - step_transmittance);", VOL + "::test_slab_single_scattering_unattenuated_sun"),
-    M("integrator-select", "glsl/lib/volume.glsl", "if (integrator == 1) integrateStepPaper",
-      "if (integrator != 1) integrateStepPaper", VOL + "::test_paper_integrator_needs_many_steps_analytic_does_not"),
-    M("box-exit", "glsl/lib/volume.glsl", "t_exit = min(min(tmax.x, tmax.y), tmax.z);",
-      "t_exit = min(tmax.x, tmax.y);", VOL + "::test_homogeneous_box_transmittance_is_beer_lambert"),
+    M(
+        "coverage-eq18",
+        "glsl/lib/volume.glsl",
+        "saturate(global_coverage - 0.5) * w_c1 * 2.0);",
+        "saturate(global_coverage - 0.5) * w_c1 * 1.0);",
+        VOL + "::test_density_terms_match_the_paper_equations",
+    ),
+    M(
+        "shape-round-bottom",
+        "glsl/lib/volume.glsl",
+        "remap(height_fraction, 0.0, 0.07, 0.0, 1.0)",
+        "remap(height_fraction, 0.0, 0.1, 0.0, 1.0)",
+        TERMS + "::test_density_with_and_without_detail",
+    ),
+    M(
+        "height-profile",
+        "glsl/lib/volume.glsl",
+        "mix(0.3, 1.0, height_fraction)",
+        "mix(0.4, 1.0, height_fraction)",
+        TERMS + "::test_density_with_and_without_detail",
+    ),
+    M(
+        "powder-doubled",
+        "glsl/lib/volume.glsl",
+        "return 1.0 - exp(-2.0 * optical_depth);",
+        "return 2.0 * (1.0 - exp(-2.0 * optical_depth));",
+        TERMS + "::test_in_scattered_light",
+    ),
+    M(
+        "analytic-step-no-transmittance",
+        "glsl/lib/volume.glsl",
+        "radiance += transmittance * source * albedo * (1.0 - step_transmittance);",
+        "radiance += source * albedo * (1.0 - step_transmittance);",
+        VOL + "::test_slab_single_scattering_unattenuated_sun",
+    ),
+    M(
+        "integrator-select",
+        "glsl/lib/volume.glsl",
+        "if (integrator == 1) integrateStepPaper",
+        "if (integrator != 1) integrateStepPaper",
+        VOL + "::test_paper_integrator_needs_many_steps_analytic_does_not",
+    ),
+    M(
+        "box-exit",
+        "glsl/lib/volume.glsl",
+        "t_exit = min(min(tmax.x, tmax.y), tmax.z);",
+        "t_exit = min(tmax.x, tmax.y);",
+        VOL + "::test_homogeneous_box_transmittance_is_beer_lambert",
+    ),
     # ---------------------------------------------------------------- glsl/volumetric/march.glsl
-    M("darkness-ignored", "glsl/volumetric/march.glsl",
-      "float sun_transmittance = saturate((beer(light_depth) - darkness_threshold) / (1.0 - darkness_threshold));",
-      "float sun_transmittance = beer(light_depth);", TERMS + "::test_in_scattered_light"),
-    M("powder-argument-doubled", "glsl/volumetric/march.glsl", "powder(2.0 * light_depth",
-      "powder(4.0 * light_depth", TERMS + "::test_in_scattered_light"),
-    M("powder-no-view-fade", "glsl/volumetric/march.glsl", "sigma * 0.05), 0.5 - 0.5 * cos_theta);",
-      "sigma * 0.05), 1.0);", TERMS + "::test_in_scattered_light"),
-    M("ambient-no-height", "glsl/volumetric/march.glsl",
-      "vec3 ambient = ambient_strength * mix(sky_horizon * 0.25, sky_zenith, heightFraction(p.y));",
-      "vec3 ambient = ambient_strength * sky_zenith;", TERMS + "::test_in_scattered_light"),
-    M("perlin-worley-channel", "glsl/volumetric/march.glsl", "float base_shape = remap(s.r,",
-      "float base_shape = remap(s.g,", TERMS + "::test_density_with_and_without_detail"),
-    M("light-march-endpoint", "glsl/volumetric/march.glsl", "sun * ((float(i) + 0.5) * dt), false) * dt;",
-      "sun * ((float(i) + 1.0) * dt), false) * dt;", TERMS + "::test_light_optical_depth"),
-    M("fast-light-early-exit", "glsl/volumetric/march.glsl",
-      "if (depth * extinction * light_absorption > FAST_LIGHT_OPAQUE) break;",
-      "if (depth * extinction * light_absorption > 1.0) break;", TERMS + "::test_light_optical_depth"),
-    M("wind-shear", "glsl/volumetric/march.glsl", "(h * 0.5 / max(length(wind), 1e-3))",
-      "(h * 0.25 / max(length(wind), 1e-3))", TERMS + "::test_density_with_and_without_detail"),
-    M("detail-erosion-edges", "glsl/volumetric/march.glsl", "mix(detail_fbm, 1.0 - detail_fbm, saturate(h * 5.0))",
-      "mix(1.0 - detail_fbm, detail_fbm, saturate(h * 5.0))", TERMS + "::test_density_with_and_without_detail"),
-    M("fast-min-transmittance", "glsl/volumetric/march.glsl", "#define FAST_MIN_TRANSMITTANCE 0.01",
-      "#define FAST_MIN_TRANSMITTANCE 0.3", VOL + "::test_reference_images"),
-    M("sun-disc", "glsl/volumetric/march.glsl", "step(0.99996, cos_sun) * 2.0", "step(0.99996, cos_sun) * 0.5",
-      VOL + "::test_reference_images"),
+    M(
+        "darkness-ignored",
+        "glsl/volumetric/march.glsl",
+        "float sun_transmittance = saturate((beer(light_depth) - darkness_threshold) / (1.0 - darkness_threshold));",
+        "float sun_transmittance = beer(light_depth);",
+        TERMS + "::test_in_scattered_light",
+    ),
+    M(
+        "powder-argument-doubled",
+        "glsl/volumetric/march.glsl",
+        "powder(2.0 * light_depth",
+        "powder(4.0 * light_depth",
+        TERMS + "::test_in_scattered_light",
+    ),
+    M(
+        "powder-no-view-fade",
+        "glsl/volumetric/march.glsl",
+        "sigma * 0.05), 0.5 - 0.5 * cos_theta);",
+        "sigma * 0.05), 1.0);",
+        TERMS + "::test_in_scattered_light",
+    ),
+    M(
+        "ambient-no-height",
+        "glsl/volumetric/march.glsl",
+        "vec3 ambient = ambient_strength * mix(sky_horizon * 0.25, sky_zenith, heightFraction(p.y));",
+        "vec3 ambient = ambient_strength * sky_zenith;",
+        TERMS + "::test_in_scattered_light",
+    ),
+    M(
+        "perlin-worley-channel",
+        "glsl/volumetric/march.glsl",
+        "float base_shape = remap(s.r,",
+        "float base_shape = remap(s.g,",
+        TERMS + "::test_density_with_and_without_detail",
+    ),
+    M(
+        "light-march-endpoint",
+        "glsl/volumetric/march.glsl",
+        "sun * ((float(i) + 0.5) * dt), false) * dt;",
+        "sun * ((float(i) + 1.0) * dt), false) * dt;",
+        TERMS + "::test_light_optical_depth",
+    ),
+    M(
+        "fast-light-early-exit",
+        "glsl/volumetric/march.glsl",
+        "if (depth * extinction * light_absorption > FAST_LIGHT_OPAQUE) break;",
+        "if (depth * extinction * light_absorption > 1.0) break;",
+        TERMS + "::test_light_optical_depth",
+    ),
+    M(
+        "wind-shear",
+        "glsl/volumetric/march.glsl",
+        "(h * 0.5 / max(length(wind), 1e-3))",
+        "(h * 0.25 / max(length(wind), 1e-3))",
+        TERMS + "::test_density_with_and_without_detail",
+    ),
+    M(
+        "detail-erosion-edges",
+        "glsl/volumetric/march.glsl",
+        "mix(detail_fbm, 1.0 - detail_fbm, saturate(h * 5.0))",
+        "mix(1.0 - detail_fbm, detail_fbm, saturate(h * 5.0))",
+        TERMS + "::test_density_with_and_without_detail",
+    ),
+    M(
+        "fast-min-transmittance",
+        "glsl/volumetric/march.glsl",
+        "#define FAST_MIN_TRANSMITTANCE 0.01",
+        "#define FAST_MIN_TRANSMITTANCE 0.3",
+        VOL + "::test_reference_images",
+    ),
+    M(
+        "sun-disc",
+        "glsl/volumetric/march.glsl",
+        "step(0.99996, cos_sun) * 2.0",
+        "step(0.99996, cos_sun) * 0.5",
+        VOL + "::test_reference_images",
+    ),
     # ---------------------------------------------------------------- glsl/lib/relief.glsl
-    M("relief-shadow-always-lit", "glsl/lib/relief.glsl", "return 1.0 - clamp(occlusion * softness, 0.0, 1.0);",
-      "return 1.0;", "tests/test_relief_shadow.py"),
-    M("relief-shadow-direction", "glsl/lib/relief.glsl", "vec2 toward_light = light_ts.xy / light_ts.z * depth_uv;",
-      "vec2 toward_light = -light_ts.xy / light_ts.z * depth_uv;", "tests/test_relief_shadow.py"),
-    M("relief-parallax-direction", "glsl/lib/relief.glsl", "vec2 parallax = -view_ts.xy / max(view_ts.z, 1e-3)",
-      "vec2 parallax = view_ts.xy / max(view_ts.z, 1e-3)", SEA + "::test_constant_depth_offset_equals_analytic_parallax"),
-    M("relief-hit-depth", "glsl/lib/relief.glsl", "hit_depth = 0.5 * (above + below);", "hit_depth = below;",
-      SEA + "::test_constant_depth_offset_equals_analytic_parallax"),
+    M(
+        "relief-shadow-always-lit",
+        "glsl/lib/relief.glsl",
+        "return 1.0 - clamp(occlusion * softness, 0.0, 1.0);",
+        "return 1.0;",
+        "tests/test_relief_shadow.py",
+    ),
+    M(
+        "relief-shadow-direction",
+        "glsl/lib/relief.glsl",
+        "vec2 toward_light = light_ts.xy / light_ts.z * depth_uv;",
+        "vec2 toward_light = -light_ts.xy / light_ts.z * depth_uv;",
+        "tests/test_relief_shadow.py",
+    ),
+    M(
+        "relief-parallax-direction",
+        "glsl/lib/relief.glsl",
+        "vec2 parallax = -view_ts.xy / max(view_ts.z, 1e-3)",
+        "vec2 parallax = view_ts.xy / max(view_ts.z, 1e-3)",
+        SEA + "::test_constant_depth_offset_equals_analytic_parallax",
+    ),
+    M(
+        "relief-hit-depth",
+        "glsl/lib/relief.glsl",
+        "hit_depth = 0.5 * (above + below);",
+        "hit_depth = below;",
+        SEA + "::test_constant_depth_offset_equals_analytic_parallax",
+    ),
     # ---------------------------------------------------------------- glsl/lib/gradient_noise.glsl
-    M("noise-fade-cubic", "glsl/lib/gradient_noise.glsl", "fp = fp * fp * fp * (fp * (fp * 6.0 - 15.0) + 10.0);",
-      "fp = fp * fp * (3.0 - 2.0 * fp);", SEA + "::test_gradient_noise_glsl_equals_numpy"),
-    M("noise-hash-41", "glsl/lib/gradient_noise.glsl", "x = fract(x / 41.0) * 2.0 - 1.0;",
-      "x = fract(x / 43.0) * 2.0 - 1.0;", SEA + "::test_gradient_noise_glsl_equals_numpy"),
-    M("noise-octave-gain", "glsl/lib/gradient_noise.glsl", "weight *= gain;", "weight *= gain * gain;",
-      SEA + "::test_height_map_pass_equals_numpy"),
+    M(
+        "noise-fade-cubic",
+        "glsl/lib/gradient_noise.glsl",
+        "fp = fp * fp * fp * (fp * (fp * 6.0 - 15.0) + 10.0);",
+        "fp = fp * fp * (3.0 - 2.0 * fp);",
+        SEA + "::test_gradient_noise_glsl_equals_numpy",
+    ),
+    M(
+        "noise-hash-41",
+        "glsl/lib/gradient_noise.glsl",
+        "x = fract(x / 41.0) * 2.0 - 1.0;",
+        "x = fract(x / 43.0) * 2.0 - 1.0;",
+        SEA + "::test_gradient_noise_glsl_equals_numpy",
+    ),
+    M(
+        "noise-octave-gain",
+        "glsl/lib/gradient_noise.glsl",
+        "weight *= gain;",
+        "weight *= gain * gain;",
+        SEA + "::test_height_map_pass_equals_numpy",
+    ),
     # ---------------------------------------------------------------- glsl/lib/worley.glsl
-    M("worley-neighbourhood", "glsl/lib/worley.glsl", "for (int z = -1; z <= 1; ++z)", "for (int z = 0; z <= 1; ++z)",
-      VOL + "::test_worley_detail_channels_match_brute_force"),
-    M("worley-octave-salt", "glsl/lib/worley.glsl", "0.25 * worleyInverted(p, 2 * cells, salt + 1u)",
-      "0.25 * worleyInverted(p, 2 * cells, salt + 2u)", VOL + "::test_worley_detail_channels_match_brute_force"),
-    M("worley-no-wrap", "glsl/lib/worley.glsl", "ivec3 c = wrapCell(cell, cells);\n    uint index",
-      "ivec3 c = cell;\n    uint index", VOL + "::test_worley_tiles_across_faces"),
-    M("perlin-linear-fade", "glsl/lib/worley.glsl", "vec3 u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);",
-      "vec3 u = f;", TERMS + "::test_shape_noise_red_channel_is_perlin_worley"),
-    M("perlin-worley-remap", "glsl/lib/worley.glsl", "remap(perlin01, -worley01, 1.0, 0.0, 1.0)",
-      "remap(perlin01, worley01 - 1.0, 1.0, 0.0, 1.0)", TERMS + "::test_shape_noise_red_channel_is_perlin_worley"),
+    M(
+        "worley-neighbourhood",
+        "glsl/lib/worley.glsl",
+        "for (int z = -1; z <= 1; ++z)",
+        "for (int z = 0; z <= 1; ++z)",
+        VOL + "::test_worley_detail_channels_match_brute_force",
+    ),
+    M(
+        "worley-octave-salt",
+        "glsl/lib/worley.glsl",
+        "0.25 * worleyInverted(p, 2 * cells, salt + 1u)",
+        "0.25 * worleyInverted(p, 2 * cells, salt + 2u)",
+        VOL + "::test_worley_detail_channels_match_brute_force",
+    ),
+    M(
+        "worley-no-wrap",
+        "glsl/lib/worley.glsl",
+        "ivec3 c = wrapCell(cell, cells);\n    uint index",
+        "ivec3 c = cell;\n    uint index",
+        VOL + "::test_worley_tiles_across_faces",
+    ),
+    M(
+        "perlin-linear-fade",
+        "glsl/lib/worley.glsl",
+        "vec3 u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);",
+        "vec3 u = f;",
+        TERMS + "::test_shape_noise_red_channel_is_perlin_worley",
+    ),
+    M(
+        "perlin-worley-remap",
+        "glsl/lib/worley.glsl",
+        "remap(perlin01, -worley01, 1.0, 0.0, 1.0)",
+        "remap(perlin01, worley01 - 1.0, 1.0, 0.0, 1.0)",
+        TERMS + "::test_shape_noise_red_channel_is_perlin_worley",
+    ),
     # ---------------------------------------------------------------- temporal: clouds and phantom history
-    M("bayer-order", "glsl/volumetric/temporal.glsl", "ivec2(0, 0), ivec2(2, 2), ivec2(2, 0)",
-      "ivec2(0, 0), ivec2(2, 0), ivec2(2, 0)",
-      GAPS + "::test_temporal_march_order_covers_every_block_pixel_and_each_quarter_every_4_frames"),
-    M("reprojection-no-divide", "glsl/volumetric/temporal.glsl", "return clip.xy / clip.w * 0.5 + 0.5;",
-      "return clip.xy * 0.5 + 0.5;", PERF + "::test_temporal_follows_the_wind"),
-    M("phantom-weights", "glsl/sdf/phantom_blend.frag.glsl", "float weight = 1.0 / float(i);",
-      "float weight = 1.0 / float(i * i);", SDF + "::test_moving_scene_blends_the_last_n_frames_with_weights_1_over_i"),
-    M("phantom-ema-swapped", "glsl/sdf/phantom_ema.frag.glsl", "mix(now, previous, ema_decay)",
-      "mix(previous, now, ema_decay)", SDF + "::test_moving_scene_exponential_average"),
+    M(
+        "bayer-order",
+        "glsl/volumetric/temporal.glsl",
+        "ivec2(0, 0), ivec2(2, 2), ivec2(2, 0)",
+        "ivec2(0, 0), ivec2(2, 0), ivec2(2, 0)",
+        GAPS + "::test_temporal_march_order_covers_every_block_pixel_and_each_quarter_every_4_frames",
+    ),
+    M(
+        "reprojection-no-divide",
+        "glsl/volumetric/temporal.glsl",
+        "return clip.xy / clip.w * 0.5 + 0.5;",
+        "return clip.xy * 0.5 + 0.5;",
+        PERF + "::test_temporal_follows_the_wind",
+    ),
+    M(
+        "phantom-weights",
+        "glsl/sdf/phantom_blend.frag.glsl",
+        "float weight = 1.0 / float(i);",
+        "float weight = 1.0 / float(i * i);",
+        SDF + "::test_moving_scene_blends_the_last_n_frames_with_weights_1_over_i",
+    ),
+    M(
+        "phantom-ema-swapped",
+        "glsl/sdf/phantom_ema.frag.glsl",
+        "mix(now, previous, ema_decay)",
+        "mix(previous, now, ema_decay)",
+        SDF + "::test_moving_scene_exponential_average",
+    ),
     # ---------------------------------------------------------------- renderer (planner + executor after the refactor)
-    M("executor-drop-last-good", "shaderlab/_executor.py",
-      "prog = self._programs.get(p.index)\n                    if prog is not None and prog.identity",
-      "prog = None\n                    if prog is not None and prog.identity",
-      "tests/test_reload.py::test_watch_command_rewrites_image_on_save"),
-    M("executor-no-swap", "shaderlab/_executor.py",
-      "            for w in p.spec.writes:\n                self._targets[w].swap()\n        self.frame_count += 1",
-      "        self.frame_count += 1", "tests/test_render.py::test_ping_pong_accumulates"),
-    M("executor-no-clear", "shaderlab/_executor.py",
-      "clear = DEFAULT_CLEAR if key not in cleared else False", "clear = False",
-      "tests/test_render.py::test_mesh_pass_covers_analytic_footprint", GAPS + "::test_a_mesh_pass_clears_its_target_every_frame"),
-    M("executor-iresolution", "shaderlab/_executor.py",
-      'values["iResolution"] = (float(size[0]), float(size[1]),', 'values["iResolution"] = (float(size[0]), float(size[0]),',
-      "tests/test_render.py::test_shadertoy_file_matches_numpy"),
-    M("executor-read-flip", "shaderlab/_executor.py", ".reshape(h, w, comps)[::-1]", ".reshape(h, w, comps)",
-      "tests/test_render.py::test_shadertoy_file_matches_numpy"),
-    M("executor-work-groups", "shaderlab/_executor.py", "groups = [-(-int(n) // int(local))", "groups = [(int(n) // int(local))",
-      "tests/test_render.py::test_compute_writes_3d_texture", "tests/test_cloudsea.py::test_height_map_pass_equals_numpy"),
-    M("planner-all-params", "shaderlab/_plan.py", "        if name in words:  # only what the program mentions",
-      "        if True:  # only what the program mentions",
-      "tests/test_plan.py::test_a_program_gets_only_the_parameters_it_mentions"),
-    M("lab-frame-time", "shaderlab/_lab.py", "t = start + index / fps", "t = start + (index + 1) / fps",
-      "tests/test_render.py::test_shadertoy_file_matches_numpy", GAPS + "::test_frame_i_is_at_time_start_plus_i_over_fps"),
-    M("lab-unchecked-params", "shaderlab/_lab.py", "self._overrides[name] = self.scene.check_param(name, value)",
-      "self._overrides[name] = value", "tests/test_api.py::test_misspelt_parameter_fails_with_did_you_mean"),
+    M(
+        "executor-drop-last-good",
+        "shaderlab/_executor.py",
+        "prog = self._programs.get(p.index)\n                    if prog is not None and prog.identity",
+        "prog = None\n                    if prog is not None and prog.identity",
+        "tests/test_reload.py::test_watch_command_rewrites_image_on_save",
+    ),
+    M(
+        "executor-no-swap",
+        "shaderlab/_executor.py",
+        "            for w in p.spec.writes:\n                self._targets[w].swap()\n        self.frame_count += 1",
+        "        self.frame_count += 1",
+        "tests/test_render.py::test_ping_pong_accumulates",
+    ),
+    M(
+        "executor-no-clear",
+        "shaderlab/_executor.py",
+        "clear = DEFAULT_CLEAR if key not in cleared else False",
+        "clear = False",
+        "tests/test_render.py::test_mesh_pass_covers_analytic_footprint",
+        GAPS + "::test_a_mesh_pass_clears_its_target_every_frame",
+    ),
+    M(
+        "executor-iresolution",
+        "shaderlab/_executor.py",
+        'values["iResolution"] = (float(size[0]), float(size[1]),',
+        'values["iResolution"] = (float(size[0]), float(size[0]),',
+        "tests/test_render.py::test_shadertoy_file_matches_numpy",
+    ),
+    M(
+        "executor-read-flip",
+        "shaderlab/_executor.py",
+        ".reshape(h, w, comps)[::-1]",
+        ".reshape(h, w, comps)",
+        "tests/test_render.py::test_shadertoy_file_matches_numpy",
+    ),
+    M(
+        "executor-work-groups",
+        "shaderlab/_executor.py",
+        "                -(-int(n) // int(local))\n",
+        "                (int(n) // int(local))\n",
+        "tests/test_render.py::test_compute_writes_3d_texture",
+        "tests/test_cloudsea.py::test_height_map_pass_equals_numpy",
+    ),
+    M(
+        "planner-all-params",
+        "shaderlab/_plan.py",
+        "        if name in words:  # only what the program mentions",
+        "        if True:  # only what the program mentions",
+        "tests/test_plan.py::test_a_program_gets_only_the_parameters_it_mentions",
+    ),
+    M(
+        "lab-frame-time",
+        "shaderlab/_lab.py",
+        "t = start + index / fps",
+        "t = start + (index + 1) / fps",
+        "tests/test_render.py::test_shadertoy_file_matches_numpy",
+        GAPS + "::test_frame_i_is_at_time_start_plus_i_over_fps",
+    ),
+    M(
+        "lab-unchecked-params",
+        "shaderlab/_lab.py",
+        "self._overrides[name] = self.scene.check_param(name, value)",
+        "self._overrides[name] = value",
+        "tests/test_api.py::test_misspelt_parameter_fails_with_did_you_mean",
+    ),
     # ---------------------------------------------------------------- GLSL preprocessor
-    M("glsl-line-off-by-one", "shaderlab/_glsl.py", 'out.append(f"#line {sid * LINE_STRIDE + number + 1} {sid}")',
-      'out.append(f"#line {sid * LINE_STRIDE + number} {sid}")', "tests/test_glsl.py"),
-    M("glsl-include-twice", "shaderlab/_glsl.py", "                if target not in files:\n                    visit(target)",
-      "                visit(target)", "tests/test_glsl.py::test_each_file_included_once"),
-    M("glsl-no-cycle-check", "shaderlab/_glsl.py", "if target in stack:", "if False:",
-      "tests/test_glsl.py::test_cycle_is_an_error_with_the_chain"),
+    M(
+        "glsl-line-off-by-one",
+        "shaderlab/_glsl.py",
+        'out.append(f"#line {sid * LINE_STRIDE + number + 1} {sid}")',
+        'out.append(f"#line {sid * LINE_STRIDE + number} {sid}")',
+        "tests/test_glsl.py",
+    ),
+    M(
+        "glsl-include-twice",
+        "shaderlab/_glsl.py",
+        "                if target not in files:\n                    visit(target)",
+        "                visit(target)",
+        "tests/test_glsl.py::test_each_file_included_once",
+    ),
+    M(
+        "glsl-no-cycle-check",
+        "shaderlab/_glsl.py",
+        "if target in stack:",
+        "if False:",
+        "tests/test_glsl.py::test_cycle_is_an_error_with_the_chain",
+    ),
     # ---------------------------------------------------------------- watcher
-    M("watch-mtime-only", "shaderlab/_watch.py", "            if new_digest != digest:\n                changed.add(path)",
-      "            changed.add(path)", "tests/test_reload.py::test_watcher_compares_content"),
-    M("watch-truncated-file", "shaderlab/_watch.py", "            if new_sig[1] == 0:\n                continue",
-      "", "tests/test_reload.py::test_watcher_waits_for_content_after_truncation"),
+    M(
+        "watch-mtime-only",
+        "shaderlab/_watch.py",
+        "            if new_digest != digest:\n                changed.add(path)",
+        "            changed.add(path)",
+        "tests/test_reload.py::test_watcher_compares_content",
+    ),
+    M(
+        "watch-truncated-file",
+        "shaderlab/_watch.py",
+        "            if new_sig[1] == 0:\n                continue",
+        "",
+        "tests/test_reload.py::test_watcher_waits_for_content_after_truncation",
+    ),
     # ---------------------------------------------------------------- outputs
-    M("output-not-atomic", "shaderlab/_output.py", "        write(Path(tmp))\n", "        write(path)\n",
-      "tests/test_output.py", "tests/test_cli.py::test_failed_render_keeps_existing_output"),
-    M("png-filter", "shaderlab/_output.py", "np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1:])",
-      "np.add(rows[:, c:], rows[:, :-c], out=raw[:, c + 1:])", "tests/test_output.py::test_fast_png_decodes_to_the_same_pixels"),
+    M(
+        "output-not-atomic",
+        "shaderlab/_output.py",
+        "        write(Path(tmp))\n",
+        "        write(path)\n",
+        "tests/test_output.py",
+        "tests/test_cli.py::test_failed_render_keeps_existing_output",
+    ),
+    M(
+        "png-filter",
+        "shaderlab/_output.py",
+        "np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1 :])",
+        "np.add(rows[:, c:], rows[:, :-c], out=raw[:, c + 1 :])",
+        "tests/test_output.py::test_fast_png_decodes_to_the_same_pixels",
+    ),
     # ---------------------------------------------------------------- CLI
-    M("timeout-python-timer", "shaderlab/_cli.py",
-      "    faulthandler.dump_traceback_later(seconds, exit=True, file=_timeout_pipe)",
-      '    __import__("threading").Timer(seconds, lambda: (_timeout_pipe.write("x"), _timeout_pipe.flush(), '
-      "os._exit(1))).start()", "tests/test_reliability.py::test_timeout_ends_a_render_blocked_in_the_driver"),
-    M("cli-size-zero", "shaderlab/_cli.py", "if w <= 0 or h <= 0:", "if w < 0 or h < 0:", "tests/test_cli.py::test_usage_errors",
-      "tests/test_bad_inputs.py"),
-    M("cli-exit-code", "shaderlab/_cli.py", "        return err.exit_code\n", "        return 1\n",
-      "tests/test_cli.py::test_usage_errors"),
+    M(
+        "timeout-python-timer",
+        "shaderlab/_cli.py",
+        "    faulthandler.dump_traceback_later(seconds, exit=True, file=_timeout_pipe)",
+        '    __import__("threading").Timer(seconds, lambda: (_timeout_pipe.write("x"), _timeout_pipe.flush(), '
+        "os._exit(1))).start()",
+        "tests/test_reliability.py::test_timeout_ends_a_render_blocked_in_the_driver",
+    ),
+    M(
+        "cli-size-zero",
+        "shaderlab/_cli.py",
+        "if w <= 0 or h <= 0:",
+        "if w < 0 or h < 0:",
+        "tests/test_cli.py::test_usage_errors",
+        "tests/test_bad_inputs.py",
+    ),
+    M(
+        "cli-exit-code",
+        "shaderlab/_cli.py",
+        "        return err.exit_code\n",
+        "        return 1\n",
+        "tests/test_cli.py::test_usage_errors",
+    ),
     # ---------------------------------------------------------------- scene loader
-    M("scene-unknown-key", "shaderlab/_scene.py", "                if key not in allowed:\n",
-      "                if key not in allowed and False:\n", "tests/test_scene.py", "tests/test_bad_inputs.py"),
+    M(
+        "scene-unknown-key",
+        "shaderlab/_scene.py",
+        "                if key not in allowed:\n",
+        "                if key not in allowed and False:\n",
+        "tests/test_scene.py",
+        "tests/test_bad_inputs.py",
+    ),
 ]
 
 
@@ -244,8 +588,16 @@ def check(mutations: list[Mutation], root: Path) -> list[str]:
 
 def scratch_copy(destination: Path) -> Path:
     """The project's tracked and untracked-but-not-ignored files, copied into destination."""
-    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
+    files = (
+        subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+            cwd=ROOT,
+            capture_output=True,
+            check=True,
+        )
+        .stdout.decode()
+        .split("\0")
+    )
     for name in filter(None, files):
         source = ROOT / name
         if source.is_file():
@@ -278,8 +630,9 @@ def run_tests(scratch: Path, tests, timeout: float) -> tuple[str, float, str]:
     env.pop("CI", None)
     start = time.perf_counter()
     try:
-        proc = subprocess.run(pytest_command(tests), cwd=scratch, env=env, capture_output=True, text=True,
-                              timeout=timeout)
+        proc = subprocess.run(
+            pytest_command(tests), cwd=scratch, env=env, capture_output=True, text=True, timeout=timeout
+        )
     except subprocess.TimeoutExpired:
         return "timeout", time.perf_counter() - start, f"no result after {timeout:g} s"
     lines = [line for line in proc.stdout.splitlines() if line.strip()]
@@ -342,8 +695,17 @@ def main(argv=None) -> int:
             finally:
                 path.write_text(original)
             outcome = "SURVIVED" if status == "pass" else "killed"
-            results.append({"id": m.id, "file": m.file, "outcome": outcome, "status": status,
-                            "seconds": round(seconds, 1), "tests": list(m.tests), "last": last})
+            results.append(
+                {
+                    "id": m.id,
+                    "file": m.file,
+                    "outcome": outcome,
+                    "status": status,
+                    "seconds": round(seconds, 1),
+                    "tests": list(m.tests),
+                    "last": last,
+                }
+            )
             print(f"{m.id:32} {m.file:36} {outcome:9} {seconds:5.0f}  {' '.join(m.tests)}", flush=True)
         killed = sum(r["outcome"] == "killed" for r in results)
         rate = 100.0 * killed / len(results) if results else 0.0
@@ -352,8 +714,9 @@ def main(argv=None) -> int:
         if survivors:
             print(f"survived: {', '.join(survivors)} (each must be fixed by a test or explained in docs/testing.md)")
         if args.json:
-            Path(args.json).write_text(json.dumps({"killed": killed, "total": len(results), "rate": rate,
-                                                   "results": results}, indent=2))
+            Path(args.json).write_text(
+                json.dumps({"killed": killed, "total": len(results), "rate": rate, "results": results}, indent=2)
+            )
         return 0
     finally:
         if args.keep:
