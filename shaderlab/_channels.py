@@ -18,7 +18,14 @@ from pathlib import Path
 from ._preprocess import strip_comments
 from ._scene import FullscreenPass, Pass, Scene, Target
 
-__all__ = ["channel_slots", "add_file_channels", "image_textures", "glslviewer_buffers"]
+__all__ = [
+    "channel_slots",
+    "add_file_channels",
+    "image_textures",
+    "glslviewer_buffers",
+    "add_cube_channels",
+    "add_cube_channel",
+]
 
 _CHANNEL = re.compile(r"^iChannel([0-3])$")
 _TEX = re.compile(r"^u_tex(\d+)$")
@@ -95,39 +102,46 @@ def glslviewer_buffers(scene: Scene, text: str) -> Scene:
 
 
 def add_cube_channels(scene: Scene, cubes: dict[str, list[Path]]) -> Scene:
-    """`--cubemap NAME=CROSS` or `NAME=PX,NX,PY,NY,PZ,NZ`: a cube target's files, or a new cube channel."""
-    from ._errors import UsageError, closest
+    """Cube maps by name: `NAME=CROSS` or `NAME=PX,NX,PY,NY,PZ,NZ` (a cube target's files, or a new
+    cube channel of a single file). A bad one is a SceneError naming it."""
+    from ._errors import SceneError
 
+    for name, files in cubes.items():
+        try:
+            scene = add_cube_channel(scene, name, files)
+        except SceneError as err:
+            raise SceneError(f"cubemap {name}: {err}") from None
+    return scene
+
+
+def add_cube_channel(scene: Scene, name: str, files: list[Path]) -> Scene:
+    """One cube map (see `add_cube_channels`); the message of a SceneError does not repeat the name."""
+    from ._errors import SceneError, closest
+
+    for f in files:
+        if not f.is_file():
+            raise SceneError(f"file {f} not found")
+    if len(files) not in (1, 6):
+        raise SceneError(f"give one cross-layout image or six faces (+x,-x,+y,-y,+z,-z), found {len(files)} files")
+    spec = (
+        dict(file=files[0].resolve(), files=None)
+        if len(files) == 1
+        else dict(file=None, files=tuple(f.resolve() for f in files))
+    )
     targets = dict(scene.targets)
     passes = scene.passes
-    for name, files in cubes.items():
-        for f in files:
-            if not f.is_file():
-                raise UsageError(f"--cubemap {name}=...: file {f} not found")
-        if len(files) not in (1, 6):
-            raise UsageError(
-                f"--cubemap {name}=...: give one cross-layout image or six faces "
-                f"(+x,-x,+y,-y,+z,-z), found {len(files)} files"
-            )
-        spec = (
-            dict(file=files[0].resolve(), files=None)
-            if len(files) == 1
-            else dict(file=None, files=tuple(f.resolve() for f in files))
+    if name in targets:
+        if targets[name].kind != "cube":
+            raise SceneError(f"target '{name}' is {targets[name].kind}, not a cube")
+        targets[name] = replace(targets[name], size=None, **spec)
+    elif scene.shadertoy and _CHANNEL.match(name):
+        targets[name] = Target(name=name, kind="cube", **spec)
+        passes = tuple(replace(p, reads=p.reads + ((name, name),)) if p.writes == ("screen",) else p for p in passes)
+    else:
+        cubes_there = [t for t, v in targets.items() if v.kind == "cube"]
+        raise SceneError(
+            f"scene '{scene.name}' has no cube target '{name}'"
+            f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
+            + ("; a single file takes iChannel0..3" if scene.shadertoy else "")
         )
-        if name in targets:
-            if targets[name].kind != "cube":
-                raise UsageError(f"--cubemap {name}=...: target '{name}' is {targets[name].kind}, not a cube")
-            targets[name] = replace(targets[name], size=None, **spec)
-        elif scene.shadertoy and _CHANNEL.match(name):
-            targets[name] = Target(name=name, kind="cube", **spec)
-            passes = tuple(
-                replace(p, reads=p.reads + ((name, name),)) if p.writes == ("screen",) else p for p in passes
-            )
-        else:
-            cubes_there = [t for t, v in targets.items() if v.kind == "cube"]
-            raise UsageError(
-                f"--cubemap {name}=...: scene '{scene.name}' has no cube target '{name}'"
-                f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
-                + ("; a single file takes iChannel0..3" if scene.shadertoy else "")
-            )
     return replace(scene, targets=targets, passes=passes)

@@ -318,13 +318,16 @@ def _lab_options(args, *, size=None) -> dict:
                 raise UsageError(f"--set {item}: {err}") from None
         params[name] = scene.params[name].parse(value, f"--set {item}")
     cubemaps: dict[str, list[str]] = {}
+    with_cubes = scene.with_textures(textures)
     for item in getattr(args, "cubemaps", []):
+        from ._channels import add_cube_channel
+
         name, value = _split(item, "--cubemap", "NAME=CROSS.png or NAME=PX,NX,PY,NY,PZ,NZ")
         cubemaps[name] = [v.strip() for v in value.split(",")]
-    if cubemaps:
-        from ._channels import add_cube_channels
-
-        add_cube_channels(scene.with_textures(textures), {k: [Path(v) for v in vs] for k, vs in cubemaps.items()})
+        try:
+            with_cubes = add_cube_channel(with_cubes, name, [Path(v) for v in cubemaps[name]])
+        except SceneError as err:
+            raise UsageError(f"--cubemap {item}: {err}") from None
     mouse = None
     if getattr(args, "mouse", None) is not None:
         try:

@@ -183,11 +183,6 @@ class Executor:
         self._camera_cache: tuple = (None, None)
 
     @property
-    def size(self) -> tuple[int, int]:
-        assert self.plan is not None
-        return self.plan.size
-
-    @property
     def scene(self):
         assert self.plan is not None
         return self.plan.scene
@@ -431,11 +426,6 @@ class Executor:
         }
         if stale:
             self._once_done = {done for done in self._once_done if done[0] not in stale}
-
-    def reset(self) -> None:
-        """Forget the frames so far: `once` passes run again and ping-pong targets restart on their front."""
-        self._once_done = set()
-        self.frame_count = 0
 
     # ------------------------------------------------------------------ frames
 

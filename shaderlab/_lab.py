@@ -158,7 +158,6 @@ class Lab:
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
         self.reloads = 0  # how many times reload() ran
-        self._loaded = False
         self.scene = self._load()
         for name, value in (params or {}).items():  # checked before any GL work
             self._overrides[name] = self.scene.check_param(name, value)
@@ -172,12 +171,7 @@ class Lab:
         try:
             self.executor.apply(self.plan, self.params)
             if strict and self.executor.errors:
-                first = (
-                    min(i for i in self.executor.errors if i >= 0)
-                    if any(i >= 0 for i in self.executor.errors)
-                    else min(self.executor.errors)
-                )
-                raise CompileError(self.executor.errors[first])
+                raise CompileError(self.errors[0])  # the first failing pass, in scene order
         except BaseException:
             self.executor.release()
             raise
@@ -189,24 +183,21 @@ class Lab:
 
     # ---------------------------------------------------------------- loading
 
-    def _load(self) -> Scene:
+    def _load(self, again: bool = False) -> Scene:
+        """The scene with this lab's textures, cube maps, camera and inputs; `again`: read its file anew."""
         source = self._source
         if isinstance(source, Scene):
             # A Scene read from a file is read again on reload; one made from text stays as it is.
             from_file = not source.sources and source.path.suffix == ".toml" and source.path.is_file()
-            scene = load_scene(source.path, self.include_dirs) if from_file and self._loaded else source
+            scene = load_scene(source.path, self.include_dirs) if from_file and again else source
         else:
             scene = load_scene(str(source), self.include_dirs)
-        self._loaded = True
         if self._textures:
             scene = scene.with_textures(self._textures)
         if self._cubemaps:
             from ._channels import add_cube_channels
 
-            try:
-                scene = add_cube_channels(scene, self._cubemaps)
-            except UsageError as err:
-                raise SceneError(str(err).replace("--cubemap ", "cubemap ")) from None
+            scene = add_cube_channels(scene, self._cubemaps)
         if self._camera:
             scene = replace(scene, camera=camera_override(scene.camera, self._camera))
         changes = {k: v for k, v in self._inputs.items() if v is not None}
@@ -352,7 +343,7 @@ class Lab:
         self.reloads += 1
         scene = self.scene
         try:
-            scene = self._load()
+            scene = self._load(again=True)
             self.scene_error = None
         except ShaderlabError as err:
             self.scene_error = str(err)

@@ -142,10 +142,6 @@ class Plan:
     defines: tuple[tuple[str, str], ...] = ()
 
     @property
-    def errors(self) -> dict[int, str]:
-        return {p.index: p.error for p in self.passes if p.error is not None}
-
-    @property
     def dependencies(self) -> set[Path]:
         """Every file the plan read: the scene's files and every #include reached."""
         deps = {Path(f) for f in self.scene.files}

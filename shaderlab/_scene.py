@@ -305,13 +305,6 @@ class Scene:
     bases: tuple[Path, ...] = ()  # scene files this one extends, nearest first
 
     @classmethod
-    def load(cls, scene: "str | Path | Scene", include_dirs: tuple[str, ...] = ()) -> "Scene":
-        """A scene name from `shaderlab list`, a .toml or .glsl path, or a Scene (returned as it is)."""
-        if isinstance(scene, Scene):
-            return scene
-        return load_scene(scene, include_dirs)
-
-    @classmethod
     def from_toml(
         cls, text: str, *, base_dir: str | Path | None = None, name: str = "scene", include_dirs: tuple[str, ...] = ()
     ) -> "Scene":
