@@ -3,8 +3,9 @@
 It is handed a moderngl context and never asks where it came from, and it owns every GL object it
 creates. `apply(plan)` builds what the plan needs, reusing every target and program whose key did
 not change; a new program is compiled and linked before it replaces the old one, so a failed
-rebuild keeps the last good program of that pass running (or magenta where there is none), unless
-the executor is strict (headless renders), where it raises. `frame(inputs)` runs the passes once.
+rebuild keeps the last good program of that pass running (or magenta where there is none) and its
+error in `errors`; whether an error is fatal is the caller's choice (`Lab(strict=...)`).
+`frame(inputs)` runs the passes once.
 Everything about *what* to draw was decided by the planner; this module only does it.
 """
 
@@ -157,14 +158,12 @@ class _Program:
 class Executor:
     """Runs plans on a moderngl context.
 
-    strict=True (headless render): a compile error raises CompileError.
-    strict=False (live, watch, check, notebooks): errors are kept in `self.errors` and the frame
-    goes on with the last good program, or magenta where there is none.
+    A program that does not compile is kept in `self.errors` (pass index: message) and the frame goes
+    on with that pass's last good program, or magenta where there is none.
     """
 
-    def __init__(self, ctx: Any, *, strict: bool = True):
+    def __init__(self, ctx: Any):
         self.ctx = ctx
-        self.strict = strict
         self.plan: Plan | None = None
         self.params: dict[str, Any] = {}
         self.errors: dict[int, str] = {}
@@ -193,8 +192,8 @@ class Executor:
         """Make the GL objects of `plan`, reusing what did not change; swap in what compiled.
 
         A target that cannot be made (too large, a texture file that does not load) raises and
-        leaves the previous plan in place, except in a non-strict executor when a loaded file of a
-        target that exists already goes bad: that target keeps its last good contents.
+        leaves the previous plan in place, except when the file of a target that exists already goes
+        bad (an edit mid-session): that target keeps its last good contents.
         """
         self.file_errors = []
         new_targets: dict[str, _TargetGL] = {}
@@ -208,8 +207,7 @@ class Executor:
                     new_targets[name] = self._make_target(spec)
                 except (SceneError, RenderError) as err:
                     if (
-                        self.strict
-                        or old is None
+                        old is None
                         or spec.target.file is None
                         or old.target.name != name
                         or old.spec.target.kind != spec.target.kind
@@ -247,8 +245,6 @@ class Executor:
                     prog = self._compile(p)
                     self._program_cache[p.key] = prog
                 except ShaderlabError as err:  # a compile error, or a mesh file that does not load
-                    if self.strict:
-                        raise
                     self.errors[p.index] = str(err)
                     # keep the last good program of this pass running (not cached: its sources are stale)
                     prog = self._programs.get(p.index)

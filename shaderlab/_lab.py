@@ -166,7 +166,7 @@ class Lab:
         if not self.fps > 0:
             raise UsageError(f"fps: expected a number greater than 0, found {fps!r}")
         self.ctx = ctx if ctx is not None else headless()
-        self.executor = Executor(self.ctx, strict=False)
+        self.executor = Executor(self.ctx)
         self.plan: Plan = self._plan(self.scene)
         try:
             self.executor.apply(self.plan, self.params)
