@@ -520,13 +520,6 @@ class Executor:
         tgl = first
         back = tgl.back_index
         fb = tgl.with_depth(ctx)[back] if mesh else tgl.framebuffers[back]
-        if spec.writes[0] == "screen":
-            # Shadertoy and glslViewer show the screen opaque whatever alpha the shader writes
-            fb.color_mask = (True, True, True, True)
-            if not self.scene.alpha:
-                fb.color_mask, fb.depth_mask = (False, False, False, True), False  # alpha only
-                fb.clear(0.0, 0.0, 0.0, 1.0)
-                fb.color_mask, fb.depth_mask = (True, True, True, False), True
         fb.use()
         key = (spec.writes[0], back)
         clear = p.clear
@@ -576,17 +569,26 @@ class Executor:
         raw = self._read_front(tgl)
         w, h = tgl.size
         data = np.frombuffer(raw, {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype]).reshape(h, w, comps)[::-1]
+        # Shadertoy and glslViewer show the screen opaque whatever alpha the shader writes: set on the
+        # way out (a masked draw and an alpha clear every frame doubled a trivial frame's cost)
+        opaque = name == "screen" and not self.scene.alpha
         if dtype == "f1" and not as_float:
             if comps != 4:
                 data = np.concatenate([data, np.zeros((h, w, 4 - comps), "u1")], axis=-1)
                 data[..., 3] = 255
-            return np.ascontiguousarray(data)
+            data = np.array(data)  # a writable copy: the readback buffer may be a read-only view
+            if opaque:
+                data[..., 3] = 255
+            return data
         data = data.astype("f4") / (255.0 if dtype == "f1" else 1.0)
         if comps != 4:
             pad = np.zeros((h, w, 4 - comps), "f4")
             pad[..., -1] = 1.0
             data = np.concatenate([data, pad], axis=-1)
-        return np.ascontiguousarray(data)
+        data = np.ascontiguousarray(data)
+        if opaque:
+            data[..., 3] = 1.0
+        return data
 
     @staticmethod
     def _read_front(tgl: "_TargetGL", into: bytearray | None = None):

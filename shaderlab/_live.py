@@ -30,7 +30,7 @@ _BLIT_FRAGMENT = """#version 430 core
 in vec2 vUV;
 uniform sampler2D image;
 out vec4 color;
-void main() { color = texture(image, vUV); }
+void main() { color = vec4(texture(image, vUV).rgb, 1.0); }  // a window shows no transparency
 """
 
 
