@@ -170,6 +170,8 @@ class Executor:
         self.file_errors: list[str] = []
         self._targets: dict[str, _TargetGL] = {}
         self._keyboards: list[_TargetGL] = []  # Shadertoy keyboard textures, written each frame
+        self._wanted: frozenset[str] = frozenset()  # every uniform name a program in use kept
+        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...]]] = {}  # each pass's static uniform values
         self._programs: dict[int, _Program | None] = {}
         self._program_cache: dict[tuple, _Program] = {}
         self._meshes: dict[Any, tuple] = {}
@@ -257,6 +259,8 @@ class Executor:
             if key not in used_keys:
                 del self._program_cache[key]
         self._programs = new_programs
+        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...]]] = {}
+        self._wanted = frozenset(name for prog in new_programs.values() if prog is not None for name in prog.uniforms)
         after = self._live_programs()
         for ident, prog in before.items():
             if ident not in after:
@@ -442,7 +446,7 @@ class Executor:
             keyboard = self.keyboard.update(plan.scene.keys if inputs.keys is None else inputs.keys)
             for tgl in self._keyboards:
                 tgl.front.write(keyboard.tobytes())
-        common = frame_values(inputs, matrices)
+        common = frame_values(inputs, matrices, self._wanted)
         common.update(self.params)
         cleared: set[tuple[str, int]] = set()
         depth_cleared: set[tuple[str, int]] = set()
@@ -471,28 +475,24 @@ class Executor:
                 fb.clear(*MAGENTA)
                 tgl.swap()
 
-    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set, depth_cleared: set) -> None:
-        ctx = self.ctx
+    def _static_values(self, p: PassPlan, prog: _Program) -> tuple[dict[str, Any], tuple[int, ...]]:
+        """A pass's own uniform values (the size it writes, its channels' units and sizes), and the
+        texture units of the unbound channels the program samples (they get the black texture)."""
         spec = p.spec
-        first = self._targets[spec.writes[0]]
-        size = first.size
-        used = prog.uniforms
-        values: dict[str, Any] = {}  # this pass's own values; only what the program kept is computed
+        size = self._targets[spec.writes[0]].size
+        values: dict[str, Any] = {}
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
         values["u_resolution"] = values["iResolution"][:2]
         for b in p.bindings:
             tgl = self._targets[b.target]
-            tgl.front.use(location=b.unit)
             values[b.uniform] = b.unit
             values[f"{b.uniform}Resolution"] = (float(tgl.size[0]), float(tgl.size[1]))  # glslViewer's u_texNResolution
         for channel, target in enumerate(p.channels):
             if target is not None:
                 values[f"iChannel{channel}"] = p.units[target]
         for channel, unit in p.black_channels:
-            if f"iChannel{channel}" in used:
-                self._black.use(location=unit)
-                values[f"iChannel{channel}"] = unit
-        if "iChannelResolution" in used:
+            values[f"iChannel{channel}"] = unit
+        if "iChannelResolution" in prog.uniforms:
             resolutions = np.zeros((4, 3), "f4")
             for channel, target in enumerate(p.channels):
                 if target is not None:
@@ -502,6 +502,22 @@ class Executor:
             values["uModel"] = _IDENTITY
         if spec.kind == "compute":
             values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
+        black = tuple(unit for channel, unit in p.black_channels if f"iChannel{channel}" in prog.uniforms)
+        return values, black
+
+    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set, depth_cleared: set) -> None:
+        ctx = self.ctx
+        spec = p.spec
+        first = self._targets[spec.writes[0]]
+        size = first.size
+        cached = self._pass_values.get(p.index)
+        if cached is None:  # computed once per apply: they change only with the targets
+            cached = self._pass_values[p.index] = self._static_values(p, prog)
+        values, black_units = cached
+        for b in p.bindings:
+            self._targets[b.target].front.use(location=b.unit)
+        for unit in black_units:
+            self._black.use(location=unit)
         _set_uniforms(prog, common, values)
 
         if spec.kind == "compute":

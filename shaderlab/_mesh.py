@@ -37,12 +37,13 @@ def plane(size=(2.0, 2.0), segments=(1, 1)) -> tuple[np.ndarray, np.ndarray]:
 
 def vertex_normals(pos: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Unit vertex normals: the sum of the adjacent faces' cross products (counter-clockwise = front)."""
-    face = np.cross(pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]])
-    normals = np.zeros_like(pos)
+    p64 = np.asarray(pos, "f8")  # float32 coordinates near their limit would overflow in the products
+    face = np.cross(p64[tris[:, 1]] - p64[tris[:, 0]], p64[tris[:, 2]] - p64[tris[:, 0]])
+    normals = np.zeros_like(p64)
     for k in range(3):
         np.add.at(normals, tris[:, k], face)
     length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return normals / np.where(length > 0, length, 1)
+    return (normals / np.where(length > 0, length, 1)).astype(np.asarray(pos).dtype)
 
 
 def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:

@@ -128,10 +128,15 @@ def declarations_for(kind: str) -> list[tuple[str, str]]:
 _FRAME_UNIFORMS = tuple(u for u in BUILTINS if u.value is not None)
 
 
-def frame_values(inputs: FrameInputs, camera_matrices: dict[str, Any]) -> dict[str, Any]:
-    """Every per-frame built-in value (camera ones only when there is a camera)."""
+def frame_values(
+    inputs: FrameInputs, camera_matrices: dict[str, Any], wanted: frozenset[str] | None = None
+) -> dict[str, Any]:
+    """The per-frame built-in values (camera ones only when there is a camera); with `wanted`, only
+    those names (the uniforms the compiled programs kept), so a frame computes nothing it never sends."""
     out: dict[str, Any] = {}
     for u in _FRAME_UNIFORMS:
+        if wanted is not None and u.name not in wanted:
+            continue
         value = u.value(inputs, camera_matrices)  # type: ignore[misc]
         if value is not None:
             out[u.name] = value
