@@ -366,6 +366,14 @@ def _open(options: dict, **extra):
     return Lab(**{**options, **extra})
 
 
+def _for_workers(options: dict) -> dict:
+    """The options with the scene as its file's path: worker processes load it themselves."""
+    scene = options["scene"]
+    if isinstance(scene, Scene) and not scene.sources:
+        return {**options, "scene": str(scene.path)}
+    return options
+
+
 def _check_target(lab, target: str) -> None:
     try:
         lab.read_check(target)
@@ -411,9 +419,7 @@ def cmd_render(args) -> int:
         _check_target(lab, args.target)
         fps = lab.fps
         frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or lab.scene.frames
-        worker_options = {**options, "time": args.time, "fps": fps}
-        if isinstance(worker_options["scene"], Scene):
-            worker_options["scene"] = str(worker_options["scene"].path)  # workers load it themselves
+        worker_options = {**_for_workers(options), "time": args.time, "fps": fps}
         render_to(
             lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options, progress=args.progress
         )
@@ -503,7 +509,8 @@ def cmd_list(args) -> int:
 def cmd_info(args) -> int:
     from ._scene import display_path, load_scene
 
-    info = load_scene(args.scene, tuple(args.include_dirs)).info()
+    scene = load_scene(args.scene, tuple(args.include_dirs))
+    info = scene.info()
     print(f"{info['title']}  ({display_path(info['path'])})")
     if info["description"]:
         print(f"  {info['description']}")
@@ -529,7 +536,6 @@ def cmd_info(args) -> int:
         reads = ", ".join(u if u == t else f"{u}={t}" for u, t in p["reads"]) or "-"
         print(f"  {p['index'] + 1}. {p['kind']} {src}  reads {reads}  writes {', '.join(p['writes'])}  ({p['when']})")
     print("parameters:" if info["params"] else "parameters: (none)")
-    scene = load_scene(args.scene, tuple(args.include_dirs))
     for q in info["params"]:
         param = scene.params[q["name"]]
         rng = f" in [{q['range'][0]:g}, {q['range'][1]:g}]" if q["range"] else ""
@@ -567,9 +573,15 @@ def cmd_sweep(args) -> int:
     if spec.suffix not in (".png", ".jpg", ".jpeg") or spec.is_sequence:
         raise UsageError(f"-o {args.output}: a contact sheet is a .png or .jpg image")
     options = _lab_options(args)
-    if hasattr(options["scene"], "path") and not options["scene"].sources:
-        options["scene"] = str(options["scene"].path)  # worker processes load it themselves
-    run_sweep(options, args.vary, spec.path, time=args.time, frames=args.frames, jobs=args.jobs, progress=args.progress)
+    run_sweep(
+        _for_workers(options),
+        args.vary,
+        spec.path,
+        time=args.time,
+        frames=args.frames,
+        jobs=args.jobs,
+        progress=args.progress,
+    )
     return 0
 
 
