@@ -133,6 +133,27 @@ class _TargetGL:
             self.depth.release()
 
 
+class _Slab:
+    """A 2D texture holding `depth` z slices of a 3D target stacked along y (as many as the driver's
+    texture size allows), its framebuffer, and pixel buffers for the copies in and out (on the GPU)."""
+
+    def __init__(self, ctx, tgl: _TargetGL, max_size: int):
+        nx, ny, nz = tgl.size
+        comps, dtype, _, texel_bytes = FORMATS[tgl.target.format]
+        self.depth = max(1, min(nz, max_size // max(ny, 1)))
+        self.texture = ctx.texture((nx, ny * self.depth), comps, dtype=dtype)
+        self.texture.filter = (0x2600, 0x2600)  # GL_NEAREST: only ever written and read back
+        self.framebuffer = ctx.framebuffer(color_attachments=[self.texture])
+        self.pixels = ctx.buffer(reserve=nx * ny * self.depth * texel_bytes)
+        self.volume = ctx.buffer(reserve=nx * ny * nz * texel_bytes)
+
+    def release(self) -> None:
+        self.framebuffer.release()
+        self.texture.release()
+        self.pixels.release()
+        self.volume.release()
+
+
 class _Program:
     """A compiled and linked program, with what a frame needs to run it."""
 
@@ -175,6 +196,7 @@ class Executor:
         self._programs: dict[int, _Program | None] = {}
         self._program_cache: dict[tuple, _Program] = {}
         self._meshes: dict[Any, tuple] = {}
+        self._slabs: dict[tuple, _Slab] = {}  # 2D stand-ins for 3D targets of fragment kernels
         self._once_done: set[tuple] = set()
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
         from ._keyboard import KeyboardState
@@ -325,7 +347,7 @@ class Executor:
             raise self._compile_error(str(err), expanded) from None
         try:
             vao = None
-            if p.spec.kind == "fullscreen":
+            if p.spec.kind == "fullscreen" or p.fallback:
                 vao = ctx.vertex_array(program, [])
             elif p.spec.kind == "mesh":
                 vao = self._mesh_vao(p, program)
@@ -520,6 +542,9 @@ class Executor:
             self._black.use(location=unit)
         _set_uniforms(prog, common, values)
 
+        if p.fallback:
+            self._run_fragment_kernel(prog, first)
+            return
         if spec.kind == "compute":
             for i, w in enumerate(spec.writes):
                 tgl = self._targets[w]
@@ -562,6 +587,49 @@ class Executor:
         else:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
         tgl.after_write()
+
+    def _run_fragment_kernel(self, prog: _Program, tgl: _TargetGL) -> None:
+        """A compute kernel planned as a fragment shader (OpenGL < 4.3): drawn over a 2D target's
+        framebuffer, or over a 3D target's z slices stacked in a 2D slab, copied in through a pixel
+        buffer. The slab starts as a copy of the target, so a texel the kernel does not write keeps
+        its value, as with compute."""
+        back = tgl.textures[tgl.back_index]
+        base = prog.uniforms.get("shaderlab_slice_base")
+        if tgl.target.kind != "3d":
+            if base is not None:
+                base.value = 0
+            tgl.framebuffers[tgl.back_index].use()
+            prog.vao.render(4, vertices=3)
+            return
+        slab = self._slab(tgl)
+        nx, ny, nz = tgl.size
+        comps, dtype, _, texel_bytes = FORMATS[tgl.target.format]
+        slice_bytes = nx * ny * texel_bytes
+        back.read_into(slab.volume)
+        for first in range(0, nz, slab.depth):
+            count = min(slab.depth, nz - first)
+            if slab.depth == nz:
+                slab.texture.write(slab.volume)
+            else:
+                slab.texture.write(
+                    slab.volume.read(size=count * slice_bytes, offset=first * slice_bytes),
+                    viewport=(0, 0, nx, ny * count),
+                )
+            if base is not None:
+                base.value = first
+            slab.framebuffer.viewport = (0, 0, nx, ny * count)
+            slab.framebuffer.use()
+            prog.vao.render(4, vertices=3)
+            slab.framebuffer.read_into(slab.pixels, viewport=(0, 0, nx, ny * count), components=comps, dtype=dtype)
+            back.write(slab.pixels, viewport=(0, 0, first, nx, ny, count))
+
+    def _slab(self, tgl: _TargetGL) -> "_Slab":
+        key = (tgl.target.format, tuple(tgl.size))
+        slab = self._slabs.get(key)
+        if slab is None:
+            limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 4096)
+            slab = self._slabs[key] = _Slab(self.ctx, tgl, limit)
+        return slab
 
     # ------------------------------------------------------------------ reading
 
@@ -646,6 +714,9 @@ class Executor:
             prog.release()
         for vbo, ibo, _, _ in self._meshes.values():
             vbo.release(), ibo.release()
+        for slab in self._slabs.values():
+            slab.release()
+        self._slabs = {}
         self._black.release()
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
 

@@ -119,8 +119,11 @@ def expand(
     search_path: Sequence[Path],
     defines: Iterable[tuple[str, str]] = (),
     memory: Mapping[Path, str] | None = None,
+    version: int = 430,
 ) -> Expanded:
     """Expand #include in `root`; raise CompileError for a missing include or a cycle.
+
+    `version` is the GLSL version emitted unless a file asks for a higher one with `#version`.
 
     `defines` are the ones the program is compiled with: an #include in a
     disabled #if block is not resolved, and `code` holds only compiled lines.
@@ -132,7 +135,6 @@ def expand(
     out: list[str] = []
     active: list[str] = []
     conditionals = Conditionals({"GL_core_profile": "1", **{k: v for k, v in defines}})
-    version = 430
     stack: list[Path] = []
 
     def visit(path: Path) -> None:

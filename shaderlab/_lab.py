@@ -35,7 +35,7 @@ _shared_context: Any = None
 
 
 def headless() -> Any:
-    """The process's shared headless OpenGL context (EGL), made on first use."""
+    """The process's shared headless OpenGL context (EGL, OSMesa, CGL, ...: `_context`), made on first use."""
     global _shared_context
     if _shared_context is None:
         from ._context import headless_context
@@ -211,7 +211,9 @@ class Lab:
         return values
 
     def _plan(self, scene: Scene) -> Plan:
-        return plan(scene, self._size, defines=self.defines, include_dirs=self.include_dirs)
+        return plan(
+            scene, self._size, defines=self.defines, include_dirs=self.include_dirs, gl_version=self.ctx.version_code
+        )
 
     # ---------------------------------------------------------------- parameters
 

@@ -38,9 +38,24 @@ from ._scene import (
 )
 from ._uniforms import declarations_for
 
-__all__ = ["Plan", "PassPlan", "TargetSpec", "Stage", "Binding", "plan", "FULLSCREEN_VERTEX", "DEFAULT_CLEAR"]
+__all__ = [
+    "Plan",
+    "PassPlan",
+    "TargetSpec",
+    "Stage",
+    "Binding",
+    "plan",
+    "FULLSCREEN_VERTEX",
+    "DEFAULT_CLEAR",
+    "fullscreen_vertex",
+    "glsl_version",
+    "COMPUTE_GL",
+]
 
-FULLSCREEN_VERTEX = """#version 430 core
+COMPUTE_GL = 430
+"""OpenGL version of compute shaders and image load/store; older contexts run eligible kernels as fragment shaders."""
+
+_VERTEX_BODY = """
 out vec2 vUV;
 out vec2 v_texcoord;  // glslViewer's name
 void main() {
@@ -50,6 +65,28 @@ void main() {
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 """
+
+
+def fullscreen_vertex(version: int = 430) -> str:
+    """The built-in vertex stage of fullscreen passes (one triangle over the target), in GLSL `version`."""
+    return f"#version {version} core" + _VERTEX_BODY
+
+
+FULLSCREEN_VERTEX = fullscreen_vertex(430)
+
+
+def glsl_version(gl_version: int) -> int:
+    """The GLSL version programs are emitted in on an OpenGL `gl_version` (e.g. 450) context: 430 from
+    OpenGL 4.3 on (compute and image load/store), the context's own on 4.0-4.2, 330 on 3.3."""
+    if gl_version >= COMPUTE_GL:
+        return 430
+    return gl_version if gl_version >= 400 else 330
+
+
+def _gl_text(code: int) -> str:
+    return f"{code // 100}.{code // 10 % 10}"
+
+
 DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
 """What a pass's target is cleared to the first time it is drawn in a frame, unless `clear` says otherwise."""
 
@@ -122,6 +159,7 @@ class PassPlan:
     mesh_digest: str | None = None
     error: str | None = None
     dependencies: frozenset[Path] = frozenset()
+    fallback: bool = False  # a compute kernel run as a fragment shader over its target (OpenGL < 4.3)
 
     @property
     def index(self) -> int:
@@ -140,6 +178,7 @@ class Plan:
     passes: tuple[PassPlan, ...]
     stateful: bool
     defines: tuple[tuple[str, str], ...] = ()
+    gl_version: int = 450  # the context's OpenGL version the sources were emitted for
 
     @property
     def dependencies(self) -> set[Path]:
@@ -165,8 +204,11 @@ def plan(
     *,
     defines: Iterable[tuple[str, str]] = (),
     include_dirs: Iterable[str] = (),
+    gl_version: int = 450,
 ) -> Plan:
-    """The plan of `scene` at `size` (default: the scene's) with extra `defines` for every program."""
+    """The plan of `scene` at `size` (default: the scene's) with extra `defines` for every program,
+    for a context of OpenGL `gl_version` (450 = 4.5): it sets the GLSL version, and below 4.3
+    compute passes become fragment passes where they can (`fragment_kernel`) or get an error."""
     out_size = (int((size or scene.size)[0]), int((size or scene.size)[1]))
     defines = tuple(defines)
     search = search_path(tuple(include_dirs))
@@ -181,9 +223,15 @@ def plan(
         files = (t.file,) if t.file is not None else tuple(t.files or ())
         digest = "+".join(d or "" for d in map(_digest, files)) if files else None
         targets[name] = TargetSpec(t, resolved, digest)
-    passes = tuple(_plan_pass(scene, p, defines, search) for p in scene.passes)
+    passes = tuple(_plan_pass(scene, p, defines, search, gl_version) for p in scene.passes)
     return Plan(
-        scene=scene, size=out_size, targets=targets, passes=passes, stateful=is_stateful(scene), defines=defines
+        scene=scene,
+        size=out_size,
+        targets=targets,
+        passes=passes,
+        stateful=is_stateful(scene),
+        defines=defines,
+        gl_version=gl_version,
     )
 
 
@@ -219,12 +267,23 @@ def _declarations(scene: Scene, p: Pass, stage: str, code: str) -> list[tuple[st
 
 
 def _stage(
-    scene: Scene, p: Pass, stage: str, path: Path, defines: tuple[tuple[str, str], ...], search: list[Path]
+    scene: Scene,
+    p: Pass,
+    stage: str,
+    path: Path,
+    defines: tuple[tuple[str, str], ...],
+    search: list[Path],
+    gl_version: int = 450,
 ) -> Stage:
     defines = defines + p.defines
     known = (("SHADERLAB", "1"), (f"SHADERLAB_{stage.upper()}", "1")) + defines
-    expanded = expand(path, search, known, scene.sources)
+    if stage == "compute" and gl_version < COMPUTE_GL:
+        known += (("SHADERLAB_FRAGMENT_KERNEL", "1"),)
+    expanded = expand(path, search, known, scene.sources, version=glsl_version(gl_version))
     code = expanded.code
+    _check_version(scene, p, path, expanded, gl_version)
+    if stage == "compute" and gl_version < COMPUTE_GL:
+        return fragment_kernel(scene, p, path, expanded, defines, gl_version)
     decls = _declarations(scene, p, stage, expanded.text)  # a parameter may be used through a macro
     epilog = ""
     if _LEGACY_TEXTURE.search(code):
@@ -260,7 +319,9 @@ def _shown(scene: Scene, path: Path) -> str:
     return f"<{path.name}>" if path in scene.sources else display_path(path)
 
 
-def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], search: list[Path]) -> PassPlan:
+def _plan_pass(
+    scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], search: list[Path], gl_version: int = 450
+) -> PassPlan:
     units: dict[str, int] = {}
     for _, target in p.reads:
         units.setdefault(target, len(units))
@@ -286,10 +347,11 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
         sources = [("vertex", p.vertex), ("fragment", p.fragment)]
     else:
         sources = [("compute" if isinstance(p, ComputePass) else "fragment", p.program)]
+    fallback = isinstance(p, ComputePass) and gl_version < COMPUTE_GL
     try:
-        stages = [_stage(scene, p, stage, path, defines, search) for stage, path in sources]
-        if isinstance(p, FullscreenPass):
-            stages.insert(0, Stage("vertex", FULLSCREEN_VERTEX, None))
+        stages = [_stage(scene, p, stage, path, defines, search, gl_version) for stage, path in sources]
+        if isinstance(p, FullscreenPass) or fallback:
+            stages.insert(0, Stage("vertex", fullscreen_vertex(glsl_version(gl_version)), None))
     except ShaderlabError as err:
         return PassPlan(stages=(), key=None, error=str(err), **common)
     deps: set[Path] = set()
@@ -298,7 +360,7 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
         if s.expanded is not None:
             deps |= s.expanded.dependencies
             words |= set(_WORD.findall(s.expanded.text))
-    compute = stages[0].expanded
+    compute = stages[-1].expanded
     local = _local_size(compute.code) if isinstance(p, ComputePass) and compute is not None else (1, 1, 1)
     key = (p.kind,) + tuple((s.name, s.text) for s in stages)
     return PassPlan(
@@ -307,6 +369,7 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
         local_size=local,
         params=frozenset(words & set(scene.params)),
         dependencies=frozenset(deps),
+        fallback=fallback,
         **common,
     )
 
@@ -333,3 +396,164 @@ def _shadertoy_defines(code: str) -> tuple[tuple[str, str], ...]:
         if re.search(rf"\b{word}\b", code):
             out.append((word, f"shaderlab_{word}"))
     return tuple(out)
+
+
+# ----------------------------------------------------------------------------- OpenGL < 4.3
+
+_IMAGE_CALL = re.compile(r"\bimage(?:Load|Store|Size|Atomic\w*)\s*\(|\b[iu]?image(?:1D|2D|3D|Cube|2DRect)\w*\s+\w")
+_NOT_PER_TEXEL = (
+    (re.compile(r"\bshared\b"), "shared memory"),
+    (re.compile(r"\b(?:barrier|memoryBarrier\w*|groupMemoryBarrier)\s*\("), "barriers"),
+    (re.compile(r"\bimageLoad\s*\("), "imageLoad (it reads images)"),
+    (re.compile(r"\b(?:imageAtomic\w*|atomic\w*)\s*\("), "atomic operations"),
+    (re.compile(r"\bbuffer\b"), "storage buffers"),
+)
+_IMAGE_STORE = re.compile(r"\bimageStore\s*\(")
+_IMAGE_SIZE = re.compile(r"\bimageSize\s*\(\s*\w+\s*\)")
+_OWN_TEXEL = r"ivec[23]\s*\(\s*gl_GlobalInvocationID(?:\s*\.\s*(?:xy|xyz))?\s*\)"
+_OWN_TEXEL_EXPR = re.compile(rf"^{_OWN_TEXEL}$")
+_OWN_TEXEL_VAR = re.compile(rf"\b(\w+)\s*=\s*{_OWN_TEXEL}")
+_LOCAL_LAYOUT = re.compile(r"layout\s*\([^)]*local_size_[xyz][^)]*\)\s*in\s*;")
+# compute built-ins in terms of the fragment's invocation id
+_COMPUTE_BUILTINS = (
+    ("gl_GlobalInvocationID", "shaderlab_GlobalInvocationID"),
+    ("gl_WorkGroupSize", "shaderlab_WorkGroupSize"),
+    ("gl_LocalInvocationID", "(shaderlab_GlobalInvocationID % shaderlab_WorkGroupSize)"),
+    ("gl_WorkGroupID", "(shaderlab_GlobalInvocationID / shaderlab_WorkGroupSize)"),
+    ("gl_NumWorkGroups", "((uvec3(uImageSize) + shaderlab_WorkGroupSize - 1u) / shaderlab_WorkGroupSize)"),
+)
+
+
+def _check_version(scene: Scene, p: Pass, path: Path, expanded: Expanded, gl_version: int) -> None:
+    """What a source needs beyond what the context offers, as one error naming the pass and the version."""
+    where = f"{_shown(scene, path)}: {p.label}"
+    if expanded.version > gl_version:
+        raise CompileError(
+            f"{where}: #version {expanded.version} needs OpenGL {_gl_text(expanded.version)}; "
+            f"this context offers OpenGL {_gl_text(gl_version)}"
+        )
+    if not isinstance(p, ComputePass) and gl_version < COMPUTE_GL and _IMAGE_CALL.search(expanded.code):
+        raise CompileError(
+            f"{where}: image load/store needs OpenGL {_gl_text(COMPUTE_GL)}; "
+            f"this context offers OpenGL {_gl_text(gl_version)}"
+        )
+
+
+def _call_arguments(code: str, start: int) -> list[str]:
+    """The top-level comma-separated arguments of the call whose '(' is at code[start - 1]."""
+    depth = 0
+    args: list[str] = []
+    current: list[str] = []
+    for ch in code[start:]:
+        if ch in "([":
+            depth += 1
+        elif ch in ")]":
+            if depth == 0:
+                args.append("".join(current).strip())
+                return args
+            depth -= 1
+        elif ch == "," and depth == 0:
+            args.append("".join(current).strip())
+            current = []
+            continue
+        current.append(ch)
+    return args
+
+
+def per_texel_problem(code: str, writes: tuple[str, ...]) -> str | None:
+    """Why a compute kernel cannot run as a fragment shader over its target, or None when it can.
+
+    It can when each invocation writes (at most) its own texel, `gl_GlobalInvocationID`, of the one
+    image it writes, and uses nothing that ties invocations together (shared memory, barriers,
+    atomics, storage buffers) or reads images back."""
+    if len(writes) != 1:
+        return f"it writes {len(writes)} images; the fragment path writes one"
+    for pattern, what in _NOT_PER_TEXEL:
+        if pattern.search(code):
+            return f"it uses {what}"
+    own = set(_OWN_TEXEL_VAR.findall(code))
+    for name in list(own):  # a texel variable assigned again may point elsewhere
+        if len(re.findall(rf"\b{name}\s*(?:[-+*/]?=(?!=)|\+\+|--)|\b{name}\s*\.\s*\w+\s*[-+*/]?=(?!=)", code)) != 1:
+            own.discard(name)
+    for m in _IMAGE_STORE.finditer(code):
+        args = _call_arguments(code, m.end())
+        coord = args[1] if len(args) == 3 else ""
+        if not (coord in own or _OWN_TEXEL_EXPR.match(coord)):
+            return f"imageStore at '{coord}', not the invocation's own texel (ivecN(gl_GlobalInvocationID))"
+    return None
+
+
+def fragment_kernel(
+    scene: Scene,
+    p: Pass,
+    path: Path,
+    expanded: Expanded,
+    defines: tuple[tuple[str, str], ...],
+    gl_version: int,
+) -> Stage:
+    """A compute kernel as a fragment stage over its target, for contexts without compute shaders.
+
+    Each fragment is one invocation: `gl_GlobalInvocationID` comes from `gl_FragCoord` (a 3D target is
+    drawn as a stack of its z slices, `shaderlab_slice_base` the first one drawn); `imageStore` of the
+    invocation's own texel becomes the fragment's colour, and a kernel that returns without storing
+    discards the fragment, so the texel keeps its value as it would with compute. The kernel's `main`
+    is renamed and called from a generated one. Kernels that need more than their own texel (see
+    `per_texel_problem`) get an error naming the pass, the feature and the versions.
+    """
+    code = expanded.code
+    problem = per_texel_problem(code, p.writes)
+    if problem is not None:
+        raise CompileError(
+            f"{_shown(scene, path)}: {p.label}: compute shaders need OpenGL {_gl_text(COMPUTE_GL)}; this "
+            f"context offers OpenGL {_gl_text(gl_version)}, and the kernel cannot run as a fragment shader "
+            f"over its target: {problem}"
+        )
+    local = _local_size(code)
+    kind = _target_kind(scene, p.writes[0])
+    body = _LOCAL_LAYOUT.sub(lambda m: "\n" * m.group(0).count("\n"), expanded.body)
+    for name, replacement in _COMPUTE_BUILTINS:
+        body = re.sub(rf"\b{name}\b", replacement, body)
+    body = _IMAGE_STORE.sub("shaderlab_store(", body)
+    body = re.sub(r"\bshaderlab_store\(\s*\w+\s*,", "shaderlab_store(", body)  # the image: the one target
+    size_expr = "uImageSize" if kind == "3d" else "uImageSize.xy"
+    body = _IMAGE_SIZE.sub(size_expr, body)
+    body = _MAIN_DEFINITION.sub("void shaderlab_kernel()", body)
+    kernel = replace(expanded, body=body)
+    decls = _declarations(scene, p, "kernel", expanded.text)
+    decls.append(
+        (
+            "shaderlab_kernel",
+            "\n".join(
+                (
+                    "uniform int shaderlab_slice_base;",
+                    "layout(location = 0) out vec4 shaderlab_texel;",
+                    f"const uvec3 shaderlab_WorkGroupSize = uvec3({local[0]}u, {local[1]}u, {local[2]}u);",
+                    "uvec3 shaderlab_GlobalInvocationID;",
+                    "bool shaderlab_stored = false;",
+                    "vec4 shaderlab_value;",
+                    "void shaderlab_store(ivec3 c, vec4 v) {",
+                    "    if (all(equal(uvec3(c), shaderlab_GlobalInvocationID))) { shaderlab_value = v; "
+                    "shaderlab_stored = true; }",
+                    "}",
+                    "void shaderlab_store(ivec2 c, vec4 v) { shaderlab_store(ivec3(c, 0), v); }",
+                )
+            ),
+        )
+    )
+    epilog = "\n".join(
+        (
+            "void main() {",
+            "    int row = int(gl_FragCoord.y);",
+            "    shaderlab_GlobalInvocationID = uvec3(uint(gl_FragCoord.x), uint(row % uImageSize.y),",
+            "                                         uint(shaderlab_slice_base + row / uImageSize.y));",
+            "    shaderlab_kernel();",
+            "    if (!shaderlab_stored) discard;",
+            "    shaderlab_texel = shaderlab_value;",
+            "}",
+        )
+    )
+    defines = defines + (("SHADERLAB_FRAGMENT_KERNEL", "1"),)
+    return Stage("fragment", assemble(kernel, "compute", defines, decls, epilog), kernel)
+
+
+_MAIN_DEFINITION = re.compile(r"\bvoid\s+main\s*\(\s*(?:void\s*)?\)")
