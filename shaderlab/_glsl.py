@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from ._errors import CompileError
+from ._paths import join_file
 from ._preprocess import Conditionals, strip_comments
 from ._scene import display_path
 
@@ -109,7 +110,7 @@ def _read_text(path: Path, shown: str, memory: Mapping[Path, str] | None = None)
     if b"\0" in raw:
         raise CompileError(f"{shown}: not a text file (binary data in a GLSL source)")
     try:
-        return raw.decode("utf-8")
+        return raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is not GLSL
     except UnicodeDecodeError:
         raise CompileError(f"{shown}: shader is not UTF-8 text") from None
 
@@ -191,7 +192,7 @@ def expand(
 
 
 def _resolve_include(name: str, including: Path, search_path: Sequence[Path], line: int) -> Path:
-    candidates = [including.parent / name] + [Path(d) / name for d in search_path]
+    candidates = [Path(join_file(including.parent, name))] + [Path(join_file(Path(d), name)) for d in search_path]
     for c in candidates:
         if c.is_file():
             return c.resolve()

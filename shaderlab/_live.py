@@ -20,13 +20,13 @@ from ._camera import camera_at, orbit
 from ._context import Window
 from ._lab import Lab
 from ._output import write_png
-from ._plan import FULLSCREEN_VERTEX
+from ._plan import fullscreen_vertex
 from ._timer import ClockTimer, FixedTimer
 from ._uniforms import FrameInputs
 
 __all__ = ["run_live", "LiveApp"]
 
-_BLIT_FRAGMENT = """#version 430 core
+_BLIT_FRAGMENT = """#version 330 core
 in vec2 vUV;
 uniform sampler2D image;
 out vec4 color;
@@ -62,7 +62,7 @@ class LiveApp:
         self.lab = Lab(**self.options, ctx=ctx, strict=False)
         for text in self.lab.errors:
             print(text, file=sys.stderr)
-        self.blit = ctx.program(vertex_shader=FULLSCREEN_VERTEX, fragment_shader=_BLIT_FRAGMENT)
+        self.blit = ctx.program(vertex_shader=fullscreen_vertex(330), fragment_shader=_BLIT_FRAGMENT)
         self.blit_vao = ctx.vertex_array(self.blit, [])
         self.timer = FixedTimer(fixed_fps) if fixed_fps else ClockTimer()
         self.fixed = fixed_fps is not None

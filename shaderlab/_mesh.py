@@ -53,7 +53,7 @@ def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
     corners: dict[tuple, int] = {}
     verts, tris = [], []
     try:
-        lines = path.read_text("utf-8").splitlines()
+        lines = path.read_text("utf-8-sig").splitlines()
     except (OSError, UnicodeDecodeError) as err:
         raise SceneError(f"{shown}: cannot read mesh: {err}") from None
     for number, line in enumerate(lines, 1):

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import os
 from functools import lru_cache
-from pathlib import Path
+from pathlib import Path, PurePath, PurePosixPath, PureWindowsPath
 
-__all__ = ["data_dir", "glsl_dir", "scenes_dir", "search_path"]
+__all__ = ["data_dir", "glsl_dir", "scenes_dir", "search_path", "file_name", "join_file", "looks_like_path"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -37,3 +37,30 @@ def search_path(extra: list[str] | tuple[str, ...] = ()) -> list[Path]:
     env = os.environ.get("SHADERLAB_PATH", "")
     paths += [Path(p) for p in env.split(os.pathsep) if p]
     return paths
+
+
+def file_name(name: str, windows: bool | None = None) -> PurePath:
+    """A file name written in a scene file, an `#include` or on the command line, as a path of this
+    platform (`windows`: default, the running one). Windows takes both separators and drive letters;
+    elsewhere a backslash in a relative name is taken for a Windows separator (a scene written on
+    Windows), while a Windows absolute name (`C:\\...`) is left alone: it names nothing here."""
+    windows = os.name == "nt" if windows is None else windows
+    if windows:
+        return PureWindowsPath(name)
+    if PureWindowsPath(name).drive:
+        return PurePosixPath(name)
+    return PurePosixPath(name.replace("\\", "/"))
+
+
+def join_file(base: PurePath, name: str) -> PurePath:
+    """`name` relative to the folder `base`, in `base`'s flavour (an absolute name or a drive wins)."""
+    return base / file_name(name, windows=isinstance(base, PureWindowsPath))
+
+
+def looks_like_path(arg: str, windows: bool | None = None) -> bool:
+    """Whether a scene argument is a file path rather than a scene name: it has a folder in it (either
+    separator), a drive letter, or a scene file's suffix."""
+    windows = os.name == "nt" if windows is None else windows
+    if "/" in arg or "\\" in arg or (windows and PureWindowsPath(arg).drive):
+        return True
+    return PurePosixPath(arg).suffix.lower() in (".toml", ".glsl", ".frag", ".fs", ".json")

@@ -8,7 +8,6 @@ and never has to re-check it.
 from __future__ import annotations
 
 import math
-import os
 import re
 import tomllib
 from dataclasses import dataclass, field, replace
@@ -16,7 +15,7 @@ from pathlib import Path
 from typing import Any, ClassVar, Mapping, Union
 
 from ._errors import SceneError, UsageError, closest
-from ._paths import scenes_dir, search_path
+from ._paths import file_name, join_file, looks_like_path, scenes_dir, search_path
 from ._uniforms import is_reserved
 
 __all__ = [
@@ -635,8 +634,8 @@ _MESH_KEYS = ("generator", "file", "size", "segments")
 
 def find_scene(arg: str) -> Path:
     """A scene name from `shaderlab list`, or a path to a .toml or .glsl file."""
-    path = Path(arg)
-    if path.suffix in (".toml", ".glsl", ".frag", ".fs", ".json") or os.sep in arg or "/" in arg:
+    path = Path(file_name(arg))
+    if looks_like_path(arg):
         if not path.is_file():
             raise SceneError(f"{arg}: file not found")
         return path
@@ -656,9 +655,9 @@ def list_scenes() -> list[Path]:
 def _resolve_file(
     name: str, base: Path, include_dirs: tuple[str, ...], where: str, what: str, *, search: bool = True
 ) -> Path:
-    candidates = [base / name]
+    candidates = [Path(join_file(base, name))]
     if search:
-        candidates += [d / name for d in search_path(include_dirs)]
+        candidates += [Path(join_file(d, name)) for d in search_path(include_dirs)]
     for c in candidates:
         if c.is_file():
             return c.resolve()
@@ -688,7 +687,7 @@ def _read_scene_text(path: Path, shown: str) -> str:
     except OSError as err:
         raise SceneError(f"{shown}: cannot read scene file: {err.strerror}") from None
     try:
-        return raw.decode("utf-8")
+        return raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is not part of the text
     except UnicodeDecodeError:
         raise SceneError(f"{shown}: scene file is not UTF-8 text") from None
 
@@ -722,7 +721,7 @@ def _document(
     ref = doc["extends"]
     if not isinstance(ref, str) or not ref.strip():
         raise SceneError(f"{shown}: key 'extends' expected a scene name or a path, found {ref!r}")
-    candidate = (path.parent / ref) if ref.endswith(".toml") or "/" in ref else scenes_dir() / f"{ref}.toml"
+    candidate = Path(join_file(path.parent, ref)) if looks_like_path(ref) else scenes_dir() / f"{ref}.toml"
     if not candidate.is_file():
         names = [p.stem for p in list_scenes()]
         raise SceneError(
@@ -749,11 +748,13 @@ def _anchor_files(doc: dict[str, Any], base_dir: Path) -> None:
                 continue
             for key in keys:
                 value = entry.get(key)
-                if isinstance(value, str) and (base_dir / value).is_file():
-                    entry[key] = str((base_dir / value).resolve())
+                if isinstance(value, str) and Path(join_file(base_dir, value)).is_file():
+                    entry[key] = str(Path(join_file(base_dir, value)).resolve())
             mesh = entry.get("mesh")
-            if isinstance(mesh, dict) and isinstance(mesh.get("file"), str) and (base_dir / mesh["file"]).is_file():
-                mesh["file"] = str((base_dir / mesh["file"]).resolve())
+            if isinstance(mesh, dict) and isinstance(mesh.get("file"), str):
+                mesh_path = Path(join_file(base_dir, mesh["file"]))
+                if mesh_path.is_file():
+                    mesh["file"] = str(mesh_path.resolve())
 
 
 def _merge(base: dict[str, Any], child: dict[str, Any], shown: str) -> dict[str, Any]:
@@ -1162,7 +1163,7 @@ def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene
 
     if text is None:
         try:
-            text = path.read_text("utf-8")
+            text = path.read_text("utf-8-sig")
         except (OSError, UnicodeDecodeError):
             return scene  # the compile step reports it
     return glslviewer_buffers(scene, text)

@@ -91,7 +91,7 @@ def read_export(path: Path) -> dict:
     """The shader object of a Shadertoy JSON file: {"Shader": {...}}, [{...}] or {...} with 'renderpass'."""
     shown = str(path)
     try:
-        doc = json.loads(Path(path).read_text("utf-8"))
+        doc = json.loads(Path(path).read_text("utf-8-sig"))
     except OSError as err:
         raise SceneError(f"{shown}: cannot read: {err.strerror}") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as err:
