@@ -35,6 +35,9 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "window_in_process: opens a glfw window in the test process")
     config.addinivalue_line("markers", "gl: needs an OpenGL context (EGL headless, or a window under Xvfb)")
     config.addinivalue_line("markers", "slow: PSNR, soak and install tests (part of the default run)")
+    config.addinivalue_line(
+        "markers", "compute: needs compute shaders (OpenGL 4.3); skipped, with the reason, on older contexts"
+    )
 
 
 def _tier(item) -> None:
@@ -82,6 +85,9 @@ def gl_hygiene(request):
         yield
         return
     context = request.getfixturevalue("ctx")
+    if request.node.get_closest_marker("compute") and context.version_code < 430:
+        version = f"{context.version_code // 100}.{context.version_code // 10 % 10}"
+        pytest.skip(f"compute shaders need OpenGL 4.3; this context is OpenGL {version}")
     before = context.error
     assert before == "GL_NO_ERROR", f"a GL error was pending before the test: {before}"
     yield

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+import shaderlab
+
 CORPUS = Path(__file__).resolve().parent / "bad_inputs"
 CASES = sorted(p.name for p in CORPUS.iterdir() if (p / "case.toml").is_file())
 
@@ -32,6 +34,8 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
 @pytest.mark.parametrize("name", CASES)
 def test_bad_input(tmp_path, name):
     case = tomllib.loads((CORPUS / name / "case.toml").read_text("utf-8"))
+    if case.get("min_gl") and shaderlab.headless().version_code < case["min_gl"]:
+        pytest.skip(f"needs OpenGL {case['min_gl']}: this case depends on the driver's behaviour above 4.1")
     work = tmp_path / "work"
     shutil.copytree(CORPUS / name, work)
     (work / "case.toml").unlink()

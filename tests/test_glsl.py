@@ -8,6 +8,7 @@ import pytest
 
 from shaderlab._errors import CompileError
 from shaderlab._glsl import LINE_STRIDE, assemble, diagnostics, expand, format_diagnostics
+from shaderlab._plan import glsl_version
 
 
 def write(folder: Path, name: str, text: str) -> Path:
@@ -60,11 +61,12 @@ def test_error_in_included_file_maps_to_its_line(ctx, tmp_path, monkeypatch):
     root = write(
         tmp_path, "main.glsl", '#include "lib/helpers.glsl"\nout vec4 color;\nvoid main() { color = vec4(helper()); }\n'
     )
-    e = expand(root, [])
+    version = glsl_version(ctx.version_code)  # 430, or 410 on a 4.1 context
+    e = expand(root, [], version=version)
     text = assemble(e, "fragment", [], [("iTime", "uniform float iTime;")])
     import moderngl
 
-    vertex = "#version 430 core\nvoid main() { gl_Position = vec4(0.0); }\n"
+    vertex = f"#version {version} core\nvoid main() {{ gl_Position = vec4(0.0); }}\n"
     with pytest.raises(moderngl.Error) as err:
         ctx.program(vertex_shader=vertex, fragment_shader=text)
     diags = diagnostics(str(err.value).split("fragment_shader")[-1], e)
@@ -81,14 +83,16 @@ def test_error_in_root_after_include_keeps_line_numbers(ctx, tmp_path, monkeypat
     root = write(
         tmp_path,
         "root.glsl",
-        '#version 430\n#include "inc.glsl"\nout vec4 c;\nvoid main() {\n    c = vec4(undefined_here);\n}\n',
+        '#version 330\n#include "inc.glsl"\nout vec4 c;\nvoid main() {\n    c = vec4(undefined_here);\n}\n',
     )
-    e = expand(root, [])
+    version = glsl_version(ctx.version_code)
+    e = expand(root, [], version=version)
     text = assemble(e, "fragment", [("A", "1")], [])
     import moderngl
 
+    vertex = f"#version {version} core\nvoid main() {{ gl_Position = vec4(0); }}\n"
     with pytest.raises(moderngl.Error) as err:
-        ctx.program(vertex_shader="#version 430 core\nvoid main() { gl_Position = vec4(0); }\n", fragment_shader=text)
+        ctx.program(vertex_shader=vertex, fragment_shader=text)
     diags = diagnostics(str(err.value).split("fragment_shader")[-1], e)
     assert (diags[0].path.name, diags[0].line) == ("root.glsl", 5)
     assert diags[0].source_line.strip() == "c = vec4(undefined_here);"

@@ -16,6 +16,8 @@ OK = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, 0.0, 
 PASS = '[[passes]]\nkind = "fullscreen"\nprogram = "main.glsl"\n'
 R = ["render", "scene.toml", "-o", "out.png"]
 cases = []
+# cases whose outcome is the driver's above some OpenGL version: (version, why), skipped below it
+MIN_GL = {"link_error": (430, "Mesa links an unmatched fragment input without complaint at GLSL 410 (4.1 contexts)")}
 
 
 def case(name, files, args, code, message):
@@ -445,5 +447,7 @@ for i, (name, files, args, code, message) in enumerate(cases, 1):
         else:
             p.write_text(content, "utf-8")
     meta = f"args = {json.dumps(args, ensure_ascii=False)}\ncode = {code}\nmessage = {json.dumps(message, ensure_ascii=False)}\n"
+    if name in MIN_GL:
+        meta += f"# {MIN_GL[name][1]}\nmin_gl = {MIN_GL[name][0]}\n"
     (d / "case.toml").write_text(meta, "utf-8")
 print(len(cases))

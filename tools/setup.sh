@@ -15,6 +15,10 @@ if [ ${#need[@]} -gt 0 ]; then
     echo "warning: missing system packages (${need[*]}); install them as root" >&2
   fi
 fi
+# OSMesa: the headless backend tried after EGL (optional; a machine without it skips its test)
+if ! dpkg -s libosmesa6 >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+  apt-get install -y -q libosmesa6 >/dev/null 2>&1 || echo "note: libosmesa6 not installed; the OSMesa test is skipped" >&2
+fi
 PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null

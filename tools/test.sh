@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
 # Set up, then run the guardrails (ruff lint and format check, mypy on the GL-free modules) and the test suite
 # headless (window tests under Xvfb). Extra arguments go to pytest, e.g. -m "not gl" for the unit tier.
+# A run without a -m/-k selection then runs the GL tier again with Mesa limited to OpenGL 4.1 (what a
+# Mac offers): fragment, mesh and compute-fallback paths against the same references; compute-only
+# tests skip with the reason. SHADERLAB_GL41=0 leaves that pass out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 .venv/bin/ruff check shaderlab tests tools
 .venv/bin/ruff format --check shaderlab tests tools
 .venv/bin/mypy
-exec xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"
+xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"
+case " $* " in *" -m "* | *" -k "* | *" -m="* | *" -k="* | *"::"* | *.py* ) exit 0 ;; esac
+[ "${SHADERLAB_GL41:-1}" = 0 ] && exit 0
+echo "--- the GL tier again on OpenGL 4.1 (MESA_GL_VERSION_OVERRIDE=4.1)" >&2
+MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 \
+  xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest -q -m "gl and not slow" -p no:cacheprovider
