@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ._camera import camera_at, orbit
-from ._context import Window
+from ._context import Window, cursor_to_pixels
 from ._lab import Lab
 from ._output import write_png
 from ._plan import fullscreen_vertex
@@ -122,10 +122,8 @@ class LiveApp:
             print(f"saved {name}", file=sys.stderr)
 
     def _pixel(self):
-        x, y = self.glfw.get_cursor_pos(self.window.handle)
-        w, h = self.glfw.get_window_size(self.window.handle)
-        rw, rh = self.lab.size
-        return x * rw / max(w, 1), (h - y) * rh / max(h, 1)
+        cursor = self.glfw.get_cursor_pos(self.window.handle)  # screen units: Retina's scale cancels out
+        return cursor_to_pixels(cursor, self.glfw.get_window_size(self.window.handle), self.lab.size)
 
     def _on_button(self, win, button, action, mods):
         if button != self.glfw.MOUSE_BUTTON_LEFT:

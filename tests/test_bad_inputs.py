@@ -35,7 +35,8 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
 def test_bad_input(tmp_path, name):
     case = tomllib.loads((CORPUS / name / "case.toml").read_text("utf-8"))
     if case.get("min_gl") and shaderlab.headless().version_code < case["min_gl"]:
-        pytest.skip(f"needs OpenGL {case['min_gl']}: this case depends on the driver's behaviour above 4.1")
+        version = f"{case['min_gl'] // 100}.{case['min_gl'] // 10 % 10}"
+        pytest.skip(f"needs OpenGL {version}: this case depends on the driver's behaviour there")
     work = tmp_path / "work"
     shutil.copytree(CORPUS / name, work)
     (work / "case.toml").unlink()

@@ -273,16 +273,19 @@ def _crlf_bom(text: str) -> bytes:
 def test_crlf_bom_backslashes_and_non_ascii_names_load_and_plan(tmp_path):
     folder = tmp_path / "scènes ü"
     (folder / "lib").mkdir(parents=True)
+    (folder / "shaders").mkdir()
     (folder / "lib" / "couleur.glsl").write_bytes(_crlf_bom("vec3 couleur() { return vec3(0.25, 0.5, 1.0); }\n"))
-    (folder / "nuée.glsl").write_bytes(
+    (folder / "shaders" / "nuée.glsl").write_bytes(
         _crlf_bom(
-            '#include "lib\\couleur.glsl"\n'
+            '#include "..\\lib\\couleur.glsl"\n'
             "#define HALF \\\n    0.5\n"
             "void mainImage(out vec4 c, in vec2 p) { c = vec4(couleur() * HALF, 1.0); }\n"
         )
     )
     (folder / "scène.toml").write_bytes(
-        _crlf_bom('title = "Nuée"\nsize = [8, 4]\n\n[[passes]]\nkind = "fullscreen"\nprogram = "nuée.glsl"\n')
+        _crlf_bom(
+            'title = "Nuée"\nsize = [8, 4]\n\n[[passes]]\nkind = "fullscreen"\nprogram = \'shaders\\nuée.glsl\'\n'
+        )
     )
     scene = shaderlab.load_scene(str(folder / "scène.toml"))
     assert scene.title == "Nuée" and scene.size == (8, 4)
@@ -292,4 +295,4 @@ def test_crlf_bom_backslashes_and_non_ascii_names_load_and_plan(tmp_path):
     assert "\r" not in text and "\ufeff" not in text
     assert {p.name for p in pass_plan.dependencies} == {"nuée.glsl", "couleur.glsl"}
     # the single file, by a path with non-ASCII folders
-    assert shaderlab.load_scene(str(folder / "nuée.glsl")).passes[0].program.name == "nuée.glsl"
+    assert shaderlab.load_scene(str(folder / "shaders" / "nuée.glsl")).passes[0].program.name == "nuée.glsl"
