@@ -170,7 +170,11 @@ def _osmesa() -> Any:
 
 
 def _hidden_window() -> Any:
-    window = Window("shaderlab", (16, 16), visible=False)
+    import warnings
+
+    with warnings.catch_warnings():  # glfw warns before failing; the failure itself is the message
+        warnings.simplefilter("ignore")
+        window = Window("shaderlab", (16, 16), visible=False)
     _KEEP.append(window)
     return window.ctx
 

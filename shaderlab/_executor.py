@@ -627,7 +627,11 @@ class Executor:
         key = (tgl.target.format, tuple(tgl.size))
         slab = self._slabs.get(key)
         if slab is None:
-            limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 4096)
+            info = self.ctx.info
+            limit = int(info.get("GL_MAX_TEXTURE_SIZE") or 4096)
+            viewport = info.get("GL_MAX_VIEWPORT_DIMS")
+            if viewport:  # a slab is drawn in one viewport, which may be smaller than a texture
+                limit = min(limit, int(viewport[1]))
             slab = self._slabs[key] = _Slab(self.ctx, tgl, limit)
         return slab
 
