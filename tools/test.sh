@@ -10,9 +10,11 @@ bash tools/setup.sh
 .venv/bin/ruff check shaderlab tests tools
 .venv/bin/ruff format --check shaderlab tests tools
 .venv/bin/mypy
-xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"
+# a random first display number: concurrent `xvfb-run -a` runs that all start at :99 can end up
+# sharing one server, which goes away mid-run when the other run ends
+xvfb() { xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1280x1024x24" "$@"; }
+xvfb .venv/bin/python -m pytest "$@"
 case " $* " in *" -m "* | *" -k "* | *" -m="* | *" -k="* | *"::"* | *.py* ) exit 0 ;; esac
 [ "${SHADERLAB_GL41:-1}" = 0 ] && exit 0
 echo "--- the GL tier again on OpenGL 4.1 (MESA_GL_VERSION_OVERRIDE=4.1)" >&2
-MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 \
-  xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest -q -m "gl and not slow" -p no:cacheprovider
+MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 xvfb .venv/bin/python -m pytest -q -m "gl and not slow" -p no:cacheprovider
