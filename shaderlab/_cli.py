@@ -561,7 +561,10 @@ def cmd_check(args) -> int:
             for text in lab.errors:
                 print(text, file=sys.stderr)
             return 1
-        print(f"ok: {len(lab.scene.passes)} program(s) compiled and linked")
+        fallback = sum(p.fallback for p in lab.plan.passes)
+        version = lab.ctx.version_code
+        note = f" ({fallback} compute pass(es) as fragment shaders on OpenGL {version // 100}.{version // 10 % 10})"
+        print(f"ok: {len(lab.scene.passes)} program(s) compiled and linked{note if fallback else ''}")
     return 0
 
 

@@ -218,7 +218,7 @@ def test_an_unknown_shaderlab_gl_value_is_a_usage_error(tmp_path):
 
 
 def test_on_mesa_limited_to_4_1_a_kernel_with_barriers_fails_with_one_message(ctx, tmp_path):
-    if "llvmpipe" not in ctx.info["GL_RENDERER"] and "Mesa" not in ctx.info["GL_VERSION"]:
+    if "Mesa" not in ctx.info["GL_VERSION"]:
         pytest.skip("MESA_GL_VERSION_OVERRIDE needs Mesa")
     (tmp_path / "k.comp.glsl").write_text(
         "layout(local_size_x = 8, local_size_y = 8) in;\n"
@@ -263,3 +263,14 @@ def test_crlf_shader_errors_keep_their_line_numbers_and_non_ascii_outputs_are_wr
 
     pixels = np.asarray(Image.open(folder / "résultat ü.png"))
     assert (pixels[0, 0] == (255, 128, 0, 255)).all()
+
+
+def test_check_says_which_compute_passes_run_as_fragment_shaders_on_4_1(ctx, tmp_path):
+    if "Mesa" not in ctx.info["GL_VERSION"]:
+        pytest.skip("MESA_GL_VERSION_OVERRIDE needs Mesa")
+    computes = sum(p.kind == "compute" for p in shaderlab.load_scene("volumetric_clouds").passes)
+    proc = _shaderlab(
+        ["check", "volumetric_clouds"], tmp_path, MESA_GL_VERSION_OVERRIDE="4.1", MESA_GLSL_VERSION_OVERRIDE="410"
+    )
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert f"({computes} compute pass(es) as fragment shaders on OpenGL 4.1)" in proc.stdout.decode()
