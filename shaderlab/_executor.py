@@ -251,6 +251,9 @@ class Executor:
             old.release()
         self._targets = new_targets
         self._keyboards = [t for t in new_targets.values() if t.target.kind == "keyboard"]
+        shapes = {(t.target.format, tuple(t.size)) for t in new_targets.values() if t.target.kind == "3d"}
+        for key in [key for key in self._slabs if key not in shapes]:  # a resized or removed 3D target
+            self._slabs.pop(key).release()
         self.plan = plan
         if params is not None:
             self.params = dict(params)
