@@ -194,18 +194,27 @@ def _shaderlab(args, cwd, **env):
     )
 
 
-@pytest.mark.skipif(find_library("OSMesa") is None, reason="libOSMesa is not installed (apt-get install libosmesa6)")
-def test_osmesa_renders_the_same_image_as_the_default_backend(ctx, tmp_path):
-    proc = _shaderlab(
-        ["render", "sdf_primitives", "--size", "48x32", "-o", "osmesa.png"], tmp_path, SHADERLAB_GL="osmesa"
-    )
+def _backend_missing(name):
+    if name == "osmesa" and find_library("OSMesa") is None:
+        return "libOSMesa is not installed (apt-get install libosmesa6)"
+    if name == "window" and not os.environ.get("DISPLAY"):
+        return "needs a display (run under xvfb-run)"
+    return None
+
+
+@pytest.mark.parametrize("backend", ["osmesa", "window"])
+def test_other_headless_backends_render_the_same_image_as_the_default_one(ctx, tmp_path, backend):
+    if _backend_missing(backend):
+        pytest.skip(_backend_missing(backend))
+    args = ["render", "sdf_primitives", "--size", "48x32", "-o", f"{backend}.png"]
+    proc = _shaderlab(args, tmp_path, SHADERLAB_GL=backend)
     assert proc.returncode == 0, proc.stderr.decode()
     from PIL import Image
 
-    osmesa = np.asarray(Image.open(tmp_path / "osmesa.png")).astype(int)
+    other = np.asarray(Image.open(tmp_path / f"{backend}.png")).astype(int)
     default = shaderlab.render("sdf_primitives", size=(48, 32)).astype(int)
-    # both are Mesa's llvmpipe here: the same rasteriser, so the same bytes within one step
-    assert np.abs(osmesa - default).max() <= 1
+    # all are Mesa's llvmpipe here: the same rasteriser, so the same bytes within one step
+    assert np.abs(other - default).max() <= 1
     assert default.std() > 10
 
 
