@@ -464,6 +464,8 @@ class Panel:
             changed, value = imgui.checkbox(name, bool(value))
         elif param.type == "color":
             changed, value = imgui.color_edit3(name, list(value), imgui.ColorEditFlags_.float)
+        elif param.type == "color4":
+            changed, value = imgui.color_edit4(name, list(value), imgui.ColorEditFlags_.float)
         elif param.type == "int":
             if param.range:
                 changed, value = imgui.slider_int(name, int(value), int(lo), int(hi))

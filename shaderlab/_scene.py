@@ -54,7 +54,7 @@ FORMATS = {
 PASS_KINDS = ("compute", "fullscreen", "mesh")
 TARGET_KINDS = ("2d", "3d", "cube", "keyboard")
 _CHANNEL = re.compile(r"^iChannel[0-3]$")
-PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color")
+PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color", "color4")
 MESH_GENERATORS = ("plane",)
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -81,11 +81,11 @@ class Param:
 
     @property
     def components(self) -> int:
-        return {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}.get(self.type, 1)
+        return {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3, "color4": 4}.get(self.type, 1)
 
     @property
     def glsl_type(self) -> str:
-        return "vec3" if self.type == "color" else self.type
+        return {"color": "vec3", "color4": "vec4"}.get(self.type, self.type)
 
     def coerce(self, value: Any, where: str) -> Any:
         """Check a TOML or command-line value against this parameter; return it normalised."""
@@ -676,7 +676,7 @@ def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str 
 
         return scene_from_json(path, media=media)
     if path.suffix != ".toml":
-        return shadertoy_scene(path)
+        return shadertoy_scene(path, tuple(include_dirs))
     shown = display_path(path)
     doc, bases = _document(_read_scene_text(path, shown), path.resolve(), shown, tuple(include_dirs), ())
     return replace(_parse(doc, path.resolve(), shown, tuple(include_dirs)), bases=bases)
@@ -842,12 +842,6 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         _identifier(name, where, "parameter")
         params[name] = _parse_param(name, _Table(body, where, _PARAM_KEYS))
 
-    presets: dict[str, dict[str, Any]] = {}
-    for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
-        where = f"{shown} [presets.{pname}]"
-        table = _Table(body, where, tuple(params))
-        presets[pname] = {k: params[k].coerce(v, f"{where} {k}") for k, v in table.data.items()}
-
     targets: dict[str, Target] = {}
     for i, body in enumerate(top.get("targets", list, [])):
         where = f"{shown} [[targets]] #{i + 1}"
@@ -863,6 +857,14 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         _parse_pass(i, _Table(body, f"{shown} [[passes]] #{i + 1}", _PASS_KEYS), base, include_dirs, targets, params)
         for i, body in enumerate(raw_passes)
     )
+    # Parameters annotated in the programs (`uniform float k; // @param ...`); the scene file's win.
+    for name, param in _program_params(passes, include_dirs, {}).items():
+        params.setdefault(name, param)
+    presets: dict[str, dict[str, Any]] = {}
+    for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
+        where = f"{shown} [presets.{pname}]"
+        table = _Table(body, where, tuple(params))
+        presets[pname] = {k: params[k].coerce(v, f"{where} {k}") for k, v in table.data.items()}
     return Scene(
         path=path,
         name=path.stem,
@@ -1140,15 +1142,25 @@ def _parse_pass(
     return FullscreenPass(program=program, clear=clear, **common)
 
 
-def shadertoy_scene(path: Path) -> Scene:
+def shadertoy_scene(path: Path, include_dirs: tuple[str, ...] = ()) -> Scene:
     """A one-pass scene for a single GLSL file with `mainImage` (or its own `main`)."""
     shown = display_path(path)
     if not path.is_file():
         raise SceneError(f"{shown}: file not found")
-    return _single_file_scene(path.resolve(), shown)
+    return _single_file_scene(path.resolve(), shown, include_dirs=include_dirs)
 
 
-def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene:
+def _program_params(
+    passes: tuple[Pass, ...], include_dirs: tuple[str, ...], memory: Mapping[Path, str]
+) -> dict[str, Param]:
+    """The `// @param` annotations of the passes' programs and the files they include."""
+    from ._annotations import annotated_params, program_files
+
+    sources = [(path, p.defines) for p in passes for path in p.sources]
+    return annotated_params(program_files(sources, include_dirs, memory))
+
+
+def _single_file_scene(path: Path, shown: str, text: str | None = None, include_dirs: tuple[str, ...] = ()) -> Scene:
     scene = Scene(
         path=path,
         name=path.stem,
@@ -1160,12 +1172,14 @@ def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene
     )
     from ._channels import glslviewer_buffers
 
+    memory = {path: text} if text is not None else {}
     if text is None:
         try:
             text = path.read_text("utf-8")
         except (OSError, UnicodeDecodeError):
             return scene  # the compile step reports it
-    return glslviewer_buffers(scene, text)
+    scene = glslviewer_buffers(scene, text)
+    return replace(scene, params=_program_params(scene.passes[-1:], include_dirs, memory))
 
 
 def is_stateful(scene: Scene) -> bool:
