@@ -11,7 +11,7 @@ programs and how they connect. From Python::
         lab.image().save("clouds.png")
 
 Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list_scenes`,
-`load_scene`, `plan`, the errors (`ShaderlabError` and its subclasses `SceneError`,
+`load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers. Names are imported on first use, so
 `import shaderlab` loads neither numpy nor GL. The API reference is docs/api.md.
@@ -32,6 +32,8 @@ __all__ = [
     "list_scenes",
     "load_scene",
     "plan",
+    "compare",
+    "Comparison",
     "ShaderlabError",
     "SceneError",
     "UsageError",
@@ -51,6 +53,8 @@ _HOME = {
     "list_scenes": ("_scene", "list_scenes"),
     "load_scene": ("_scene", "load_scene"),
     "plan": ("_plan", "plan"),
+    "compare": ("_compare", "compare"),
+    "Comparison": ("_compare", "Comparison"),
     "FrameInputs": ("_uniforms", "FrameInputs"),
     "ShaderlabError": ("_errors", "ShaderlabError"),
     "SceneError": ("_errors", "SceneError"),
@@ -60,6 +64,7 @@ _HOME = {
 }
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on first use
+    from ._compare import Comparison, compare
     from ._errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
     from ._lab import Lab, headless, render
     from ._lab import open_lab as open

@@ -1,4 +1,4 @@
-"""The `shaderlab` command line: render, live, watch, list, info, check, sweep, gallery.
+"""The `shaderlab` command line: render, live, watch, list, info, check, sweep, gallery, compare, new.
 
 Exit codes: 0 success, 1 render or compile error, 2 usage or scene error. A
 user error prints one clear message and no traceback (`--debug` shows it).
@@ -74,16 +74,17 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"shaderlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    def scene_options(p, headless: bool = True):
-        p.add_argument(
-            "scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path"
-        )
-        p.add_argument(
-            "images",
-            nargs="*",
-            metavar="IMAGE",
-            help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)",
-        )
+    def scene_options(p, headless: bool = True, positional: bool = True):
+        if positional:
+            p.add_argument(
+                "scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path"
+            )
+            p.add_argument(
+                "images",
+                nargs="*",
+                metavar="IMAGE",
+                help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)",
+            )
         p.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT (default: the scene's)")
         p.add_argument(
             "--set",
@@ -227,6 +228,19 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive(int), help="frames per cell (default: the scene's)")
     p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="render cells in N processes")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+
+    p = sub.add_parser("compare", help="render two scenes or shaders with the same options; PSNR or SSIM")
+    p.add_argument("a", metavar="A", help="the reference: scene name, .toml, .glsl or .json path")
+    p.add_argument("b", metavar="B", help="the scene or shader measured against A")
+    scene_options(p, positional=False)
+    p.add_argument("--metric", choices=("psnr", "ssim"), default="psnr", help="psnr (dB, default) or ssim")
+    p.add_argument("--min", type=_finite, help="exit 1 below this value (default: 35 for psnr, 0.95 for ssim)")
+    p.add_argument("--diff", metavar="FILE.png", help="write the difference image |A - B| x 4 here")
+    p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
+    p.add_argument("--frames", type=_positive(int), help="frames to render (default: A's)")
+    p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
+    p.add_argument("--target", default="screen", help="the target to compare (default: screen)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --key) into a scene folder")
     p.add_argument("source", metavar="FILE.json|ID")
@@ -646,6 +660,68 @@ def cmd_export(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    import json
+    import math
+
+    from ._compare import DEFAULT_MIN, compare
+
+    if args.diff is not None and Path(args.diff).suffix.lower() != ".png":
+        raise UsageError(f"--diff {args.diff}: the difference image is a .png file")
+    from ._scene import load_scene
+
+    # Each flag is checked against both scenes and named in the message; a parameter or preset one of
+    # them lacks goes to the other (a student's extra knob), one that neither has is an error.
+    scenes = [load_scene(s, tuple(args.include_dirs), media=args.media) for s in (args.a, args.b)]
+    sets, preset = list(args.sets), args.preset
+    for item in sets:
+        name = item.partition("=")[0].strip()
+        if "=" in item and not any(name in s.params for s in scenes):
+            known = sorted({n for s in scenes for n in s.params})
+            raise UsageError(
+                f"--set {item}: neither scene declares a parameter '{name}'; they declare: "
+                f"{', '.join(known) or '(none)'}"
+            )
+    if preset is not None and not any(preset in s.presets for s in scenes):
+        raise UsageError(f"--preset {preset}: neither scene has this preset")
+    options = {}
+    params: dict = {}
+    for key, scene in zip((args.a, args.b), scenes, strict=True):
+        args.scene, args.images = key, []
+        args.sets = [i for i in sets if "=" not in i or i.partition("=")[0].strip() in scene.params]
+        args.preset = preset if preset in scene.presets else None
+        options[key] = _lab_options(args)
+        params.update(options[key]["params"])
+    common = {k: v for k, v in options[args.a].items() if k not in ("scene", "params", "preset")}
+    common.update(params=params, preset=preset)
+    try:
+        result = compare(
+            options[args.a]["scene"],
+            options[args.b]["scene"],
+            metric=args.metric,
+            time=args.time,
+            frames=args.frames,
+            fps=args.fps,
+            target=args.target,
+            **common,
+        )
+    except SceneError as err:
+        if "target" in str(err):
+            raise UsageError(f"--target {args.target}: {err}") from None
+        raise
+    minimum = args.min if args.min is not None else DEFAULT_MIN[args.metric]
+    passed = result.passes(minimum)
+    if args.diff:
+        result.save_diff(args.diff)
+    if args.json:
+        value = result.value if math.isfinite(result.value) else None
+        print(json.dumps(dict(metric=args.metric, value=value, min=minimum, passed=passed, diff=args.diff)))
+    else:
+        verdict = "ok" if passed else "BELOW the minimum"
+        print(f"{result} (min {minimum:g}): {verdict}" + (f"; difference image {args.diff}" if args.diff else ""))
+    return 0 if passed else 1
+
+
 COMMANDS = {
     "render": cmd_render,
     "live": cmd_live,
@@ -658,6 +734,7 @@ COMMANDS = {
     "gallery": cmd_gallery,
     "import": cmd_import,
     "export": cmd_export,
+    "compare": cmd_compare,
 }
 
 
