@@ -242,6 +242,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--target", default="screen", help="the target to compare (default: screen)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
+    p = sub.add_parser("new", help="write a starting scene folder that renders out of the box")
+    p.add_argument("name", metavar="NAME", help="the folder to create; its name names the scene")
+    p.add_argument(
+        "--template",
+        choices=("fullscreen", "feedback", "raymarch", "volume"),
+        default="fullscreen",
+        help="fullscreen (default): one shader with // @param parameters; feedback: a ping-pong trail; "
+        "raymarch: sphere-traced SDFs with a camera; volume: a compute bake and a ray-marched medium",
+    )
+
     p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --key) into a scene folder")
     p.add_argument("source", metavar="FILE.json|ID")
     p.add_argument("-o", "--output", metavar="DIR", help="the folder to write (default: named after the shader)")
@@ -722,6 +732,18 @@ def cmd_compare(args) -> int:
     return 0 if passed else 1
 
 
+def cmd_new(args) -> int:
+    from ._scene import display_path
+    from ._templates import new_scene
+
+    scene_file = new_scene(args.name, args.template)
+    shown = display_path(scene_file)
+    files = ", ".join(sorted(p.name for p in scene_file.parent.iterdir()))
+    print(f"wrote {display_path(scene_file.parent)}/ ({files}) from the '{args.template}' template")
+    print(f"next: shaderlab live {shown}   (or: shaderlab render {shown} -o out.png; shaderlab info {shown})")
+    return 0
+
+
 COMMANDS = {
     "render": cmd_render,
     "live": cmd_live,
@@ -735,6 +757,7 @@ COMMANDS = {
     "import": cmd_import,
     "export": cmd_export,
     "compare": cmd_compare,
+    "new": cmd_new,
 }
 
 

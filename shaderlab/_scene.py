@@ -634,8 +634,14 @@ _MESH_KEYS = ("generator", "file", "size", "segments")
 
 
 def find_scene(arg: str) -> Path:
-    """A scene name from `shaderlab list`, or a path to a .toml or .glsl file."""
+    """A scene name from `shaderlab list`, a path to a .toml or .glsl file, or a scene folder."""
     path = Path(arg)
+    if path.is_dir():  # a scene folder (`shaderlab new`, `shaderlab import`): FOLDER/FOLDER.toml or scene.toml
+        inside = [path / f"{path.resolve().name}.toml", path / "scene.toml"]
+        found = next((c for c in inside if c.is_file()), None)
+        candidate = scenes_dir() / f"{arg}.toml"
+        if found is not None and not (candidate.is_file() and os.sep not in arg and "/" not in arg):
+            return found
     if path.suffix in (".toml", ".glsl", ".frag", ".fs", ".json") or os.sep in arg or "/" in arg:
         if not path.is_file():
             raise SceneError(f"{arg}: file not found")
