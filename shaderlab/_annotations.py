@@ -27,7 +27,7 @@ from typing import Any, Iterable, Mapping
 from ._errors import SceneError, closest
 from ._uniforms import is_reserved
 
-__all__ = ["parse_annotations", "annotated_params", "TAGS"]
+__all__ = ["parse_annotations", "annotated_params", "program_files", "drop_declarations", "TAGS"]
 
 TAGS = ("param", "color")
 _TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4")
@@ -213,3 +213,17 @@ def program_files(
             except (OSError, UnicodeDecodeError):
                 continue
     return out
+
+
+def drop_declarations(code: str, names: Iterable[str]) -> str:
+    """`code` without the `uniform` declarations of `names` (their annotation comments stay), for
+    an export that declares the parameters itself (Shadertoy: as constants)."""
+    for name in names:
+        code = re.sub(
+            rf"^([ \t]*)(?:layout\s*\([^)]*\)\s*)?uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+{re.escape(name)}"
+            rf"\s*(?:=[^;]*)?;",
+            r"\1",
+            code,
+            flags=re.M,
+        )
+    return code

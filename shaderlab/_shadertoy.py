@@ -514,6 +514,10 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
     )
     for p in ordered:
         code = _inline(p.program, skip, search, set())
+        if scene.params:  # a parameter a file declares (// @param) becomes the constant added below
+            from ._annotations import drop_declarations
+
+            code = drop_declarations(code, scene.params)
         from ._preprocess import strip_comments
 
         if re.search(r"\bvoid\s+main\s*\(", strip_comments(code)):

@@ -179,3 +179,23 @@ def test_a_shadertoy_file_and_a_reload_follow_the_annotation(tmp_path, ctx):
         assert abs(int(lab.step().read()[0, 0, 0]) - 0.75 * 255) <= 1
         lab.set(k=0.5)
         assert abs(int(lab.step().read()[0, 0, 0]) - 0.5 * 255) <= 1
+
+
+def test_export_turns_annotated_uniforms_into_constants(tmp_path, ctx):
+    import json
+
+    shader = tmp_path / "toy.glsl"
+    shader.write_text(
+        "uniform float k; // @param 0..1 = 0.25\n"
+        "layout(location = 3) uniform vec3 tint; // @color = 0.2, 0.4, 0.6\n"
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(k, tint.gb, 1.0); }\n"
+    )
+    out = tmp_path / "toy.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "export", shader, "-o", out], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    code = json.loads(out.read_text())["Shader"]["renderpass"][0]["code"]
+    assert "uniform float k" not in code and "uniform vec3 tint" not in code
+    assert "const float k = 0.25;" in code
+    assert np.array_equal(shaderlab.render(shader, size=(4, 4)), shaderlab.render(out, size=(4, 4)))
