@@ -175,3 +175,26 @@ def test_a_parameter_of_a_once_pass_rebakes_it(tmp_path):
         assert np.all(np.abs(image[..., :3] - round(255 * 0.75)) <= 1)
     finally:
         app.close()
+
+
+def test_panel_of_a_single_file_with_param_annotations(tmp_path):
+    from shaderlab._live import LiveApp
+
+    shader = tmp_path / "annotated.glsl"
+    shader.write_text(
+        'uniform float level; // @param 0..0.5 = 0.25 "red"\n'
+        "uniform vec4 tint; // @color = 0.2, 0.4, 0.6, 1\n"
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(level, tint.g, tint.b, 1.0); }\n"
+    )
+    app = LiveApp({"scene": str(shader), "size": (160, 120)}, fixed_fps=60, visible=True)
+    try:
+        show(app)  # draws a slider and a colour picker (vec4) from the annotations
+        assert app.panel.scene.params["tint"].type == "color4"
+        app.panel.set_value("level", 0.9)  # the annotation's range stops the slider at 0.5
+        app.panel.set_value("tint", (0.0, 1.0, 0.2, 1.0))
+        app.panel.visible = False
+        image = shot(app, tmp_path / "a.png")
+        assert app.lab.params["level"] == 0.5
+        assert np.all(np.abs(image[-1, -1, :3] - np.array([round(255 * 0.5), 255, round(255 * 0.2)])) <= 1)
+    finally:
+        app.close()

@@ -567,6 +567,56 @@ MUTATIONS: list[Mutation] = [
         "tests/test_scene.py",
         "tests/test_bad_inputs.py",
     ),
+    # ---------------------------------------------------------------- teaching: annotations, compare
+    M(
+        "annotation-range-unchecked",
+        "shaderlab/_annotations.py",
+        "        if rng[0] > rng[1]:\n",
+        "        if rng[0] > rng[1] and False:\n",
+        "tests/test_annotations.py::test_a_malformed_annotation_names_file_and_line",
+    ),
+    M(
+        "annotation-no-broadcast",
+        "shaderlab/_annotations.py",
+        "        numbers = numbers * n  # vec3(0.5)\n",
+        "        numbers = numbers + [0.0] * (n - 1)\n",
+        "tests/test_annotations.py::test_what_else_a_user_writes",
+    ),
+    M(
+        "annotation-toml-loses",
+        "shaderlab/_scene.py",
+        "        params.setdefault(name, param)\n",
+        "        params[name] = param\n",
+        "tests/test_annotations.py::test_a_scene_file_reads_its_programs_annotations_and_wins",
+    ),
+    M(
+        "ssim-k2",
+        "shaderlab/_compare.py",
+        "(0.03 * data_range) ** 2",
+        "(0.3 * data_range) ** 2",
+        "tests/test_compare.py::test_against_scikit_image",
+    ),
+    M(
+        "ssim-sample-covariance",
+        "shaderlab/_compare.py",
+        "    sxy = _filter_valid(x * y, g) - mx * my\n",
+        "    sxy = (_filter_valid(x * y, g) - mx * my) * 121.0 / 120.0\n",
+        "tests/test_compare.py::test_against_scikit_image",
+    ),
+    M(
+        "psnr-amplitude",
+        "shaderlab/_compare.py",
+        "10.0 * math.log10(data_range**2 / mse)",
+        "20.0 * math.log10(data_range**2 / mse)",
+        "tests/test_compare.py::test_psnr_of_a_constant_offset_is_20_log10_of_peak_over_offset",
+    ),
+    M(
+        "compare-size-of-b",
+        "shaderlab/_compare.py",
+        "            size, fps = lab.size, lab.fps\n",
+        "            fps = lab.fps\n",
+        "tests/test_compare.py::test_compare_renders_both_with_the_same_options",
+    ),
 ]
 
 
