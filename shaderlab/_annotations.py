@@ -19,6 +19,7 @@ in other comments (a doc comment over a function) is left alone.
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -181,37 +182,47 @@ def annotated_params(files: Iterable[tuple[str, str]]) -> dict[str, Any]:
     return {name: p for name, (p, _) in found.items()}
 
 
+_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]+["<]([^">]+)[">]', re.M)
+
+
 def program_files(
     sources: Iterable[tuple[Path, tuple[tuple[str, str], ...]]],
     include_dirs: tuple[str, ...],
     memory: Mapping[Path, str],
 ) -> list[tuple[str, str]]:
-    """(shown name, text) of each program and the files it includes, each once, in order.
+    """(shown name, text) of each program and the files it includes, each once, root files first.
 
-    A program that cannot be read or expanded is skipped here: compiling it reports why."""
-    from ._glsl import expand
+    Includes resolve as the compiler's do (next to the including file, then the search path), but
+    without evaluating `#if`: a file that cannot be read is skipped here, compiling reports it."""
     from ._paths import search_path
     from ._scene import display_path
 
-    search = search_path(include_dirs)
+    search: list[Path] | None = None
     seen: set[Path] = set()
     out: list[tuple[str, str]] = []
-    for path, defines in sources:
-        try:
-            files = expand(path, search, (("SHADERLAB", "1"),) + defines, memory).files
-        except Exception:  # noqa: BLE001 - a missing include or file is the compiler's to report
-            files = [Path(path).resolve()]
-        for f in files:
-            if f in seen:
-                continue
-            seen.add(f)
-            if f in memory:
-                out.append((f"<{f.name}>", memory[f]))
-                continue
+    pending = [Path(path).resolve() for path, _ in sources]
+    while pending:
+        path = pending.pop(0)
+        if path in seen:
+            continue
+        seen.add(path)
+        if path in memory:
+            shown, text = f"<{path.name}>", memory[path]
+        else:
             try:
-                out.append((display_path(f), f.read_text("utf-8")))
+                text = path.read_text("utf-8")
             except (OSError, UnicodeDecodeError):
                 continue
+            shown = display_path(path) if "@" in text else str(path)  # only messages use it
+        out.append((shown, text))
+        for name in _INCLUDE.findall(text):
+            if search is None:
+                search = search_path(include_dirs)
+            for folder in (path.parent, *search):
+                candidate = Path(os.path.normpath(folder / name))
+                if candidate in memory or candidate.is_file():
+                    pending.append(candidate)
+                    break
     return out
 
 
