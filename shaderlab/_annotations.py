@@ -69,7 +69,7 @@ def parse_annotations(text: str, shown: str) -> list[tuple[Any, int]]:
     return out
 
 
-def _param(m: re.Match, tag: str, where: str, Param: Any) -> Any:
+def _param(m: re.Match[str], tag: str, where: str, Param: Any) -> Any:
     gl_type, names = m.group("type"), m.group("names").strip()
     if not re.fullmatch(r"[A-Za-z_]\w*", names):
         if "," in names:

@@ -53,8 +53,9 @@ def psnr(x: np.ndarray, y: np.ndarray, data_range: float = 255.0) -> float:
 
 def _gaussian(size: int = 11, sigma: float = 1.5) -> np.ndarray:
     x = np.arange(size, dtype=np.float64) - (size - 1) / 2.0
-    g = np.exp(-(x**2) / (2.0 * sigma**2))
-    return g / g.sum()
+    g: np.ndarray = np.exp(-(x**2) / (2.0 * sigma**2))
+    normalised: np.ndarray = g / g.sum()
+    return normalised
 
 
 def _filter_valid(image: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -62,7 +63,8 @@ def _filter_valid(image: np.ndarray, g: np.ndarray) -> np.ndarray:
     from numpy.lib.stride_tricks import sliding_window_view
 
     rows = sliding_window_view(image, g.size, axis=0) @ g
-    return sliding_window_view(rows, g.size, axis=1) @ g
+    filtered: np.ndarray = sliding_window_view(rows, g.size, axis=1) @ g
+    return filtered
 
 
 def ssim_map(x: np.ndarray, y: np.ndarray, data_range: float = 255.0) -> np.ndarray:
@@ -73,7 +75,8 @@ def ssim_map(x: np.ndarray, y: np.ndarray, data_range: float = 255.0) -> np.ndar
     sxx = _filter_valid(x * x, g) - mx * mx
     syy = _filter_valid(y * y, g) - my * my
     sxy = _filter_valid(x * y, g) - mx * my
-    return ((2 * mx * my + c1) * (2 * sxy + c2)) / ((mx * mx + my * my + c1) * (sxx + syy + c2))
+    ssim_values: np.ndarray = ((2 * mx * my + c1) * (2 * sxy + c2)) / ((mx * mx + my * my + c1) * (sxx + syy + c2))
+    return ssim_values
 
 
 def ssim(x: np.ndarray, y: np.ndarray, data_range: float = 255.0) -> float:
@@ -97,7 +100,8 @@ def difference_image(x: np.ndarray, y: np.ndarray, data_range: float, gain: floa
     if diff.shape[2] == 1:
         diff = np.repeat(diff, 3, axis=2)
     alpha = np.full(diff.shape[:2] + (1,), 255.0)
-    return np.rint(np.concatenate([diff, alpha], axis=2)).astype(np.uint8)
+    image: np.ndarray = np.rint(np.concatenate([diff, alpha], axis=2)).astype(np.uint8)
+    return image
 
 
 @dataclass
