@@ -132,7 +132,7 @@ def test_a_scene_file_reads_its_programs_annotations_and_wins(tmp_path):
     assert scene.param_values("soft")["k"] == 0.1  # a preset may set an annotated parameter
 
 
-def test_info_and_set_on_the_command_line(tmp_path, ctx):
+def test_info_and_set_on_the_command_line(tmp_path, ctx, capsys):
     shader = tmp_path / "k.glsl"
     shader.write_text(
         'uniform float k; // @param 0.0..1.0 = 0.3 "blend radius"\n'
@@ -140,24 +140,41 @@ def test_info_and_set_on_the_command_line(tmp_path, ctx):
         "void mainImage(out vec4 c, in vec2 p) { c = vec4(k, tint.g, tint.b, 1.0); }\n"
     )
 
-    def run(*args):
-        return subprocess.run(
-            [sys.executable, "-m", "shaderlab", *map(str, args)], capture_output=True, text=True, timeout=120
-        )
+    def main(*args):  # the command line in this process
+        code = shaderlab.main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return code, out, err
 
-    info = run("info", shader)
-    assert info.returncode == 0, info.stderr
-    assert "k (float) = 0.3 in [0, 1]" in info.stdout and "blend radius" in info.stdout
-    assert "tint (color) = 0.2,0.4,0.6" in info.stdout
+    code, out, err = main("info", shader)
+    assert code == 0, err
+    assert "k (float) = 0.3 in [0, 1]" in out and "blend radius" in out
+    assert "tint (color) = 0.2,0.4,0.6" in out
     from PIL import Image
 
     for sets, expected in (([], (0.3, 0.4, 0.6)), (["--set", "k=0.8", "--set", "tint=0,1,0.5"], (0.8, 1.0, 0.5))):
-        out = tmp_path / "o.png"
-        proc = run("render", shader, "--size", "4x4", *sets, "-o", out)
-        assert proc.returncode == 0, proc.stderr
-        pixel = np.asarray(Image.open(out))[0, 0, :3].astype(int)
+        image = tmp_path / "o.png"
+        code, _, err = main("render", shader, "--size", "4x4", *sets, "-o", image)
+        assert code == 0, err
+        pixel = np.asarray(Image.open(image))[0, 0, :3].astype(int)
         assert np.abs(pixel - np.array(expected) * 255).max() <= 1, (sets, pixel)
-    bad = run("render", shader, "--size", "4x4", "--set", "k=2", "-o", tmp_path / "x.png")
+    bad = subprocess.run(  # the installed entry point: one message, no traceback
+        [
+            sys.executable,
+            "-m",
+            "shaderlab",
+            "render",
+            shader,
+            "--size",
+            "4x4",
+            "--set",
+            "k=2",
+            "-o",
+            tmp_path / "x.png",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert bad.returncode == 2 and "outside its range" in bad.stderr and "Traceback" not in bad.stderr
 
 

@@ -103,21 +103,26 @@ def run(*args):
     )
 
 
-def test_command_line_exit_codes_and_diff(ctx, tmp_path):
+def test_command_line_exit_codes_and_diff(ctx, tmp_path, capsys):
     (tmp_path / "ref.glsl").write_text(REFERENCE)
     (tmp_path / "student.glsl").write_text(STUDENT)
     ref, student = tmp_path / "ref.glsl", tmp_path / "student.glsl"
-    ok = run("compare", ref, student, "--size", "16x16", "--json")
+    ok = run("compare", ref, student, "--size", "16x16", "--json")  # the installed entry point, once
     assert ok.returncode == 0, ok.stderr
     assert json.loads(ok.stdout) == dict(metric="psnr", value=None, min=35, passed=True, diff=None)
+
+    def main(*args):  # the same command line in this process (faster than a subprocess per case)
+        code = shaderlab.main(["compare", *map(str, args)])
+        out, err = capsys.readouterr()
+        return code, out, err
+
     diff = tmp_path / "d.png"
-    low = run("compare", student, ref, "--size", "16x16", "--set", "k=0.2", "--diff", diff)
-    assert low.returncode == 1, low.stderr
-    assert "BELOW" in low.stdout and "min 35" in low.stdout
+    code, out, _ = main(student, ref, "--size", "16x16", "--set", "k=0.2", "--diff", diff)
+    assert code == 1 and "BELOW" in out and "min 35" in out
     image = np.asarray(Image.open(diff))
     assert image.shape == (16, 16, 4) and image[..., 0].min() == 204  # 0.2 = 51 levels, x 4
-    ssim = run("compare", ref, ref, "--size", "16x16", "--metric", "ssim", "--min", "0.99")
-    assert ssim.returncode == 0 and "ssim 1.0000" in ssim.stdout
+    code, out, _ = main(ref, ref, "--size", "16x16", "--metric", "ssim", "--min", "0.99")
+    assert code == 0 and "ssim 1.0000" in out
     for args, fragment in (
         (("--metric", "mse"), "invalid choice"),
         (("--set", "kk=0.1"), "--set kk=0.1: neither scene"),
@@ -125,6 +130,5 @@ def test_command_line_exit_codes_and_diff(ctx, tmp_path):
         (("--diff", tmp_path / "d.jpg"), "--diff"),
         (("--target", "nope"), "--target nope"),
     ):
-        bad = run("compare", ref, student, "--size", "16x16", *args)
-        assert bad.returncode == 2, (args, bad.stderr)
-        assert fragment in bad.stderr and "Traceback" not in bad.stderr
+        code, _, err = main(ref, student, "--size", "16x16", *args)
+        assert code == 2 and fragment in err, (args, err)

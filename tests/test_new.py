@@ -20,13 +20,26 @@ def run(*args, cwd):
     )
 
 
+@pytest.fixture
+def main(monkeypatch, capsys):
+    """The command line in this process, from a folder: (exit code, stdout, stderr)."""
+
+    def call(*args, cwd):
+        monkeypatch.chdir(cwd)
+        code = shaderlab.main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return call
+
+
 @pytest.mark.parametrize("template", TEMPLATES)
-def test_template_checks_and_renders_something(ctx, tmp_path, template):
-    made = run("new", "lesson", "--template", template, cwd=tmp_path)
-    assert made.returncode == 0, made.stderr
+def test_template_checks_and_renders_something(ctx, tmp_path, template, main):
+    code, out, err = main("new", "lesson", "--template", template, cwd=tmp_path)
+    assert code == 0 and "shaderlab live lesson/lesson.toml" in out, err
     assert (tmp_path / "lesson" / "lesson.toml").is_file()
-    checked = run("check", "lesson", cwd=tmp_path)  # a folder names its scene
-    assert checked.returncode == 0, checked.stderr
+    code, out, err = main("check", "lesson", cwd=tmp_path)  # a folder names its scene
+    assert code == 0 and out.startswith("ok:"), err
     scene = shaderlab.load_scene(tmp_path / "lesson" / "lesson.toml")
     assert scene.params, "a template shows how parameters are declared"
     image = shaderlab.render(scene, size=(96, 54), ctx=ctx)[..., :3].astype(float)
@@ -35,9 +48,9 @@ def test_template_checks_and_renders_something(ctx, tmp_path, template):
     assert 5 < image.mean() < 250, "blank"
 
 
-def test_templates_follow_their_parameters(ctx, tmp_path):
+def test_templates_follow_their_parameters(ctx, tmp_path, main):
     for template in TEMPLATES:
-        assert run("new", template, "--template", template, cwd=tmp_path).returncode == 0
+        assert main("new", template, "--template", template, cwd=tmp_path)[0] == 0
 
     def render(name, **params):
         return shaderlab.render(tmp_path / name / f"{name}.toml", size=(64, 36), params=params, ctx=ctx).astype(int)
@@ -58,14 +71,14 @@ def test_templates_follow_their_parameters(ctx, tmp_path):
     assert np.abs(empty - dense).max() > 40
 
 
-def test_new_never_overwrites(tmp_path):
-    assert run("new", "mine", cwd=tmp_path).returncode == 0
+def test_new_never_overwrites(tmp_path, main):
+    assert run("new", "mine", cwd=tmp_path).returncode == 0  # the installed entry point, once
     shader = tmp_path / "mine" / "mine.glsl"
     shader.write_text("// my work\n")
-    again = run("new", "mine", "--template", "raymarch", cwd=tmp_path)
-    assert again.returncode == 2 and "already exists" in again.stderr and "Traceback" not in again.stderr
+    code, _, err = main("new", "mine", "--template", "raymarch", cwd=tmp_path)
+    assert code == 2 and "already exists" in err
     assert shader.read_text() == "// my work\n"
-    bad = run("new", "x", "--template", "cube", cwd=tmp_path)
-    assert bad.returncode == 2 and "invalid choice" in bad.stderr
-    odd = run("new", "9 lives", cwd=tmp_path)
-    assert odd.returncode == 2 and "scene name" in odd.stderr and not (tmp_path / "9 lives").exists()
+    code, _, err = main("new", "x", "--template", "cube", cwd=tmp_path)
+    assert code == 2 and "invalid choice" in err
+    code, _, err = main("new", "9 lives", cwd=tmp_path)
+    assert code == 2 and "scene name" in err and not (tmp_path / "9 lives").exists()
