@@ -94,13 +94,14 @@ def _data_range(image: np.ndarray) -> float:
 
 def difference_image(x: np.ndarray, y: np.ndarray, data_range: float, gain: float = DIFF_GAIN) -> np.ndarray:
     """|x - y| per RGB channel, times `gain`, as an opaque 8-bit RGBA image."""
-    a, b = _rgb(x), _rgb(y)
+    a, b = np.asarray(x), np.asarray(y)
+    a, b = (a[..., None] if a.ndim == 2 else a), (b[..., None] if b.ndim == 2 else b)
     _check_pair(a, b)
-    diff = np.clip(np.abs(a - b) * (gain * 255.0 / data_range), 0, 255)
-    if diff.shape[2] == 1:
-        diff = np.repeat(diff, 3, axis=2)
-    alpha = np.full(diff.shape[:2] + (1,), 255.0)
-    image: np.ndarray = np.rint(np.concatenate([diff, alpha], axis=2)).astype(np.uint8)
+    diff = np.abs(a[..., :3].astype(np.float32) - b[..., :3].astype(np.float32))
+    levels = np.minimum(diff * np.float32(gain * 255.0 / data_range) + np.float32(0.5), np.float32(255.0))
+    image = np.empty(a.shape[:2] + (4,), np.uint8)
+    image[..., :3] = levels.astype(np.uint8)  # one channel (a grey image) fills all three
+    image[..., 3] = 255
     return image
 
 

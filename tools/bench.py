@@ -8,7 +8,8 @@ Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG fra
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
 with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
-multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
+compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -528,6 +529,50 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     path.release()
 
 
+# ----------------------------------------------------------------------------- 9. compare
+
+
+def bench_compare(ctx, quick: bool) -> None:
+    print("compare: shaderlab.compare of two scenes vs rendering them; numpy SSIM vs scikit-image")
+    size, runs = (320, 180), 3 if quick else 7
+    options = dict(size=size, ctx=ctx)
+
+    def timed(fn) -> float:
+        start = time.perf_counter()
+        fn()
+        return time.perf_counter() - start
+
+    renders = median_of(
+        lambda: timed(
+            lambda: (
+                shaderlab.render("smin_blend", **options),
+                shaderlab.render("smin_blend", params={"strength": 0.5}, **options),
+            )
+        ),
+        runs,
+    )
+    compared = median_of(
+        lambda: timed(lambda: shaderlab.compare("smin_blend", "smin_blend", params={"strength": 0.5}, **options)),
+        runs,
+    )
+    record("compare", "two renders (smin_blend 320x180)", renders * 1e3, "ms")
+    record("compare", "shaderlab.compare of the same two (psnr)", compared * 1e3, "ms", f"{compared / renders:.2f}x")
+    result = shaderlab.compare(
+        shaderlab.render("smin_blend", **options), shaderlab.render("smin_blend", params={"strength": 0.5}, **options)
+    )
+    ours = median_of(lambda: timed(lambda: result.ssim), runs)
+    record("compare", "SSIM, numpy (Wang et al., 320x180 RGB)", ours * 1e3, "ms")
+    try:
+        from skimage.metrics import structural_similarity
+    except ImportError:
+        print("  (scikit-image not installed: no reference timing)")
+        return
+    a, b = result.a[..., :3], result.b[..., :3]
+    kw = dict(channel_axis=2, data_range=255, gaussian_weights=True, sigma=1.5, use_sample_covariance=False)
+    theirs = median_of(lambda: timed(lambda: structural_similarity(a, b, **kw)), runs)
+    record("compare", "SSIM, scikit-image (same settings)", theirs * 1e3, "ms", f"numpy {ours / theirs:.2f}x")
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -537,6 +582,7 @@ SECTIONS = {
     "volumetric": bench_volumetric,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
+    "compare": bench_compare,
 }
 
 
