@@ -230,8 +230,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
 
     p = sub.add_parser("compare", help="render two scenes or shaders with the same options; PSNR or SSIM")
-    p.add_argument("a", metavar="A", help="the reference: scene name, .toml, .glsl or .json path")
-    p.add_argument("b", metavar="B", help="the scene or shader measured against A")
+    p.add_argument("a", metavar="A", help="the reference: scene name, .toml, .glsl, .json, or an image (.png, .npy)")
+    p.add_argument("b", metavar="B", help="the scene, shader or image measured against A")
     scene_options(p, positional=False)
     p.add_argument("--metric", choices=("psnr", "ssim"), default="psnr", help="psnr (dB, default) or ssim")
     p.add_argument("--min", type=_finite, help="exit 1 below this value (default: 35 for psnr, 0.95 for ssim)")
@@ -678,11 +678,17 @@ def cmd_compare(args) -> int:
 
     if args.diff is not None and Path(args.diff).suffix.lower() != ".png":
         raise UsageError(f"--diff {args.diff}: the difference image is a .png file")
+    from ._compare import is_image_file, read_image
     from ._scene import load_scene
 
     # Each flag is checked against both scenes and named in the message; a parameter or preset one of
     # them lacks goes to the other (a student's extra knob), one that neither has is an error.
-    scenes = [load_scene(s, tuple(args.include_dirs), media=args.media) for s in (args.a, args.b)]
+    # An image file (.png, .jpg, .npy) is compared as it is: a reference rendered once.
+    sides = [
+        read_image(s) if is_image_file(s) else load_scene(s, tuple(args.include_dirs), media=args.media)
+        for s in (args.a, args.b)
+    ]
+    scenes = [s for s in sides if isinstance(s, Scene)]
     sets, preset = list(args.sets), args.preset
     for item in sets:
         name = item.partition("=")[0].strip()
@@ -694,20 +700,26 @@ def cmd_compare(args) -> int:
             )
     if preset is not None and not any(preset in s.presets for s in scenes):
         raise UsageError(f"--preset {preset}: neither scene has this preset")
-    options = {}
+    chosen: list = []
     params: dict = {}
-    for key, scene in zip((args.a, args.b), scenes, strict=True):
+    common: dict = {}
+    for key, side in zip((args.a, args.b), sides, strict=True):
+        if not isinstance(side, Scene):
+            chosen.append(side)
+            continue
         args.scene, args.images = key, []
-        args.sets = [i for i in sets if "=" not in i or i.partition("=")[0].strip() in scene.params]
-        args.preset = preset if preset in scene.presets else None
-        options[key] = _lab_options(args)
-        params.update(options[key]["params"])
-    common = {k: v for k, v in options[args.a].items() if k not in ("scene", "params", "preset")}
+        args.sets = [i for i in sets if "=" not in i or i.partition("=")[0].strip() in side.params]
+        args.preset = preset if preset in side.presets else None
+        options = _lab_options(args)
+        params.update(options.pop("params"))
+        options.pop("preset")
+        chosen.append(options.pop("scene"))
+        common = common or options
     common.update(params=params, preset=preset)
     try:
         result = compare(
-            options[args.a]["scene"],
-            options[args.b]["scene"],
+            chosen[0],
+            chosen[1],
             metric=args.metric,
             time=args.time,
             frames=args.frames,

@@ -22,7 +22,7 @@ import numpy as np
 
 from ._errors import UsageError
 
-__all__ = ["Comparison", "compare", "psnr", "ssim", "METRICS", "DEFAULT_MIN"]
+__all__ = ["Comparison", "compare", "psnr", "ssim", "read_image", "is_image_file", "METRICS", "DEFAULT_MIN"]
 
 METRICS = ("psnr", "ssim")
 DEFAULT_MIN = {"psnr": 35.0, "ssim": 0.95}
@@ -86,6 +86,33 @@ def ssim(x: np.ndarray, y: np.ndarray, data_range: float = 255.0) -> float:
     if a.shape[0] < 11 or a.shape[1] < 11:
         raise UsageError(f"compare: SSIM needs images of at least 11x11 pixels, found {a.shape[1]}x{a.shape[0]}")
     return float(np.mean([ssim_map(a[..., c], b[..., c], data_range).mean() for c in range(a.shape[2])]))
+
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".npy")
+
+
+def is_image_file(value: Any) -> bool:
+    """True for a path (str or Path) to an image or .npy file: compared as it is, not rendered."""
+    return isinstance(value, (str, Path)) and Path(value).suffix.lower() in IMAGE_SUFFIXES
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """An image file as (h, w, 4) uint8 RGBA, or a .npy array as float32 (row 0 at the top)."""
+    from ._errors import SceneError
+
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{path}: file not found")
+    try:
+        if path.suffix.lower() == ".npy":
+            array: np.ndarray = np.load(path).astype(np.float32)
+            return array
+        from PIL import Image
+
+        with Image.open(path) as image:
+            return np.asarray(image.convert("RGBA"))
+    except (OSError, ValueError) as err:
+        raise SceneError(f"{path}: cannot read the image: {err}") from None
 
 
 def _data_range(image: np.ndarray) -> float:
@@ -184,7 +211,8 @@ def compare(
 ) -> Comparison:
     """Render scenes (or shaders) `a` and `b` with the same options and measure B against A.
 
-    `a`, `b`: a scene name, a path, a `Scene`, or an image already rendered (a numpy array).
+    `a`, `b`: a scene name, a path, a `Scene`, or an image already rendered (a numpy array, or a
+    .png/.jpg/.npy file, such as a reference a teacher rendered once).
     The options are `shaderlab.render`'s (`params`, `preset`, `defines`, `textures`, `camera`,
     `mouse`, ...) and apply to both; size, fps and frame count not given are A's. A parameter or
     preset only one of them declares applies to that one (one neither declares is a SceneError).
@@ -196,7 +224,14 @@ def compare(
     if metric not in METRICS:
         raise UsageError(f"compare: unknown metric '{metric}'; expected one of: {', '.join(METRICS)}")
     include_dirs = tuple(options.get("include_dirs", ()))
-    scenes = [s if isinstance(s, (np.ndarray, Scene)) else load_scene(str(s), include_dirs) for s in (a, b)]
+    scenes = [
+        s
+        if isinstance(s, (np.ndarray, Scene))
+        else read_image(s)
+        if is_image_file(s)
+        else load_scene(str(s), include_dirs)
+        for s in (a, b)
+    ]
     declared = [s for s in scenes if isinstance(s, Scene)]
     params = dict(options.pop("params", None) or {})
     for name in params:  # a parameter only one of them declares (a student's extra knob) goes to that one
@@ -211,10 +246,10 @@ def compare(
         raise SceneError(f"neither scene has a preset '{preset}'")
     images: list[np.ndarray] = []
     names: list[str] = []
-    for scene in scenes:
+    for given, scene in zip((a, b), scenes, strict=True):
         if isinstance(scene, np.ndarray):
             images.append(scene)
-            names.append("array")
+            names.append(Path(given).name if is_image_file(given) else "array")
             if size is None:
                 size = (scene.shape[1], scene.shape[0])
             continue
@@ -229,6 +264,8 @@ def compare(
             images.append(lab.read(target, dtype))
             names.append(lab.scene.name)
     x, y = images
+    if (x.dtype == np.uint8) != (y.dtype == np.uint8):  # an 8-bit image against a float one: both in [0, 1]
+        x, y = (v.astype(np.float32) / 255.0 if v.dtype == np.uint8 else v for v in (x, y))
     if x.shape != y.shape:
         raise UsageError(f"compare: {names[0]} is {x.shape} and {names[1]} is {y.shape}; they must match")
     rng = float(data_range) if data_range is not None else _data_range(x)

@@ -132,3 +132,23 @@ def test_command_line_exit_codes_and_diff(ctx, tmp_path, capsys):
     ):
         code, _, err = main(ref, student, "--size", "16x16", *args)
         assert code == 2 and fragment in err, (args, err)
+
+
+def test_a_reference_image_file_is_compared_as_it_is(ctx, tmp_path, capsys):
+    (tmp_path / "ref.glsl").write_text(REFERENCE)
+    (tmp_path / "student.glsl").write_text(STUDENT)
+    reference = shaderlab.render(tmp_path / "ref.glsl", size=(20, 14), ctx=ctx)
+    Image.fromarray(reference, "RGBA").save(tmp_path / "ref.png")
+    np.save(tmp_path / "ref.npy", reference.astype(np.float32) / 255.0)
+    same = shaderlab.compare(tmp_path / "ref.png", tmp_path / "student.glsl")
+    assert same.b.shape == (14, 20, 4) and same.value == math.inf  # rendered at the image's size
+    assert same.names == ("ref.png", "student")
+    # a float reference (.npy, values in [0, 1]) against an 8-bit render: both compared in [0, 1]
+    off = shaderlab.compare(tmp_path / "ref.npy", tmp_path / "student.glsl", params={"k": 10 / 255})
+    assert off.data_range == 1.0
+    assert off.value == pytest.approx(20 * math.log10(255 / 10) + 10 * math.log10(3), abs=1e-4)
+    code = shaderlab.main(["compare", str(tmp_path / "ref.png"), str(tmp_path / "student.glsl"), "--set", "k=0.2"])
+    out, _ = capsys.readouterr()
+    assert code == 1 and "BELOW" in out
+    assert shaderlab.main(["compare", str(tmp_path / "ref.png"), str(tmp_path / "nope.png")]) == 2
+    assert "nope.png: file not found" in capsys.readouterr().err
