@@ -80,6 +80,10 @@ def test_notebook_runs_and_its_measurements_hold(name):
     for key, bound in EXPECTED[name].items():
         assert key in checks, f"{name}: no measurement '{key}'"
         assert abs(checks[key]) <= bound, f"{name}: {key} = {checks[key]} (bound {bound})"
+    if name == "01_sphere_tracing_smooth_min":
+        # shaderlab.compare: a correct student smin matches the library's; the misprinted eq. 3 does not
+        assert checks["student_psnr"] == "inf" or checks["student_psnr"] >= 40
+        assert checks["misprint_psnr"] < 25
     if name == "03_beer_lambert_henyey_greenstein":
         ratios = checks["energy_ratios"]
         # single scattering misses most of the light of this bright medium; every model adds some back
