@@ -188,9 +188,12 @@ class Lab:
         source = self._source
         if isinstance(source, Scene):
             # A Scene read from a file is read again on reload; one made from text stays as it is.
-            from_file = not source.sources and source.path.suffix in (".toml", ".glsl", ".frag", ".fs")
-            from_file = from_file and source.path.is_file()
+            from_file = not source.sources and source.path.suffix == ".toml" and source.path.is_file()
             scene = load_scene(source.path, self.include_dirs) if from_file and again else source
+            if again and source.shadertoy and not source.sources:  # a single file: its // @param lines anew
+                from ._scene import single_file_params
+
+                scene = replace(scene, params=single_file_params(scene, self.include_dirs))
         else:
             scene = load_scene(str(source), self.include_dirs)
         if self._textures:

@@ -34,6 +34,7 @@ __all__ = [
     "find_scene",
     "list_scenes",
     "shadertoy_scene",
+    "single_file_params",
     "display_path",
     "is_stateful",
     "FORMATS",
@@ -1164,6 +1165,11 @@ def _program_params(
 
     sources = [(path, p.defines) for p in passes for path in p.sources]
     return annotated_params(program_files(sources, include_dirs, memory))
+
+
+def single_file_params(scene: Scene, include_dirs: tuple[str, ...] = ()) -> dict[str, Param]:
+    """The parameters a single-file scene's shader declares (`// @param`), read from its files now."""
+    return _program_params(scene.passes[-1:], include_dirs, scene.sources)
 
 
 def _single_file_scene(path: Path, shown: str, text: str | None = None, include_dirs: tuple[str, ...] = ()) -> Scene:

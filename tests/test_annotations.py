@@ -216,3 +216,20 @@ def test_export_turns_annotated_uniforms_into_constants(tmp_path, ctx):
     assert "uniform float k" not in code and "uniform vec3 tint" not in code
     assert "const float k = 0.25;" in code
     assert np.array_equal(shaderlab.render(shader, size=(4, 4)), shaderlab.render(out, size=(4, 4)))
+
+
+def test_a_reload_of_a_scene_object_keeps_its_textures_and_rereads_annotations(tmp_path, ctx):
+    from PIL import Image
+
+    Image.fromarray(np.full((2, 2, 4), 200, np.uint8), "RGBA").save(tmp_path / "grey.png")
+    shader = tmp_path / "tex.glsl"
+    shader.write_text(
+        "uniform float k; // @param 0..1 = 0.25\n"
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(k, texture(iChannel0, vec2(0.5)).g, 0.0, 1.0); }\n"
+    )
+    scene = shaderlab.load_scene(shader).with_textures({"iChannel0": tmp_path / "grey.png"})
+    with shaderlab.open(scene, size=(4, 4)) as lab:
+        assert np.abs(lab.step().read()[0, 0, :2].astype(int) - [round(0.25 * 255), 200]).max() <= 1
+        shader.write_text(shader.read_text().replace("= 0.25", "= 0.5"))
+        assert lab.reload() == []
+        assert np.abs(lab.step().read()[0, 0, :2].astype(int) - [round(0.5 * 255), 200]).max() <= 1
