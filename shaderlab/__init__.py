@@ -13,8 +13,8 @@ programs and how they connect. From Python::
 Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list_scenes`,
 `load_scene`, `plan`, the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
-`shaderlab.mesh` has the mesh readers and writers. Names are imported on first use, so
-`import shaderlab` loads neither numpy nor GL. The API reference is docs/api.md.
+`shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
+Names are imported on first use, so `import shaderlab` loads neither numpy nor GL. The API reference is docs/api.md.
 """
 
 from __future__ import annotations
@@ -74,13 +74,13 @@ def __getattr__(name: str) -> Any:
         value = getattr(import_module(f".{module}", __name__), attr)
         globals()[name] = value
         return value
-    if name == "mesh":
-        return import_module(".mesh", __name__)
+    if name in ("mesh", "notebook"):
+        return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'shaderlab' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(__all__) | {"mesh"} | set(globals()))
+    return sorted(set(__all__) | {"mesh", "notebook"} | set(globals()))
 
 
 def main(argv: list[str] | None = None) -> int:

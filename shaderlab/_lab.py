@@ -321,6 +321,23 @@ class Lab:
         self.image().save(buffer, format="PNG")
         return buffer.getvalue()
 
+    def animate(self, seconds: float = 4.0, fps: float | None = None, format: str | None = None) -> Any:
+        """`seconds` of fixed-step frames as an `Animation` that shows inline in Jupyter (MP4 through
+        imageio-ffmpeg, GIF without it; `format` forces "mp4" or "gif"), with `save(path)`.
+
+        Frame i is at the next frame's time plus i / fps (default fps: the lab's), iFrame counting on
+        from the lab's frame; afterwards the lab goes on from the end of the clip.
+        """
+        from ._video import animate
+
+        return animate(self, seconds, fps, format)
+
+    def view(self, **options: Any) -> Any:
+        """A live notebook view of this lab (`shaderlab.notebook.view`); needs the `notebook` extra."""
+        from .notebook import view
+
+        return view(self, **options)
+
     # ---------------------------------------------------------------- reloading
 
     @property

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ._camera import camera_at, orbit
 from ._context import Window
 from ._lab import Lab
 from ._output import write_png
 from ._plan import FULLSCREEN_VERTEX
+from ._pointer import Pointer
 from ._timer import ClockTimer, FixedTimer
 from ._uniforms import FrameInputs
 
@@ -67,11 +67,8 @@ class LiveApp:
         self.timer = FixedTimer(fixed_fps) if fixed_fps else ClockTimer()
         self.fixed = fixed_fps is not None
         self.frame = 0
-        self.mouse = [0.0, 0.0, 0.0, 0.0]
+        self.pointer = Pointer()  # iMouse and the orbit, shared with the notebook view
         self.keys_down: set[int] = set()  # JavaScript key codes, for Shadertoy's keyboard texture
-        self.pressed = False
-        self.clicked = False
-        self.camera_offset = (0.0, 0.0, 1.0)
         self.last_poll = 0.0
         self.frame_ms = 0.0
         self.overlays: list = []  # callables drawn after the scene (the parameter panel hooks in here)
@@ -79,7 +76,6 @@ class LiveApp:
         glfw.set_mouse_button_callback(self.window.handle, self._on_button)
         glfw.set_cursor_pos_callback(self.window.handle, self._on_cursor)
         glfw.set_scroll_callback(self.window.handle, self._on_scroll)
-        self._drag_from = None
         self.panel = self._attach_panel(show_panel) if panel else None
 
     def _attach_panel(self, show: bool):
@@ -127,45 +123,33 @@ class LiveApp:
         rw, rh = self.lab.size
         return x * rw / max(w, 1), (h - y) * rh / max(h, 1)
 
+    @property
+    def pressed(self) -> bool:
+        return self.pointer.pressed
+
+    @property
+    def mouse(self) -> list[float]:
+        return self.pointer.mouse
+
+    @property
+    def camera_offset(self) -> tuple[float, float, float]:
+        return self.pointer.camera_offset
+
     def _on_button(self, win, button, action, mods):
         if button != self.glfw.MOUSE_BUTTON_LEFT:
             return
-        x, y = self._pixel()
         if action == self.glfw.PRESS:
-            self.pressed, self.clicked = True, True
-            self.mouse = [x, y, x, y]
-            self._drag_from = (x, y)
+            self.pointer.press(*self._pixel())
         else:
-            self.pressed = False
-            self.mouse[2], self.mouse[3] = -abs(self.mouse[2]), -abs(self.mouse[3])
-            self._drag_from = None
+            self.pointer.release()
 
     def _on_cursor(self, win, cx, cy):
-        if not self.pressed:
-            return
-        x, y = self._pixel()
-        self.mouse[0], self.mouse[1] = x, y
-        if self._drag_from is not None:
-            dx, dy = x - self._drag_from[0], y - self._drag_from[1]
-            yaw, pitch, zoom = self.camera_offset
-            self.camera_offset = (yaw - dx * 0.01, pitch - dy * 0.01, zoom)
-            self._drag_from = (x, y)
+        self.pointer.move(*self._pixel())
 
     def _on_scroll(self, win, dx, dy):
-        yaw, pitch, zoom = self.camera_offset
-        self.camera_offset = (yaw, pitch, zoom * (0.9**dy))
+        self.pointer.wheel(dy)
 
     # ---------------------------------------------------------------- frames
-
-    def _camera(self, t):
-        scene = self.lab.scene
-        if scene.camera is None:
-            return None
-        state = camera_at(scene.camera, t)
-        yaw, pitch, zoom = self.camera_offset
-        if (yaw, pitch, zoom) != (0.0, 0.0, 1.0):
-            state = orbit(state, yaw, pitch, zoom)
-        return state
 
     def step(self) -> None:
         now = time.perf_counter()
@@ -174,10 +158,7 @@ class LiveApp:
             self.last_poll = now
         t, dt = self.timer.next_frame()
         paused = isinstance(self.timer, ClockTimer) and self.timer.paused and dt == 0.0
-        mouse = list(self.mouse)
-        if self.pressed and not self.clicked:
-            mouse[3] = -abs(mouse[3])
-        self.clicked = False
+        mouse = self.pointer.frame_mouse()
         start = time.perf_counter()
         if not paused or self.frame == 0:
             today = datetime.datetime.now()
@@ -187,9 +168,9 @@ class LiveApp:
                     time=t,
                     time_delta=dt if dt > 0 else 1 / 60,
                     frame=self.frame,
-                    mouse=tuple(mouse),
+                    mouse=mouse,
                     date=(today.year, today.month - 1, today.day, secs),
-                    camera=self._camera(t),
+                    camera=self.pointer.camera(self.lab.scene.camera, t),
                     keys=tuple(sorted(self.keys_down)),
                 )
             )

@@ -19,7 +19,7 @@ from typing import Any
 
 from ._errors import SceneError, UsageError
 
-__all__ = ["Panel", "ImGuiRenderer", "require_imgui", "set_args"]
+__all__ = ["Panel", "ImGuiRenderer", "require_imgui", "set_args", "control_kind", "control_value"]
 
 PANEL_EXTRA_MESSAGE = (
     "the live parameter panel needs imgui-bundle: pip install 'shaderlab[panel]' "
@@ -61,6 +61,42 @@ def require_imgui():
 def set_args(scene, params: dict[str, Any]) -> str:
     """The values as `--set NAME=VALUE` arguments, in the scene's declaration order."""
     return " ".join(f"--set {name}={p.format(params[name])}" for name, p in scene.params.items() if name in params)
+
+
+def control_kind(param) -> str:
+    """The control a parameter gets from its type and range, in the live panel and the notebook view alike.
+
+    checkbox (bool), color (a colour picker), int_slider / int_field (int with / without a range),
+    slider / field (float), vector_slider / vector_field (vec2-4, one control per component).
+    """
+    ranged = param.range is not None
+    if param.type == "bool":
+        return "checkbox"
+    if param.type == "color":
+        return "color"
+    if param.type == "int":
+        return "int_slider" if ranged else "int_field"
+    if param.components == 1:
+        return "slider" if ranged else "field"
+    return "vector_slider" if ranged else "vector_field"
+
+
+def control_value(param, value: Any) -> Any:
+    """A value from a control, as the parameter takes it: clamped to the range, ints rounded, checked.
+
+    Raises UsageError (naming the parameter) for a value of the wrong kind.
+    """
+    if param.range is not None and param.type not in ("bool",):
+        lo, hi = param.range
+        value = (
+            [min(max(float(v), lo), hi) for v in value] if isinstance(value, (list, tuple)) else min(max(value, lo), hi)
+        )
+    if param.type == "int":
+        value = int(round(value))
+    try:
+        return param.coerce(value, "panel")
+    except SceneError as err:
+        raise UsageError(str(err)) from None
 
 
 class ImGuiRenderer:
@@ -276,19 +312,7 @@ class Panel:
         param = self.scene.params.get(name)
         if param is None:
             raise UsageError(f"scene '{self.scene.name}' declares no parameter '{name}'")
-        if param.range is not None and param.type not in ("bool",):
-            lo, hi = param.range
-            value = (
-                [min(max(float(v), lo), hi) for v in value]
-                if isinstance(value, (list, tuple))
-                else min(max(value, lo), hi)
-            )
-        if param.type == "int":
-            value = int(round(value))
-        try:
-            value = param.coerce(value, "panel")
-        except SceneError as err:
-            raise UsageError(str(err)) from None
+        value = control_value(param, value)
         self.lab.set(**{name: value})
         return value
 
@@ -459,27 +483,23 @@ class Panel:
         value = self.lab.params.get(name, param.default)
         lo, hi = param.range if param.range else (None, None)
         n = param.components
-        changed = False
-        if param.type == "bool":
+        kind = control_kind(param)
+        if kind == "checkbox":
             changed, value = imgui.checkbox(name, bool(value))
-        elif param.type == "color":
-            changed, value = imgui.color_edit3(name, list(value), imgui.ColorEditFlags_.float)
-        elif param.type == "int":
-            if param.range:
-                changed, value = imgui.slider_int(name, int(value), int(lo), int(hi))
-            else:
-                changed, value = imgui.drag_int(name, int(value))
-        elif n == 1:
-            if param.range:
-                changed, value = imgui.slider_float(name, float(value), lo, hi, "%.4g")
-            else:
-                changed, value = imgui.drag_float(name, float(value), 0.01, 0.0, 0.0, "%.4g")
+        elif kind == "color":
+            changed, value = getattr(imgui, f"color_edit{n}")(name, list(value), imgui.ColorEditFlags_.float)
+        elif kind == "int_slider":
+            changed, value = imgui.slider_int(name, int(value), int(lo), int(hi))
+        elif kind == "int_field":
+            changed, value = imgui.drag_int(name, int(value))
+        elif kind == "slider":
+            changed, value = imgui.slider_float(name, float(value), lo, hi, "%.4g")
+        elif kind == "field":
+            changed, value = imgui.drag_float(name, float(value), 0.01, 0.0, 0.0, "%.4g")
+        elif kind == "vector_slider":
+            changed, value = getattr(imgui, f"slider_float{n}")(name, list(value), lo, hi, "%.3g")
         else:
-            values = list(value)
-            if param.range:
-                changed, value = getattr(imgui, f"slider_float{n}")(name, values, lo, hi, "%.3g")
-            else:
-                changed, value = getattr(imgui, f"drag_float{n}")(name, values, 0.01, 0.0, 0.0, "%.3g")
+            changed, value = getattr(imgui, f"drag_float{n}")(name, list(value), 0.01, 0.0, 0.0, "%.3g")
         if param.doc:
             imgui.set_item_tooltip(param.doc)
         if changed:
