@@ -144,7 +144,9 @@ def _wait_frame(page, expected: np.ndarray, what: str, timeout: float = 20.0) ->
     diff = "no frame"
     if last is not None:
         mean = (last - expected).reshape(-1, 3).mean(axis=0)
-        diff = f"max difference {np.abs(last - expected).max()} levels, mean shown - expected per channel {mean.round(2)}"
+        diff = (
+            f"max difference {np.abs(last - expected).max()} levels, mean shown - expected per channel {mean.round(2)}"
+        )
     raise AssertionError(f"{what}: the page never showed the expected frame within {TOLERANCE} level(s) ({diff})")
 
 
@@ -247,9 +249,7 @@ def test_view_in_browser(tmp_path):
 
                 # 5. Saving the fix recovers: the error goes and the new shader's frame shows.
                 _write_shader(glsl, "1.0 - k")
-                page.wait_for_function(
-                    "() => !document.querySelector('.shaderlab-view-error pre')", timeout=15000
-                )
+                page.wait_for_function("() => !document.querySelector('.shaderlab-view-error pre')", timeout=15000)
                 expected = _expected(scene, k, mouse)  # the scene's shader is the fixed one now
                 _wait_frame(page, expected, "after the fix")
                 assert np.abs(expected[..., 2] - dragged[..., 2]).mean() > 10, "the fix should change blue"

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Creates .venv with shaderlab and its test tools; installs the system packages
-# headless GL and window tests need (Mesa EGL/llvmpipe, Xvfb) when run as root.
+# headless GL and window tests need (Mesa EGL/llvmpipe, Xvfb) and the browser the notebook-view
+# test drives (Debian's chromium; Playwright is pointed at it, it downloads no browser) when run as root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need=()
-for pkg in xvfb xauth libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri; do
+for pkg in xvfb xauth libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri chromium; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then
