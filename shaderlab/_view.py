@@ -266,6 +266,7 @@ class View(widgets.VBox):
         self.messages: list[str] = []  # what the lab logged (reload results, missing files)
         self.chooser = FormatChooser(quality)
         self._dirty = True  # something changed since the last frame: draw even while paused
+        self._ahead: np.ndarray | None = None  # the next frame, rendered while the last one travels
         self._closed = False
         self._poll_handle: Any = None
         self._syncing = False
@@ -406,6 +407,7 @@ class View(widgets.VBox):
 
     def _changed(self) -> None:
         self._dirty = True
+        self._ahead = None  # a frame rendered ahead shows the old state: render anew
         self.canvas.request_draw()
 
     def set(self, **values: Any) -> "View":
@@ -472,9 +474,36 @@ class View(widgets.VBox):
     # ------------------------------------------------------------- frames
 
     def _render(self) -> np.ndarray | None:
-        """The next frame for the browser, or None when nothing changed while paused."""
+        """The next frame for the browser (jupyter_rfb's get_frame), or None when nothing changed while paused.
+
+        While playing, the frame after this one is rendered as soon as this one is sent, while the
+        browser decodes and confirms it (one frame ahead, never more; a change of parameters, time or
+        pointer drops it), so a frame period is about max(render, round trip), not their sum.
+        """
         if self._closed:
             return None
+        if self._ahead is not None and not self.timer.paused:
+            image, self._ahead = self._ahead, None
+        else:
+            self._ahead = None
+            image = self._draw()
+            if image is None:
+                return None
+        self.canvas.quality = self.chooser.widget_quality(image)
+        if not self.timer.paused:
+            self.canvas.request_draw()  # keep streaming; drawn once the browser confirms this frame
+            try:
+                asyncio.get_running_loop().call_soon(self._render_ahead)
+            except RuntimeError:  # no event loop (a script or a test): no frame ahead
+                pass
+        return image
+
+    def _render_ahead(self) -> None:
+        if not self._closed and not self.timer.paused and self._ahead is None:
+            self._ahead = self._draw()
+
+    def _draw(self) -> np.ndarray | None:
+        """Render one frame with the clock, the pointer and the current parameters; read it back."""
         t, dt = self.timer.next_frame()
         moving = not self.timer.paused or dt > 0.0 or self.frame == 0
         if not moving and not self._dirty and self.image is not None:
@@ -500,10 +529,7 @@ class View(widgets.VBox):
         self.render_ms = (time.perf_counter() - start) * 1000.0
         self.rendered += 1
         self.image = image
-        self.canvas.quality = self.chooser.widget_quality(image)
         self._sync_time(t)
-        if not self.timer.paused:
-            self.canvas.request_draw()  # keep streaming; drawn once the browser confirms this frame
         return image
 
     def _sync_time(self, t: float, force: bool = False) -> None:

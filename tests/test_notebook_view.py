@@ -177,6 +177,33 @@ def test_playing_streams_one_frame_per_confirmation(view):
     assert view.frame == 5
 
 
+def test_playing_renders_one_frame_ahead_never_more(view, scene_file):
+    import asyncio
+
+    async def run():
+        view.play()
+        view.canvas._rfb_maybe_draw()
+        for _ in range(5):  # the event loop runs: the frame after the sent one is rendered, no more
+            await asyncio.sleep(0)
+        assert view.rendered == 2 and len(view.sent) == 1 and view._ahead is not None
+        view.set(k=0.75)  # a change drops the frame ahead: the next frame shows the new value
+        assert view._ahead is None
+        _confirm(view)
+        view.canvas._rfb_maybe_draw()
+        assert len(view.sent) == 2 and view.rendered == 3
+        assert np.abs(view.image[..., 2].astype(int) - round(0.75 * 255)).max() <= 1
+        for _ in range(5):
+            await asyncio.sleep(0)
+        ahead = view._ahead
+        assert ahead is not None and view.rendered == 4
+        _confirm(view)
+        view.canvas._rfb_maybe_draw()
+        assert len(view.sent) == 3 and view.canvas._rfb_last_frame is ahead  # the frame ahead went out
+        view.pause()
+
+    asyncio.run(run())
+
+
 # ------------------------------------------------------------------ controls
 
 

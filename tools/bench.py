@@ -8,7 +8,9 @@ Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG fra
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
 with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
-multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
+notebook (frames/s the live notebook view delivers to headless Chromium vs the lab alone, and
+slider-change-to-frame latency; needs Chromium, Voila and Playwright).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -528,6 +530,135 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     path.release()
 
 
+# ----------------------------------------------------------------------------- notebook view in a browser
+
+_COUNTER_JS = """() => {
+    const img = document.querySelector('.shaderlab-view-canvas img');
+    window.__loads = [];
+    img.addEventListener('load', () => window.__loads.push(performance.now()));
+    window.__keys = [];
+    document.addEventListener('keydown', () => window.__keys.push(performance.now()), true);
+    return true;
+}"""
+
+
+def bench_notebook(quick: bool) -> None:
+    """The view streaming sdf_primitives at 480x270 to headless Chromium (Voila serves the notebook).
+
+    Delivered frames are counted in the page ('load' events of the picture); the lab alone is the
+    same frame loop (draw + read back) in this process, measured while the view is paused, runs
+    interleaved. Latency: a key press on a parameter slider (capture-phase timestamp) to the
+    'load' of the next frame, with the view paused (one frame per change).
+    """
+    import shutil
+    import socket
+
+    print("notebook: live view of sdf_primitives at 480x270 in headless Chromium vs the lab alone")
+    chromium = os.environ.get("SHADERLAB_CHROMIUM") or shutil.which("chromium")
+    try:
+        import voila  # noqa: F401
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        chromium = None
+    if chromium is None:
+        print("  skipped: needs chromium, voila and playwright (the test extra)")
+        return
+    size = (480, 270)
+    runs = 3 if quick else 5
+    folder = Path(tempfile.mkdtemp(prefix="shaderlab-bench-nb-"))
+    code = "import shaderlab.notebook\nv = shaderlab.notebook.view('sdf_primitives', size=(480, 270), scale=1)\nv"
+    notebook = {
+        "cells": [{"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [], "source": code}],
+        "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
+        "nbformat": 4,
+        "nbformat_minor": 5,
+    }
+    (folder / "bench.ipynb").write_text(json.dumps(notebook))
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    token = os.urandom(12).hex()
+    env = dict(os.environ, PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
+    server = subprocess.Popen(
+        [sys.executable, "-m", "voila", "bench.ipynb", "--no-browser", f"--port={port}", "--Voila.ip=127.0.0.1"]
+        + [f"--token={token}"],
+        cwd=folder,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    lab = shaderlab.open("sdf_primitives", size=size)
+    lab.step(3)
+
+    def lab_fps(frames: int = 15) -> float:
+        t0 = time.perf_counter()
+        for _ in range(frames):
+            lab.step()
+            lab.executor.read_raw()
+        return frames / (time.perf_counter() - t0)
+
+    try:
+        for _ in range(150):
+            try:
+                socket.create_connection(("127.0.0.1", port), 0.2).close()
+                break
+            except OSError:
+                time.sleep(0.2)
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--disable-gpu"])
+            page = browser.new_page(viewport={"width": 1000, "height": 900})
+            page.goto(f"http://127.0.0.1:{port}/?token={token}", timeout=90000)
+            page.wait_for_selector(".shaderlab-view-canvas img", timeout=90000)
+            page.evaluate(_COUNTER_JS)
+            play = page.locator(".shaderlab-view-play")
+            view_rates, lab_rates = [], []
+            window = 3.0 if quick else 5.0
+            for _ in range(runs):
+                play.click()  # pause
+                page.wait_for_timeout(400)
+                lab_rates.append(lab_fps())
+                play.click()  # play
+                page.wait_for_timeout(1000)
+                n0 = page.evaluate("window.__loads.length")
+                page.wait_for_timeout(window * 1000)
+                view_rates.append((page.evaluate("window.__loads.length") - n0) / window)
+            lab_rate, view_rate = statistics.median(lab_rates), statistics.median(view_rates)
+            record("notebook", "lab alone, sdf_primitives 480x270", lab_rate, "fps")
+            record(
+                "notebook",
+                "view delivered to the browser",
+                view_rate,
+                "fps",
+                f"{view_rate / lab_rate:.2f}x (target >= 0.8x)",
+            )
+            play.click()  # pause for the latency runs
+            page.wait_for_timeout(800)
+            handle = page.locator(".shaderlab-view-params .widget-slider .noUi-handle").first
+            handle.focus()
+            delays = []
+            for i in range(runs * 2):
+                page.evaluate("window.__loads = []; window.__keys = []")
+                page.keyboard.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
+                page.wait_for_function("window.__loads.length > 0", timeout=10000)
+                delays.append(page.evaluate("window.__loads[0] - window.__keys[0]"))
+                page.wait_for_timeout(700)  # past the lossless redraw of the frame
+            frame_ms = 1000.0 / lab_rate
+            delay = statistics.median(delays)
+            record(
+                "notebook",
+                "slider change -> new frame in the page",
+                delay,
+                "ms",
+                f"target < {2 * frame_ms + 50:.0f} ms (2 frames + 50 ms)",
+            )
+            browser.close()
+    finally:
+        lab.close()
+        server.terminate()
+        server.wait(10)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -537,6 +668,7 @@ SECTIONS = {
     "volumetric": bench_volumetric,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
+    "notebook": bench_notebook,
 }
 
 
