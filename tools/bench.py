@@ -611,7 +611,7 @@ def bench_notebook(quick: bool) -> None:
             page.wait_for_selector(".shaderlab-view-canvas img", timeout=90000)
             page.evaluate(_COUNTER_JS)
             play = page.locator(".shaderlab-view-play")
-            view_rates, lab_rates = [], []
+            view_rates, lab_rates, kernel_ms = [], [], []
             window = 3.0 if quick else 5.0
             for _ in range(runs):
                 play.click()  # pause
@@ -620,7 +620,10 @@ def bench_notebook(quick: bool) -> None:
                 play.click()  # play
                 page.wait_for_timeout(1000)
                 n0 = page.evaluate("window.__loads.length")
-                page.wait_for_timeout(window * 1000)
+                for _ in range(int(window / 0.5)):
+                    page.wait_for_timeout(500)
+                    status = page.locator(".shaderlab-view-status").inner_text()  # "frame N · X ms (F fps)"
+                    kernel_ms.append(float(status.split("·")[1].split("ms")[0]))
                 view_rates.append((page.evaluate("window.__loads.length") - n0) / window)
             lab_rate, view_rate = statistics.median(lab_rates), statistics.median(view_rates)
             record("notebook", "lab alone, sdf_primitives 480x270", lab_rate, "fps")
@@ -630,6 +633,13 @@ def bench_notebook(quick: bool) -> None:
                 view_rate,
                 "fps",
                 f"{view_rate / lab_rate:.2f}x (target >= 0.8x)",
+            )
+            record(
+                "notebook",
+                "the view's own render + read-back while streaming",
+                statistics.median(kernel_ms),
+                "ms",
+                f"lab alone {1000.0 / lab_rate:.1f} ms",
             )
             play.click()  # pause for the latency runs
             page.wait_for_timeout(800)
