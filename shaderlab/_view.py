@@ -3,16 +3,18 @@
 `View` is an ipywidgets box: a toolbar (play/pause, step, reset, a time slider), the picture, the
 last error under it, a preset drop-down and one control per parameter. The picture is a
 jupyter_rfb `RemoteFrameBuffer` (an anywidget): the kernel sends each frame as a JPEG or PNG over
-the widget's comm and the browser confirms it; with `max_buffered_frames = 1` a new frame is
-rendered only once the last one was confirmed, so a slow connection drops frames instead of
-queueing them, and each frame rendered shows the latest parameters and pointer. JPEG or PNG:
+the widget's comm and the browser confirms it; the view sends a new frame only once the last one was confirmed (its own
+loop, `View._pump`, with jupyter_rfb as the transport), so a slow connection drops frames instead
+of queueing them, and each frame sent shows the latest parameters and pointer. JPEG or PNG:
 whichever is smaller for this picture, measured again every `FormatChooser.every` frames (a
 flat picture is smaller as PNG, a detailed one as JPEG); a JPEG frame is followed by a lossless
 PNG of the same frame once the picture holds still (jupyter_rfb's own rule).
 
-Every GL call runs on the kernel's event-loop thread: the frames (jupyter_rfb calls `get_frame`
-from that loop), the controls' callbacks and the hot-reload poll (`Lab.poll()` every
-`poll_interval` seconds, scheduled on the same loop). Pointer input goes through the same
+Every GL call runs on one thread, the one that made the view (the kernel's main thread, whose
+event loop the view keeps): frames, parameter changes and the hot-reload poll (`Lab.poll()` every
+`poll_interval` seconds) run there. Widget messages may arrive on another thread (JupyterLab 4
+sends them to a kernel subshell, which ipykernel 7 runs on a thread of its own); every callback is
+handed to the view's loop (`call_soon_threadsafe`) rather than run where it arrives. Pointer input goes through the same
 `Pointer` as the live window (iMouse, camera orbit, wheel zoom), parameter values through the
 same `control_value` as the live panel, the clock is the live window's `ClockTimer`.
 """
@@ -23,6 +25,7 @@ import asyncio
 import datetime
 import html
 import math
+import threading
 import time
 from typing import Any, Callable
 
@@ -215,17 +218,19 @@ def build_control(param: Any, value: Any) -> Control:
 
 
 class ViewCanvas(RemoteFrameBuffer):
-    """The picture of a `View`: jupyter_rfb asks for frames, this asks the view."""
+    """The picture of a `View`. jupyter_rfb carries the frames and the events; the view pushes each
+    frame (`send_frame`) from its own thread once the last one was confirmed, so jupyter_rfb's
+    pull (`get_frame`, called on whatever thread a message arrived on) is never used to render."""
 
     def __init__(self, view: "View", **kwargs: Any):
         self._view = view
         super().__init__(**kwargs)
 
     def get_frame(self) -> Any:
-        return self._view._render()
+        return None
 
     def handle_event(self, event: dict) -> None:
-        self._view._event(event)
+        self._view._post(self._view._event, event)
 
 
 # ------------------------------------------------------------------ the view
@@ -266,6 +271,14 @@ class View(widgets.VBox):
         self.messages: list[str] = []  # what the lab logged (reload results, missing files)
         self.chooser = FormatChooser(quality)
         self._dirty = True  # something changed since the last frame: draw even while paused
+        self._want = True  # a frame should be sent when the browser is ready for one
+        self._pump_scheduled = False
+        self.sent = 0  # frames sent to the browser
+        self._thread = threading.get_ident()  # the GL thread: where the view (and the lab's context) lives
+        try:
+            self._loop: asyncio.AbstractEventLoop | None = asyncio.get_running_loop()
+        except RuntimeError:  # not in a kernel (a script, a test): everything runs where it is called
+            self._loop = None
         self._ahead: np.ndarray | None = None  # the next frame, rendered while the last one travels
         self._closed = False
         self._poll_handle: Any = None
@@ -280,17 +293,18 @@ class View(widgets.VBox):
             css_width=f"{self._css[0]:g}px",
             css_height=f"{self._css[1]:g}px",
             resizable=False,
-            max_buffered_frames=1,
+            max_buffered_frames=1,  # jupyter_rfb's own pull would obey it too; the view never calls it
             quality=quality,
             cursor="crosshair",
         )
         self.canvas.add_class("shaderlab-view-canvas")
+        self.canvas.observe(lambda _c: self._post(self._pump), names=["_frame_feedback", "_has_visible_views"])
         self._build_toolbar()
         self.error = widgets.HTML(value="")
         self.error.add_class("shaderlab-view-error")
         self.preset = widgets.Dropdown(description="preset", style={"description_width": "9em"})
         self.preset.add_class("shaderlab-view-preset")
-        self.preset.observe(self._on_preset, names="value")
+        self.preset.observe(lambda c: self._post(self._on_preset, c), names="value")
         self.controls: dict[str, Control] = {}
         self.params_box = widgets.VBox([])
         self.params_box.add_class("shaderlab-view-params")
@@ -300,7 +314,7 @@ class View(widgets.VBox):
         super().__init__([self.toolbar, self.canvas, self.error, self.preset, self.params_box])
         self.add_class("shaderlab-view")
         self._start_polling()
-        self.canvas.request_draw()
+        self._request()
 
     # ------------------------------------------------------------- widgets
 
@@ -313,13 +327,13 @@ class View(widgets.VBox):
             **button,
         )
         self.play_button.add_class("shaderlab-view-play")
-        self.play_button.observe(self._on_play, names="value")
+        self.play_button.observe(lambda c: self._post(self._on_play, c), names="value")
         self.back_button = widgets.Button(icon="step-backward", tooltip="one frame back (pauses)", **button)
         self.next_button = widgets.Button(icon="step-forward", tooltip="one frame on (pauses)", **button)
         self.reset_button = widgets.Button(icon="undo", tooltip="time and frame to 0", **button)
-        self.back_button.on_click(lambda _b: self.step(-1))
-        self.next_button.on_click(lambda _b: self.step(1))
-        self.reset_button.on_click(lambda _b: self.reset())
+        self.back_button.on_click(lambda _b: self._post(self.step, -1))
+        self.next_button.on_click(lambda _b: self._post(self.step, 1))
+        self.reset_button.on_click(lambda _b: self._post(self.reset))
         self.time_slider = widgets.FloatSlider(
             value=self.timer.time,
             min=0.0,
@@ -332,7 +346,7 @@ class View(widgets.VBox):
             layout=widgets.Layout(flex="1 1 auto"),
         )
         self.time_slider.add_class("shaderlab-view-time")
-        self.time_slider.observe(self._on_time, names="value")
+        self.time_slider.observe(lambda c: self._post(self._on_time, c), names="value")
         self.status = widgets.HTML(value="")
         self.status.add_class("shaderlab-view-status")
         self.toolbar = widgets.HBox(
@@ -352,7 +366,7 @@ class View(widgets.VBox):
         self.controls = {}
         for name, param in scene.params.items():
             control = build_control(param, self.lab.params.get(name, param.default))
-            control.on_change(lambda value, name=name: self._on_param(name, value))
+            control.on_change(lambda value, name=name: self._post(self._on_param, name, value))
             self.controls[name] = control
         self.params_box.children = [c.widget for c in self.controls.values()]
         self._syncing = True
@@ -408,7 +422,7 @@ class View(widgets.VBox):
     def _changed(self) -> None:
         self._dirty = True
         self._ahead = None  # a frame rendered ahead shows the old state: render anew
-        self.canvas.request_draw()
+        self._request()
 
     def set(self, **values: Any) -> "View":
         """Set parameters (checked like `Lab.set`); the controls follow."""
@@ -473,30 +487,49 @@ class View(widgets.VBox):
 
     # ------------------------------------------------------------- frames
 
-    def _render(self) -> np.ndarray | None:
-        """The next frame for the browser (jupyter_rfb's get_frame), or None when nothing changed while paused.
+    def _post(self, fn: Callable[..., Any], *args: Any) -> None:
+        """Run fn(*args) on the view's thread: now when called there, else on its event loop."""
+        if self._loop is None or threading.get_ident() == self._thread:
+            fn(*args)
+        elif not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(fn, *args)
+
+    def _request(self) -> None:
+        """A frame is wanted; send it as soon as the browser has confirmed the last one."""
+        self._want = True
+        if self._loop is None:
+            self._pump()
+        elif not self._pump_scheduled:
+            self._pump_scheduled = True
+            self._loop.call_soon(self._pump)
+
+    def in_flight(self) -> int:
+        """Frames sent and not yet confirmed by the browser (0 or 1)."""
+        return self.canvas._rfb_frame_index - int(self.canvas._frame_feedback.get("index", 0))
+
+    def _pump(self) -> None:
+        """Send a frame if one is wanted, the browser shows the view and no frame is in flight.
 
         While playing, the frame after this one is rendered as soon as this one is sent, while the
         browser decodes and confirms it (one frame ahead, never more; a change of parameters, time or
         pointer drops it), so a frame period is about max(render, round trip), not their sum.
         """
-        if self._closed:
-            return None
+        self._pump_scheduled = False
+        if self._closed or not self._want or not self.canvas._has_visible_views or self.in_flight() > 0:
+            return
         if self._ahead is not None and not self.timer.paused:
             image, self._ahead = self._ahead, None
         else:
             self._ahead = None
             image = self._draw()
-            if image is None:
-                return None
+        self._want = not self.timer.paused
+        if image is None:
+            return
         self.canvas.quality = self.chooser.widget_quality(image)
-        if not self.timer.paused:
-            self.canvas.request_draw()  # keep streaming; drawn once the browser confirms this frame
-            try:
-                asyncio.get_running_loop().call_soon(self._render_ahead)
-            except RuntimeError:  # no event loop (a script or a test): no frame ahead
-                pass
-        return image
+        self.canvas.send_frame(image)
+        self.sent += 1
+        if not self.timer.paused and self._loop is not None:
+            self._loop.call_soon(self._render_ahead)
 
     def _render_ahead(self) -> None:
         if not self._closed and not self.timer.paused and self._ahead is None:
@@ -551,11 +584,9 @@ class View(widgets.VBox):
     # ------------------------------------------------------------- hot reload
 
     def _start_polling(self) -> None:
-        try:
-            loop = asyncio.get_running_loop()
-        except RuntimeError:  # not in a kernel (a script, a test): call poll() yourself
-            return
-        self._poll_handle = loop.call_later(self.poll_interval, self._tick)
+        """Poll on the view's loop (without one, in a script or a test, call poll() yourself)."""
+        if self._loop is not None and not self._closed:
+            self._poll_handle = self._loop.call_later(self.poll_interval, self._tick)
 
     def _tick(self) -> None:
         if self._closed:

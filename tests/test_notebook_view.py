@@ -76,12 +76,16 @@ def view(ctx, scene_file):
     import shaderlab.notebook
 
     v = shaderlab.notebook.view(scene_file, playing=False, scale=2, ctx=ctx)
-    v.canvas._has_visible_views = True  # as when a browser shows it
-    sent: list[dict] = []
-    v.canvas.send = lambda msg, buffers=None: sent.append(msg)  # no comm here: keep what would go out
-    v.sent = sent
+    _capture(v)
+    v.canvas._has_visible_views = True  # as when a browser shows it: the first frame goes out
     yield v
     v.close()
+
+
+def _capture(view) -> None:
+    sent: list[dict] = []
+    view.canvas.send = lambda msg, buffers=None: sent.append(msg)  # no comm here: keep what would go out
+    view.messages_sent = sent
 
 
 def _confirm(view) -> None:
@@ -145,61 +149,104 @@ def test_format_measured_again_every_n_frames():
 
 
 def test_first_frame_matches_render(view, scene_file):
-    view.canvas._rfb_maybe_draw()
-    assert view.rendered == 1 and len(view.sent) == 1
-    assert view.sent[0]["type"] == "framebufferdata"
+    view._pump()
+    assert view.rendered == 1 and len(view.messages_sent) == 1
+    assert view.messages_sent[0]["type"] == "framebufferdata"
     assert np.abs(view.image.astype(int) - _expected(scene_file)).max() <= 0
 
 
 def test_one_frame_in_flight_drops_intermediate_changes(view, scene_file):
-    view.canvas._rfb_maybe_draw()
-    assert view.rendered == 1
+    view._pump()
+    assert view.rendered == 1 and view.in_flight() == 1
     for k in (0.1, 0.5, 0.9):  # three changes while the first frame is unconfirmed
         view.set(k=k)
-        view.canvas._rfb_maybe_draw()
-    assert view.rendered == 1 and len(view.sent) == 1, "a frame was sent before the browser confirmed the last"
-    _confirm(view)
-    view.canvas._rfb_maybe_draw()
-    assert view.rendered == 2, "after the confirmation exactly one new frame is rendered"
+        view._pump()
+    assert view.rendered == 1 and len(view.messages_sent) == 1, "a frame was sent before the browser confirmed the last"
+    _confirm(view)  # the confirmation sends the next frame
+    view._pump()
+    assert view.rendered == 2 and len(view.messages_sent) == 2, "after the confirmation exactly one new frame"
     assert np.abs(view.image.astype(int) - _expected(scene_file, params={"k": 0.9})).max() <= 0  # the latest value
     _confirm(view)
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     assert view.rendered == 2, "paused and nothing changed: no frame"
 
 
 def test_playing_streams_one_frame_per_confirmation(view):
     view.play()
     for i in range(5):
-        view.canvas._rfb_maybe_draw()
-        view.canvas._rfb_maybe_draw()  # a second try before the confirmation draws nothing
-        assert view.rendered == i + 1
-        _confirm(view)
-    assert view.frame == 5
+        view._pump()
+        view._pump()  # a second try before the confirmation draws nothing
+        assert view.rendered == i + 1 and view.in_flight() == 1
+        _confirm(view)  # ... and each confirmation sends the next
+    assert view.rendered == 6 and view.frame == 6
 
 
-def test_playing_renders_one_frame_ahead_never_more(view, scene_file):
+def test_playing_renders_one_frame_ahead_never_more(ctx, scene_file):
     import asyncio
 
+    import shaderlab.notebook
+
     async def run():
-        view.play()
-        view.canvas._rfb_maybe_draw()
-        for _ in range(5):  # the event loop runs: the frame after the sent one is rendered, no more
+        view = shaderlab.notebook.view(scene_file, playing=False, ctx=ctx)  # in a loop, as in a kernel
+        try:
+            _capture(view)
+            view.canvas._has_visible_views = True
             await asyncio.sleep(0)
-        assert view.rendered == 2 and len(view.sent) == 1 and view._ahead is not None
-        view.set(k=0.75)  # a change drops the frame ahead: the next frame shows the new value
-        assert view._ahead is None
-        _confirm(view)
-        view.canvas._rfb_maybe_draw()
-        assert len(view.sent) == 2 and view.rendered == 3
-        assert np.abs(view.image[..., 2].astype(int) - round(0.75 * 255)).max() <= 1
-        for _ in range(5):
+            assert view.rendered == 1 and len(view.messages_sent) == 1
+            view.play()
+            _confirm(view)  # the second frame goes out ...
+            for _ in range(5):  # ... and while it travels the third is rendered, no more
+                await asyncio.sleep(0)
+            assert view.rendered == 3 and len(view.messages_sent) == 2 and view._ahead is not None
+            view.set(k=0.75)  # a change drops the frame ahead: the next frame shows the new value
+            assert view._ahead is None
+            _confirm(view)
+            for _ in range(5):
+                await asyncio.sleep(0)
+            assert len(view.messages_sent) == 3 and view.rendered == 5  # sent a fresh one, rendered one ahead
+            assert view.canvas._rfb_last_frame is not view._ahead
+            assert np.abs(view.canvas._rfb_last_frame[..., 2].astype(int) - round(0.75 * 255)).max() <= 1
+            ahead = view._ahead
+            _confirm(view)
             await asyncio.sleep(0)
-        ahead = view._ahead
-        assert ahead is not None and view.rendered == 4
-        _confirm(view)
-        view.canvas._rfb_maybe_draw()
-        assert len(view.sent) == 3 and view.canvas._rfb_last_frame is ahead  # the frame ahead went out
-        view.pause()
+            assert view.canvas._rfb_last_frame is ahead  # the frame ahead went out
+        finally:
+            view.close()
+
+    asyncio.run(run())
+
+
+def test_widget_messages_from_another_thread_run_on_the_view_thread(ctx, scene_file):
+    """JupyterLab 4 hands widget messages to a kernel subshell thread; GL must stay on the view's."""
+    import asyncio
+    import threading
+
+    import shaderlab.notebook
+
+    async def run():
+        view = shaderlab.notebook.view(scene_file, playing=False, ctx=ctx)
+        try:
+            _capture(view)
+            view.canvas._has_visible_views = True
+            await asyncio.sleep(0)
+            threads = []
+            lab_set = view.lab.set
+            view.lab.set = lambda **v: (threads.append(threading.get_ident()), lab_set(**v))[1]
+
+            def subshell():  # a slider message and a pointer event, as a subshell thread receives them
+                view.controls["k"].parts[0].value = 0.6
+                view.canvas.handle_event({"type": "pointer_down", "x": 5, "y": 5, "button": 1, "buttons": (1,)})
+
+            other = threading.Thread(target=subshell)
+            other.start()
+            other.join()
+            assert threads == [] and view.pointer.pressed is False  # nothing ran on the caller's thread
+            for _ in range(5):
+                await asyncio.sleep(0)
+            assert threads == [threading.get_ident()] and view.lab.params["k"] == 0.6
+            assert view.pointer.pressed
+        finally:
+            view.close()
 
     asyncio.run(run())
 
@@ -251,14 +298,14 @@ def test_preset_drop_down_applies_and_shows_values(view):
 
 
 def test_drag_sets_imouse_in_render_pixels(view, scene_file):
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     # the picture is 64x36 browser pixels (scale 2); a drag from (10, 30) to (40, 8), y down
     view._event({"type": "pointer_down", "x": 10, "y": 30, "button": 1, "buttons": (1,)})
     view._event({"type": "pointer_move", "x": 30, "y": 20, "button": 1, "buttons": (1,)})
     view._event({"type": "pointer_up", "x": 40, "y": 8, "button": 1, "buttons": ()})  # the last move came late
     view._event({"type": "pointer_move", "x": 60, "y": 2, "button": 0, "buttons": ()})  # no button: ignored
     _confirm(view)
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     mouse = (40 / 2, (36 - 8) / 2)
     assert view.pointer.mouse[:2] == list(mouse)
     assert np.abs(view.image.astype(int) - _expected(scene_file, mouse=mouse)).max() <= 0
@@ -268,11 +315,11 @@ def test_drag_sets_imouse_in_render_pixels(view, scene_file):
 
 
 def test_step_and_time_slider(view):
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     start = view.timer.time
     view.step(3)
     _confirm(view)
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     assert view.timer.time == pytest.approx(start + 3 / view.lab.fps)
     assert view.time_slider.value == pytest.approx(view.timer.time)
     view.time_slider.value = 4.25
@@ -280,20 +327,20 @@ def test_step_and_time_slider(view):
 
 
 def test_broken_save_keeps_last_frame_and_shows_error(view, scene_file):
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     good = view.image.copy()
     glsl = scene_file.with_name("view.glsl")
     glsl.write_text(SHADER.replace("p.x / iResolution.x", "p.x / iResolution.q"))
     assert view.poll()
     assert "view.glsl:4:" in view.error.value
     _confirm(view)
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     assert np.array_equal(view.image, good), "a broken save must keep the last good program"
     glsl.write_text(SHADER.replace("k, 1.0)", "1.0 - k, 1.0)"))
     assert view.poll()
     assert view.error.value == ""
     _confirm(view)
-    view.canvas._rfb_maybe_draw()
+    view._pump()
     assert np.abs(view.image.astype(int) - _expected(scene_file)).max() <= 0
 
 
