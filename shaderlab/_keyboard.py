@@ -15,7 +15,7 @@ import numpy as np
 
 from ._errors import SceneError
 
-__all__ = ["KEY_NAMES", "key_codes", "KeyboardState", "glfw_to_js"]
+__all__ = ["KEY_NAMES", "key_codes", "KeyboardState", "glfw_to_js", "browser_to_js"]
 
 # JavaScript key codes (KeyboardEvent.keyCode), as Shadertoy's texture uses them
 KEY_NAMES = {
@@ -117,3 +117,35 @@ def glfw_to_js(key: int) -> int | None:
         346: 18,
         **{290 + i: 112 + i for i in range(12)},
     }.get(key)
+
+
+_BROWSER_KEYS = {
+    "Backspace": 8,
+    "Tab": 9,
+    "Enter": 13,
+    "Shift": 16,
+    "Control": 17,
+    "Alt": 18,
+    "Pause": 19,
+    "CapsLock": 20,
+    "Escape": 27,
+    " ": 32,
+    "PageUp": 33,
+    "PageDown": 34,
+    "End": 35,
+    "Home": 36,
+    "ArrowLeft": 37,
+    "ArrowUp": 38,
+    "ArrowRight": 39,
+    "ArrowDown": 40,
+    "Insert": 45,
+    "Delete": 46,
+    **{f"F{i}": 111 + i for i in range(1, 13)},
+}
+
+
+def browser_to_js(key: str) -> int | None:
+    """The JavaScript key code of a browser `KeyboardEvent.key` ("a", "A", "7", "ArrowLeft", " "), or None."""
+    if len(key) == 1 and key.isascii() and key.isalnum():
+        return ord(key.upper())
+    return _BROWSER_KEYS.get(key)

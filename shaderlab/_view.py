@@ -264,6 +264,7 @@ class View(widgets.VBox):
         self.timer.time = lab.time if lab.frame else lab.start
         self.timer.paused = not playing
         self.pointer = Pointer()
+        self.keys_down: set[int] = set()  # JavaScript key codes held while the picture has the focus
         self.frame = 0  # iFrame of the next frame
         self.rendered = 0  # frames rendered by this view
         self.render_ms = 0.0  # the last frame's render and read-back time
@@ -481,6 +482,13 @@ class View(widgets.VBox):
                 self.pointer.move(*self._pixel(event))
             self.pointer.release()
             self._changed()
+        elif kind in ("key_down", "key_up"):
+            from ._keyboard import browser_to_js
+
+            code = browser_to_js(str(event.get("key", "")))
+            if code is not None:  # Shadertoy's keyboard texture, as the live window fills it
+                (self.keys_down.add if kind == "key_down" else self.keys_down.discard)(code)
+                self._changed()
         elif kind == "wheel":
             self.pointer.wheel(-float(event.get("dy", 0.0)) / 100.0)  # browsers: 100 px a notch, down positive
             self._changed()
@@ -554,6 +562,7 @@ class View(widgets.VBox):
                 mouse=self.pointer.frame_mouse(),
                 date=(today.year, today.month - 1, today.day, secs),
                 camera=self.pointer.camera(self.lab.scene.camera, t),
+                keys=tuple(sorted(self.keys_down)),
             )
         )
         if moving:

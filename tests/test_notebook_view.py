@@ -314,6 +314,37 @@ def test_drag_sets_imouse_in_render_pixels(view, scene_file):
     assert yaw == pytest.approx(-(40 - 10) / 2 * 0.01) and pitch == pytest.approx(-((36 - 8) - (36 - 30)) / 2 * 0.01)
 
 
+KEYS_SHADER = """void mainImage(out vec4 c, in vec2 p) {
+    c = vec4(texelFetch(keys, ivec2(65, 0), 0).x, texelFetch(keys, ivec2(37, 0), 0).x, 0.0, 1.0);
+}
+"""
+
+
+def test_keys_fill_the_shadertoy_keyboard(ctx, tmp_path):
+    import shaderlab.notebook
+
+    (tmp_path / "k.glsl").write_text(KEYS_SHADER)
+    scene = tmp_path / "k.toml"
+    scene.write_text(
+        'size = [8, 8]\n[[targets]]\nname = "keys"\nkind = "keyboard"\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "k.glsl"\nreads = ["keys"]\n'
+    )
+    v = shaderlab.notebook.view(scene, playing=False, ctx=ctx)
+    try:
+        _capture(v)
+        v.canvas._has_visible_views = True
+        assert v.image[0, 0, :2].tolist() == [0, 0]
+        v.canvas.handle_event({"type": "key_down", "key": "a", "modifiers": ()})  # JavaScript code 65
+        v.canvas.handle_event({"type": "key_down", "key": "ArrowLeft", "modifiers": ()})  # 37
+        _confirm(v)
+        assert v.image[0, 0, :2].tolist() == [255, 255]
+        v.canvas.handle_event({"type": "key_up", "key": "a", "modifiers": ()})
+        _confirm(v)
+        assert v.image[0, 0, :2].tolist() == [0, 255]
+    finally:
+        v.close()
+
+
 def test_step_and_time_slider(view):
     view._pump()
     start = view.timer.time
