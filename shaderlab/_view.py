@@ -115,6 +115,7 @@ class Control:
         self.param, self.kind, self.widget, self.parts = param, kind, widget, parts
         self._quiet = False
         self._callbacks: list[Callable[[Any], None]] = []
+        self._shown = self.get()
         for part in parts:
             part.observe(self._changed, names="value")
 
@@ -142,14 +143,27 @@ class Control:
                 self.parts[0].value = float(value)
         finally:
             self._quiet = False
+            self._shown = self.get()
 
     def on_change(self, callback: Callable[[Any], None]) -> None:
         self._callbacks.append(callback)
+
+    def _is_echo(self, value: Any) -> bool:
+        """A slider sends back a value it was given snapped to its step: not a change by the user."""
+        if self.kind not in ("slider", "vector_slider"):
+            return False
+        half = self.parts[0].step / 2.0 + 1e-12
+        new = value if isinstance(value, tuple) else (value,)
+        old = self._shown if isinstance(self._shown, tuple) else (self._shown,)
+        return all(abs(float(a) - float(b)) <= half for a, b in zip(new, old, strict=False))
 
     def _changed(self, change: Any) -> None:
         if self._quiet:
             return
         value = self.get()
+        if self._is_echo(value):
+            return
+        self._shown = value
         for callback in self._callbacks:
             callback(value)
 
@@ -285,6 +299,7 @@ class View(widgets.VBox):
         self._poll_handle: Any = None
         self._syncing = False
         self._last_sync = 0.0
+        self._synced_time = -1.0  # the time the view last put on the time slider
         lab.log = self.messages.append
         w, h = lab.size
         self.scale = scale if scale is not None else max(1, min(480 // max(w, 1), 360 // max(h, 1)))
@@ -393,6 +408,21 @@ class View(widgets.VBox):
         else:
             self.error.value = ""
 
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        """The widget, plus a PNG of the picture for pages that cannot run widgets (a notebook
+        read on a code host, nbconvert): they show the frame instead of the widget's text."""
+        data = super()._repr_mimebundle_(**kwargs)
+        if isinstance(data, dict) and not self._closed:
+            import io
+
+            from PIL import Image
+
+            image = self.image if self.image is not None else self.lab.read("screen", "uint8")[..., :3]
+            buffer = io.BytesIO()
+            Image.fromarray(np.ascontiguousarray(image)).save(buffer, format="PNG")
+            data["image/png"] = buffer.getvalue()
+        return data
+
     # ------------------------------------------------------------- user actions
 
     def _on_param(self, name: str, value: Any) -> None:
@@ -415,7 +445,9 @@ class View(widgets.VBox):
         self._changed()
 
     def _on_time(self, change: Any) -> None:
-        if self._syncing:
+        # Not the view's own update, nor the browser's slider sending it back snapped to its step
+        # (which would rewind the clock and drop the frame rendered ahead).
+        if self._syncing or abs(float(change["new"]) - self._synced_time) <= self.time_slider.step / 2 + 1e-9:
             return
         self.timer.time = max(0.0, float(change["new"]))
         self._changed()
@@ -584,7 +616,8 @@ class View(widgets.VBox):
         try:
             if t > self.time_slider.max:
                 self.time_slider.max = float(math.ceil(t / 10.0) * 10.0)
-            self.time_slider.value = t
+            self._synced_time = round(t, 2)  # on the slider's step: the browser has nothing to snap
+            self.time_slider.value = self._synced_time
             fps = 1000.0 / self.render_ms if self.render_ms > 0 else 0.0
             self.status.value = f"<code>frame {self.frame} &middot; {self.render_ms:.1f} ms ({fps:.0f} fps)</code>"
         finally:

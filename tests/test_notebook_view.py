@@ -375,6 +375,15 @@ def test_broken_save_keeps_last_frame_and_shows_error(view, scene_file):
     assert np.abs(view.image.astype(int) - _expected(scene_file)).max() <= 0
 
 
+def test_static_pages_get_the_frame_as_png(view, scene_file):
+    from PIL import Image
+
+    bundle = view._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in bundle
+    png = np.asarray(Image.open(io.BytesIO(bundle["image/png"])).convert("RGB"), int)
+    assert np.abs(png - _expected(scene_file)).max() == 0
+
+
 def test_lab_view_uses_the_lab(ctx, scene_file):
     with shaderlab.open(scene_file, ctx=ctx, params={"k": 0.75}) as lab:
         v = lab.view(playing=False)
