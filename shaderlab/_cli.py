@@ -151,6 +151,7 @@ def _parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+        p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
         if headless:
             p.add_argument(
                 "--timeout",
@@ -185,17 +186,31 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--target", default="screen", help="the target to write (default: screen)")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+    p.add_argument(
+        "--replay",
+        metavar="SESSION.toml",
+        help="render a session recorded by `live --record` (at --fps, default the session's)",
+    )
 
     p = sub.add_parser("live", help="run a scene in a window with hot reload")
     scene_options(p, headless=False)
     p.add_argument("--frames", type=_positive(int), help="quit after this many frames")
-    p.add_argument("--screenshot", help="with --frames: save the last frame here before quitting")
+    p.add_argument("--screenshot", help="save the last frame the window shows here (after --frames, or on quit)")
     p.add_argument("--fixed-fps", type=_positive(float), help="advance time by 1/FPS per frame (deterministic)")
+    p.add_argument("--max-fps", type=_positive(float), metavar="FPS", help="draw at most FPS frames a second")
+    p.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
+    p.add_argument(
+        "--record",
+        metavar="SESSION.toml",
+        help="save what you do (time, mouse, keys, parameters, camera) for `render --replay`",
+    )
 
     p = sub.add_parser("watch", help="re-render an image each time a source changes (headless)")
     scene_options(p)
-    p.add_argument("-o", "--output", default="out.png")
+    p.add_argument("-o", "--output", default="out.png", help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4, .npy")
     p.add_argument("--time", type=_finite, default=0.0)
+    p.add_argument("--frames", type=_positive(int), help="frames per render (default: the scene's)")
+    p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--interval", type=_positive(float), default=0.01, help="polling interval in seconds")
 
     p = sub.add_parser("bench", help="milliseconds per frame of a scene (median, min, max)")
@@ -233,11 +248,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="DIR", help="the folder to write (default: named after the shader)")
     p.add_argument("--media", metavar="DIR", help="folder with the textures and cube maps the shader needs")
     p.add_argument("--key", help="your Shadertoy API key, to fetch a shader by id")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
     p = sub.add_parser("export", help="write a scene as a Shadertoy JSON export, saying what does not fit")
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("-o", "--output", required=True, metavar="FILE.json")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
     p = sub.add_parser("gallery", help="render every scene and preset to PNG with a Markdown and HTML index")
     p.add_argument("scenes", metavar="SCENE", nargs="*", help="only these scenes (default: all of `shaderlab list`)")
@@ -245,6 +262,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's, at most 256 wide)")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
     p.add_argument(
@@ -408,13 +426,15 @@ _timeout_pipe = None
 
 
 def cmd_render(args) -> int:
-    from ._output import parse_output
+    from ._output import describe, parse_output
     from ._video import frame_count, render_to
 
     spec = parse_output(args.output)
     if args.duration is not None and args.frames is not None:
         raise UsageError("render: give --frames or --duration, not both")
     options = _lab_options(args)
+    if args.replay:
+        return _replay(args, options, spec)
     with _open(options, time=args.time, fps=args.fps) as lab:
         _check_target(lab, args.target)
         fps = lab.fps
@@ -423,16 +443,51 @@ def cmd_render(args) -> int:
         render_to(
             lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options, progress=args.progress
         )
+        size = lab.size if args.target == "screen" else lab.target_size(args.target)
+    _wrote(args, describe(spec, size, frames))
     return 0
+
+
+def _replay(args, options: dict, spec) -> int:
+    """render --replay: the recorded session's frames at --fps through the lab (one process: order matters)."""
+    from ._output import describe
+    from ._session import load_session, replay_frames
+    from ._video import render_to
+
+    if args.frames is not None or args.duration is not None:
+        raise UsageError("--replay: the session sets the frames; leave out --frames and --duration")
+    try:
+        session = load_session(args.replay)
+    except SceneError as err:
+        raise UsageError(f"--replay {args.replay}: {err}") from None
+    fps = args.fps or session.fps
+    with _open(options, fps=fps) as lab:
+        _check_target(lab, args.target)
+        frames = session.frame_count(fps)
+        driver = replay_frames(session, lab, fps)
+        render_to(lab, spec, frames=frames, target=args.target, progress=args.progress, draw=lambda i: next(driver))
+        size = lab.size if args.target == "screen" else lab.target_size(args.target)
+    _wrote(args, describe(spec, size, frames))
+    return 0
+
+
+def _wrote(args, text: str) -> None:
+    """Say what a command wrote (unless -q), on stderr: stdout stays free for data."""
+    if not getattr(args, "quiet", False):
+        print(text, file=sys.stderr)
 
 
 def cmd_watch(args) -> int:
     import time
 
-    from ._output import parse_output, write_npy, write_png
+    from ._output import describe, parse_output
+    from ._video import render_to, require_ffmpeg
 
     spec = parse_output(args.output)
-    lab = _open(_lab_options(args), time=args.time, strict=False)
+    if spec.is_video:
+        require_ffmpeg()
+    lab = _open(_lab_options(args), time=args.time, fps=args.fps, strict=False)
+    frames = args.frames or lab.scene.frames
     print(
         f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr
     )
@@ -440,11 +495,9 @@ def cmd_watch(args) -> int:
         print(text, file=sys.stderr)
 
     def draw():
-        lab.goto(0).step(lab.scene.frames)
-        if spec.is_npy:
-            write_npy(spec.path, lab.read("screen", "float32"))
-        else:
-            write_png(spec.path, lab.read("screen", "uint8"))
+        # every render starts over: frame 0, feedback buffers as on the first frame
+        render_to(lab.reset(), spec, frames=frames, progress=False)
+        _wrote(args, describe(spec, lab.size, frames))
 
     draw()
     try:
@@ -455,8 +508,6 @@ def cmd_watch(args) -> int:
                     draw()
                 except ShaderlabError as err:  # e.g. the output folder went away: report, keep watching
                     print(f"error: {err}", file=sys.stderr)
-                    continue
-                print(f"wrote {args.output}", file=sys.stderr)
     except KeyboardInterrupt:
         return 0
     finally:
@@ -466,7 +517,25 @@ def cmd_watch(args) -> int:
 def cmd_live(args) -> int:
     from ._live import run_live
 
-    return run_live(_lab_options(args), frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
+    if args.record:
+        _writable(args.record, "--record")
+    if args.screenshot:
+        _writable(args.screenshot, "--screenshot")
+    return run_live(
+        _lab_options(args),
+        frames=args.frames,
+        screenshot=args.screenshot,
+        fixed_fps=args.fixed_fps,
+        vsync=args.vsync,
+        max_fps=args.max_fps,
+        record=args.record,
+    )
+
+
+def _writable(path: str, flag: str) -> None:
+    parent = Path(path).parent
+    if not parent.is_dir():
+        raise UsageError(f"{flag} {path}: folder '{parent}' does not exist")
 
 
 def cmd_bench(args) -> int:
@@ -581,6 +650,7 @@ def cmd_sweep(args) -> int:
         frames=args.frames,
         jobs=args.jobs,
         progress=args.progress,
+        quiet=args.quiet,
     )
     return 0
 
@@ -602,10 +672,10 @@ def cmd_gallery(args) -> int:
         progress=args.progress,
     )
     failed = [e for e in entries if e.error]
-    print(
+    _wrote(
+        args,
         f"wrote {len(entries) - len(failed)} image(s), {out / 'index.md'} and {out / 'index.html'}"
         + (f"; {len(failed)} failed" if failed else ""),
-        file=sys.stderr,
     )
     return 1 if failed else 0
 
@@ -627,7 +697,8 @@ def cmd_import(args) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"-o {out}: exists and is not a folder")
     result = import_json(shader, out, args.media)
-    print(result.report())
+    if not args.quiet:
+        print(result.report())
     return 0
 
 
@@ -642,7 +713,7 @@ def cmd_export(args) -> int:
     problems = export_scene(scene, out, tuple(args.include_dirs))
     for line in problems:
         print(f"does not fit Shadertoy: {line}", file=sys.stderr)
-    print(f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""), file=sys.stderr)
+    _wrote(args, f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""))
     return 0
 
 
@@ -670,7 +741,14 @@ def main(argv: list[str] | None = None) -> int:
             _parser().print_help()
             return 2
         _start_timeout(getattr(args, "timeout", None))
-        return COMMANDS[args.command](args)
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
+        return code
+    except BrokenPipeError:
+        # `shaderlab list | head -2`: the reader has gone; stop quietly as cat and ls do
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, what a shell reports for a tool stopped by a closed pipe
     except ShaderlabError as err:
         if debug:
             raise

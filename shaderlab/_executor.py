@@ -563,7 +563,73 @@ class Executor:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
         tgl.after_write()
 
+    def reset_state(self) -> None:
+        """Every target a per-frame pass writes back to its first-frame contents: zero, or its file."""
+        assert self.plan is not None
+        written = {w for p in self.plan.passes if not p.once for w in p.spec.writes}
+        for name in written:
+            tgl = self._targets.get(name)
+            if tgl is None or tgl.target.kind == "keyboard":
+                continue
+            comps, dtype, _, texel = FORMATS[tgl.target.format]
+            texels = int(np.prod(tgl.size))
+            data = None
+            if tgl.target.file is not None and tgl.target.kind != "cube":
+                try:
+                    data = load_texture(tgl.target.file, tgl.target).tobytes()
+                except ShaderlabError:
+                    data = None
+            for texture in tgl.textures:
+                if tgl.target.kind == "cube":
+                    for face in range(6):
+                        texture.write(face, bytes(texels * texel))
+                else:
+                    texture.write(data if data is not None and len(data) == texels * texel else bytes(texels * texel))
+                if tgl.mipmaps:
+                    texture.build_mipmaps()
+        from ._keyboard import KeyboardState
+
+        self.keyboard = KeyboardState()
+
     # ------------------------------------------------------------------ reading
+
+    def target_texture(self, name: str, back: bool = False):
+        """The texture of a target: the newest contents, or (`back`) a ping-pong target's previous frame."""
+        tgl = self._targets[name]
+        return tgl.textures[1 - tgl.front_index] if back and tgl.target.ping_pong else tgl.front
+
+    def read_texel(self, name: str, x: int, y: int, z: int | None = None, back: bool = False) -> tuple[float, ...]:
+        """One texel as four floats (8-bit formats in [0, 1]); (x, y) with row 0 at the bottom, as gl_FragCoord."""
+        tgl = self._targets[name]
+        comps, dtype, _, _ = FORMATS[tgl.target.format]
+        kind = {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype]
+        index = (1 - tgl.front_index) if back and tgl.target.ping_pong else tgl.front_index
+        if tgl.target.kind == "3d":
+            self.ctx.finish()
+            nx, ny, nz = tgl.size
+            volume = np.frombuffer(tgl.textures[index].read(), kind).reshape(nz, ny, nx, comps)
+            texel = volume[z or 0, y, x]
+        else:
+            raw = tgl.framebuffers[index].read(viewport=(x, y, 1, 1), components=comps, dtype=dtype)
+            texel = np.frombuffer(raw, kind)[:comps]
+        values = [float(v) / (255.0 if dtype == "f1" else 1.0) for v in texel]
+        values += [0.0, 0.0, 1.0][len(values) - 1 :] if len(values) < 4 else []
+        return tuple(values[:4])
+
+    def target_size(self, name: str) -> tuple[int, ...]:
+        return tuple(self._targets[name].size)
+
+    def target_info(self) -> list[dict[str, Any]]:
+        """Each target as made: name, kind, size, format, ping-pong, bytes of GPU memory."""
+        out = []
+        for name, tgl in self._targets.items():
+            t = tgl.target
+            texel = FORMATS[t.format][3]
+            nbytes = int(np.prod(tgl.size)) * texel * len(tgl.textures) * (6 if t.kind == "cube" else 1)
+            out.append(
+                dict(name=name, kind=t.kind, size=tuple(tgl.size), format=t.format, ping_pong=t.ping_pong, bytes=nbytes)
+            )
+        return out
 
     def screen_texture(self):
         return self._targets["screen"].front

@@ -253,6 +253,28 @@ class Lab:
         self.frame = int(frame)
         return self
 
+    def reset(self) -> "Lab":
+        """Start over: the next frame is frame 0 and the feedback buffers (every target a per-frame pass
+        writes) are as before the first frame: zero, or their file's contents. `once` bakes are kept."""
+        self.executor.reset_state()
+        self.frame = 0
+        return self
+
+    def resize(self, size: tuple[int, int]) -> "Lab":
+        """Render at a new size from the next frame on (the targets that follow the size are made anew)."""
+        size = _check_size(size)
+        if size != self.size:
+            self._size = size
+            new_plan = self._plan(self.scene)
+            self.executor.apply(new_plan, self.params)
+            self.plan = new_plan
+        return self
+
+    def target_size(self, target: str) -> tuple[int, ...]:
+        """The size of a target as made: (w, h), or (w, h, d) for a 3D target."""
+        self.read_check(target)
+        return self.executor.target_size(target)
+
     def seek(self, time: float) -> "Lab":
         """Render the next frame at `time` (the frame counter goes on)."""
         self.start = float(time) - self.frame / self.fps

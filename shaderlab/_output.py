@@ -32,6 +32,9 @@ __all__ = [
     "write_animation",
     "Progress",
     "ANIMATION_SUFFIXES",
+    "gif_delays",
+    "gif_note",
+    "describe",
 ]
 
 ANIMATION_SUFFIXES = (".gif", ".webp", ".apng")
@@ -66,6 +69,11 @@ def parse_output(text: str) -> OutputSpec:
     if spec.is_sequence and (spec.is_animation or spec.is_npy or spec.is_video):
         raise UsageError(f"-o {text}: a %d pattern is for PNG frame sequences")
     parent = path.parent if str(path.parent) else Path(".")
+    if spec.is_sequence and not parent.exists():  # `-o frames/%04d.png` makes its folder
+        try:
+            parent.mkdir(parents=True)
+        except OSError as err:
+            raise UsageError(f"-o {text}: cannot create folder '{parent}' ({err.strerror})") from None
     if not parent.is_dir():
         raise UsageError(f"-o {text}: folder '{parent}' does not exist")
     try:  # os.access is always true for root; creating a file is the real test
@@ -127,8 +135,8 @@ def write_animation(path: Path, frames: list[np.ndarray], fps: float) -> None:
     from PIL import Image
 
     images = [Image.fromarray(f, "RGBA") for f in frames]
-    duration = max(1, round(1000.0 / fps))
     suffix = path.suffix.lower()
+    duration: int | list[int] = gif_delays(len(images), fps) if suffix == ".gif" else max(1, round(1000.0 / fps))
 
     def save(tmp: Path) -> None:
         if suffix == ".gif":
@@ -152,6 +160,44 @@ def write_animation(path: Path, frames: list[np.ndarray], fps: float) -> None:
         atomic_write(path, save)
     except OSError as err:
         raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
+
+
+GIF_MIN_DELAY_MS = 20  # browsers play a GIF frame delay under 20 ms as 100 ms
+
+
+def gif_delays(count: int, fps: float) -> list[int]:
+    """Frame delays in ms for a GIF: whole centiseconds (the format's unit) whose running sum follows
+    the clip's clock (30 fps: 30, 40, 30, ...), each at least GIF_MIN_DELAY_MS."""
+    step = max(1000.0 / fps, GIF_MIN_DELAY_MS)
+    ends = [round((i + 1) * step / 10.0) * 10 for i in range(count)]
+    return [max(GIF_MIN_DELAY_MS, b - a) for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+
+
+def gif_note(fps: float) -> str | None:
+    """What to tell the user when a GIF cannot play at `fps`."""
+    if 1000.0 / fps >= GIF_MIN_DELAY_MS:
+        return None
+    return (
+        f"note: a GIF frame lasts at least {GIF_MIN_DELAY_MS} ms (browsers play shorter delays at 100 ms), so this "
+        f"{fps:g} fps clip plays at {1000 / GIF_MIN_DELAY_MS:g} fps; use --fps 50 or less, or .webp/.mp4, for real time"
+    )
+
+
+def describe(spec: "OutputSpec", size: tuple[int, ...], frames: int = 1) -> str:
+    """`wrote PATH (WxH, N frames, 12.5 KiB)`: what a writing command prints (a sequence names its
+    first and last file)."""
+    shown = "x".join(str(n) for n in size)
+    count = f"{frames} frame{'s' if frames != 1 else ''}"
+    if frames > 1 and not (spec.is_sequence or spec.is_animation or spec.is_video):
+        count = f"the last of {frames} frames"
+    if spec.is_sequence:
+        return f"wrote {spec.frame_path(0)} .. {spec.frame_path(frames - 1).name} ({shown}, {count})"
+    try:
+        nbytes = spec.path.stat().st_size
+        extra = f", {nbytes / 1024:.1f} KiB" if nbytes < 2**20 else f", {nbytes / 2**20:.1f} MiB"
+    except OSError:
+        extra = ""
+    return f"wrote {spec.path} ({shown}, {count}{extra})"
 
 
 def encode_png_fast(image: np.ndarray, level: int = 1) -> bytes:

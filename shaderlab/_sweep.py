@@ -266,6 +266,7 @@ def run_sweep(
     frames: int | None = None,
     jobs: int = 1,
     progress: bool | None = None,
+    quiet: bool = False,
 ):
     """Plan, render and write the sheet; return (sweep, boxes)."""
     from ._errors import RenderError
@@ -286,5 +287,6 @@ def run_sweep(
         atomic_write(output, lambda tmp: sheet.save(tmp, format=fmt))
     except OSError as err:
         raise RenderError(f"cannot write {output}: {err.strerror or err}") from None
-    print(f"wrote {output}: {len(sweep.cells)} row(s) x {len(sweep.cells[0])} column(s)", file=sys.stderr)
+    if not quiet:
+        print(f"wrote {output}: {len(sweep.cells)} row(s) x {len(sweep.cells[0])} column(s)", file=sys.stderr)
     return sweep, boxes

@@ -11,13 +11,14 @@ from pathlib import Path
 import numpy as np
 
 from ._errors import SceneError
-from ._scene import Target, display_path
+from ._scene import FORMATS, Target, display_path
 
 __all__ = ["load_texture"]
 
 
 def load_texture(path: Path, target: Target) -> np.ndarray:
-    """Read `path` for `target`: uint8 (h, w, c) for rgba8/r8 images, float32 otherwise.
+    """Read `path` for `target` in the target's own texel type: uint8 (h, w, c) for rgba8/r8,
+    float16 for the 16f formats, float32 for the 32f ones (an 8-bit PNG becomes values in [0, 1]).
 
     2D arrays and images are flipped so that their first row is the top of the
     picture (as in an output .npy); 3D arrays are (nz, ny, nx[, c]) with y up.
@@ -73,4 +74,6 @@ def load_texture(path: Path, target: Target) -> np.ndarray:
         data = data[..., :c]
     if target.format in ("rgba8", "r8") and data.dtype != np.uint8:
         data = np.clip(np.rint(data * 255.0), 0, 255).astype("u1")
+    elif FORMATS[target.format][1] == "f2":  # the texture takes half floats: bytes of float32 would not fit
+        data = data.astype("f2")
     return np.ascontiguousarray(data)

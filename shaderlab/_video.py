@@ -25,7 +25,16 @@ from typing import Any, Iterator
 import numpy as np
 
 from ._errors import RenderError, ShaderlabError, UsageError
-from ._output import OutputSpec, Progress, SequenceWriter, atomic_write, write_animation, write_npy, write_png
+from ._output import (
+    OutputSpec,
+    Progress,
+    SequenceWriter,
+    atomic_write,
+    gif_note,
+    write_animation,
+    write_npy,
+    write_png,
+)
 
 __all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "frame_count", "render_to"]
 
@@ -217,12 +226,14 @@ def render_to(
     jobs: int = 1,
     options: dict[str, Any] | None = None,
     progress: bool | None = None,
+    draw: Any = None,
 ) -> int:
     """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
     `options`) they come from `jobs` worker processes, each running a Lab of its own, and the
-    output is the same. Returns the number of processes used.
+    output is the same. `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
+    Returns the number of processes used.
     """
     if spec.is_video:
         require_ffmpeg()
@@ -235,7 +246,10 @@ def render_to(
             file=sys.stderr,
         )
         jobs = 1
-    jobs = min(jobs, frames) if options is not None else 1
+    jobs = min(jobs, frames) if options is not None and draw is None else 1
+    note = gif_note(lab.fps) if spec.suffix == ".gif" and frames > 1 else None
+    if note:
+        print(note, file=sys.stderr)
     sink = _Sink(spec, lab.fps, lab.size, target)
     bar = Progress(frames, "render", progress)
     ok = False
@@ -248,7 +262,10 @@ def render_to(
         else:
             every = spec.is_sequence or spec.is_animation or spec.is_video  # else only the last frame is kept
             for i in range(frames):
-                lab.step()
+                if draw is not None:  # the caller renders frame i its own way (a replayed session)
+                    draw(i)
+                else:
+                    lab.step()
                 if every or i == frames - 1:
                     sink.put(i, lab.read(target, "float32" if as_float else None))
                 bar.update(i + 1)
