@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import statistics
 import time
+from pathlib import Path
 from typing import Any
 
-__all__ = ["bench_lab", "summary"]
+__all__ = ["bench_lab", "bench_passes", "summary", "pass_table"]
 
 
 def bench_lab(lab, frames: int = 30, warmup: int = 3, readback: bool = True) -> list[float]:
@@ -35,3 +36,41 @@ def bench_lab(lab, frames: int = 30, warmup: int = 3, readback: bool = True) -> 
 def summary(times: list[float]) -> dict[str, Any]:
     ms = [t * 1000.0 for t in times]
     return {"frames": len(ms), "median_ms": statistics.median(ms), "min_ms": min(ms), "max_ms": max(ms)}
+
+
+def bench_passes(lab, frames: int = 30, warmup: int = 3) -> dict[int, list[float]]:
+    """GPU milliseconds of each pass that runs every frame, from timer queries, over `frames` frames."""
+    executor = lab.executor
+    executor.time_passes = True
+    out: dict[int, list[float]] = {}
+    try:
+        for i in range(warmup + frames):
+            lab.step()
+            if i >= warmup:
+                for index, ms in executor.pass_ms.items():
+                    out.setdefault(index, []).append(ms)
+    finally:
+        executor.time_passes = False
+    return out
+
+
+def pass_table(lab, times: dict[int, list[float]]) -> list[dict[str, Any]]:
+    """One row per timed pass: index, kind, program, median ms and share of the passes' total."""
+    medians = {index: statistics.median(ms) for index, ms in times.items()}
+    total = sum(medians.values()) or 1.0
+    rows = []
+    for p in lab.plan.passes:
+        if p.index not in medians:
+            continue
+        program = ", ".join(Path(s).name for s in p.spec.sources)
+        rows.append(
+            dict(
+                index=p.index + 1,
+                kind=p.spec.kind,
+                program=program,
+                writes=",".join(p.spec.writes),
+                median_ms=medians[p.index],
+                share=medians[p.index] / total,
+            )
+        )
+    return rows

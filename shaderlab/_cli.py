@@ -218,6 +218,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive(int), default=30, help="timed frames (default 30)")
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first (default 3)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--passes", action="store_true", help="GPU time of each pass (timer queries) and its share")
 
     sub.add_parser("list", help="list the scenes")
     p = sub.add_parser("info", help="passes, targets and parameters of a scene")
@@ -548,13 +549,27 @@ def cmd_bench(args) -> int:
     with _open(_lab_options(args)) as lab:
         result = summary(bench_lab(lab, args.frames, args.warmup))
         result.update(scene=lab.scene.name, size="x".join(map(str, lab.size)), renderer=lab.ctx.info["GL_RENDERER"])
+        if args.passes:
+            from ._bench import bench_passes, pass_table
+
+            result["passes"] = pass_table(lab, bench_passes(lab, args.frames, 0))
     if args.json:
         print(json.dumps(result))
-    else:
-        print(
-            f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
-            f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})"
-        )
+        return 0
+    print(
+        f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
+        f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})"
+    )
+    if args.passes:
+        rows = result["passes"]
+        width = max([len(f"{r['index']}. {r['kind']} {r['program']}") for r in rows] + [4])
+        print(f"{'pass':<{width}}  {'writes':<12} {'GPU ms':>8} {'share':>7}")
+        for r in rows:
+            name = f"{r['index']}. {r['kind']} {r['program']}"
+            print(f"{name:<{width}}  {r['writes']:<12} {r['median_ms']:8.3f} {100 * r['share']:6.1f}%")
+        total = sum(r["median_ms"] for r in rows)
+        print(f"{'all timed passes':<{width}}  {'':<12} {total:8.3f} {100.0 if rows else 0:6.1f}%")
+        print("(medians of GL_TIME_ELAPSED timer queries; `once` passes ran before timing and are not listed)")
     return 0
 
 

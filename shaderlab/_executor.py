@@ -182,6 +182,11 @@ class Executor:
         self.keyboard = KeyboardState()
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
+        # Optional instrumentation: GPU time of each pass from timer queries (GL_TIME_ELAPSED), in ms,
+        # for the last frame. Reading a query waits for its pass, so this is off unless asked for.
+        self.time_passes = False
+        self.pass_ms: dict[int, float] = {}
+        self._queries: dict[int, Any] = {}
 
     @property
     def scene(self):
@@ -450,6 +455,7 @@ class Executor:
         common.update(self.params)
         cleared: set[tuple[str, int]] = set()
         depth_cleared: set[tuple[str, int]] = set()
+        timed: list[int] = []
         for p in plan.passes:
             prog = self._programs.get(p.index)
             if p.once:
@@ -459,11 +465,21 @@ class Executor:
             if prog is None:
                 self._draw_magenta(p)
                 continue
-            self._run_pass(p, prog, common, cleared, depth_cleared)
+            if self.time_passes:
+                query = self._queries.get(p.index)
+                if query is None:
+                    query = self._queries[p.index] = self.ctx.query(time=True)
+                with query:
+                    self._run_pass(p, prog, common, cleared, depth_cleared)
+                timed.append(p.index)
+            else:
+                self._run_pass(p, prog, common, cleared, depth_cleared)
             if p.once:
                 self._once_done.add(once_key)
             for w in p.spec.writes:
                 self._targets[w].swap()
+        if self.time_passes:
+            self.pass_ms = {index: self._queries[index].elapsed / 1e6 for index in timed}
         self.frame_count += 1
 
     def _draw_magenta(self, p: PassPlan) -> None:
@@ -713,6 +729,7 @@ class Executor:
         for vbo, ibo, _, _ in self._meshes.values():
             vbo.release(), ibo.release()
         self._black.release()
+        self._queries = {}  # moderngl's Query has no release(); its GL object goes with the context
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import sys
+from pathlib import Path
 from typing import Any
 
 from ._errors import SceneError, UsageError
@@ -58,9 +59,15 @@ def require_imgui():
     return imgui
 
 
-def set_args(scene, params: dict[str, Any]) -> str:
-    """The values as `--set NAME=VALUE` arguments, in the scene's declaration order."""
-    return " ".join(f"--set {name}={p.format(params[name])}" for name, p in scene.params.items() if name in params)
+def set_args(scene, params: dict[str, Any], preset: str | None = None) -> str:
+    """The arguments that reproduce `params`: `--preset NAME` (if one is applied), then `--set NAME=VALUE`
+    for each value that differs from the preset's (or the defaults), in the scene's declaration order."""
+    base = scene.param_values(preset if preset in scene.presets else None)
+    parts = [f"--preset {preset}"] if preset in scene.presets else []
+    for name, p in scene.params.items():
+        if name in params and p.format(params[name]) != p.format(base[name]):
+            parts.append(f"--set {name}={p.format(params[name])}")
+    return " ".join(parts)
 
 
 class ImGuiRenderer:
@@ -231,7 +238,7 @@ def _key_map(glfw, imgui) -> dict[int, Any]:
 class Panel:
     """The parameter panel of one LiveApp; install with `Panel(app)`, which adds it to `app.overlays`."""
 
-    width = 340  # initial panel width in window pixels
+    item_width = 190  # widgets' width in window pixels; the panel grows to fit the longest label beside it
 
     def __init__(self, app, visible: bool = True):
         imgui = require_imgui()
@@ -243,6 +250,13 @@ class Panel:
         self.rect: tuple[int, int, int, int] | None = None  # last drawn panel, framebuffer pixels, row 0 at top
         self.last_copied: str | None = None
         self.shown_error: str | None = None  # the error the panel shows (file:line: message), if any
+        self.error_rect: tuple[int, int, int, int] | None = None  # the on-screen error box, framebuffer pixels
+        self.probe_text: str | None = None  # the inspector's tooltip, while it shows
+        self.widest_item = 0.0  # right edge of the widest widget (label included) drawn, window pixels
+        self.preset_name = "preset1"  # the name field of "save as preset"
+        self.last_saved: str | None = None
+        self.timings_open = False
+        self.timings: dict[int, list[float]] = {}  # recent GPU ms per pass, for the plots
         self.context = imgui.create_context()
         imgui.set_current_context(self.context)
         io = imgui.get_io()
@@ -298,15 +312,31 @@ class Panel:
         self.preset = name
 
     def set_args(self) -> str:
-        return set_args(self.scene, self.lab.params)
+        return set_args(self.scene, self.lab.params, self.preset)
 
     def copy_as_set(self) -> str:
-        """Put the current values on the clipboard as --set arguments and print them."""
+        """Put the changed values on the clipboard as --preset/--set arguments and print them."""
         text = self.set_args()
         self.glfw.set_clipboard_string(None, text)
         print(text, file=sys.stderr)
         self.last_copied = text
         return text
+
+    def save_preset(self, name: str) -> str:
+        """Save the current values as preset `name` in the scene's presets file (NAME.presets.toml beside
+        the scene; the scene file itself is never written) and select it. Returns the file's path."""
+        from ._scene import save_preset
+
+        try:
+            path = save_preset(self.scene, name, self.lab.params)
+        except SceneError as err:
+            raise UsageError(str(err)) from None
+        self.lab.reload()
+        if name in self.scene.presets:
+            self.apply_preset(name)
+        self.last_saved = f"saved preset '{name}' in {path}"
+        print(self.last_saved, file=sys.stderr)
+        return str(path)
 
     def toggle(self) -> None:
         self.visible = not self.visible
@@ -359,8 +389,13 @@ class Panel:
     # ------------------------------------------------------------- drawing
 
     def __call__(self, app) -> None:
+        errors = app.lab.errors
+        probe = app.probe if app.view.inspecting else None
         if not self.visible:
             self.rect = None
+        if not self.visible and not errors and probe is None:
+            self.error_rect = None
+            self.probe_text = None
             return
         imgui, glfw = self.imgui, self.glfw
         imgui.set_current_context(self.context)
@@ -371,20 +406,59 @@ class Panel:
         io.display_framebuffer_scale = imgui.ImVec2(fb_w / max(win_w, 1), fb_h / max(win_h, 1))
         io.delta_time = max(app.frame_ms / 1000.0, 1.0 / 240.0) if app.frame_ms else 1.0 / 60.0
         imgui.new_frame()
-        imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.first_use_ever)
-        # Height 0: ImGui fits the height to the contents on first use.
-        imgui.set_next_window_size(imgui.ImVec2(min(self.width, max(win_w - 16, 64)), 0), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_bg_alpha(0.85)
-        imgui.begin(f"{self.scene.title}###shaderlab-panel")
-        self._draw_contents()
-        pos, size = imgui.get_window_pos(), imgui.get_window_size()
-        imgui.end()
-        imgui.render()
         sx, sy = fb_w / max(win_w, 1), fb_h / max(win_h, 1)
-        x0, y0 = max(int(pos.x * sx), 0), max(int(pos.y * sy), 0)
-        x1, y1 = min(int((pos.x + size.x) * sx + 1), fb_w), min(int((pos.y + size.y) * sy + 1), fb_h)
-        self.rect = (x0, y0, x1 - x0, y1 - y0)
+
+        def framebuffer_rect(pos, size) -> tuple[int, int, int, int]:
+            x0, y0 = max(int(pos.x * sx), 0), max(int(pos.y * sy), 0)
+            x1, y1 = min(int((pos.x + size.x) * sx + 1), fb_w), min(int((pos.y + size.y) * sy + 1), fb_h)
+            return (x0, y0, x1 - x0, y1 - y0)
+
+        if self.visible:
+            imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.first_use_ever)
+            imgui.set_next_window_bg_alpha(0.85)
+            # The panel fits its contents, so no label is cut; it scrolls when the window is short.
+            imgui.set_next_window_size_constraints(imgui.ImVec2(0, 0), imgui.ImVec2(1e6, max(win_h - 16, 64)))
+            imgui.begin(f"{self.scene.title}###shaderlab-panel", None, imgui.WindowFlags_.always_auto_resize)
+            imgui.push_item_width(self.item_width)
+            self.widest_item = 0.0
+            self._draw_contents()
+            imgui.pop_item_width()
+            self.rect = framebuffer_rect(imgui.get_window_pos(), imgui.get_window_size())
+            imgui.end()
+        self.error_rect = self._draw_error(errors, win_w, win_h, framebuffer_rect) if errors else None
+        self.probe_text = self._draw_probe(probe) if probe is not None else None
+        imgui.render()
         self.gl.render(imgui.get_draw_data(), (fb_w, fb_h))
+
+    def _draw_error(self, errors: list[str], win_w: int, win_h: int, framebuffer_rect):
+        """The last error (file:line: message) over the bottom of the last good frame."""
+        imgui = self.imgui
+        flags = (
+            imgui.WindowFlags_.no_decoration
+            | imgui.WindowFlags_.always_auto_resize
+            | imgui.WindowFlags_.no_inputs
+            | imgui.WindowFlags_.no_focus_on_appearing
+            | imgui.WindowFlags_.no_nav
+        )
+        imgui.set_next_window_pos(imgui.ImVec2(8, win_h - 8), imgui.Cond_.always, imgui.ImVec2(0.0, 1.0))
+        imgui.set_next_window_bg_alpha(0.8)
+        imgui.begin("###shaderlab-error", None, flags)
+        imgui.push_text_wrap_pos(max(win_w - 32, 64))
+        imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.45, 1.0), errors[-1].strip())
+        imgui.pop_text_wrap_pos()
+        rect = framebuffer_rect(imgui.get_window_pos(), imgui.get_window_size())
+        imgui.end()
+        return rect
+
+    def _draw_probe(self, probe: dict[str, Any]) -> str:
+        from ._live import format_probe
+
+        text = format_probe(probe)
+        imgui = self.imgui
+        imgui.begin_tooltip()
+        imgui.text(text.replace(": (", ":\n(").replace(", written", "\nwritten"))
+        imgui.end_tooltip()
+        return text
 
     def _draw_contents(self) -> None:
         imgui = self.imgui
@@ -399,12 +473,32 @@ class Panel:
                 imgui.text_disabled("(this scene declares no parameters)")
             for name, param in scene.params.items():
                 self._draw_param(name, param)
+                self.widest_item = max(self.widest_item, imgui.get_item_rect_max().x)
             if imgui.button("copy as --set"):
                 self.copy_as_set()
-            imgui.set_item_tooltip("put the current values on the clipboard as --set arguments (and print them)")
+            imgui.set_item_tooltip(
+                "put the changed values on the clipboard as --preset/--set arguments (and print them)"
+            )
             imgui.same_line()
             if imgui.button("defaults"):
                 self.apply_preset(None)
+            if scene.params:
+                _, self.preset_name = imgui.input_text("##preset-name", self.preset_name)
+                imgui.same_line()
+                if imgui.button("save as preset"):
+                    try:
+                        self.save_preset(self.preset_name.strip())
+                    except UsageError as err:
+                        self.last_saved = f"error: {err}"
+                imgui.set_item_tooltip("write the changed values into SCENE.presets.toml beside the scene")
+                if self.last_saved:
+                    imgui.text_disabled(self.last_saved)
+        if imgui.collapsing_header("Targets"):
+            self._draw_targets()
+        self.timings_open = imgui.collapsing_header("Pass timings")
+        self.app.lab.executor.time_passes = self.timings_open
+        if self.timings_open:
+            self._draw_timings()
         errors = self.app.lab.errors
         self.shown_error = errors[-1] if errors else None
         if errors:
@@ -413,6 +507,63 @@ class Panel:
             imgui.push_style_color(imgui.Col_.text, imgui.ImVec4(1.0, 0.7, 0.7, 1.0))
             imgui.text_wrapped(errors[-1])
             imgui.pop_style_color()
+
+    def _draw_targets(self) -> None:
+        """Every 2D and 3D target with its format and memory; click one to show it instead of the screen."""
+        from ._live import CHANNELS
+
+        imgui, app = self.imgui, self.app
+        view = app.view
+        shown = None
+        for t in app.targets():
+            size = "x".join(str(n) for n in t["size"])
+            label = f"{t['name']}  {t['kind']} {size} {t['format']}{' ping-pong' if t['ping_pong'] else ''}"
+            label += f"  {t['bytes'] / 2**20:.2f} MiB"
+            clicked, _ = imgui.selectable(label, view.target == t["name"])
+            if clicked:
+                app.show_target(t["name"])
+            if view.target == t["name"]:
+                shown = t
+        if shown is not None and shown["ping_pong"]:
+            _, view.back = imgui.checkbox("back buffer (the previous frame)", view.back)
+        if imgui.begin_combo("channel", CHANNELS[view.channel + 1]):
+            for i, name in enumerate(CHANNELS):
+                if imgui.selectable(name, view.channel == i - 1)[0]:
+                    view.channel = i - 1
+            imgui.end_combo()
+        _, view.exposure = imgui.slider_float("exposure", view.exposure, -10.0, 10.0, "%+.1f stops")
+        if shown is not None and shown["kind"] == "3d":
+            _, view.depth = imgui.slider_float("slice", view.depth, 0.0, 1.0, "%.3f")
+        _, view.highlight = imgui.checkbox("NaN / Inf highlight", view.highlight)
+        imgui.set_item_tooltip("NaN cyan, +-Inf yellow (key N)")
+        changed, view.inspector_mode = imgui.checkbox("inspector mode", view.inspector_mode)
+        imgui.set_item_tooltip("clicks read the texel under the cursor instead of orbiting (or hold I)")
+        if changed:
+            view.inspecting = view.inspector_mode
+
+    def _draw_timings(self) -> None:
+        """GPU ms of each pass (timer queries), last 120 frames, with its share of the frame."""
+        imgui, lab = self.imgui, self.app.lab
+        latest = lab.executor.pass_ms
+        for index, ms in latest.items():
+            history = self.timings.setdefault(index, [])
+            history.append(ms)
+            del history[:-120]
+        total = sum(latest.values()) or 1.0
+        for p in lab.plan.passes:
+            history = self.timings.get(p.index)
+            if not history or p.index not in latest:
+                continue
+            import numpy as np
+
+            name = ", ".join(Path(s).name for s in p.spec.sources)
+            imgui.plot_lines(
+                f"{p.index + 1}. {name}",
+                np.array(history, "f4"),
+                overlay_text=f"{latest[p.index]:.2f} ms, {100 * latest[p.index] / total:.0f}%",
+                scale_min=0.0,
+                graph_size=imgui.ImVec2(self.item_width, 36),
+            )
 
     def _draw_presets(self) -> None:
         imgui = self.imgui

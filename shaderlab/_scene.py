@@ -38,6 +38,8 @@ __all__ = [
     "is_stateful",
     "FORMATS",
     "PASS_KINDS",
+    "presets_path",
+    "save_preset",
 ]
 
 FORMATS = {
@@ -303,6 +305,7 @@ class Scene:
     keys: tuple[int, ...] = ()  # offline keyboard: key codes held from the first frame
     sources: Mapping[Path, str] = field(default_factory=dict)  # in-memory files (Scene.from_glsl / from_toml)
     bases: tuple[Path, ...] = ()  # scene files this one extends, nearest first
+    presets_file: Path | None = None  # NAME.presets.toml beside the scene, when there is one
 
     @classmethod
     def from_toml(
@@ -340,6 +343,8 @@ class Scene:
     def files(self) -> list[Path]:
         """Files on disk the scene reads (not counting #includes): scene, bases, programs, textures, meshes."""
         out = [] if self.shadertoy else [self.path, *self.bases]
+        if self.presets_file is not None:
+            out.append(self.presets_file)
         for p in self.passes:
             out.extend(p.sources)
             if isinstance(p, MeshPass) and p.mesh.file is not None:
@@ -679,7 +684,71 @@ def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str 
         return shadertoy_scene(path)
     shown = display_path(path)
     doc, bases = _document(_read_scene_text(path, shown), path.resolve(), shown, tuple(include_dirs), ())
-    return replace(_parse(doc, path.resolve(), shown, tuple(include_dirs)), bases=bases)
+    return _with_saved_presets(replace(_parse(doc, path.resolve(), shown, tuple(include_dirs)), bases=bases))
+
+
+def presets_path(scene_path: Path) -> Path:
+    """Where `live`'s "save as preset" writes: `NAME.presets.toml` beside the scene file."""
+    return Path(scene_path).with_suffix(".presets.toml")
+
+
+def save_preset(scene: Scene, name: str, values: Mapping[str, Any]) -> Path:
+    """Write preset `name` (the values that differ from the defaults) into the scene's presets file,
+    keeping the other presets there; never touches the scene file. Returns the file's path."""
+    from ._output import atomic_write
+
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", name):
+        raise SceneError(f"preset name '{name}': use letters, digits, '_' and '-'")
+    path = presets_path(scene.path)
+    existing: dict[str, Any] = {}
+    if path.is_file():
+        try:
+            existing = dict(tomllib.loads(path.read_text()).get("presets", {}))
+        except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+            raise SceneError(f"{display_path(path)}: cannot read the presets file ({err})") from None
+    defaults = scene.param_values()
+    existing[name] = {
+        k: values[k] for k, p in scene.params.items() if k in values and p.format(values[k]) != p.format(defaults[k])
+    }
+    lines = [f"# Presets of {scene.path.name} saved by `shaderlab live` (loaded beside the scene's own)."]
+    for pname, table in existing.items():
+        lines += ["", f"[presets.{pname}]"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+    text = "\n".join(lines) + "\n"
+    try:
+        atomic_write(path, lambda tmp: tmp.write_text(text))
+    except OSError as err:
+        raise SceneError(f"cannot write {display_path(path)}: {err.strerror or err}") from None
+    return path
+
+
+def _toml_value(value: Any) -> str:
+    if hasattr(value, "item"):  # a numpy scalar
+        value = value.item()
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return '"' + str(value).replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _with_saved_presets(scene: Scene) -> Scene:
+    """The scene with the presets of its presets file added (a saved preset wins over one of the same
+    name in the scene); the file is one of the scene's files, so an edit of it is hot-reloaded."""
+    path = presets_path(scene.path)
+    if not path.is_file():
+        return scene
+    shown = display_path(path)
+    doc = _toml(_read_scene_text(path, shown), shown)
+    top = _Table(doc, shown, ("presets",))
+    presets = dict(scene.presets)
+    for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
+        where = f"{shown} [presets.{pname}]"
+        table = _Table(body, where, tuple(scene.params))
+        presets[pname] = {k: scene.params[k].coerce(v, f"{where} {k}") for k, v in table.data.items()}
+    return replace(scene, presets=presets, presets_file=path)
 
 
 def _read_scene_text(path: Path, shown: str) -> str:
