@@ -567,7 +567,10 @@ def _open_window(title: str, size: tuple[int, int], visible: bool) -> Window:
     glfw.ERROR_REPORTING = "ignore"
     try:
         return Window(title, size, visible=visible)
-    except RenderError:
+    except RenderError as err:
+        code, description = glfw.get_error() if hasattr(glfw, "get_error") else (0, None)
+        if description:
+            raise RenderError(f"{err} (glfw: {description.decode(errors='replace').strip()})") from None
         raise
     finally:
         glfw.ERROR_REPORTING = previous

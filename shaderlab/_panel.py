@@ -256,6 +256,7 @@ class Panel:
         self.preset_name = "preset1"  # the name field of "save as preset"
         self.last_saved: str | None = None
         self.timings_open = False
+        self.open_timings = False  # open the "Pass timings" section on the next frame
         self.timings: dict[int, list[float]] = {}  # recent GPU ms per pass, for the plots
         self.context = imgui.create_context()
         imgui.set_current_context(self.context)
@@ -495,6 +496,9 @@ class Panel:
                     imgui.text_disabled(self.last_saved)
         if imgui.collapsing_header("Targets"):
             self._draw_targets()
+        if self.open_timings:
+            imgui.set_next_item_open(True)
+            self.open_timings = False
         self.timings_open = imgui.collapsing_header("Pass timings")
         self.app.lab.executor.time_passes = self.timings_open
         if self.timings_open:

@@ -100,12 +100,12 @@ def test_preset_selector_and_copy_as_set(app, tmp_path, capsys):
     text = app.panel.copy_as_set()
     assert text in capsys.readouterr().err
     assert app.glfw.get_clipboard_string(None).decode() == text
-    # The copied arguments, given back to the command line, reproduce the panel's values.
+    # Only what differs from the preset is copied; given back to the command line, it reproduces the values.
     args = text.split()
-    assert args[0::2] == ["--set"] * 4
+    assert args[0::2] == ["--preset", "--set"] and args[1] == "bright"
     scene = shaderlab.load_scene(SCENE)
-    params = {**scene.param_values(), **{n: scene.check_param(n, v) for n, v in (a.split("=", 1) for a in args[1::2])}}
-    assert params == app.lab.params
+    sets = {n: scene.check_param(n, v) for n, v in (a.split("=", 1) for a in args[3::2])}
+    assert {**scene.param_values(args[1]), **sets} == app.lab.params
 
 
 def test_tab_toggles_and_input_over_the_panel_goes_to_imgui(app):

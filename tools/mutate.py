@@ -425,8 +425,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "executor-no-swap",
         "shaderlab/_executor.py",
-        "            for w in p.spec.writes:\n                self._targets[w].swap()\n        self.frame_count += 1",
-        "        self.frame_count += 1",
+        "            for w in p.spec.writes:\n                self._targets[w].swap()\n        if self.time_passes:",
+        "        if self.time_passes:",
         "tests/test_render.py::test_ping_pong_accumulates",
     ),
     M(
