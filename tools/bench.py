@@ -8,7 +8,8 @@ Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG fra
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
 with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
-multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
+instruments (per-pass timer queries on vs off, session replay vs plain frames).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -528,6 +529,79 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     path.release()
 
 
+def bench_instruments(ctx, quick: bool) -> None:
+    print("instruments: per-pass timer queries (bench --passes, the live panel) on vs off, interleaved frames;")
+    print("  the passes' GPU time against the frame's wall time; replaying a recorded session vs plain frames")
+    runs = 7 if quick else 21
+    lab = shaderlab.open("volumetric_clouds", size=(320, 180), ctx=ctx)
+    for frame in range(2):
+        _clouds_frame(lab, frame)
+    pairs, covered = [], []
+    for i in range(runs):
+        lab.executor.time_passes = False
+        off = _clouds_frame(lab, 2 + 2 * i)
+        lab.executor.time_passes = True
+        on = _clouds_frame(lab, 3 + 2 * i)
+        pairs.append((off, on))
+        covered.append(sum(lab.executor.pass_ms.values()) / 1e3 / on)
+    lab.executor.time_passes = False
+    record(
+        "instruments",
+        "volumetric_clouds 320x180, frame without queries",
+        statistics.median(p[0] for p in pairs) * 1e3,
+        "ms",
+    )
+    record(
+        "instruments",
+        "  with a timer query per pass: cost ratio",
+        statistics.median(p[1] / p[0] for p in pairs),
+        "x",
+        "<= 1.1",
+    )
+    record("instruments", "  passes' GPU time / frame wall time", statistics.median(covered), "", "report")
+    lab.close()
+
+    from shaderlab._session import Recorder, load_session, replay_frames
+
+    frames = 120
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = Recorder(scene="feedback", size=(256, 256), fps=60.0, date=(2026.0, 0.0, 1.0, 0.0))
+        for i in range(frames):
+            mouse = (float(i), float(i), 0.0, 0.0)
+            rec.frame(
+                i / 60, i / 60, mouse=mouse, keys=(), camera=(0.0, 0.0, 1.0), params={"increment": 0.001 * (i % 7)}
+            )
+        rec.save(Path(tmp) / "s.toml")
+        session = load_session(Path(tmp) / "s.toml")
+
+        def plain() -> float:
+            with shaderlab.open("feedback", size=(256, 256), ctx=ctx) as lab:
+                t0 = time.perf_counter()
+                lab.step(frames)
+                lab.ctx.finish()
+                return time.perf_counter() - t0
+
+        def replay() -> float:
+            with shaderlab.open("feedback", size=(256, 256), ctx=ctx) as lab:
+                t0 = time.perf_counter()
+                for _ in replay_frames(session, lab, 60.0):
+                    pass
+                lab.ctx.finish()
+                return time.perf_counter() - t0
+
+        ratios = []
+        for _ in range(3 if quick else 7):
+            base, replayed = plain(), replay()
+            ratios.append(replayed / base)
+        record(
+            "instruments",
+            f"replay of a {frames}-frame session (a change every frame) / plain frames",
+            statistics.median(ratios),
+            "x",
+            "report",
+        )
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -537,6 +611,7 @@ SECTIONS = {
     "volumetric": bench_volumetric,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
+    "instruments": bench_instruments,
 }
 
 
