@@ -462,6 +462,8 @@ def _replay(args, options: dict, spec) -> int:
     except SceneError as err:
         raise UsageError(f"--replay {args.replay}: {err}") from None
     fps = args.fps or session.fps
+    if session.scene and Path(session.scene).stem != options["scene"].name:
+        print(f"note: {args.replay} was recorded with scene '{session.scene}'", file=sys.stderr)
     with _open(options, fps=fps) as lab:
         _check_target(lab, args.target)
         frames = session.frame_count(fps)
@@ -530,6 +532,7 @@ def cmd_live(args) -> int:
         vsync=args.vsync,
         max_fps=args.max_fps,
         record=args.record,
+        quiet=args.quiet,
     )
 
 

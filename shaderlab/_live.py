@@ -139,8 +139,10 @@ class LiveApp:
         vsync: bool = True,
         max_fps: float | None = None,
         record: str | Path | None = None,
+        quiet: bool = False,
     ):
-        """`options`: the keyword arguments of `shaderlab.open` (scene, size, params, preset, ...)."""
+        """`options`: the keyword arguments of `shaderlab.open` (scene, size, params, preset, ...).
+        `quiet`: do not print what was written (screenshots, the session file)."""
         from ._scene import load_scene
 
         scene = options["scene"]
@@ -165,6 +167,7 @@ class LiveApp:
         self.fixed = fixed_fps is not None
         self.limiter = FrameLimiter(max_fps)
         self.visible = visible
+        self.quiet = quiet
         self.frame = 0
         self.mouse = [0.0, 0.0, 0.0, 0.0]
         self.keys_down: set[int] = set()  # JavaScript key codes, for Shadertoy's keyboard texture
@@ -509,7 +512,8 @@ class LiveApp:
             self._throttle()
         if screenshot:
             self.screenshot(Path(screenshot))
-            print(f"wrote {screenshot} ({'x'.join(map(str, self.window.framebuffer_size))})", file=sys.stderr)
+            if not self.quiet:
+                print(f"wrote {screenshot} ({'x'.join(map(str, self.window.framebuffer_size))})", file=sys.stderr)
         if self.lab.errors:
             print(f"error: the session ended with {len(self.lab.errors)} error(s) (shown above)", file=sys.stderr)
             return 1
@@ -520,7 +524,8 @@ class LiveApp:
             self.recorder.save(self.record_path)
             frames = len(self.recorder.clock)
             seconds = self.recorder.clock[-1] if frames else 0.0
-            print(f"wrote {self.record_path} ({frames} frames, {seconds:.1f} s of session)", file=sys.stderr)
+            if not self.quiet:
+                print(f"wrote {self.record_path} ({frames} frames, {seconds:.1f} s of session)", file=sys.stderr)
             self.recorder = None
         if self.panel is not None:
             self.panel.close()
@@ -584,8 +589,9 @@ def run_live(
     vsync: bool = True,
     max_fps: float | None = None,
     record: str | None = None,
+    quiet: bool = False,
 ) -> int:
-    app = LiveApp(options, fixed_fps, vsync=vsync, max_fps=max_fps, record=record)
+    app = LiveApp(options, fixed_fps, vsync=vsync, max_fps=max_fps, record=record, quiet=quiet)
     try:
         return app.run(frames, screenshot)
     except KeyboardInterrupt:

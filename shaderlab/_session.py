@@ -82,10 +82,10 @@ class Recorder:
             "mouse": [mouse[0] / w, mouse[1] / h, mouse[2] / w, mouse[3] / h],
             "keys": list(keys),
             "camera": list(camera),
-            "preset": preset,
+            "preset": preset or "",  # "": the defaults
         }
         event: dict[str, Any] = {k: v for k, v in state.items() if self._last.get(k) != v}
-        if "preset" in event and event["preset"] is None and "preset" not in self._last:
+        if event.get("preset") == "" and "preset" not in self._last:
             del event["preset"]
         changed = {k: _plain(v) for k, v in params.items() if self._last.get("params", {}).get(k) != _plain(v)}
         if changed:
@@ -157,14 +157,16 @@ class Session:
         return int(self.duration * fps + 1e-4) + 1
 
     def time_at(self, clock: float) -> float:
-        """The scene time at `clock`: linear between the recorded frames around it."""
+        """The scene time at `clock`: linear between the recorded frames around it (forward only)."""
         i = bisect.bisect_right(self.clock, clock)
         if i == 0:
             return self.time[0]
         if i >= len(self.clock):
             return self.time[-1]
         c0, c1, t0, t1 = self.clock[i - 1], self.clock[i], self.time[i - 1], self.time[i]
-        return t0 if c1 <= c0 else t0 + (t1 - t0) * (clock - c0) / (c1 - c0)
+        if c1 <= c0 or t1 < t0:  # time went back (a rewind, a scrub): hold, then jump, as the window did
+            return t0
+        return t0 + (t1 - t0) * (clock - c0) / (c1 - c0)
 
     def frame_at(self, clock: float) -> int:
         """The index of the last recorded frame drawn at or before `clock` (a tiny tolerance for rounding)."""

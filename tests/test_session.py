@@ -109,3 +109,59 @@ def test_copy_as_set_names_only_the_changes():
     bright = scene.param_values("bright")
     assert set_args(scene, bright, "bright") == "--preset bright"
     assert set_args(scene, {**bright, "level": 0.25}, "bright") == "--preset bright --set level=0.25"
+
+
+class _FakeLab:
+    """What replay_frames needs of a Lab, recording each call (no GL)."""
+
+    def __init__(self, size):
+        from types import SimpleNamespace
+
+        self.size = size
+        self.scene = SimpleNamespace(params={"gain": None}, camera=None)
+        self.calls: list = []
+
+    def apply_preset(self, name):
+        self.calls.append(("preset", name))
+
+    def set(self, **values):
+        self.calls.append(("set", values))
+
+    def reset(self):
+        self.calls.append(("reset",))
+
+    def draw(self, inputs):
+        self.calls.append(("draw", inputs))
+
+
+def test_replay_scales_the_mouse_keeps_the_click_frame_and_resets(tmp_path):
+    from shaderlab._session import Recorder, load_session, replay_frames
+
+    rec = Recorder(scene="s", size=(40, 20), fps=10.0, date=(2026.0, 0.0, 1.0, 0.0))
+    base = dict(keys=(), camera=(0.0, 0.0, 1.0))
+    rec.frame(0.0, 0.0, mouse=(0.0, 0.0, 0.0, 0.0), params={"gain": 0.25}, **base)
+    rec.frame(0.1, 0.1, mouse=(10.0, 5.0, 10.0, 5.0), params={"gain": 0.25}, **base)  # the click
+    rec.frame(0.2, 0.2, mouse=(20.0, 5.0, 10.0, -5.0), params={"gain": 0.5}, preset="dim", **base)
+    rec.frame(
+        0.3,
+        0.0,
+        mouse=(20.0, 5.0, 10.0, -5.0),
+        params={"gain": 0.5},
+        preset="dim",
+        reset=True,
+        **{**base, "keys": (65,)},
+    )
+    rec.frame(0.4, 0.1, mouse=(20.0, 5.0, -10.0, -5.0), params={"gain": 0.25}, preset=None, **base)
+    rec.save(tmp_path / "s.toml")
+    session = load_session(tmp_path / "s.toml")
+    assert session.events[-1]["preset"] == ""  # back to the defaults is recorded, not dropped
+    lab = _FakeLab((80, 40))  # twice the recorded size
+    assert list(replay_frames(session, lab, 20.0)) == list(range(9))  # clock 0 .. 0.4 s at 20 fps
+    draws = [c[1] for c in lab.calls if c[0] == "draw"]
+    # the mouse in fractions of 40x20, scaled to 80x40; iMouse.w > 0 only on the first frame after the click
+    assert draws[2].mouse == (20.0, 10.0, 20.0, 10.0) and draws[3].mouse == (20.0, 10.0, 20.0, -10.0)
+    assert [d.time for d in draws] == pytest.approx([0.0, 0.05, 0.1, 0.15, 0.2, 0.2, 0.0, 0.05, 0.1])
+    assert [d.frame for d in draws] == [0, 1, 2, 3, 4, 5, 0, 1, 2]  # the reset starts iFrame again
+    assert draws[6].keys == (65,) and draws[8].keys == ()
+    assert ("preset", "dim") in lab.calls and ("preset", None) in lab.calls and ("reset",) in lab.calls
+    assert draws[1].time_delta == pytest.approx(0.05) and draws[6].time_delta == pytest.approx(0.05)
