@@ -170,7 +170,8 @@ def gif_delays(count: int, fps: float) -> list[int]:
     the clip's clock (30 fps: 30, 40, 30, ...), each at least GIF_MIN_DELAY_MS."""
     step = max(1000.0 / fps, GIF_MIN_DELAY_MS)
     ends = [round((i + 1) * step / 10.0) * 10 for i in range(count)]
-    return [max(GIF_MIN_DELAY_MS, b - a) for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+    # each delay is a multiple of 10 more than step - 10 >= 10 ms, so at least 20 ms
+    return [b - a for a, b in zip([0, *ends[:-1]], ends, strict=True)]
 
 
 def gif_note(fps: float) -> str | None:

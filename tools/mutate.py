@@ -567,6 +567,66 @@ MUTATIONS: list[Mutation] = [
         "tests/test_scene.py",
         "tests/test_bad_inputs.py",
     ),
+    # ---------------------------------------------------------------- issue 17: the live window as an instrument
+    M(
+        "gif-delay-uncapped",
+        "shaderlab/_output.py",
+        "step = max(1000.0 / fps, GIF_MIN_DELAY_MS)",
+        "step = 1000.0 / fps",
+        "tests/test_session.py::test_gif_delays_follow_the_clip_clock_in_centiseconds",
+        "tests/test_rough_edges.py::test_gif_delays_are_at_least_20_ms_and_say_so",
+    ),
+    M(
+        "half-float-texture-bytes",
+        "shaderlab/_textures.py",
+        '        data = data.astype("f2")',
+        "        pass",
+        "tests/test_rough_edges.py::test_a_png_loads_into_a_half_float_ping_pong_target",
+    ),
+    M(
+        "reset-keeps-buffers",
+        "shaderlab/_executor.py",
+        "written = {w for p in self.plan.passes if not p.once for w in p.spec.writes}",
+        "written: set[str] = set()",
+        "tests/test_live_tools.py::test_b_resets_the_feedback_buffers_and_r_the_time",
+        "tests/test_rough_edges.py::test_watch_restarts_feedback_on_every_render",
+    ),
+    M(
+        "replay-mouse-unscaled",
+        "shaderlab/_session.py",
+        "mouse = (mx * w, my * h, cx * w, cy * h)",
+        "mouse = (mx * 48, my * 32, cx * 48, cy * 32)",
+        "tests/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
+        "tests/test_live_tools.py::test_a_recorded_session_replays_to_the_same_frames",
+    ),
+    M(
+        "replay-click-every-frame",
+        "shaderlab/_session.py",
+        "(abs(cw) if click and mouse[2] > 0 else -abs(cw))",
+        "abs(cw)",
+        "tests/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
+    ),
+    M(
+        "view-nan-not-highlighted",
+        "shaderlab/_live.py",
+        "if (any(isnan(v))) color = vec4(0.0, 1.0, 1.0, 1.0);",
+        "if (false) color = vec4(0.0, 1.0, 1.0, 1.0);",
+        "tests/test_live_tools.py::test_nan_and_inf_are_highlighted_in_the_target_view",
+    ),
+    M(
+        "window-size-ignored",
+        "shaderlab/_live.py",
+        "        self.lab.resize((fb[0], fb[1]))",
+        "        pass",
+        "tests/test_live_tools.py::test_resizing_the_window_renders_at_the_new_size",
+    ),
+    M(
+        "copy-as-set-everything",
+        "shaderlab/_panel.py",
+        "if name in params and p.format(params[name]) != p.format(base[name]):",
+        "if name in params:",
+        "tests/test_session.py::test_copy_as_set_names_only_the_changes",
+    ),
 ]
 
 
