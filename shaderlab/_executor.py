@@ -603,6 +603,15 @@ class Executor:
                     texture.write(data if data is not None and len(data) == texels * texel else bytes(texels * texel))
                 if tgl.mipmaps:
                     texture.build_mipmaps()
+        # a `once` bake into a target cleared here runs again on the next frame
+        rebake = {
+            prog.key
+            for p in self.plan.passes
+            if p.once and written & set(p.spec.writes)
+            for prog in [self._programs.get(p.index)]
+            if prog is not None
+        }
+        self._once_done = {done for done in self._once_done if done[0] not in rebake}
         from ._keyboard import KeyboardState
 
         self.keyboard = KeyboardState()

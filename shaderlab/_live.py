@@ -440,6 +440,8 @@ class LiveApp:
 
     def present(self) -> None:
         """Draw the shown target and the overlays into the window's back buffer."""
+        import moderngl
+
         ctx, view = self.ctx, self.view
         ctx.screen.use()
         w, h = self.window.framebuffer_size
@@ -447,7 +449,7 @@ class LiveApp:
         name = view.target if view.target in self.lab.plan.targets else "screen"
         texture = self.lab.executor.target_texture(name, back=view.back)
         prog = self.view_program
-        volume = texture.__class__.__name__ == "Texture3D"
+        volume = isinstance(texture, moderngl.Texture3D)
         if volume:
             self._placeholder_2d().use(location=0)
             texture.use(location=1)

@@ -213,3 +213,24 @@ def test_bench_passes_lists_every_per_frame_pass(tmp_path):
     assert re.search(r"^1\. fullscreen feedback\.frag\.glsl\s+accum\s+[\d.]+\s+[\d.]+%$", proc.stdout, re.M), (
         proc.stdout
     )
+
+
+def test_lab_reset_clears_feedback_and_bakes_again(tmp_path, ctx):
+    """A `once` bake writes 0.5 into a feedback buffer that a per-frame pass raises by 0.125: after
+    reset() the bake runs again, so the first frame is 0.625 as on the very first run (not 0.125)."""
+    import shaderlab
+
+    (tmp_path / "bake.frag.glsl").write_text("void main() { fragColor = vec4(0.5); }\n")
+    (tmp_path / "add.frag.glsl").write_text(
+        "void main() { fragColor = texelFetch(acc, ivec2(gl_FragCoord.xy), 0) + 0.125; }\n"
+    )
+    (tmp_path / "s.toml").write_text(
+        'title = "s"\nsize = [4, 4]\n[[targets]]\nname = "acc"\nformat = "rgba32f"\nping_pong = true\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "bake.frag.glsl"\nwrites = "acc"\nwhen = "once"\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "add.frag.glsl"\nreads = ["acc"]\nwrites = "acc"\n'
+    )
+    with shaderlab.open(tmp_path / "s.toml", ctx=ctx) as lab:
+        lab.step(3)
+        assert lab.read("acc")[0, 0, 0] == pytest.approx(0.5 + 3 * 0.125)
+        lab.reset().step()
+        assert lab.frame == 1 and lab.read("acc")[0, 0, 0] == pytest.approx(0.625)
