@@ -490,13 +490,15 @@ class LiveApp:
         write_png(path, data.reshape(h, w, 4)[::-1])
 
     def _throttle(self) -> None:
-        """--max-fps; a hidden or minimised window (no vsync to wait for) at most 30 frames a second."""
+        """--max-fps; a hidden or minimised window (no vsync to wait for) or a paused one: at most 30
+        frames a second, so an idle window does not keep a core busy."""
         if self.fixed and not self.limiter.max_fps:
             return
         glfw, handle = self.glfw, self.window.handle
         hidden = not glfw.get_window_attrib(handle, glfw.VISIBLE) or glfw.get_window_attrib(handle, glfw.ICONIFIED)
+        paused = isinstance(self.timer, ClockTimer) and self.timer.paused
         limit = self.limiter.max_fps
-        if hidden:
+        if hidden or paused:
             limit = min(limit, 30.0) if limit else 30.0
         self.limiter.wait(limit)
 
