@@ -680,7 +680,7 @@ def test_python() -> str:
 def pytest_command(tests: tuple[str, ...] | list[str]) -> list[str]:
     command = [test_python(), "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
     if not os.environ.get("DISPLAY") and shutil.which("xvfb-run"):
-        command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", *command]
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24 -noreset", *command]
     return command
 
 

@@ -7,4 +7,6 @@ bash tools/setup.sh
 .venv/bin/ruff check shaderlab tests tools
 .venv/bin/ruff format --check shaderlab tests tools
 .venv/bin/mypy
-exec xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"
+# -noreset: Xvfb otherwise resets when its last client disconnects, and a window test that opens its
+# display during that reset fails with "X11: Failed to open display" (the window tests open and close many)
+exec xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" .venv/bin/python -m pytest "$@"
