@@ -185,7 +185,7 @@ def test_screenshot_without_frames_is_written_when_the_window_closes(tmp_path):
     assert np.all(np.abs(image[..., :3] - [64, 128, 51]) <= 1)
 
 
-def test_the_window_starts_with_the_panel_closed_and_vsync_on():
+def test_the_window_starts_with_the_panel_closed_at_the_render_size():
     app = live_app(TEACHING / "uniforms.toml", (32, 24))
     try:
         assert app.panel is not None and not app.panel.visible
