@@ -26,6 +26,7 @@ UNIT_MODULES = {
     "test_output",
     "test_api",
     "test_file_fuzz",
+    "test_session",
 }
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}

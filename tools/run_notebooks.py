@@ -5,7 +5,7 @@
 
 Each runs in a fresh kernel from a temporary working folder (the notebooks write nothing into the
 repository); a cell that raises stops that notebook with its traceback and leaves the file as it was.
-Needs the `test` or `lessons` extra (nbclient, ipykernel, matplotlib).
+Needs the `test` or `notebook` extra (nbclient, ipykernel, matplotlib).
 """
 
 from __future__ import annotations
