@@ -425,8 +425,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "executor-no-swap",
         "shaderlab/_executor.py",
-        "            for w in p.spec.writes:\n                self._targets[w].swap()\n        self.frame_count += 1",
-        "        self.frame_count += 1",
+        "            for w in p.spec.writes:\n                self._targets[w].swap()\n        if self.time_passes:",
+        "        if self.time_passes:",
         "tests/test_render.py::test_ping_pong_accumulates",
     ),
     M(
@@ -516,6 +516,28 @@ MUTATIONS: list[Mutation] = [
         "self._overrides[name] = value",
         "tests/test_api.py::test_misspelt_parameter_fails_with_did_you_mean",
     ),
+    # ---------------------------------------------------------------- notebook view (_view.py)
+    M(
+        "view-two-in-flight",
+        "shaderlab/_view.py",
+        "or not self.canvas._has_visible_views or self.in_flight() > 0:",
+        "or not self.canvas._has_visible_views or self.in_flight() > 1:",
+        "tests/test_notebook_view.py::test_one_frame_in_flight_drops_intermediate_changes",
+    ),
+    M(
+        "view-gl-off-thread",
+        "shaderlab/_view.py",
+        "        if self._loop is None or threading.get_ident() == self._thread:",
+        "        if True:",
+        "tests/test_notebook_view.py::test_widget_messages_from_another_thread_run_on_the_view_thread",
+    ),
+    M(
+        "view-release-drops-position",
+        "shaderlab/_view.py",
+        '            if self.pointer.pressed and "x" in event:',
+        "            if False:",
+        "tests/test_notebook_view.py::test_drag_sets_imouse_in_render_pixels",
+    ),
     # ---------------------------------------------------------------- GLSL preprocessor
     M(
         "glsl-line-off-by-one",
@@ -602,6 +624,116 @@ MUTATIONS: list[Mutation] = [
         "tests/test_scene.py",
         "tests/test_bad_inputs.py",
     ),
+    # ---------------------------------------------------------------- teaching: annotations, compare
+    M(
+        "annotation-range-unchecked",
+        "shaderlab/_annotations.py",
+        "        if rng[0] > rng[1]:\n",
+        "        if rng[0] > rng[1] and False:\n",
+        "tests/test_annotations.py::test_a_malformed_annotation_names_file_and_line",
+    ),
+    M(
+        "annotation-no-broadcast",
+        "shaderlab/_annotations.py",
+        "        numbers = numbers * n  # vec3(0.5)\n",
+        "        numbers = numbers + [0.0] * (n - 1)\n",
+        "tests/test_annotations.py::test_what_else_a_user_writes",
+    ),
+    M(
+        "annotation-toml-loses",
+        "shaderlab/_scene.py",
+        "        params.setdefault(name, param)\n",
+        "        params[name] = param\n",
+        "tests/test_annotations.py::test_a_scene_file_reads_its_programs_annotations_and_wins",
+    ),
+    M(
+        "ssim-k2",
+        "shaderlab/_compare.py",
+        "(0.03 * data_range) ** 2",
+        "(0.3 * data_range) ** 2",
+        "tests/test_compare.py::test_against_scikit_image",
+    ),
+    M(
+        "ssim-sample-covariance",
+        "shaderlab/_compare.py",
+        "    sxy = _filter_valid(x * y, g) - mx * my\n",
+        "    sxy = (_filter_valid(x * y, g) - mx * my) * 121.0 / 120.0\n",
+        "tests/test_compare.py::test_against_scikit_image",
+    ),
+    M(
+        "psnr-amplitude",
+        "shaderlab/_compare.py",
+        "10.0 * math.log10(data_range**2 / mse)",
+        "20.0 * math.log10(data_range**2 / mse)",
+        "tests/test_compare.py::test_psnr_of_a_constant_offset_is_20_log10_of_peak_over_offset",
+    ),
+    M(
+        "compare-size-of-b",
+        "shaderlab/_compare.py",
+        "            size, fps = lab.size, lab.fps\n",
+        "            fps = lab.fps\n",
+        "tests/test_compare.py::test_compare_renders_both_with_the_same_options",
+    ),
+    # ---------------------------------------------------------------- issue 17: the live window as an instrument
+    M(
+        "gif-delay-uncapped",
+        "shaderlab/_output.py",
+        "step = max(1000.0 / fps, GIF_MIN_DELAY_MS)",
+        "step = 1000.0 / fps",
+        "tests/test_session.py::test_gif_delays_follow_the_clip_clock_in_centiseconds",
+        "tests/test_rough_edges.py::test_gif_delays_are_at_least_20_ms_and_say_so",
+    ),
+    M(
+        "half-float-texture-bytes",
+        "shaderlab/_textures.py",
+        '        data = data.astype("f2")',
+        "        pass",
+        "tests/test_rough_edges.py::test_a_png_loads_into_a_half_float_ping_pong_target",
+    ),
+    M(
+        "reset-keeps-buffers",
+        "shaderlab/_executor.py",
+        "written = {w for p in self.plan.passes if not p.once for w in p.spec.writes}",
+        "written: set[str] = set()",
+        "tests/test_live_tools.py::test_b_resets_the_feedback_buffers_and_r_the_time",
+        "tests/test_rough_edges.py::test_watch_restarts_feedback_on_every_render",
+    ),
+    M(
+        "replay-mouse-unscaled",
+        "shaderlab/_session.py",
+        "mouse = (mx * w, my * h, cx * w, cy * h)",
+        "mouse = (mx * 48, my * 32, cx * 48, cy * 32)",
+        "tests/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
+        "tests/test_live_tools.py::test_a_recorded_session_replays_to_the_same_frames",
+    ),
+    M(
+        "replay-click-every-frame",
+        "shaderlab/_session.py",
+        "(abs(cw) if click and mouse[2] > 0 else -abs(cw))",
+        "abs(cw)",
+        "tests/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
+    ),
+    M(
+        "view-nan-not-highlighted",
+        "shaderlab/_live.py",
+        "if (any(isnan(v))) color = vec4(0.0, 1.0, 1.0, 1.0);",
+        "if (false) color = vec4(0.0, 1.0, 1.0, 1.0);",
+        "tests/test_live_tools.py::test_nan_and_inf_are_highlighted_in_the_target_view",
+    ),
+    M(
+        "window-size-ignored",
+        "shaderlab/_live.py",
+        "        self.lab.resize((fb[0], fb[1]))",
+        "        pass",
+        "tests/test_live_tools.py::test_resizing_the_window_renders_at_the_new_size",
+    ),
+    M(
+        "copy-as-set-everything",
+        "shaderlab/_panel.py",
+        "if name in params and p.format(params[name]) != p.format(base[name]):",
+        "if name in params:",
+        "tests/test_session.py::test_copy_as_set_names_only_the_changes",
+    ),
 ]
 
 
@@ -655,7 +787,7 @@ def test_python() -> str:
 def pytest_command(tests: tuple[str, ...] | list[str]) -> list[str]:
     command = [test_python(), "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
     if not os.environ.get("DISPLAY") and shutil.which("xvfb-run"):
-        command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", *command]
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24 -noreset", *command]
     return command
 
 

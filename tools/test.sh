@@ -10,9 +10,9 @@ bash tools/setup.sh
 .venv/bin/ruff check shaderlab tests tools
 .venv/bin/ruff format --check shaderlab tests tools
 .venv/bin/mypy
-# a random first display number: concurrent `xvfb-run -a` runs that all start at :99 can end up
-# sharing one server, which goes away mid-run when the other run ends
-xvfb() { xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1280x1024x24" "$@"; }
+# -noreset: Xvfb otherwise resets when its last client disconnects, and a window test that opens its
+# display during that reset fails with "X11: Failed to open display" (the window tests open and close many)
+xvfb() { xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" "$@"; }
 xvfb .venv/bin/python -m pytest "$@"
 case " $* " in *" -m "* | *" -k "* | *" -m="* | *" -k="* | *"::"* | *.py* ) exit 0 ;; esac
 [ "${SHADERLAB_GL41:-1}" = 0 ] && exit 0
