@@ -282,6 +282,7 @@ def _stage(
     expanded = expand(path, search, known, scene.sources, version=glsl_version(gl_version))
     code = expanded.code
     _check_version(scene, p, path, expanded, gl_version)
+    expanded.body = _drop_uniform_layouts(expanded.body, glsl_version(gl_version))
     if stage == "compute" and gl_version < COMPUTE_GL:
         return fragment_kernel(scene, p, path, expanded, defines, gl_version)
     decls = _declarations(scene, p, stage, expanded.text)  # a parameter may be used through a macro
@@ -437,6 +438,23 @@ def _check_version(scene: Scene, p: Pass, path: Path, expanded: Expanded, gl_ver
             f"{where}: image load/store needs OpenGL {_gl_text(COMPUTE_GL)}; "
             f"this context offers OpenGL {_gl_text(gl_version)}"
         )
+
+
+_UNIFORM_LAYOUTS = (
+    # (qualifier, the GLSL version that has it): uniforms are set by name and samplers get their units
+    # by name, so below that version the qualifier is dropped rather than failing the compile
+    (re.compile(r"layout\s*\(\s*location\s*=\s*\d+\s*\)\s*(?=uniform\b)"), 430),
+    (re.compile(r"layout\s*\(\s*binding\s*=\s*\d+\s*\)\s*(?=uniform\s+[iu]?sampler)"), 420),
+)
+
+
+def _drop_uniform_layouts(body: str, version: int) -> str:
+    """`layout(location = N) uniform` (GLSL 4.30) and `layout(binding = N) uniform sampler...` (4.20)
+    as plain uniforms on older versions (a Mac's 4.1); line numbers are kept."""
+    for pattern, needs in _UNIFORM_LAYOUTS:
+        if version < needs:
+            body = pattern.sub(lambda m: "\n" * m.group(0).count("\n"), body)
+    return body
 
 
 def _call_arguments(code: str, start: int) -> list[str]:

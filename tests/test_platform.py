@@ -296,3 +296,18 @@ def test_crlf_bom_backslashes_and_non_ascii_names_load_and_plan(tmp_path):
     assert {p.name for p in pass_plan.dependencies} == {"nuée.glsl", "couleur.glsl"}
     # the single file, by a path with non-ASCII folders
     assert shaderlab.load_scene(str(folder / "shaders" / "nuée.glsl")).passes[0].program.name == "nuée.glsl"
+
+
+def test_explicit_uniform_locations_and_sampler_bindings_are_dropped_where_glsl_lacks_them(tmp_path):
+    (tmp_path / "a.glsl").write_text(
+        "layout(location = 3) uniform vec3 tint;\n"
+        "layout(binding = 1) uniform sampler2D extra;\n"
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(tint, texture(extra, p).r); }\n"
+    )
+    scene = shaderlab.Scene.from_toml('[[passes]]\nkind = "fullscreen"\nprogram = "a.glsl"\n', base_dir=tmp_path)
+    old = plan(scene, (8, 8), gl_version=410).passes[0].stages[1].text
+    assert "layout(location = 3)" not in old and "layout(binding = 1)" not in old
+    assert "uniform vec3 tint;" in old and "uniform sampler2D extra;" in old
+    modern = plan(scene, (8, 8), gl_version=450).passes[0].stages[1].text
+    assert "layout(location = 3) uniform vec3 tint;" in modern
+    assert "layout(binding = 1) uniform sampler2D extra;" in modern
