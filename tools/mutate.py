@@ -488,6 +488,13 @@ MUTATIONS: list[Mutation] = [
         "tests/test_platform.py::test_which_kernels_can_run_as_fragment_shaders",
     ),
     M(
+        "uniform-layouts-kept-below-430",
+        "shaderlab/_plan.py",
+        "        if version < needs:\n",
+        "        if False:\n",
+        "tests/test_platform.py::test_explicit_uniform_locations_and_sampler_bindings_are_dropped_where_glsl_lacks_them",
+    ),
+    M(
         "glsl-version-ignores-context",
         "shaderlab/_plan.py",
         "    return gl_version if gl_version >= 400 else 330\n",
