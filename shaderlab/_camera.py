@@ -45,30 +45,28 @@ class CameraState:
 
 
 def catmull_rom(keys: tuple[Keyframe, ...], time: float, attr: str) -> tuple[float, float, float]:
-    """Uniform Catmull-Rom through the keyframes (passes through each one), clamped at the ends."""
-    if len(keys) == 1 or time <= keys[0].time:
-        return getattr(keys[0], attr)
-    if time >= keys[-1].time:
-        return getattr(keys[-1], attr)
-    i = max(j for j in range(len(keys) - 1) if keys[j].time <= time)
-    p = [np.array(getattr(keys[min(max(k, 0), len(keys) - 1)], attr)) for k in (i - 1, i, i + 1, i + 2)]
-    t = (time - keys[i].time) / (keys[i + 1].time - keys[i].time)
-    t2, t3 = t * t, t * t * t
-    value = 0.5 * (
-        (2 * p[1])
-        + (-p[0] + p[2]) * t
-        + (2 * p[0] - 5 * p[1] + 4 * p[2] - p[3]) * t2
-        + (-p[0] + 3 * p[1] - 3 * p[2] + p[3]) * t3
-    )
-    return tuple(float(v) for v in value)
+    """The keyframes' `attr` (position, target) at `time`, on the curves of `_keys` (each keyframe's
+    interpolation, Catmull-Rom by default: through every keyframe, held at the ends)."""
+    from ._keys import Key, evaluate
+
+    curve = [Key(k.time, tuple(getattr(k, attr)), k.interpolation) for k in keys]
+    x, y, z = (float(v) for v in evaluate(curve, time))
+    return (x, y, z)
 
 
 def camera_at(camera: Camera, time: float) -> CameraState:
-    position, target = camera.position, camera.target
+    position, target, fov = camera.position, camera.target, camera.fov
     if camera.keyframes:
         position = catmull_rom(camera.keyframes, time, "position")
         target = catmull_rom(camera.keyframes, time, "target")
-    return CameraState(position, target, camera.up, camera.fov, camera.near, camera.far)
+        if any(k.fov is not None for k in camera.keyframes):
+            from ._keys import Key, evaluate
+
+            fovs = [
+                Key(k.time, (k.fov if k.fov is not None else camera.fov,), k.interpolation) for k in camera.keyframes
+            ]
+            fov = min(max(evaluate(fovs, time)[0], 1e-3), 179.0)
+    return CameraState(position, target, camera.up, fov, camera.near, camera.far)
 
 
 def orbit(state: CameraState, d_yaw: float, d_pitch: float, zoom: float = 1.0) -> CameraState:

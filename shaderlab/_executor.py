@@ -171,7 +171,7 @@ class Executor:
         self._targets: dict[str, _TargetGL] = {}
         self._keyboards: list[_TargetGL] = []  # Shadertoy keyboard textures, written each frame
         self._wanted: frozenset[str] = frozenset()  # every uniform name a program in use kept
-        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...]]] = {}  # each pass's static uniform values
+        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...], bool]] = {}  # each pass's static values
         self._programs: dict[int, _Program | None] = {}
         self._program_cache: dict[tuple, _Program] = {}
         self._meshes: dict[Any, tuple] = {}
@@ -259,7 +259,7 @@ class Executor:
             if key not in used_keys:
                 del self._program_cache[key]
         self._programs = new_programs
-        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...]]] = {}
+        self._pass_values = {}
         self._wanted = frozenset(name for prog in new_programs.values() if prog is not None for name in prog.uniforms)
         after = self._live_programs()
         for ident, prog in before.items():
@@ -436,7 +436,8 @@ class Executor:
         cam = inputs.camera
         if cam is None and plan.scene.camera is not None:
             cam = camera_at(plan.scene.camera, inputs.time)
-        aspect = plan.size[0] / plan.size[1]
+        full = inputs.full_size or plan.size
+        aspect = full[0] / full[1]
         matrices: dict[str, Any] = {}
         if cam is not None:
             if self._camera_cache[0] != (cam, aspect):
@@ -459,7 +460,7 @@ class Executor:
             if prog is None:
                 self._draw_magenta(p)
                 continue
-            self._run_pass(p, prog, common, cleared, depth_cleared)
+            self._run_pass(p, prog, common, cleared, depth_cleared, inputs)
             if p.once:
                 self._once_done.add(once_key)
             for w in p.spec.writes:
@@ -475,14 +476,16 @@ class Executor:
                 fb.clear(*MAGENTA)
                 tgl.swap()
 
-    def _static_values(self, p: PassPlan, prog: _Program) -> tuple[dict[str, Any], tuple[int, ...]]:
-        """A pass's own uniform values (the size it writes, its channels' units and sizes), and the
-        texture units of the unbound channels the program samples (they get the black texture)."""
+    def _static_values(self, p: PassPlan, prog: _Program) -> tuple[dict[str, Any], tuple[int, ...], bool]:
+        """A pass's own uniform values (the size it writes, its channels' units and sizes), the
+        texture units of the unbound channels the program samples (they get the black texture), and
+        whether the pass draws the view (a poster tile's origin and a sample's offset apply to it)."""
         spec = p.spec
         size = self._targets[spec.writes[0]].size
         values: dict[str, Any] = {}
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
         values["u_resolution"] = values["iResolution"][:2]
+        values["uUVTransform"] = (1.0, 1.0, 0.0, 0.0)
         for b in p.bindings:
             tgl = self._targets[b.target]
             values[b.uniform] = b.unit
@@ -503,9 +506,53 @@ class Executor:
         if spec.kind == "compute":
             values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
         black = tuple(unit for channel, unit in p.black_channels if f"iChannel{channel}" in prog.uniforms)
-        return values, black
+        return values, black, spec.kind != "compute" and not p.once and all(map(self.follows_screen, spec.writes))
 
-    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set, depth_cleared: set) -> None:
+    def follows_screen(self, name: str) -> bool:
+        """True for the screen and the 2D targets whose size is a scale of it (no size, no file)."""
+        if name == "screen":
+            return True
+        t = self._targets[name].target
+        return t.kind == "2d" and t.size is None and t.file is None
+
+    def _view_values(
+        self, p: PassPlan, values: dict[str, Any], size: tuple[int, ...], inputs: FrameInputs, common: dict[str, Any]
+    ) -> dict[str, Any]:
+        """A pass's values when it draws part of a larger picture or a sub-pixel sample: the whole
+        picture's resolution, gl_FragCoord's offset, vUV's transform and (mesh passes) a projection
+        that puts the picture's part on this target."""
+        assert self.plan is not None
+        screen = self.plan.size
+        scale = (size[0] / screen[0], size[1] / screen[1])
+        full = inputs.full_size or screen
+        whole = (full[0] * scale[0], full[1] * scale[1])  # the picture in this target's pixels
+        offset = (inputs.pixel_offset[0] * scale[0], inputs.pixel_offset[1] * scale[1])
+        values = dict(values)
+        values["iResolution"] = (float(whole[0]), float(whole[1]), 1.0)
+        values["u_resolution"] = values["iResolution"][:2]
+        values["uFragCoordOffset"] = offset
+        values["uUVTransform"] = (size[0] / whole[0], size[1] / whole[1], offset[0] / whole[0], offset[1] / whole[1])
+        projection = common.get("uProjection")
+        if p.spec.kind == "mesh" and projection is not None:
+            # clip-space affine map from the picture's NDC to this target's: x_t = a x + b w
+            a = (whole[0] / size[0], whole[1] / size[1])
+            b = (a[0] - 1.0 - 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])
+            to_target = np.eye(4)
+            to_target[0, 0], to_target[1, 1] = a
+            to_target[0, 3], to_target[1, 3] = b
+            # pyrr's matrices are row-vector (clip = p @ P): the column-vector map applies as its transpose
+            values["uProjection"] = (np.asarray(projection, "f8") @ to_target.T).astype("f4")
+        return values
+
+    def _run_pass(
+        self,
+        p: PassPlan,
+        prog: _Program,
+        common: dict[str, Any],
+        cleared: set,
+        depth_cleared: set,
+        inputs: FrameInputs | None = None,
+    ) -> None:
         ctx = self.ctx
         spec = p.spec
         first = self._targets[spec.writes[0]]
@@ -513,7 +560,13 @@ class Executor:
         cached = self._pass_values.get(p.index)
         if cached is None:  # computed once per apply: they change only with the targets
             cached = self._pass_values[p.index] = self._static_values(p, prog)
-        values, black_units = cached
+        values, black_units, draws_view = cached
+        if (
+            draws_view
+            and inputs is not None
+            and (inputs.pixel_offset != (0.0, 0.0) or inputs.full_size not in (None, self.plan.size))  # type: ignore[union-attr]
+        ):
+            values = self._view_values(p, values, size, inputs, common)
         for b in p.bindings:
             self._targets[b.target].front.use(location=b.unit)
         for unit in black_units:

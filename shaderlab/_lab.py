@@ -24,7 +24,7 @@ import numpy as np
 from ._errors import CompileError, SceneError, ShaderlabError, UsageError, closest
 from ._executor import Executor
 from ._plan import Plan, plan
-from ._scene import Camera, Param, Scene, display_path, load_scene
+from ._scene import Camera, Param, Scene, display_path, load_scene, stateful_reason
 from ._uniforms import FIXED_DATE, FrameInputs
 from ._watch import Watcher
 
@@ -141,9 +141,22 @@ class Lab:
         strict: bool = True,
         log: Callable[[str], None] | None = None,
         watch: bool = True,
+        ssaa: int = 1,
+        shutter: float = 0.0,
+        motion_samples: int | None = None,
+        tile: tuple[int, int] | None = None,
+        keyframes: Mapping[str, Any] | None = None,
     ):
         self._source = scene
         self._size = _check_size(size)
+        self.ssaa = _whole(ssaa, "ssaa", 1, 16)
+        self.shutter = _shutter(shutter)
+        self.motion_samples = _whole(
+            motion_samples if motion_samples is not None else (8 if self.shutter > 0 else 1), "motion_samples", 1, 256
+        )
+        if self.motion_samples > 1 and self.shutter == 0:
+            raise UsageError("motion_samples: motion blur needs a shutter greater than 0 (a fraction of a frame)")
+        self._keyframes = dict(keyframes or {})
         self.include_dirs = tuple(str(d) for d in include_dirs)
         self.defines = _defines(defines)
         self._textures = dict(textures or {})
@@ -166,9 +179,19 @@ class Lab:
         if not self.fps > 0:
             raise UsageError(f"fps: expected a number greater than 0, found {fps!r}")
         self.ctx = ctx if ctx is not None else headless()
+        self._samples = _sample_pattern(self.ssaa, self.shutter / self.fps, self.motion_samples)
+        self.averaged: set[str] = {"screen"}  # the targets a multi-sample frame averages (more on first read)
+        self._resolved: dict[str, np.ndarray] = {}
+        self._last_inputs: FrameInputs | None = None
+        requested = self._size or self.scene.size
+        self._full = (int(requested[0]), int(requested[1]))
+        self.tile = self._tiling(tile)
+        if self.tile is not None:
+            self._size = self.tile
         self.executor = Executor(self.ctx)
         self.plan: Plan = self._plan(self.scene)
         try:
+            self._check_stateless()
             self.executor.apply(self.plan, self.params)
             if strict and self.executor.errors:
                 raise CompileError(self.errors[0])  # the first failing pass, in scene order
@@ -200,6 +223,8 @@ class Lab:
             scene = add_cube_channels(scene, self._cubemaps)
         if self._camera:
             scene = replace(scene, camera=camera_override(scene.camera, self._camera))
+        if self._keyframes:
+            scene = with_keyframes(scene, self._keyframes)
         changes = {k: v for k, v in self._inputs.items() if v is not None}
         return replace(scene, **changes) if changes else scene
 
@@ -212,6 +237,187 @@ class Lab:
 
     def _plan(self, scene: Scene) -> Plan:
         return plan(scene, self._size, defines=self.defines, include_dirs=self.include_dirs)
+
+    # ---------------------------------------------------------------- samples and tiles
+
+    @property
+    def multisample(self) -> bool:
+        """True when a frame is several renders averaged (supersampling or motion blur)."""
+        return len(self._samples) > 1
+
+    def _tiling(self, tile: Any) -> tuple[int, int] | None:
+        """The tile size of a poster: the given one, or automatic when the picture is larger than the
+        driver's largest texture or POSTER_PIXELS (stateless scenes only; others render whole)."""
+        w, h = self._full
+        if tile is not None:
+            tw, th = _check_size(tile) or (w, h)
+            return (min(tw, w), min(th, h)) if (tw, th) != (w, h) or tw < w or th < h else None
+        limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
+        if (max(w, h) > limit or w * h > POSTER_PIXELS) and stateful_reason(self.scene) is None:
+            return (min(w, POSTER_TILE), min(h, POSTER_TILE))
+        return None
+
+    def _check_stateless(self) -> None:
+        what = [
+            name
+            for name, on in (
+                (f"ssaa={self.ssaa}", self.ssaa > 1),
+                ("motion blur (shutter)", self.motion_samples > 1 or self.shutter > 0),
+                (f"a tiled render of {self._full[0]}x{self._full[1]}", self.tile is not None),
+            )
+            if on
+        ]
+        if not what:
+            return
+        reason = stateful_reason(self.scene)
+        if reason is not None:
+            raise UsageError(
+                f"{' and '.join(what)}: scene '{self.scene.name}' keeps state from frame to frame ({reason}), "
+                "and these render each frame several times; they need a stateless scene"
+            )
+        if self.tile is not None:
+            for p in self.scene.passes:
+                for w in p.writes:
+                    t = self.scene.targets.get(w)
+                    if p.when != "once" and t is not None and t.kind == "2d" and t.size is None and t.file is None:
+                        raise UsageError(
+                            f"{what[-1]}: target '{w}' takes its size from the screen and another pass reads "
+                            "it, so the picture cannot be cut into tiles; render it whole"
+                        )
+
+    def _apply_keys(self, time: float) -> None:
+        """Keyed parameters at `time` (values set with `set()` win over keys)."""
+        changes = {}
+        for name, param in self.scene.params.items():
+            if param.keys and name not in self._overrides:
+                value = param.value_at(time)
+                if self.executor.params.get(name) != value:
+                    changes[name] = value
+        if changes:
+            self.params.update(changes)
+            self.executor.set_params(changes)
+
+    def _draws(self, inputs: FrameInputs, origin: tuple[float, float]) -> Iterator[FrameInputs]:
+        """The renders of one frame: each sample's time (motion blur) and sub-pixel offset."""
+        for dt, (jx, jy) in self._samples:
+            date = inputs.date[:3] + (inputs.date[3] + dt,)
+            yield replace(
+                inputs,
+                time=inputs.time + dt,
+                date=date,
+                full_size=self._full,
+                pixel_offset=(origin[0] + jx, origin[1] + jy),
+            )
+
+    def _resolve(self, inputs: FrameInputs, origin: tuple[float, float] = (0.0, 0.0)) -> None:
+        """Render every sample of a frame and average the `averaged` 2D targets in linear light."""
+        sums: dict[str, np.ndarray] = {}
+        names = [n for n in sorted(self.averaged) if self._is_2d(n)]
+        for draw in self._draws(inputs, origin):
+            self._apply_keys(draw.time)
+            self.executor.frame(draw)
+            for name in names:
+                image = self._linear_now(name)
+                if name in sums:
+                    sums[name] += image
+                else:
+                    sums[name] = image.astype("f4", copy=True)
+        scale = np.float32(1.0 / len(self._samples))
+        self._resolved = {name: total * scale for name, total in sums.items()}
+
+    def _is_2d(self, name: str) -> bool:
+        spec = self.plan.targets.get(name)
+        return spec is not None and spec.target.kind == "2d"
+
+    def _is_8bit(self, name: str) -> bool:
+        from ._color import is_8bit
+
+        return is_8bit(self.plan.targets[name].target.format)
+
+    def _linear_now(self, name: str) -> np.ndarray:
+        """The target as the executor holds it now, in linear light (8-bit targets decoded from sRGB)."""
+        from ._color import decode_8bit
+
+        if self._is_8bit(name):
+            return decode_8bit(self.executor.read(name))
+        return self.executor.read(name, as_float=True)
+
+    def _finish(self, name: str, linear: np.ndarray, kind: Any) -> np.ndarray:
+        """An averaged target in the form `read()` gives: 8-bit targets encoded to sRGB again."""
+        from ._color import encode_linear
+
+        if self._is_8bit(name):
+            encoded = encode_linear(linear)
+            if kind == np.dtype("float32"):
+                return encoded
+            return np.clip(np.rint(encoded * 255.0), 0, 255).astype("u1")
+        if kind == np.dtype("uint8"):
+            return np.clip(np.rint(linear * 255.0), 0, 255).astype("u1")
+        return np.array(linear, "f4")
+
+    def _tile_image(self, origin: tuple[float, float], kind: Any, linear: bool) -> np.ndarray:
+        """The screen of one tile of the current frame (origin: its lower-left pixel in the picture)."""
+        inputs = self._last_inputs
+        assert inputs is not None
+        self._resolve(inputs, origin)
+        image = self._resolved["screen"]
+        return image if linear else self._finish("screen", image, kind)
+
+    def bands(self, dtype: Any = None, linear: bool = False) -> Iterator[tuple[int, np.ndarray]]:
+        """The screen of the current frame as horizontal bands, top first: (first row, rows).
+
+        A poster never needs the whole picture in memory: each band is one row of tiles (or the
+        whole screen when the lab is not tiled). `linear`: float32 linear light (for EXR).
+        """
+        kind = None if dtype is None else np.dtype(dtype)
+        if self.tile is None:
+            yield 0, self.read_linear("screen") if linear else self.read("screen", dtype)
+            return
+        if self._last_inputs is None:
+            self.step()
+        w, h = self._full
+        tw, th = self.tile
+        for top in range(0, h, th):
+            rows = min(th, h - top)
+            band: np.ndarray | None = None
+            for left in range(0, w, tw):
+                cols = min(tw, w - left)
+                image = self._tile_image((float(left), float(h - top - th)), kind, linear)
+                if band is None:
+                    band = np.empty((rows, w, 4), image.dtype)
+                band[:, left : left + cols] = image[:rows, :cols]
+            assert band is not None
+            yield top, band
+
+    def read_linear(self, target: str = "screen") -> np.ndarray:
+        """The target as float32 linear light: 8-bit targets decoded from sRGB, float targets as they are."""
+        from ._color import decode_8bit
+
+        self.read_check(target)
+        if self.tile is not None:
+            self._only_screen(target)
+            return np.concatenate([band for _, band in self.bands(linear=True)])
+        if self.multisample and self._is_2d(target):
+            self._ensure(target)
+            return np.array(self._resolved[target])
+        image = self.read(target)
+        return decode_8bit(image) if image.dtype == np.uint8 else image
+
+    def _only_screen(self, target: str) -> None:
+        if target != "screen":
+            raise UsageError(
+                f"target '{target}': a tiled render ({self._full[0]}x{self._full[1]} in "
+                f"{self.tile[0]}x{self.tile[1]} tiles) reads only the screen"  # type: ignore[index]
+            )
+
+    def _ensure(self, target: str) -> None:
+        """A multi-sample frame's average of `target` (rendering the frame's samples again if needed)."""
+        if self._last_inputs is None:
+            self.step()
+        if target not in self._resolved:
+            self.averaged.add(target)
+            assert self._last_inputs is not None
+            self._resolve(self._last_inputs)
 
     # ---------------------------------------------------------------- parameters
 
@@ -239,7 +445,7 @@ class Lab:
 
     @property
     def size(self) -> tuple[int, int]:
-        return self.plan.size
+        return self._full if self.tile is not None else self.plan.size
 
     @property
     def time(self) -> float:
@@ -272,7 +478,15 @@ class Lab:
         return self
 
     def _frame(self, inputs: FrameInputs) -> None:
-        self.executor.frame(inputs)
+        self._last_inputs = inputs
+        self._resolved = {}
+        if self.tile is not None:
+            pass  # a tiled (stateless) frame renders tile by tile when it is read
+        elif self.multisample:
+            self._resolve(inputs)
+        else:
+            self._apply_keys(inputs.time)
+            self.executor.frame(inputs)
         self.frame = inputs.frame + 1
 
     def frames(self, n: int, target: str = "screen", dtype: Any = None) -> Iterator[np.ndarray]:
@@ -298,11 +512,17 @@ class Lab:
         frame if none was rendered yet.
         """
         self.read_check(target)
-        if self.frame == 0 and self.executor.frame_count == 0:
+        if self._last_inputs is None and self.executor.frame_count == 0:
             self.step()
         kind = None if dtype is None else np.dtype(dtype)
         if kind is not None and kind not in (np.dtype("uint8"), np.dtype("float32")):
             raise UsageError(f"read: dtype must be uint8 or float32, found {dtype!r}")
+        if self.tile is not None:
+            self._only_screen(target)
+            return np.concatenate([band for _, band in self.bands(dtype)])
+        if self.multisample and self._is_2d(target):
+            self._ensure(target)
+            return self._finish(target, self._resolved[target], kind)
         image = self.executor.read(target, as_float=kind == np.dtype("float32"))
         if kind == np.dtype("uint8") and image.dtype != np.uint8:
             image = np.clip(np.rint(image * 255.0), 0, 255).astype("u1")
@@ -387,6 +607,7 @@ class Lab:
         """What `shaderlab info` prints, as data, with this lab's size, parameter values, time and errors."""
         data = self.scene.info(self.size)
         data["values"] = dict(self.params)
+        data.update(ssaa=self.ssaa, shutter=self.shutter, motion_samples=self.motion_samples, tile=self.tile)
         data.update(
             time=self.time,
             frame=self.frame,
@@ -413,6 +634,80 @@ class Lab:
 
     def __exit__(self, *exc: Any) -> None:
         self.close()
+
+
+POSTER_PIXELS = 4096 * 4096
+"""Above this many pixels (or the driver's GL_MAX_TEXTURE_SIZE) a stateless scene renders in tiles."""
+POSTER_TILE = 1024
+
+
+def _whole(value: Any, name: str, low: int, high: int) -> int:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or value != int(value)
+        or not low <= value <= high
+    ):
+        raise UsageError(f"{name}: expected a whole number from {low} to {high}, found {value!r}")
+    return int(value)
+
+
+def _shutter(value: Any) -> float:
+    try:
+        shutter = float(value)
+    except (TypeError, ValueError):
+        shutter = -1.0
+    if not (0.0 <= shutter < float("inf")):
+        raise UsageError(
+            f"shutter: expected a fraction of a frame of 0 or more (0.5 = a 180 degree shutter), found {value!r}"
+        )
+    return shutter
+
+
+def sample_offsets(n: int) -> list[tuple[float, float]]:
+    """The n x n sub-pixel sample positions, relative to the pixel centre, in [-0.5, 0.5).
+
+    A rotated grid: sample (i, j) sits at ((n i + j + 0.5) / n^2, (n j + n - 1 - i + 0.5) / n^2) in
+    the pixel, so every one of the n x n cells holds one sample and every one of the n^2 columns and
+    rows too (n-rooks); n = 2 is the classic RGSS pattern.
+    """
+    return [
+        ((n * i + j + 0.5) / (n * n) - 0.5, (n * j + (n - 1 - i) + 0.5) / (n * n) - 0.5)
+        for j in range(n)
+        for i in range(n)
+    ]
+
+
+def shutter_times(shutter_seconds: float, samples: int) -> list[float]:
+    """Time offsets of the motion samples: the midpoints of `samples` equal parts of the open shutter."""
+    return [shutter_seconds * (k + 0.5) / samples for k in range(samples)] if shutter_seconds > 0 else [0.0]
+
+
+def _sample_pattern(ssaa: int, shutter_seconds: float, motion: int) -> list[tuple[float, tuple[float, float]]]:
+    offsets = sample_offsets(ssaa) if ssaa > 1 else [(0.0, 0.0)]
+    return [(dt, offset) for dt in shutter_times(shutter_seconds, motion) for offset in offsets]
+
+
+def with_keyframes(scene: Scene, keyframes: Mapping[str, Any]) -> Scene:
+    """The scene with parameters keyed in time: `{name: "0:0.3,4:0.8"}` or `{name: [(0, 0.3), (4, 0.8)]}`."""
+    from ._keys import keys_from_python, parse_keys_text
+
+    params = dict(scene.params)
+    for name, value in keyframes.items():
+        param = params.get(name)
+        if param is None:
+            scene.check_param(name, 0)  # raises, with the did-you-mean
+            continue
+        where = f"keyframes '{name}'"
+        if isinstance(value, str):
+            try:
+                keys = parse_keys_text(value, param.parse, param.components, where)
+            except UsageError as err:
+                raise SceneError(str(err)) from None
+        else:
+            keys = keys_from_python(value, param.coerce, param.components, where)
+        params[name] = replace(param, keys=keys)
+    return replace(scene, params=params)
 
 
 def _stderr(message: str) -> None:
@@ -487,6 +782,11 @@ def render(
     dtype: Any = None,
     include_dirs: list[str] | tuple[str, ...] = (),
     ctx: Any = None,
+    ssaa: int = 1,
+    shutter: float = 0.0,
+    motion_samples: int | None = None,
+    tile: tuple[int, int] | None = None,
+    keyframes: Mapping[str, Any] | None = None,
 ) -> np.ndarray:
     """Render `frames` fixed-step frames (default: the scene's own count) and return `target`.
 
@@ -509,10 +809,16 @@ def render(
         include_dirs=include_dirs,
         ctx=ctx,
         watch=False,
+        ssaa=ssaa,
+        shutter=shutter,
+        motion_samples=motion_samples,
+        tile=tile,
+        keyframes=keyframes,
     ) as lab:
         lab.read_check(target)
         count = lab.scene.frames if frames is None else frames
         if int(count) != count or count < 1:
             raise UsageError(f"frames: expected a whole number of at least 1, found {frames!r}")
+        lab.averaged = {target}
         lab.step(int(count))
         return lab.read(target, dtype)

@@ -43,10 +43,11 @@ __all__ = ["Plan", "PassPlan", "TargetSpec", "Stage", "Binding", "plan", "FULLSC
 FULLSCREEN_VERTEX = """#version 430 core
 out vec2 vUV;
 out vec2 v_texcoord;  // glslViewer's name
+uniform vec4 uUVTransform;  // (1, 1, 0, 0) but in a poster tile or a sub-pixel sample
 void main() {
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    vUV = p;
-    v_texcoord = p;
+    vUV = p * uUVTransform.xy + uUVTransform.zw;
+    v_texcoord = vUV;
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 """
@@ -56,6 +57,10 @@ DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
 _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
 _GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
+_GL_FRAGCOORD = re.compile(r"\bgl_FragCoord\b")
+FRAGCOORD = "shaderlab_FragCoord"
+"""What gl_FragCoord reads as in a fragment stage: the pixel in the whole picture (tile origin and
+sub-pixel sample offset added), so supersampling and poster tiles need no change to a shader."""
 _VARYING = re.compile(r"\bvarying\b")
 _CUBE_MAIN = re.compile(r"\bvoid\s+mainCubemap\s*\(")
 _CHANNEL_READ = re.compile(r"iChannel[0-3]")
@@ -237,6 +242,9 @@ def _stage(
             expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
         if not _GLOBAL_OUT.search(code):
             decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
+        if _GL_FRAGCOORD.search(code) or not expanded.has_main:
+            expanded.body = _GL_FRAGCOORD.sub(FRAGCOORD, expanded.body)
+            decls.append((FRAGCOORD, f"#define {FRAGCOORD} (gl_FragCoord + vec4(uFragCoordOffset, 0.0, 0.0))"))
         if p.writes[0] != "screen" and _target_kind(scene, p.writes[0]) == "cube":
             if expanded.has_main or not _CUBE_MAIN.search(code):
                 raise CompileError(
@@ -249,7 +257,7 @@ def _stage(
         elif not expanded.has_main:
             if not expanded.has_main_image:
                 raise CompileError(f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)")
-            epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+            epilog = f"void main() {{ mainImage(fragColor, {FRAGCOORD}.xy); }}"
             defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:
         raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")

@@ -36,6 +36,7 @@ __all__ = [
     "shadertoy_scene",
     "display_path",
     "is_stateful",
+    "stateful_reason",
     "FORMATS",
     "PASS_KINDS",
 ]
@@ -78,6 +79,22 @@ class Param:
     default: Any
     range: tuple[float, float] | None = None
     doc: str = ""
+    keys: tuple[Any, ...] = ()  # keyframes (`_keys.Key`): the value follows them in time
+
+    def value_at(self, time: float) -> Any:
+        """The keyed value at `time` (the default when the parameter has no keys)."""
+        if not self.keys:
+            return self.default
+        from ._keys import evaluate
+
+        values = evaluate(self.keys, time)
+        if self.range is not None:  # a Catmull-Rom segment may overshoot its keys
+            values = tuple(min(max(v, self.range[0]), self.range[1]) for v in values)
+        if self.type == "bool":
+            return values[0] >= 0.5
+        if self.type == "int":
+            return int(math.floor(values[0] + 0.5))
+        return float(values[0]) if self.components == 1 else tuple(float(v) for v in values)
 
     @property
     def components(self) -> int:
@@ -169,6 +186,8 @@ class Keyframe:
     time: float
     position: tuple[float, float, float]
     target: tuple[float, float, float]
+    interpolation: str = "catmull-rom"  # from this keyframe to the next (the curves of `_keys`)
+    fov: float | None = None  # None: the camera's fov
 
 
 @dataclass(frozen=True)
@@ -414,6 +433,16 @@ class Scene:
                 "near": c.near,
                 "far": c.far,
                 "keyframes": len(c.keyframes),
+                "keys": [
+                    {
+                        "time": k.time,
+                        "position": list(k.position),
+                        "target": list(k.target),
+                        "interpolation": k.interpolation,
+                        **({"fov": k.fov} if k.fov is not None else {}),
+                    }
+                    for k in c.keyframes
+                ],
             }
         return {
             "name": self.name,
@@ -445,6 +474,9 @@ class Scene:
                     "default": q.default,
                     "range": list(q.range) if q.range else None,
                     "doc": q.doc,
+                    "keys": [
+                        [k.time, list(k.value) if q.components > 1 else k.value[0], k.interpolation] for k in q.keys
+                    ],
                 }
                 for q in self.params.values()
             ],
@@ -612,8 +644,8 @@ _TOP_KEYS = (
     "keys",
 )
 _CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far", "keyframes")
-_KEYFRAME_KEYS = ("time", "position", "target")
-_PARAM_KEYS = ("default", "range", "doc", "type")
+_KEYFRAME_KEYS = ("time", "position", "target", "interpolation", "fov")
+_PARAM_KEYS = ("default", "range", "doc", "type", "keys", "interpolation")
 _TARGET_KEYS = ("name", "kind", "size", "scale", "format", "filter", "wrap", "ping_pong", "file", "files", "vflip")
 _PASS_KEYS = (
     "name",
@@ -886,11 +918,22 @@ def _parse_camera(t: _Table) -> Camera:
     keyframes = []
     for i, body in enumerate(t.get("keyframes", list, [])):
         k = _Table(body, f"{t.where.rstrip(']')}.keyframes] #{i + 1}", _KEYFRAME_KEYS)
-        for key in _KEYFRAME_KEYS:
+        for key in _KEYFRAME_KEYS[:3]:
             if not k.has(key):
                 raise SceneError(f"{k.where}: missing required key '{key}'")
+        from ._keys import INTERPOLATIONS
+
+        fov = k.number("fov", 45.0, positive=True) if k.has("fov") else None
+        if fov is not None and fov >= 180:
+            raise SceneError(f"{k.where}: key 'fov' must be below 180 degrees, found {fov}")
         keyframes.append(
-            Keyframe(time=k.number("time", 0.0), position=k.vector("position", 3), target=k.vector("target", 3))
+            Keyframe(
+                time=k.number("time", 0.0),
+                position=k.vector("position", 3),
+                target=k.vector("target", 3),
+                interpolation=k.choice("interpolation", INTERPOLATIONS, "catmull-rom"),
+                fov=fov,
+            )
         )
     times = [k.time for k in keyframes]
     if times != sorted(times) or len(set(times)) != len(times):
@@ -939,7 +982,16 @@ def _parse_param(name: str, t: _Table) -> Param:
     if rng is not None and declared == "bool":
         raise SceneError(f"{t.where}: a bool parameter takes no 'range'")
     param = Param(name=name, type=declared, default=None, range=rng, doc=t.get("doc", str, ""))
-    return replace(param, default=param.coerce(default, f"{t.where} default"))
+    param = replace(param, default=param.coerce(default, f"{t.where} default"))
+    if t.has("keys"):
+        from ._keys import INTERPOLATIONS, keys_from_toml
+
+        mode = t.choice("interpolation", INTERPOLATIONS, "step" if declared == "bool" else "linear")
+        keys = keys_from_toml(t.data["keys"], mode, param.coerce, t.where, param.components)
+        param = replace(param, keys=keys)
+    elif t.has("interpolation"):
+        raise SceneError(f"{t.where}: 'interpolation' is for keyed parameters; give 'keys' = [[time, value], ...]")
+    return param
 
 
 def _parse_target(t: _Table, where: str, base: Path, include_dirs: tuple[str, ...]) -> Target:
@@ -1166,6 +1218,23 @@ def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene
         except (OSError, UnicodeDecodeError):
             return scene  # the compile step reports it
     return glslviewer_buffers(scene, text)
+
+
+def stateful_reason(scene: Scene) -> str | None:
+    """Why a frame of the scene depends on the previous one (None when it does not)."""
+    for t in scene.targets.values():
+        if t.ping_pong:
+            return f"ping-pong target '{t.name}'"
+    written_by: dict[str, list[int]] = {}
+    for p in scene.passes:
+        if p.when != "once":
+            for w in p.writes:
+                written_by.setdefault(w, []).append(p.index)
+    for p in scene.passes:
+        for _, t in p.reads:
+            if any(q >= p.index for q in written_by.get(t, ())):
+                return f"{p.label} reads target '{t}' before it is written in the frame"
+    return None
 
 
 def is_stateful(scene: Scene) -> bool:

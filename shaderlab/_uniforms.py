@@ -43,6 +43,11 @@ class FrameInputs:
     date: tuple[float, float, float, float] = FIXED_DATE + (0.0,)
     camera: Any = None  # a CameraState, or None: the scene's camera at `time`
     keys: tuple[int, ...] | None = None  # JavaScript key codes held down; None: the scene's offline `keys`
+    # Where this draw sits in the whole picture (supersampling, motion blur and poster tiles): the
+    # picture's size in screen pixels (None: the screen's own), and the offset in screen pixels added
+    # to gl_FragCoord (tile origin plus sub-pixel sample position).
+    full_size: tuple[int, int] | None = None
+    pixel_offset: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,10 @@ BUILTINS: tuple[BuiltinUniform, ...] = (
     # per pass kind
     _B("uImageSize", "ivec3", kinds=("compute",), doc="size of the images a compute pass writes"),
     _B("uModel", "mat4", kinds=("mesh",), doc="model to world (identity)"),
+    # where a draw sits in the whole picture: gl_FragCoord in every fragment stage reads as
+    # gl_FragCoord + uFragCoordOffset (a poster tile's origin plus the sub-pixel sample offset)
+    _B("uFragCoordOffset", "vec2", kinds=("fullscreen", "mesh"), doc="pixels added to gl_FragCoord.xy"),
+    _B("uUVTransform", "vec4", kinds=(), declare=False, doc="full-screen vUV = p * xy + zw (vertex stage)"),
     # glslViewer / Book of Shaders names: those files declare them themselves
     _B("u_resolution", "vec2", declare=False, doc="iResolution.xy"),
     _B("u_time", "float", value=lambda f, _c: f.time, declare=False),
