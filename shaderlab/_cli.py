@@ -150,6 +150,15 @@ def _parser() -> argparse.ArgumentParser:
             help="offline keyboard texture: keys held from the first frame (A, SPACE, LEFT, 32, ...)",
         )
         p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
+        p.add_argument(
+            "--key",
+            dest="keyframes",
+            action="append",
+            default=[],
+            metavar="NAME=T:V,T:V",
+            help="keyframe a parameter: values at times, linear (T:V:smooth|step|catmull-rom per key; "
+            "vectors: T:X,Y,Z;T:X,Y,Z)",
+        )
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
         if headless:
             p.add_argument(
@@ -159,13 +168,38 @@ def _parser() -> argparse.ArgumentParser:
                 help="give up (exit 1) when the command runs longer than this",
             )
 
-    p = sub.add_parser("render", help="render headless to PNG, a frame sequence, an animation or .npy")
+    def production_options(p):
+        p.add_argument(
+            "--ssaa", type=_positive(int), default=1, metavar="N", help="N x N samples per pixel (rotated grid)"
+        )
+        p.add_argument(
+            "--shutter",
+            type=_finite,
+            default=0.0,
+            metavar="S",
+            help="motion blur: the shutter stays open S frames from each frame's time (0.5 = 180 degrees)",
+        )
+        p.add_argument(
+            "--motion-samples", type=_positive(int), metavar="N", help="time samples over the shutter (default 8)"
+        )
+        p.add_argument("--tile", type=_size, metavar="WxH", help="render in tiles of this size (posters)")
+
+    p = sub.add_parser("render", help="render headless to PNG, a frame sequence, an animation, EXR or .npy")
     scene_options(p)
+    production_options(p)
+    p.add_argument("--bit-depth", type=int, choices=(8, 16), default=8, help="bits per channel of a PNG")
+    p.add_argument(
+        "--tonemap",
+        choices=("clip", "reinhard", "aces"),
+        help="a float target to PNG/GIF/MP4: tone curve and sRGB encoding (default: values clipped as they are)",
+    )
+    p.add_argument("--exposure", type=_finite, default=1.0, help="with --tonemap: scale linear light first")
+    p.add_argument("--exr", choices=("half", "float"), default="half", help="EXR pixel type (default half)")
     p.add_argument(
         "-o",
         "--output",
         default="out.png",
-        help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .npy",
+        help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .exr (the `exr` extra), .npy",
     )
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--frames", type=_positive(int), help="number of frames (default: the scene's, usually 1)")
@@ -200,6 +234,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="milliseconds per frame of a scene (median, min, max)")
     scene_options(p)
+    production_options(p)
     p.add_argument("--frames", type=_positive(int), default=30, help="timed frames (default 30)")
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first (default 3)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -208,11 +243,13 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("info", help="passes, targets and parameters of a scene")
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+    p.add_argument("--key", dest="keyframes", action="append", default=[], metavar="NAME=T:V,T:V")
     p = sub.add_parser("check", help="compile every program of a scene and report all errors")
     scene_options(p)
 
     p = sub.add_parser("sweep", help="render a grid of parameter values into a labelled contact sheet")
     scene_options(p)
+    production_options(p)
     p.add_argument(
         "--vary",
         action="append",
@@ -220,7 +257,8 @@ def _parser() -> argparse.ArgumentParser:
         type=_vary,
         metavar="NAME=A:B:N|V1,V2,...",
         help="values of one parameter: N steps from A to B, or a list (vectors: ';' between values); "
-        "the first --vary runs along the columns, the others down the rows",
+        "NAME 'time' varies the frame time (a filmstrip); the first --vary runs along the columns, "
+        "the others down the rows",
     )
     p.add_argument("-o", "--output", default="sweep.png", help="the contact sheet (.png or .jpg)")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
@@ -270,6 +308,24 @@ def _split(item: str, flag: str, form: str) -> tuple[str, str]:
         raise UsageError(f"{flag} {item}: expected {form}")
     name, _, value = item.partition("=")
     return name.strip(), value.strip()
+
+
+def _keyframes(scene, items: list[str]) -> dict[str, str]:
+    """`--key NAME=T:V,...` options, each checked against the scene's parameter."""
+    from ._keys import parse_keys_text
+
+    keyframes: dict[str, str] = {}
+    for item in items:
+        name, value = _split(item, "--key", "NAME=TIME:VALUE,TIME:VALUE")
+        param = scene.params.get(name)
+        if param is None:
+            try:
+                scene.check_param(name, 0)
+            except SceneError as err:
+                raise UsageError(f"--key {item}: {err}") from None
+        parse_keys_text(value, param.parse, param.components, f"--key {item}")
+        keyframes[name] = value
+    return keyframes
 
 
 def _lab_options(args, *, size=None) -> dict:
@@ -344,7 +400,23 @@ def _lab_options(args, *, size=None) -> dict:
             keys = key_codes([k for k in args.keys.split(",") if k.strip()], f"--keys {args.keys}")
         except SceneError as err:
             raise UsageError(str(err)) from None
+    keyframes = _keyframes(scene, getattr(args, "keyframes", []))
+    production: dict = {}
+    if getattr(args, "ssaa", 1) != 1:
+        if args.ssaa > 16:
+            raise UsageError(f"--ssaa {args.ssaa}: expected 1 to 16 (N x N samples per pixel)")
+        production["ssaa"] = args.ssaa
+    if getattr(args, "shutter", 0.0) or getattr(args, "motion_samples", None):
+        if args.shutter < 0:
+            raise UsageError(f"--shutter {args.shutter:g}: expected a fraction of a frame of 0 or more")
+        if not args.shutter:
+            raise UsageError("--motion-samples: give the shutter too (--shutter 0.5 is a 180 degree shutter)")
+        production.update(shutter=args.shutter, motion_samples=args.motion_samples)
+    if getattr(args, "tile", None) is not None:
+        production["tile"] = args.tile
     return dict(
+        **production,
+        keyframes=keyframes,
         scene=scene,
         size=size if size is not None else args.size,
         params=params,
@@ -415,13 +487,27 @@ def cmd_render(args) -> int:
     if args.duration is not None and args.frames is not None:
         raise UsageError("render: give --frames or --duration, not both")
     options = _lab_options(args)
+    from ._video import Encoding
+
+    if args.bit_depth == 16 and spec.suffix != ".png":
+        raise UsageError(f"--bit-depth 16: {args.output} is not a PNG (EXR holds half or float: --exr)")
+    encoding = Encoding(
+        bit_depth=args.bit_depth, tonemap=args.tonemap, exposure=args.exposure, exr_half=args.exr == "half"
+    )
     with _open(options, time=args.time, fps=args.fps) as lab:
         _check_target(lab, args.target)
         fps = lab.fps
         frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or lab.scene.frames
         worker_options = {**_for_workers(options), "time": args.time, "fps": fps}
         render_to(
-            lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options, progress=args.progress
+            lab,
+            spec,
+            frames=frames,
+            target=args.target,
+            jobs=args.jobs,
+            options=worker_options,
+            progress=args.progress,
+            encoding=encoding,
         )
     return 0
 
@@ -510,6 +596,10 @@ def cmd_info(args) -> int:
     from ._scene import display_path, load_scene
 
     scene = load_scene(args.scene, tuple(args.include_dirs))
+    if args.keyframes:
+        from ._lab import with_keyframes
+
+        scene = with_keyframes(scene, _keyframes(scene, args.keyframes))
     info = scene.info()
     print(f"{info['title']}  ({display_path(info['path'])})")
     if info["description"]:
@@ -523,6 +613,12 @@ def cmd_info(args) -> int:
             f"camera position {c['position']} target {c['target']} fov {c['fov']:g}"
             + (f", {c['keyframes']} keyframes" if c["keyframes"] else "")
         )
+        for k in c["keys"]:
+            fov = f" fov {k['fov']:g}" if "fov" in k else ""
+            print(
+                f"  t = {k['time']:g}: position {', '.join(f'{v:g}' for v in k['position'])}"
+                f"  target {', '.join(f'{v:g}' for v in k['target'])}{fov}  ({k['interpolation']})"
+            )
     print("targets:")
     for t in info["targets"]:
         extra = ", ping-pong" if t["ping_pong"] else ""
@@ -542,6 +638,12 @@ def cmd_info(args) -> int:
         print(f"  {q['name']} ({q['type']}) = {param.format(q['default'])}{rng}")
         if q["doc"]:
             print(f"      {q['doc']}")
+        if param.keys:
+            from ._keys import format_keys, sparkline
+
+            print(f"      keys: {format_keys(param.keys)}")
+            if len(param.keys) > 1:
+                print(f"      {sparkline(param.keys)}  t = {param.keys[0].time:g} .. {param.keys[-1].time:g} s")
     if info["presets"]:
         print("presets:")
         for name, values in info["presets"].items():

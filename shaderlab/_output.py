@@ -1,4 +1,8 @@
-"""Writing results: PNG, frame sequences, animations (GIF/WebP/APNG) and .npy.
+"""Writing results: PNG (8 or 16 bits), frame sequences, animations (GIF/WebP/APNG), EXR and .npy.
+
+PNGs of display values carry the sRGB chunk; EXR files hold linear light (Rec. 709 / sRGB
+primaries, written in the file's chromaticities). A poster's PNG is written band by band
+(`PngStream`), so the picture never has to be in memory whole.
 
 Every file is written to a temporary name in the destination folder and moved
 into place, so an interrupted render never leaves a partial file and never
@@ -28,6 +32,8 @@ __all__ = [
     "atomic_write",
     "write_png",
     "write_npy",
+    "write_exr",
+    "PngStream",
     "SequenceWriter",
     "write_animation",
     "Progress",
@@ -36,7 +42,9 @@ __all__ = [
 
 ANIMATION_SUFFIXES = (".gif", ".webp", ".apng")
 VIDEO_SUFFIXES = (".mp4",)  # written by shaderlab._video (the `video` extra)
-IMAGE_SUFFIXES = (".png", ".npy", ".jpg", ".jpeg", ".bmp", ".tga") + ANIMATION_SUFFIXES + VIDEO_SUFFIXES
+IMAGE_SUFFIXES = (".png", ".npy", ".exr", ".jpg", ".jpeg", ".bmp", ".tga") + ANIMATION_SUFFIXES + VIDEO_SUFFIXES
+EXR_EXTRA_MESSAGE = "writing .exr needs the OpenEXR binding: pip install 'shaderlab[exr]'"
+SRGB_CHROMATICITIES = (0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290)  # Rec. 709 primaries, D65 white
 _PATTERN = re.compile(r"%0?\d*d")
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)
@@ -49,6 +57,7 @@ class OutputSpec:
         self.is_sequence = bool(_PATTERN.search(path.name))
         self.is_animation = self.suffix in ANIMATION_SUFFIXES
         self.is_npy = self.suffix == ".npy"
+        self.is_exr = self.suffix == ".exr"
         self.is_video = self.suffix in VIDEO_SUFFIXES
 
     def frame_path(self, i: int) -> Path:
@@ -64,7 +73,7 @@ def parse_output(text: str) -> OutputSpec:
             f"{', '.join(IMAGE_SUFFIXES)} (or a pattern like frames/%04d.png)"
         )
     if spec.is_sequence and (spec.is_animation or spec.is_npy or spec.is_video):
-        raise UsageError(f"-o {text}: a %d pattern is for PNG frame sequences")
+        raise UsageError(f"-o {text}: a %d pattern is for PNG and EXR frame sequences")
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise UsageError(f"-o {text}: folder '{parent}' does not exist")
@@ -98,12 +107,13 @@ def _pil_format(path: Path) -> str:
     return {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".bmp": "BMP", ".tga": "TGA"}[path.suffix.lower()]
 
 
-def write_png(path: Path, image: np.ndarray) -> None:
-    """Write an (h, w, 4) uint8 image (row 0 at the top); .png through the fast encoder, others with Pillow."""
+def write_png(path: Path, image: np.ndarray, srgb: bool = True) -> None:
+    """Write an (h, w, 4) uint8 image (uint16: a 16-bit PNG), row 0 at the top; .png through the fast
+    encoder (with the sRGB chunk when `srgb`), other formats with Pillow."""
     fmt = _pil_format(path)
     try:
         if fmt == "PNG":
-            data = encode_png_fast(np.ascontiguousarray(image))
+            data = encode_png_fast(np.ascontiguousarray(image), srgb=srgb)
             atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
             return
         from PIL import Image
@@ -121,6 +131,38 @@ def write_npy(path: Path, array: np.ndarray) -> None:
         atomic_write(path, lambda tmp: np.save(open(tmp, "wb"), np.ascontiguousarray(array, "f4")))
     except OSError as err:
         raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
+
+
+def require_openexr():
+    try:
+        import OpenEXR
+    except ImportError:
+        raise UsageError(EXR_EXTRA_MESSAGE) from None
+    return OpenEXR
+
+
+def write_exr(path: Path, image: np.ndarray, half: bool = True) -> None:
+    """Write linear float (h, w, 4) as an EXR (RGBA, ZIP, half or float; row 0 at the top)."""
+    openexr = require_openexr()
+    pixels = np.ascontiguousarray(image, "f2" if half else "f4")
+    header = {
+        "compression": openexr.ZIP_COMPRESSION,
+        "type": openexr.scanlineimage,
+        "chromaticities": SRGB_CHROMATICITIES,
+    }
+
+    def save(tmp: Path) -> None:
+        with openexr.File(header, {"RGBA": pixels}) as exr:
+            exr.write(str(tmp))
+
+    try:
+        atomic_write(path, save)
+    except OSError as err:
+        raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
+    except Exception as err:  # the binding raises its own errors for a bad path or a full disk
+        if isinstance(err, (UsageError, RenderError)):
+            raise
+        raise RenderError(f"cannot write {path}: {err}") from None
 
 
 def write_animation(path: Path, frames: list[np.ndarray], fps: float) -> None:
@@ -154,31 +196,97 @@ def write_animation(path: Path, frames: list[np.ndarray], fps: float) -> None:
         raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
 
 
-def encode_png_fast(image: np.ndarray, level: int = 1) -> bytes:
-    """PNG bytes of an (h, w, 4) uint8 image (row 0 at the top): 'sub' filter, zlib level 1.
+def _png_chunk(kind: bytes, body: bytes) -> bytes:
+    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+
+def _png_head(w: int, h: int, bit_depth: int, srgb: bool) -> bytes:
+    head = b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, bit_depth, 6, 0, 0, 0))
+    if srgb:  # sRGB, rendering intent perceptual; gAMA as the PNG spec recommends beside it
+        head += _png_chunk(b"sRGB", b"\x00") + _png_chunk(b"gAMA", struct.pack(">I", 45455))
+    return head
+
+
+def _png_rows(image: np.ndarray) -> bytes:
+    """Filtered scanlines of RGBA uint8 or uint16 rows: 'sub' filter on the big-endian bytes."""
+    h, w, c = image.shape
+    if image.dtype == np.uint16:
+        data = image.astype(">u2").view(np.uint8).reshape(h, w * c * 2)
+        bpp = 2 * c
+    else:
+        data = image.reshape(h, w * c)
+        bpp = c
+    raw = np.empty((h, data.shape[1] + 1), np.uint8)
+    raw[:, 0] = 1  # filter type 1 (sub): difference to the byte one pixel to the left, modulo 256
+    raw[:, 1 : bpp + 1] = data[:, :bpp]
+    np.subtract(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])
+    return raw.tobytes()
+
+
+def encode_png_fast(image: np.ndarray, level: int = 1, srgb: bool = True) -> bytes:
+    """PNG bytes of an (h, w, 4) uint8 or uint16 image (row 0 at the top): 'sub' filter, zlib level 1.
 
     Written here rather than through Pillow because zlib releases the GIL, so
     several of these run in parallel with each other and with rendering; Pillow's
     encoder holds it (measured: 4.5 ms a 512x512 frame in one thread either way,
-    but only this one scales with threads).
+    but only this one scales with threads). Pillow cannot write 16-bit RGBA either.
     """
-    h, w, c = image.shape
-    rows = image.reshape(h, w * c)
-    raw = np.empty((h, w * c + 1), np.uint8)
-    raw[:, 0] = 1  # filter type 1 (sub): difference to the pixel on the left, modulo 256
-    raw[:, 1 : c + 1] = rows[:, :c]
-    np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1 :])
-
-    def chunk(kind: bytes, body: bytes) -> bytes:
-        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
-
-    header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)
+    h, w, _ = image.shape
+    bit_depth = 16 if image.dtype == np.uint16 else 8
     return (
-        b"\x89PNG\r\n\x1a\n"
-        + chunk(b"IHDR", header)
-        + chunk(b"IDAT", zlib.compress(raw.tobytes(), level))
-        + chunk(b"IEND", b"")
+        _png_head(w, h, bit_depth, srgb)
+        + _png_chunk(b"IDAT", zlib.compress(_png_rows(image), level))
+        + _png_chunk(b"IEND", b"")
     )
+
+
+class PngStream:
+    """A PNG written band by band (a poster): memory holds one band, never the picture.
+
+    The file is a temporary next to `path` until `close()` moves it into place.
+    """
+
+    def __init__(self, path: Path, size: tuple[int, int], bit_depth: int = 8, srgb: bool = True, level: int = 1):
+        self.path = Path(path)
+        self.size, self.bit_depth = size, bit_depth
+        self.rows = 0
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or ".")
+        self.tmp = Path(tmp)
+        self.file = os.fdopen(fd, "wb")
+        self.zip = zlib.compressobj(level)
+        try:
+            self.file.write(_png_head(size[0], size[1], bit_depth, srgb))
+        except OSError as err:
+            self.close(keep=False)
+            raise RenderError(f"cannot write {self.path}: {err.strerror or err}") from None
+
+    def write(self, rows: np.ndarray) -> None:
+        """The next rows (top to bottom), (n, width, 4) uint8 or uint16."""
+        assert rows.shape[1] == self.size[0] and (rows.dtype == np.uint16) == (self.bit_depth == 16)
+        try:
+            data = self.zip.compress(_png_rows(np.ascontiguousarray(rows)))
+            if data:
+                self.file.write(_png_chunk(b"IDAT", data))
+        except OSError as err:
+            self.close(keep=False)
+            raise RenderError(f"cannot write {self.path}: {err.strerror or err}") from None
+        self.rows += rows.shape[0]
+
+    def close(self, keep: bool = True) -> None:
+        try:
+            if keep:
+                assert self.rows == self.size[1], f"{self.rows} of {self.size[1]} rows written"
+                self.file.write(_png_chunk(b"IDAT", self.zip.flush()) + _png_chunk(b"IEND", b""))
+            self.file.close()
+            if keep:
+                os.chmod(self.tmp, 0o666 & ~_UMASK)
+                os.replace(self.tmp, self.path)
+        except OSError as err:
+            keep = False
+            raise RenderError(f"cannot write {self.path}: {err.strerror or err}") from None
+        finally:
+            if not keep and self.tmp.exists():
+                self.tmp.unlink()
 
 
 class SequenceWriter:
@@ -189,8 +297,9 @@ class SequenceWriter:
     handed over, complete, with no gaps.
     """
 
-    def __init__(self, spec: OutputSpec, workers: int | None = None, depth: int = 8):
+    def __init__(self, spec: OutputSpec, workers: int | None = None, depth: int = 8, srgb: bool = True):
         self.spec = spec
+        self.srgb = srgb
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
         count = workers or max(1, min(2, os.cpu_count() or 1))
@@ -207,7 +316,10 @@ class SequenceWriter:
                 index, image = item
                 path = self.spec.frame_path(index)
                 try:
-                    data = encode_png_fast(image)
+                    if self.spec.is_exr:
+                        write_exr(path, image, half=image.dtype == np.float16)
+                        continue
+                    data = encode_png_fast(image, srgb=self.srgb)
                     atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
                 except OSError as err:
                     self.error = RenderError(f"cannot write {path}: {err.strerror or err}")

@@ -24,6 +24,8 @@ from ._errors import ShaderlabError, UsageError, closest
 __all__ = ["Vary", "parse_vary", "resolve_vary", "Sweep", "plan_sweep", "render_cells", "contact_sheet", "run_sweep"]
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+TIME = "time"
+"""`--vary time=A:B:N`: cells at different frame times (unless the scene has a parameter of that name)."""
 
 
 @dataclass(frozen=True)
@@ -47,6 +49,10 @@ def resolve_vary(scene, vary: Vary) -> list[Any]:
     """The values of one --vary, each checked by the parameter (type and range)."""
     where = f"--vary {vary.name}={vary.text}"
     param = scene.params.get(vary.name)
+    if param is None and vary.name == TIME:
+        from ._scene import Param
+
+        param = Param(TIME, "float", 0.0)  # the frame time in seconds: a filmstrip of an animated scene
     if param is None:
         declared = ", ".join(scene.params) or "(none)"
         raise UsageError(
@@ -133,6 +139,10 @@ def plan_sweep(scene, varies: list[Vary]) -> Sweep:
 def _render_cell(ctx, options: dict[str, Any], values: dict[str, Any], time: float, frames: int | None) -> np.ndarray:
     from ._lab import Lab
 
+    scene = options["scene"]
+    values = dict(values)
+    if TIME in values and not (hasattr(scene, "params") and TIME in scene.params):
+        time = values.pop(TIME)
     params = {**options.get("params", {}), **values}  # exact values: the --set text of a vector would round them
     with Lab(**{**options, "params": params, "time": time, "ctx": ctx}) as lab:
         return lab.step(frames or lab.scene.frames).read("screen", "uint8")

@@ -19,15 +19,77 @@ import math
 import queue
 import sys
 import threading
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
 import numpy as np
 
 from ._errors import RenderError, ShaderlabError, UsageError
-from ._output import OutputSpec, Progress, SequenceWriter, atomic_write, write_animation, write_npy, write_png
+from ._output import (
+    OutputSpec,
+    PngStream,
+    Progress,
+    SequenceWriter,
+    atomic_write,
+    require_openexr,
+    write_animation,
+    write_exr,
+    write_npy,
+    write_png,
+)
 
-__all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "frame_count", "render_to"]
+__all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "frame_count", "render_to", "Encoding"]
+
+
+@dataclass(frozen=True)
+class Encoding:
+    """How a target's values become a file's.
+
+    8-bit targets hold sRGB display values: PNGs get them as they are (16 bits: without the 8-bit
+    rounding of a supersampled frame), EXR files the linear light they encode. Float targets hold
+    linear light: EXR files get it as it is; an 8/16-bit file gets it clipped to [0, 1] as it is
+    (data, no colour chunk) unless `tonemap` names a curve (then exposure, curve, sRGB encoding).
+    """
+
+    bit_depth: int = 8
+    tonemap: str | None = None
+    exposure: float = 1.0
+    exr_half: bool = True
+
+    def display(self, image: np.ndarray, is_8bit: bool) -> tuple[np.ndarray, bool]:
+        """(h, w, 4) values for an 8/16-bit file and whether they are sRGB. `image`: what `read()` gives."""
+        if is_8bit:
+            if image.dtype == np.uint8:
+                return (image.astype(np.uint16) * 257 if self.bit_depth == 16 else image), True
+            return self._quantize(image), True
+        if self.tonemap is not None:
+            from ._color import tonemap
+
+            return self._quantize(tonemap(image, self.tonemap, self.exposure)), True
+        return self._quantize(np.clip(image, 0.0, 1.0)), False
+
+    def _quantize(self, values: np.ndarray) -> np.ndarray:
+        top = 65535.0 if self.bit_depth == 16 else 255.0
+        return np.clip(np.rint(values * top), 0, top).astype("u2" if self.bit_depth == 16 else "u1")
+
+
+def _is_8bit(lab, target: str) -> bool:
+    from ._color import is_8bit
+
+    return is_8bit(lab.plan.targets[target].target.format)
+
+
+def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.ndarray:
+    """The lab's current frame of `target` as the output `spec` stores it."""
+    if spec.is_exr:
+        return lab.read_linear(target).astype("f2" if encoding.exr_half else "f4")
+    if spec.is_npy:
+        return lab.read(target, "float32")
+    eight = _is_8bit(lab, target)
+    raw = lab.read(target, None if eight and encoding.bit_depth == 8 else "float32")
+    return encoding.display(raw, eight)[0]
+
 
 VIDEO_EXTRA_MESSAGE = "writing .mp4 needs imageio-ffmpeg (it brings its own ffmpeg): pip install 'shaderlab[video]'"
 
@@ -117,18 +179,21 @@ class VideoWriter:
 class _Sink:
     """Where the frames of one output go, in frame order."""
 
-    def __init__(self, spec: OutputSpec, fps: float, size: tuple[int, int], target: str):
+    def __init__(self, spec: OutputSpec, fps: float, size: tuple[int, int], target: str, srgb: bool = True):
         self.spec, self.fps = spec, fps
+        self.srgb = srgb
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
         self.writer = None
         if spec.is_sequence:
-            self.writer = SequenceWriter(spec)
+            self.writer = SequenceWriter(spec, srgb=srgb)
         elif spec.is_video:
             self.writer = VideoWriter(spec.path, fps, size)
 
     def put(self, index: int, image: np.ndarray) -> None:
-        if self.writer is not None:
+        if isinstance(self.writer, SequenceWriter):
+            self.writer.put(index, image)
+        elif self.writer is not None:
             self.writer.put(index, _rgba8(image))
         elif self.spec.is_animation:
             self.images.append(_rgba8(image))
@@ -147,11 +212,15 @@ class _Sink:
         elif self.writer is None and self.last is not None:
             if self.spec.is_npy:
                 write_npy(self.spec.path, self.last)
+            elif self.spec.is_exr:
+                write_exr(self.spec.path, self.last, half=self.last.dtype == np.float16)
             else:
-                write_png(self.spec.path, _rgba8(self.last))
+                write_png(self.spec.path, self.last, srgb=self.srgb)
 
 
 def _rgba8(image: np.ndarray) -> np.ndarray:
+    if image.dtype == np.uint16:
+        return (image >> 8).astype("u1")
     if image.dtype != np.uint8:
         image = np.clip(np.rint(image * 255.0), 0, 255).astype("u1")
     return image
@@ -162,14 +231,15 @@ def _rgba8(image: np.ndarray) -> np.ndarray:
 _worker: dict[str, Any] = {}
 
 
-def _worker_init(options: dict[str, Any], target: str, as_float: bool) -> None:
+def _worker_init(options: dict[str, Any], target: str, spec_path: str, encoding: Encoding) -> None:
     from ._lab import Lab
 
     try:
         _worker["lab"] = Lab(**options)
+        _worker["lab"].averaged = {target}
     except ShaderlabError as err:
         _worker["error"] = str(err)
-    _worker.update(target=target, as_float=as_float)
+    _worker.update(target=target, spec=OutputSpec(Path(spec_path)), encoding=encoding)
 
 
 def _worker_frame(index: int):
@@ -178,19 +248,22 @@ def _worker_frame(index: int):
     try:
         lab = _worker["lab"]
         lab.goto(index).step()
-        return index, lab.read(_worker["target"], "float32" if _worker["as_float"] else None), None
+        return index, frame_image(lab, _worker["target"], _worker["spec"], _worker["encoding"]), None
     except ShaderlabError as err:
         return index, None, str(err)
 
 
-def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
+def _parallel_frames(options, target, spec, encoding, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
     """Frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     spawn = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(
-        max_workers=jobs, mp_context=spawn, initializer=_worker_init, initargs=(options, target, as_float)
+        max_workers=jobs,
+        mp_context=spawn,
+        initializer=_worker_init,
+        initargs=(options, target, str(spec.path), encoding),
     ) as pool:
         pending = []
         submitted = 0
@@ -217,6 +290,7 @@ def render_to(
     jobs: int = 1,
     options: dict[str, Any] | None = None,
     progress: bool | None = None,
+    encoding: Encoding | None = None,
 ) -> int:
     """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
 
@@ -224,10 +298,19 @@ def render_to(
     `options`) they come from `jobs` worker processes, each running a Lab of its own, and the
     output is the same. Returns the number of processes used.
     """
+    encoding = encoding or Encoding()
     if spec.is_video:
         require_ffmpeg()
+    if spec.is_exr:
+        require_openexr()
+    if encoding.bit_depth == 16 and (spec.is_animation or spec.is_video or spec.suffix != ".png"):
+        raise UsageError(f"bit depth 16: {spec.path} is not a PNG; 16 bits are for .png (EXR holds half or float)")
     lab.read_check(target)  # an unknown target fails before any frame is rendered
-    as_float = spec.is_npy
+    lab.averaged = {target}
+    srgb = _is_8bit(lab, target) or encoding.tonemap is not None
+    if lab.tile is not None and spec.suffix == ".png" and not spec.is_sequence:
+        _stream_poster(lab, spec, frames, target, encoding, srgb, progress)
+        return 1
     if jobs > 1 and lab.plan.stateful:
         print(
             f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
@@ -236,13 +319,13 @@ def render_to(
         )
         jobs = 1
     jobs = min(jobs, frames) if options is not None else 1
-    sink = _Sink(spec, lab.fps, lab.size, target)
+    sink = _Sink(spec, lab.fps, lab.size, target, srgb)
     bar = Progress(frames, "render", progress)
     ok = False
     try:
         if jobs > 1:
             assert options is not None
-            for i, image in _parallel_frames(options, target, as_float, frames, jobs):
+            for i, image in _parallel_frames(options, target, spec, encoding, frames, jobs):
                 sink.put(i, image)
                 bar.update(i + 1)
         else:
@@ -250,9 +333,28 @@ def render_to(
             for i in range(frames):
                 lab.step()
                 if every or i == frames - 1:
-                    sink.put(i, lab.read(target, "float32" if as_float else None))
+                    sink.put(i, frame_image(lab, target, spec, encoding))
                 bar.update(i + 1)
         ok = True
     finally:
         sink.close(ok)
     return jobs
+
+
+def _stream_poster(lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress) -> None:
+    """A tiled picture to PNG one row of tiles at a time: memory holds one band, never the picture."""
+    lab.step(frames - 1)  # a tiled lab is stateless: earlier frames leave nothing behind
+    lab.step()
+    w, h = lab.size
+    stream = PngStream(spec.path, (w, h), encoding.bit_depth, srgb)
+    eight = _is_8bit(lab, target)
+    bands = -(-h // lab.tile[1])
+    bar = Progress(bands, "tiles", progress)
+    ok = False
+    try:
+        for done, (_, band) in enumerate(lab.bands(None if eight and encoding.bit_depth == 8 else "float32"), 1):
+            stream.write(encoding.display(band, eight)[0])
+            bar.update(done)
+        ok = True
+    finally:
+        stream.close(keep=ok)
