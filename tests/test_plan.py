@@ -62,7 +62,10 @@ def test_the_prelude_comes_from_the_registry(folder):
     for u in _uniforms.BUILTINS:
         declared = u.declaration in text
         assert declared == (u.declare and "fullscreen" in u.kinds), u.name
-    assert "uniform sampler2D iChannel0;" in text and "void main() { mainImage(fragColor, shaderlab_FragCoord.xy); }" in text
+    assert (
+        "uniform sampler2D iChannel0;" in text
+        and "void main() { mainImage(fragColor, shaderlab_FragCoord.xy); }" in text
+    )
     assert "uModel" not in text and "uImageSize" not in text  # mesh-only and compute-only
 
 
