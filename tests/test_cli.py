@@ -61,7 +61,8 @@ def test_npy_output_is_linear_float(tmp_path):
         (["render", GRADIENT, "--size", "0x10"], 2, "width and height must be at least 1"),
         (["render", GRADIENT, "--size=-4x10"], 2, "width and height must be at least 1"),
         (["render", GRADIENT, "--size", "wide"], 2, "expected WIDTHxHEIGHT"),
-        (["render", GRADIENT, "--size", "100000x8"], 2, "exceeds this driver's maximum 2d texture size"),
+        # a stateless scene beyond the driver's texture size renders in tiles (test_production); a stateful one cannot
+        (["render", "feedback", "--size", "100000x8"], 2, "exceeds this driver's maximum 2d texture size"),
         (["render", "feedback", "--set", "incremnt=1"], 2, "did you mean 'increment'?); it declares: increment"),
         (["render", "feedback", "--set", "increment=nan"], 2, "must be finite"),
         (["render", "feedback", "--set", "increment=0.1,0.2"], 2, "takes a number, found 2 value(s)"),

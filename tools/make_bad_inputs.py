@@ -284,8 +284,8 @@ case(
     "expected WIDTHxHEIGHT such as 640x360, found 'widexhigh'",
 )
 case(
-    "size_larger_than_driver_max",
-    scene(PASS),
+    "size_larger_than_driver_max",  # a stateless scene would render in tiles; one with history cannot
+    scene('[[targets]]\nname = "history"\nping_pong = true\n' + PASS),
     R + ["--size", "100000x4"],
     2,
     "size [100000, 4] exceeds this driver's maximum 2d texture size",

@@ -530,8 +530,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "png-filter",
         "shaderlab/_output.py",
-        "np.subtract(rows[:, c:], rows[:, :-c], out=raw[:, c + 1 :])",
-        "np.add(rows[:, c:], rows[:, :-c], out=raw[:, c + 1 :])",
+        "np.subtract(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
+        "np.add(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
         "tests/test_output.py::test_fast_png_decodes_to_the_same_pixels",
     ),
     # ---------------------------------------------------------------- CLI
