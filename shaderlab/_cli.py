@@ -151,6 +151,17 @@ def _parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
         p.add_argument(
+            "--audio",
+            metavar="FILE",
+            help="a track (.wav, .mp3, .flac) as Shadertoy's 512x2 music texture; MP4 output gets the sound",
+        )
+        p.add_argument(
+            "--audio-channel",
+            default="0",
+            metavar="N|TARGET",
+            help="where the music texture goes: iChannelN (default 0) or the scene's target of that name",
+        )
+        p.add_argument(
             "--key",
             dest="keyframes",
             action="append",
@@ -414,8 +425,22 @@ def _lab_options(args, *, size=None) -> dict:
         production.update(shutter=args.shutter, motion_samples=args.motion_samples)
     if getattr(args, "tile", None) is not None:
         production["tile"] = args.tile
+    audio: dict = {}
+    if getattr(args, "audio", None) is not None:
+        from ._audio import with_audio
+
+        channel = args.audio_channel.strip()
+        channel_value: int | str = int(channel) if channel.isdigit() else channel
+        try:
+            if not Path(args.audio).is_file():
+                raise SceneError("file not found")
+            with_audio(scene, channel_value)  # decoded once, by the lab
+        except SceneError as err:
+            raise UsageError(f"--audio {args.audio}: {err}") from None
+        audio = dict(audio=args.audio, audio_channel=channel_value)
     return dict(
         **production,
+        **audio,
         keyframes=keyframes,
         scene=scene,
         size=size if size is not None else args.size,

@@ -28,6 +28,27 @@ from ._uniforms import FrameInputs, frame_values
 __all__ = ["Executor"]
 
 MAGENTA = (1.0, 0.0, 1.0, 1.0)
+_ACCUMULATE_FRAGMENT = """#version 330 core
+// Adds one sample of a target to its float accumulation (additive blending), in linear light.
+uniform sampler2D source;
+uniform int decode;  // 1: an 8-bit target, which holds sRGB-encoded values (IEC 61966-2-1)
+uniform int opaque;  // 1: the screen of a scene shown opaque
+out vec4 sum;
+void main() {
+    vec4 c = texelFetch(source, ivec2(gl_FragCoord.xy), 0);
+    if (decode == 1) {
+        c.rgb = mix(c.rgb / 12.92, pow((c.rgb + 0.055) / 1.055, vec3(2.4)), greaterThan(c.rgb, vec3(0.04045)));
+    }
+    if (opaque == 1) c.a = 1.0;
+    sum = c;
+}
+"""
+_ACCUMULATE_VERTEX = """#version 330 core
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
 _STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
 
 
@@ -182,6 +203,8 @@ class Executor:
         self.keyboard = KeyboardState()
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
+        self._accumulators: dict[str, tuple[Any, Any, Any, int]] = {}  # name: (texture, framebuffer, target, samples)
+        self._accumulate: tuple[Any, Any] | None = None  # the program and its vertex array
 
     @property
     def scene(self):
@@ -225,6 +248,8 @@ class Executor:
         stale = [old for old in self._targets.values() if old not in new_targets.values()]
         if stale:
             self._unbind()
+        if stale:
+            self._release_accumulators()
         for old in stale:
             old.release()
         self._targets = new_targets
@@ -616,6 +641,57 @@ class Executor:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
         tgl.after_write()
 
+    def write(self, name: str, data: np.ndarray) -> None:
+        """Replace a 2D target's texels (rows in GL order: row 0 at the bottom), e.g. the music texture."""
+        self._targets[name].front.write(np.ascontiguousarray(data).tobytes())
+
+    # ------------------------------------------------------------------ accumulation (multi-sample frames)
+
+    def accumulate(self, name: str, first: bool) -> None:
+        """Add the 2D target's current contents, in linear light, to its float accumulation
+        (`first`: start a new sum). The sum stays on the GPU until `read_accumulated`."""
+        import moderngl
+
+        ctx = self.ctx
+        tgl = self._targets[name]
+        entry = self._accumulators.get(name)
+        if entry is None or entry[2] is not tgl:
+            if entry is not None:
+                entry[1].release(), entry[0].release()
+            texture = ctx.texture(tgl.size, 4, dtype="f4")
+            entry = (texture, ctx.framebuffer(color_attachments=[texture]), tgl, 0)
+        if self._accumulate is None:
+            program = ctx.program(vertex_shader=_ACCUMULATE_VERTEX, fragment_shader=_ACCUMULATE_FRAGMENT)
+            self._accumulate = (program, ctx.vertex_array(program, []))
+        program, vao = self._accumulate
+        texture, fbo, _, count = entry
+        fbo.use()
+        if first:
+            fbo.clear(0.0, 0.0, 0.0, 0.0)
+            count = 0
+        tgl.front.use(location=0)
+        program["source"].value = 0
+        program["decode"].value = 1 if FORMATS[tgl.target.format][1] == "f1" else 0
+        program["opaque"].value = 1 if name == "screen" and not self.scene.alpha else 0
+        ctx.enable_only(moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        vao.render(4, vertices=3)
+        ctx.blend_func = moderngl.DEFAULT_BLENDING
+        ctx.enable_only(0)
+        self._accumulators[name] = (texture, fbo, tgl, count + 1)
+
+    def read_accumulated(self, name: str) -> np.ndarray:
+        """The mean of the samples accumulated for `name`: float32 (h, w, 4), linear, row 0 at the top."""
+        texture, fbo, tgl, count = self._accumulators[name]
+        w, h = tgl.size
+        data = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)[::-1]
+        return np.ascontiguousarray(data) * np.float32(1.0 / max(count, 1))
+
+    def _release_accumulators(self) -> None:
+        for texture, fbo, _, _ in self._accumulators.values():
+            fbo.release(), texture.release()
+        self._accumulators = {}
+
     # ------------------------------------------------------------------ reading
 
     def screen_texture(self):
@@ -700,6 +776,10 @@ class Executor:
         for vbo, ibo, _, _ in self._meshes.values():
             vbo.release(), ibo.release()
         self._black.release()
+        self._release_accumulators()
+        if self._accumulate is not None:
+            self._accumulate[1].release(), self._accumulate[0].release()
+            self._accumulate = None
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
 
 

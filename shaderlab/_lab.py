@@ -146,8 +146,16 @@ class Lab:
         motion_samples: int | None = None,
         tile: tuple[int, int] | None = None,
         keyframes: Mapping[str, Any] | None = None,
+        audio: str | Path | None = None,
+        audio_channel: int | str = 0,
     ):
         self._source = scene
+        self.audio = None
+        self._audio_channel: int | str = audio_channel
+        if audio is not None:
+            from ._audio import load_track
+
+            self.audio = load_track(audio)
         self._size = _check_size(size)
         self.ssaa = _whole(ssaa, "ssaa", 1, 16)
         self.shutter = _shutter(shutter)
@@ -225,6 +233,10 @@ class Lab:
             scene = replace(scene, camera=camera_override(scene.camera, self._camera))
         if self._keyframes:
             scene = with_keyframes(scene, self._keyframes)
+        if self.audio is not None:
+            from ._audio import with_audio
+
+            scene = with_audio(scene, self._audio_channel)
         changes = {k: v for k, v in self._inputs.items() if v is not None}
         return replace(scene, **changes) if changes else scene
 
@@ -285,8 +297,20 @@ class Lab:
                             "it, so the picture cannot be cut into tiles; render it whole"
                         )
 
+    def _music_target(self) -> str:
+        from ._audio import AUDIO_TARGET
+
+        channel = self._audio_channel
+        if isinstance(channel, str) and not channel.isdigit():
+            return channel
+        return max((n for n in self.plan.targets if n.startswith(AUDIO_TARGET)), key=len)
+
     def _apply_keys(self, time: float) -> None:
-        """Keyed parameters at `time` (values set with `set()` win over keys)."""
+        """Keyed parameters at `time` (values set with `set()` win over keys); the music texture."""
+        if self.audio is not None:
+            from ._audio import music_texture
+
+            self.executor.write(self._music_target(), music_texture(self.audio, time, self.fps))
         changes = {}
         for name, param in self.scene.params.items():
             if param.keys and name not in self._overrides:
@@ -311,19 +335,13 @@ class Lab:
 
     def _resolve(self, inputs: FrameInputs, origin: tuple[float, float] = (0.0, 0.0)) -> None:
         """Render every sample of a frame and average the `averaged` 2D targets in linear light."""
-        sums: dict[str, np.ndarray] = {}
         names = [n for n in sorted(self.averaged) if self._is_2d(n)]
-        for draw in self._draws(inputs, origin):
+        for k, draw in enumerate(self._draws(inputs, origin)):
             self._apply_keys(draw.time)
             self.executor.frame(draw)
-            for name in names:
-                image = self._linear_now(name)
-                if name in sums:
-                    sums[name] += image
-                else:
-                    sums[name] = image.astype("f4", copy=True)
-        scale = np.float32(1.0 / len(self._samples))
-        self._resolved = {name: total * scale for name, total in sums.items()}
+            for name in names:  # summed on the GPU in a float target: one readback per frame
+                self.executor.accumulate(name, first=k == 0)
+        self._resolved = {name: self.executor.read_accumulated(name) for name in names}
 
     def _is_2d(self, name: str) -> bool:
         spec = self.plan.targets.get(name)
@@ -333,14 +351,6 @@ class Lab:
         from ._color import is_8bit
 
         return is_8bit(self.plan.targets[name].target.format)
-
-    def _linear_now(self, name: str) -> np.ndarray:
-        """The target as the executor holds it now, in linear light (8-bit targets decoded from sRGB)."""
-        from ._color import decode_8bit
-
-        if self._is_8bit(name):
-            return decode_8bit(self.executor.read(name))
-        return self.executor.read(name, as_float=True)
 
     def _finish(self, name: str, linear: np.ndarray, kind: Any) -> np.ndarray:
         """An averaged target in the form `read()` gives: 8-bit targets encoded to sRGB again."""
@@ -787,6 +797,8 @@ def render(
     motion_samples: int | None = None,
     tile: tuple[int, int] | None = None,
     keyframes: Mapping[str, Any] | None = None,
+    audio: str | Path | None = None,
+    audio_channel: int | str = 0,
 ) -> np.ndarray:
     """Render `frames` fixed-step frames (default: the scene's own count) and return `target`.
 
@@ -814,6 +826,8 @@ def render(
         motion_samples=motion_samples,
         tile=tile,
         keyframes=keyframes,
+        audio=audio,
+        audio_channel=audio_channel,
     ) as lab:
         lab.read_check(target)
         count = lab.scene.frames if frames is None else frames

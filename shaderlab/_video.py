@@ -115,9 +115,14 @@ class VideoWriter:
     The file appears only when `close()` succeeds (atomic move of a temporary).
     """
 
-    def __init__(self, path: Path, fps: float, size: tuple[int, int], depth: int = 8):
+    def __init__(
+        self, path: Path, fps: float, size: tuple[int, int], depth: int = 8, audio: tuple[Path, float] | None = None
+    ):
         ffmpeg = require_ffmpeg()
         self.path = Path(path)
+        self.fps = fps
+        self.frames = 0
+        self.audio = audio  # (track, time of the first frame): muxed in as AAC when the video is done
         self.size = size
         self.padded = (size[0] + size[0] % 2, size[1] + size[1] % 2)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
@@ -157,6 +162,7 @@ class VideoWriter:
         if pad_x or pad_y:
             rgb = np.pad(rgb, ((0, pad_y), (0, pad_x), (0, 0)), mode="edge")
         self.queue.put(rgb)
+        self.frames += 1
 
     def close(self, keep: bool = True) -> None:
         self.queue.put(None)
@@ -167,7 +173,13 @@ class VideoWriter:
             self.error = self.error or err
         if keep and self.error is None:
             try:
-                atomic_write(self.path, lambda tmp: Path(self.tmp).replace(tmp))
+                if self.audio is not None:
+                    from ._audio import mux_audio
+
+                    track, start = self.audio
+                    atomic_write(self.path, lambda tmp: mux_audio(self.tmp, track, start, self.frames / self.fps, tmp))
+                else:
+                    atomic_write(self.path, lambda tmp: Path(self.tmp).replace(tmp))
             except OSError as err:
                 self.error = err
         if Path(self.tmp).exists():
@@ -179,7 +191,15 @@ class VideoWriter:
 class _Sink:
     """Where the frames of one output go, in frame order."""
 
-    def __init__(self, spec: OutputSpec, fps: float, size: tuple[int, int], target: str, srgb: bool = True):
+    def __init__(
+        self,
+        spec: OutputSpec,
+        fps: float,
+        size: tuple[int, int],
+        target: str,
+        srgb: bool = True,
+        audio: tuple[Path, float] | None = None,
+    ):
         self.spec, self.fps = spec, fps
         self.srgb = srgb
         self.images: list[np.ndarray] = []
@@ -188,7 +208,7 @@ class _Sink:
         if spec.is_sequence:
             self.writer = SequenceWriter(spec, srgb=srgb)
         elif spec.is_video:
-            self.writer = VideoWriter(spec.path, fps, size)
+            self.writer = VideoWriter(spec.path, fps, size, audio=audio)
 
     def put(self, index: int, image: np.ndarray) -> None:
         if isinstance(self.writer, SequenceWriter):
@@ -319,7 +339,8 @@ def render_to(
         )
         jobs = 1
     jobs = min(jobs, frames) if options is not None else 1
-    sink = _Sink(spec, lab.fps, lab.size, target, srgb)
+    audio = (lab.audio.path, lab.start + lab.frame / lab.fps) if lab.audio is not None else None
+    sink = _Sink(spec, lab.fps, lab.size, target, srgb, audio)
     bar = Progress(frames, "render", progress)
     ok = False
     try:

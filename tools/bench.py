@@ -8,7 +8,8 @@ Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG fra
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
 with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
-multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
+production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -61,6 +62,8 @@ def bench_overhead(ctx, quick: bool) -> None:
     texture = ctx.texture(size, 4)
     fbo = ctx.framebuffer(color_attachments=[texture])
     buffer = bytearray(size[0] * size[1] * 4)
+    if "uUVTransform" in prog:  # the full-screen vertex stage's vUV transform (identity for a whole frame)
+        prog["uUVTransform"].value = (1.0, 1.0, 0.0, 0.0)
 
     def hand_written() -> float:
         t0 = time.perf_counter()
@@ -528,6 +531,54 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     path.release()
 
 
+# ----------------------------------------------------------------------------- production renders
+
+
+def _peak_rss_mib(args: list[str]) -> tuple[float, float]:
+    """(peak resident MiB, seconds) of `shaderlab ARGS` in a process of its own (measured by a parent
+    whose only child it is, so no earlier process's peak counts)."""
+    probe = (
+        "import resource, subprocess, sys, time\n"
+        "t0 = time.perf_counter()\n"
+        "subprocess.run([sys.executable, '-m', 'shaderlab', *sys.argv[1:]], check=True)\n"
+        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0, time.perf_counter() - t0)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe, *args], check=True, capture_output=True, text=True, cwd=ROOT)
+    rss, seconds = out.stdout.split()
+    return float(rss), float(seconds)
+
+
+def bench_production(ctx, quick: bool) -> None:
+    print("production: --ssaa 4 cost against one sample (fragment-bound), tiled poster memory")
+    size = (320, 180)
+    runs = 3 if quick else 5
+
+    def frame_seconds(lab, frames: int) -> float:
+        t0 = time.perf_counter()
+        for _ in range(frames):
+            lab.step()
+            lab.read()
+        return (time.perf_counter() - t0) / frames
+
+    one = shaderlab.open("sdf_primitives", size=size, ctx=ctx)
+    aa = shaderlab.open("sdf_primitives", size=size, ssaa=4, ctx=ctx)
+    frame_seconds(one, 2), frame_seconds(aa, 1)  # warm-up: compile, first allocations
+    t_one = median_of(lambda: frame_seconds(one, 8), runs)
+    t_aa = median_of(lambda: frame_seconds(aa, 1), runs)
+    one.close(), aa.close()
+    record("production", "sdf_primitives 320x180, 1 sample (ms/frame)", t_one * 1e3, "ms")
+    record("production", "sdf_primitives 320x180, --ssaa 4 (ms/frame)", t_aa * 1e3, "ms")
+    record("production", "--ssaa 4 / 1 sample", t_aa / t_one, "x", "<= 17")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = str(Path(tmp) / "poster.png")
+        rss, seconds = _peak_rss_mib(["render", "sdf_primitives", "--size", "8192x8192", "-o", out])
+        record("production", "tiled 8192x8192 sdf_primitives: peak RSS", rss, "MiB", "< 1024")
+        record("production", "tiled 8192x8192 sdf_primitives: wall time", seconds, "s")
+        if not quick:
+            rss_small, _ = _peak_rss_mib(["render", "sdf_primitives", "--size", "1024x1024", "-o", out])
+            record("production", "1024x1024 sdf_primitives (one tile): peak RSS", rss_small, "MiB")
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -537,6 +588,7 @@ SECTIONS = {
     "volumetric": bench_volumetric,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
+    "production": bench_production,
 }
 
 
