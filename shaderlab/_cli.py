@@ -334,7 +334,9 @@ def _keyframes(scene, items: list[str]) -> dict[str, str]:
                 scene.check_param(name, 0)
             except SceneError as err:
                 raise UsageError(f"--key {item}: {err}") from None
-        parse_keys_text(value, param.parse, param.components, f"--key {item}")
+        parse_keys_text(
+            value, param.parse, param.components, f"--key {item}", "step" if param.type == "bool" else "linear"
+        )
         keyframes[name] = value
     return keyframes
 
@@ -519,8 +521,17 @@ def cmd_render(args) -> int:
     encoding = Encoding(
         bit_depth=args.bit_depth, tonemap=args.tonemap, exposure=args.exposure, exr_half=args.exr == "half"
     )
+    if args.exposure != 1.0 and args.tonemap is None:
+        raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")
     with _open(options, time=args.time, fps=args.fps) as lab:
         _check_target(lab, args.target)
+        from ._color import is_8bit
+
+        if args.tonemap is not None and is_8bit(lab.plan.targets[args.target].target.format):
+            print(
+                f"note: --tonemap is for float targets; '{args.target}' holds display (sRGB) values already",
+                file=sys.stderr,
+            )
         fps = lab.fps
         frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or lab.scene.frames
         worker_options = {**_for_workers(options), "time": args.time, "fps": fps}

@@ -711,7 +711,8 @@ def with_keyframes(scene: Scene, keyframes: Mapping[str, Any]) -> Scene:
         where = f"keyframes '{name}'"
         if isinstance(value, str):
             try:
-                keys = parse_keys_text(value, param.parse, param.components, where)
+                mode = "step" if param.type == "bool" else "linear"
+                keys = parse_keys_text(value, param.parse, param.components, where, mode)
             except UsageError as err:
                 raise SceneError(str(err)) from None
         else:

@@ -83,7 +83,17 @@ def _is_8bit(lab, target: str) -> bool:
 def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.ndarray:
     """The lab's current frame of `target` as the output `spec` stores it."""
     if spec.is_exr:
-        return lab.read_linear(target).astype("f2" if encoding.exr_half else "f4")
+        dtype = "f2" if encoding.exr_half else "f4"
+        if lab.tile is not None:  # a poster: filled band by band, never a float32 copy of it whole
+            w, h = lab.size
+            image = np.empty((h, w, 4), dtype)
+            for top, band in lab.bands(linear=True):
+                image[top : top + band.shape[0]] = band
+            return image
+        linear = lab.read_linear(target)
+        if linear.ndim != 3:
+            raise UsageError(f"target '{target}' is a 3D target: write it as .npy")
+        return linear.astype(dtype)
     if spec.is_npy:
         return lab.read(target, "float32")
     eight = _is_8bit(lab, target)
