@@ -502,6 +502,7 @@ class Lab:
     def frames(self, n: int, target: str = "screen", dtype: Any = None) -> Iterator[np.ndarray]:
         """Render `n` frames, yielding `read(target, dtype)` after each."""
         self.read_check(target)
+        self.averaged.add(target)  # a multi-sample frame averages it as it renders
         for _ in range(int(n)):
             self.step()
             yield self.read(target, dtype)

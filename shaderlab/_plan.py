@@ -38,19 +38,36 @@ from ._scene import (
 )
 from ._uniforms import declarations_for
 
-__all__ = ["Plan", "PassPlan", "TargetSpec", "Stage", "Binding", "plan", "FULLSCREEN_VERTEX", "DEFAULT_CLEAR"]
+__all__ = [
+    "Plan",
+    "PassPlan",
+    "TargetSpec",
+    "Stage",
+    "Binding",
+    "plan",
+    "FULLSCREEN_VERTEX",
+    "VIEW_VERTEX",
+    "DEFAULT_CLEAR",
+]
 
 FULLSCREEN_VERTEX = """#version 430 core
 out vec2 vUV;
 out vec2 v_texcoord;  // glslViewer's name
-uniform vec4 uUVTransform;  // (1, 1, 0, 0) but in a poster tile or a sub-pixel sample
 void main() {
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    vUV = p * uUVTransform.xy + uUVTransform.zw;
-    v_texcoord = vUV;
+    vUV = p;
+    v_texcoord = p;
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 """
+VIEW_VERTEX = FULLSCREEN_VERTEX.replace(
+    "void main() {",
+    "uniform vec4 uUVTransform;  // (1, 1, 0, 0) but in a poster tile or a sub-pixel sample\nvoid main() {",
+).replace(
+    "    vUV = p;\n    v_texcoord = p;", "    vUV = p * uUVTransform.xy + uUVTransform.zw;\n    v_texcoord = vUV;"
+)
+"""The vertex stage of full-screen passes: FULLSCREEN_VERTEX with vUV following the view (tiles, samples)."""
+assert "uUVTransform.xy" in VIEW_VERTEX, "FULLSCREEN_VERTEX changed: update VIEW_VERTEX"
 DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
 """What a pass's target is cleared to the first time it is drawn in a frame, unless `clear` says otherwise."""
 
@@ -297,7 +314,7 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
     try:
         stages = [_stage(scene, p, stage, path, defines, search) for stage, path in sources]
         if isinstance(p, FullscreenPass):
-            stages.insert(0, Stage("vertex", FULLSCREEN_VERTEX, None))
+            stages.insert(0, Stage("vertex", VIEW_VERTEX, None))
     except ShaderlabError as err:
         return PassPlan(stages=(), key=None, error=str(err), **common)
     deps: set[Path] = set()
