@@ -358,3 +358,23 @@ def test_info_shows_curves_and_sweep_makes_a_filmstrip(ctx, tmp_path, capsys):
     cells = render_cells(options, sweep, ctx=ctx)[0]
     for t, cell in zip([0.0, 1.0, 2.0, 3.0], cells, strict=True):
         assert abs(int(cell[0, 0, 0]) - round(_level(t) * 255)) <= 1, t
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["--ssaa", "17"], "--ssaa 17: expected 1 to 16"),
+        (["--motion-samples", "4"], "--motion-samples: give the shutter too"),
+        (["--key", "rondness=0:1"], "did you mean 'roundness'?"),
+        (["--key", "roundness=0:9"], "--key roundness=0:9: parameter 'roundness' = 9.0 is outside its range"),
+        (["--key", "roundness=1:0,0:1"], "strictly increasing"),
+        (["--audio", "nope.wav"], "--audio nope.wav: file not found"),
+        (["--bit-depth", "16", "-o", "x.gif"], "--bit-depth 16: x.gif is not a PNG"),
+        (["--exposure", "2"], "--exposure: scales linear light before a tone curve"),
+    ],
+)
+def test_production_flags_report_one_clear_error(tmp_path, monkeypatch, capsys, args, fragment):
+    monkeypatch.chdir(tmp_path)
+    assert shaderlab.main(["render", "sdf_primitives", "--size", "8x8", *args]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "Traceback" not in err
