@@ -367,7 +367,7 @@ def test_info_shows_curves_and_sweep_makes_a_filmstrip(ctx, tmp_path, capsys):
         (["--motion-samples", "4"], "--motion-samples: give the shutter too"),
         (["--key", "rondness=0:1"], "did you mean 'roundness'?"),
         (["--key", "roundness=0:9"], "--key roundness=0:9: parameter 'roundness' = 9.0 is outside its range"),
-        (["--key", "roundness=1:0,0:1"], "strictly increasing"),
+        (["--key", "roundness=1:0,0:0.5"], "strictly increasing"),
         (["--audio", "nope.wav"], "--audio nope.wav: file not found"),
         (["--bit-depth", "16", "-o", "x.gif"], "--bit-depth 16: x.gif is not a PNG"),
         (["--exposure", "2"], "--exposure: scales linear light before a tone curve"),
