@@ -66,6 +66,21 @@ def test_ssaa_edges_match_a_16x_render_filtered_down(ctx):
     assert err_aa[edges].mean() * 5 < err_one[edges].mean(), (err_aa[edges].mean(), err_one[edges].mean())
 
 
+def test_ssaa_jitters_mesh_passes_through_the_projection(ctx):
+    """A mesh pass over a full-screen pass (tests/scenes/core/mesh.toml): 4x4 samples against a
+    16x render filtered down. Stated: mean < 0.05 codes and p99 <= 1 (one sample: mean 0.32, max 13)."""
+    from pathlib import Path
+
+    scene = Path(__file__).parent / "scenes" / "core" / "mesh.toml"
+    aa = shaderlab.render(scene, size=(32, 32), ssaa=4, ctx=ctx)[..., :3].astype("f8")
+    big = shaderlab.render(scene, size=(512, 512), ctx=ctx)[..., :3]
+    reference = np.rint(linear_to_srgb(srgb_to_linear(big / 255.0).reshape(32, 16, 32, 16, 3).mean(axis=(1, 3))) * 255)
+    err = np.abs(aa - reference)
+    assert err.mean() < 0.05 and np.percentile(err, 99) <= 1, (err.mean(), np.percentile(err, 99))
+    one = shaderlab.render(scene, size=(32, 32), ctx=ctx)[..., :3].astype("f8")
+    assert np.abs(one - reference).max() > 8  # the edges one sample gets wrong are there
+
+
 def test_ssaa_averages_in_linear_light(ctx):
     """A pixel half black, half white averages to linear 0.5 (sRGB code 188), not to code 128."""
     scene = shaderlab.Scene.from_glsl(
