@@ -59,9 +59,11 @@ class Encoding:
 
     def display(self, image: np.ndarray, is_8bit: bool) -> tuple[np.ndarray, bool]:
         """(h, w, 4) values for an 8/16-bit file and whether they are sRGB. `image`: what `read()` gives."""
+        if image.dtype == np.uint8:
+            if self.bit_depth == 8:
+                return image, is_8bit
+            image = image.astype("f4") / np.float32(255.0)
         if is_8bit:
-            if image.dtype == np.uint8:
-                return (image.astype(np.uint16) * 257 if self.bit_depth == 16 else image), True
             return self._quantize(image), True
         if self.tonemap is not None:
             from ._color import tonemap

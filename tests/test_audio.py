@@ -74,6 +74,23 @@ def test_a_440_hz_sine_lights_its_bin(ctx, sine):
     assert image[0, 0, 1] == round(255 * 1.0 / 100)  # iChannelTime is the frame's time
 
 
+def test_the_spectrum_rises_at_an_onset_as_the_analyser_smooths_it(ctx, tmp_path):
+    """Silence, then a tone from 0.5 s: two frames after the onset the smoothing (0.5 per frame)
+    has not caught up, and the bytes follow the reference frame by frame."""
+    path = tmp_path / "onset.wav"
+    samples = np.concatenate([np.zeros(RATE // 2), tone(0.5, 440.0, 0.01)])
+    write_wav(path, samples)
+    decoded = np.frombuffer(wave.open(str(path)).readframes(10**7), "<i2") / 32768.0
+    fps = 20.0
+    peaks = []
+    for k in (1, 2, 6):
+        time = 0.5 + k / fps
+        spectrum = _music(ctx, path, time, fps)[1, :, 0].astype(int)
+        assert np.abs(spectrum - reference_spectrum(decoded, time, fps)).max() <= 1, k
+        peaks.append(spectrum[20])
+    assert peaks[0] < peaks[1] < peaks[2]
+
+
 def test_the_waveform_row_is_the_window_start(ctx, tmp_path):
     path = tmp_path / "loud.wav"
     samples = tone(1.0, 220.0, 0.8)

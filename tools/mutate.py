@@ -55,6 +55,8 @@ TERMS = "tests/test_march_terms.py"
 SEA = "tests/test_cloudsea.py"
 PERF = "tests/test_volumetric_perf.py"
 GAPS = "tests/test_mutation_gaps.py"
+PROD = "tests/test_production.py"
+AUDIO = "tests/test_audio.py"
 
 MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- glsl/lib/sdf.glsl
@@ -533,6 +535,79 @@ MUTATIONS: list[Mutation] = [
         "np.subtract(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
         "np.add(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
         "tests/test_output.py::test_fast_png_decodes_to_the_same_pixels",
+    ),
+    # ---------------------------------------------------------------- production renders (issue 15)
+    M(
+        "ssaa-not-n-rooks",
+        "shaderlab/_lab.py",
+        "(n * j + (n - 1 - i) + 0.5) / (n * n) - 0.5",
+        "(n * j + 0.5) / (n * n) - 0.5",
+        PROD + "::test_sample_pattern_is_stratified_and_n_rooks",
+    ),
+    M(
+        "ssaa-average-encoded",
+        "shaderlab/_executor.py",
+        "c.rgb = mix(c.rgb / 12.92, pow((c.rgb + 0.055) / 1.055, vec3(2.4)), greaterThan(c.rgb, vec3(0.04045)));",
+        "c.rgb = c.rgb;",
+        PROD + "::test_ssaa_averages_in_linear_light",
+    ),
+    M(
+        "fragcoord-offset-dropped",
+        "shaderlab/_plan.py",
+        '#define {FRAGCOORD} (gl_FragCoord + vec4(uFragCoordOffset, 0.0, 0.0))"',
+        '#define {FRAGCOORD} (gl_FragCoord)"',
+        PROD + "::test_ssaa_edges_match_a_16x_render_filtered_down",
+        PROD + "::test_tiled_shadertoy_file_sees_the_full_resolution",
+    ),
+    M(
+        "tile-projection-sign",
+        "shaderlab/_executor.py",
+        "b = (a[0] - 1.0 - 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])",
+        "b = (a[0] - 1.0 + 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])",
+        PROD + "::test_tiled_equals_untiled",
+        PROD + "::test_ssaa_jitters_mesh_passes_through_the_projection",
+    ),
+    M(
+        "shutter-not-midpoints",
+        "shaderlab/_lab.py",
+        "shutter_seconds * (k + 0.5) / samples",
+        "shutter_seconds * k / samples",
+        PROD + "::test_motion_blur_is_the_average_of_renders_at_the_sample_times",
+    ),
+    M(
+        "keys-smooth-is-linear",
+        "shaderlab/_keys.py",
+        'w = u * u * (3.0 - 2.0 * u) if mode == "smooth" else u',
+        "w = u",
+        PROD + "::test_keyed_parameters_follow_their_curves",
+    ),
+    M(
+        "png16-scale",
+        "shaderlab/_video.py",
+        "top = 65535.0 if self.bit_depth == 16 else 255.0",
+        "top = 65280.0 if self.bit_depth == 16 else 255.0",
+        PROD + "::test_png_16_bit_keeps_what_8_bits_round_away",
+    ),
+    M(
+        "png-no-srgb-chunk",
+        "shaderlab/_output.py",
+        "    if srgb:  # sRGB, rendering intent perceptual",
+        "    if False:  # sRGB, rendering intent perceptual",
+        PROD + "::test_poster_png_is_streamed_band_by_band_and_equals_the_untiled_render",
+    ),
+    M(
+        "audio-smoothing-0.8",
+        "shaderlab/_audio.py",
+        "SMOOTHING = 0.5",
+        "SMOOTHING = 0.8",
+        AUDIO + "::test_the_spectrum_rises_at_an_onset_as_the_analyser_smooths_it",
+    ),
+    M(
+        "audio-db-floor",
+        "shaderlab/_audio.py",
+        "MIN_DB, MAX_DB = -100.0, -30.0",
+        "MIN_DB, MAX_DB = -90.0, -30.0",
+        AUDIO + "::test_a_440_hz_sine_lights_its_bin",
     ),
     # ---------------------------------------------------------------- CLI
     M(
