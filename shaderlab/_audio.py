@@ -93,11 +93,115 @@ def music_texture(track: Track, time: float, fps: float) -> np.ndarray:
     smoothed = np.zeros(TEXTURE_SIZE[0], "f8")
     for j in range(HISTORY, -1, -1):  # oldest first: the analyser's recursion, started from silence
         smoothed = SMOOTHING * smoothed + (1.0 - SMOOTHING) * track.magnitude(track.end_index(time - j / fps))
+    return _texture(smoothed, track.window(track.end_index(time)))
+
+
+def _texture(smoothed: np.ndarray, window: np.ndarray) -> np.ndarray:
+    """The analyser's bytes: the smoothed magnitudes in dB over [MIN_DB, MAX_DB], the waveform."""
     with np.errstate(divide="ignore"):
         decibels = 20.0 * np.log10(smoothed)
     spectrum = np.clip(np.floor(255.0 / (MAX_DB - MIN_DB) * (decibels - MIN_DB)), 0, 255)
-    wave_bytes = np.clip(np.floor(128.0 * (1.0 + track.window(track.end_index(time))[: TEXTURE_SIZE[0]])), 0, 255)
+    wave_bytes = np.clip(np.floor(128.0 * (1.0 + window[: TEXTURE_SIZE[0]])), 0, 255)
     return np.stack([spectrum, wave_bytes]).astype(np.uint8)
+
+
+# ------------------------------------------------------------------ live: playback and the input device
+
+PLAYBACK_EXTRA_MESSAGE = (
+    "playing audio needs sounddevice (pip install 'shaderlab[audio]'; on Linux also the libportaudio2 package)"
+)
+
+
+def _device_stream(kind: str, rate: int, callback):
+    """A sounddevice stream (`output` or `input`, mono float32); raises UsageError when unavailable."""
+    try:
+        import sounddevice
+    except (ImportError, OSError):  # OSError: the PortAudio library is missing
+        raise UsageError(PLAYBACK_EXTRA_MESSAGE) from None
+    make = sounddevice.OutputStream if kind == "output" else sounddevice.InputStream
+    try:
+        return make(samplerate=rate, channels=1, dtype="float32", callback=callback)
+    except Exception as err:  # PortAudioError: no device
+        raise UsageError(f"audio {kind}: no usable sound device ({err})") from None
+
+
+class Player:
+    """Plays a track in step with the frame times it is given (`sync`), for the live window.
+
+    The sound follows the picture: a jump of more than RESYNC seconds between where the sound is
+    and where the frames are (a seek, a reset, a slow frame) moves the sound; when no frame comes
+    for HOLD seconds (paused) the output is silent until the next one.
+    """
+
+    RESYNC = 0.05
+    HOLD = 0.25
+
+    def __init__(self, track: Track, stream_factory=None, clock=None):
+        import threading
+        import time as _time
+
+        self.track = track
+        self.position = 0  # the next sample to play
+        self.last_sync: float | None = None
+        self.clock = clock or _time.monotonic
+        self.lock = threading.Lock()
+        self.stream = (stream_factory or _device_stream)("output", track.rate, self._callback)
+        self.stream.start()
+
+    def sync(self, time: float) -> None:
+        target = self.track.end_index(time)
+        with self.lock:
+            if self.last_sync is None or abs(target - self.position) > self.RESYNC * self.track.rate:
+                self.position = max(target, 0)
+            self.last_sync = self.clock()
+
+    def _callback(self, outdata, frames, _time_info, _status) -> None:
+        with self.lock:
+            alive = self.last_sync is not None and self.clock() - self.last_sync < self.HOLD
+            if not alive:
+                outdata[:] = 0
+                return
+            start = self.position
+            self.position += frames
+        chunk = self.track.samples[start : start + frames]
+        outdata[: len(chunk), 0] = chunk
+        outdata[len(chunk) :] = 0
+
+    def close(self) -> None:
+        self.stream.stop()
+        self.stream.close()
+
+
+class LiveInput:
+    """The default input device: its newest FFT_SIZE samples are the analyser's window, and the
+    smoothing runs frame by frame as in a browser (a live input has no time to re-evaluate)."""
+
+    RATE = 44100
+
+    def __init__(self, stream_factory=None):
+        import threading
+
+        self.buffer = np.zeros(FFT_SIZE, "f4")
+        self.smoothed = np.zeros(TEXTURE_SIZE[0], "f8")
+        self.lock = threading.Lock()
+        self.stream = (stream_factory or _device_stream)("input", self.RATE, self._callback)
+        self.stream.start()
+
+    def _callback(self, indata, frames, _time_info, _status) -> None:
+        samples = np.asarray(indata[:, 0], "f4")[-FFT_SIZE:]
+        with self.lock:
+            self.buffer = np.concatenate([self.buffer[len(samples) :], samples])
+
+    def music_texture(self) -> np.ndarray:
+        with self.lock:
+            window = self.buffer.astype("f8")
+        magnitude = np.abs(np.fft.rfft(window * _WINDOW)[: TEXTURE_SIZE[0]]) / FFT_SIZE
+        self.smoothed = SMOOTHING * self.smoothed + (1.0 - SMOOTHING) * magnitude
+        return _texture(self.smoothed, window)
+
+    def close(self) -> None:
+        self.stream.stop()
+        self.stream.close()
 
 
 def load_track(path: str | Path) -> Track:

@@ -153,7 +153,8 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument(
             "--audio",
             metavar="FILE",
-            help="a track (.wav, .mp3, .flac) as Shadertoy's 512x2 music texture; MP4 output gets the sound",
+            help="a track (.wav, .mp3, .flac) as Shadertoy's 512x2 music texture; MP4 output gets the sound, "
+            "live plays it; 'mic': the default input device (live)",
         )
         p.add_argument(
             "--audio-channel",
@@ -433,8 +434,10 @@ def _lab_options(args, *, size=None) -> dict:
 
         channel = args.audio_channel.strip()
         channel_value: int | str = int(channel) if channel.isdigit() else channel
+        if args.audio == "mic" and args.command != "live":
+            raise UsageError("--audio mic: the input device is for the live window; offline renders take a file")
         try:
-            if not Path(args.audio).is_file():
+            if args.audio != "mic" and not Path(args.audio).is_file():
                 raise SceneError("file not found")
             with_audio(scene, channel_value)  # decoded once, by the lab
         except SceneError as err:
@@ -588,7 +591,10 @@ def cmd_watch(args) -> int:
 def cmd_live(args) -> int:
     from ._live import run_live
 
-    return run_live(_lab_options(args), frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
+    options = _lab_options(args)
+    if options.get("audio") is not None:
+        options["play_audio"] = True  # the window plays the track in step with its frames
+    return run_live(options, frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
 
 
 def cmd_bench(args) -> int:

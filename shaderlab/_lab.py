@@ -146,13 +146,23 @@ class Lab:
         motion_samples: int | None = None,
         tile: tuple[int, int] | None = None,
         keyframes: Mapping[str, Any] | None = None,
-        audio: str | Path | None = None,
+        audio: Any = None,
         audio_channel: int | str = 0,
+        play_audio: bool = False,
     ):
         self._source = scene
-        self.audio = None
+        self.audio = None  # the decoded track (a file)
+        self._live_audio: Any = None  # a live source (the input device): anything with music_texture()
         self._audio_channel: int | str = audio_channel
-        if audio is not None:
+        self._play_audio = play_audio
+        self._player: Any = None
+        if isinstance(audio, str) and audio == "mic":
+            from ._audio import LiveInput
+
+            self._live_audio = LiveInput()
+        elif audio is not None and callable(getattr(audio, "music_texture", None)):
+            self._live_audio = audio
+        elif audio is not None:
             from ._audio import load_track
 
             self.audio = load_track(audio)
@@ -233,7 +243,7 @@ class Lab:
             scene = replace(scene, camera=camera_override(scene.camera, self._camera))
         if self._keyframes:
             scene = with_keyframes(scene, self._keyframes)
-        if self.audio is not None:
+        if self.audio is not None or self._live_audio is not None:
             from ._audio import with_audio
 
             scene = with_audio(scene, self._audio_channel)
@@ -311,6 +321,8 @@ class Lab:
             from ._audio import music_texture
 
             self.executor.write(self._music_target(), music_texture(self.audio, time, self.fps))
+        elif self._live_audio is not None:
+            self.executor.write(self._music_target(), self._live_audio.music_texture())
         changes = {}
         for name, param in self.scene.params.items():
             if param.keys and name not in self._overrides:
@@ -483,9 +495,25 @@ class Lab:
         return self
 
     def draw(self, inputs: FrameInputs) -> "Lab":
-        """Render one frame with inputs of the caller's own (a clock, a camera, the real date)."""
+        """Render one frame with inputs of the caller's own (a clock, a camera, the real date).
+
+        With `play_audio`, the track plays in step with these frames' times (the live window)."""
+        if self._play_audio and self.audio is not None:
+            self._sync_player(inputs.time)
         self._frame(inputs)
         return self
+
+    def _sync_player(self, time: float) -> None:
+        if self._player is None:
+            from ._audio import Player
+
+            try:
+                self._player = Player(self.audio)
+            except UsageError as err:
+                self.log(f"note: {err}; the music texture follows the clock without sound")
+                self._play_audio = False
+                return
+        self._player.sync(time)
 
     def _frame(self, inputs: FrameInputs) -> None:
         self._last_inputs = inputs
@@ -637,7 +665,11 @@ class Lab:
     # ---------------------------------------------------------------- lifetime
 
     def close(self) -> None:
-        """Release every GL object of the lab (the context itself stays)."""
+        """Release every GL object of the lab (the context itself stays), and stop any sound."""
+        for stream in (self._player, self._live_audio):
+            if stream is not None and hasattr(stream, "close"):
+                stream.close()
+        self._player = None
         self.executor.release()
 
     def __enter__(self) -> "Lab":

@@ -153,3 +153,60 @@ def test_audio_errors_name_the_file_and_channel(tmp_path, sine):
         shaderlab.open(shaderlab.Scene.from_glsl(SHOW, name="m"), audio=missing)
     with pytest.raises(shaderlab.SceneError, match="audio channel 'musc': the scene has no such target"):
         shaderlab.open("sdf_primitives", audio=sine, audio_channel="musc")
+
+
+class FakeStream:
+    """Stands in for a sounddevice stream: the test calls the callback as the device would."""
+
+    def __init__(self, kind, rate, callback):
+        self.kind, self.rate, self.callback = kind, rate, callback
+        self.started = self.closed = False
+
+    def start(self):
+        self.started = True
+
+    def stop(self):
+        pass
+
+    def close(self):
+        self.closed = True
+
+
+def test_playback_follows_the_frame_times(sine):
+    from shaderlab._audio import Player, load_track
+
+    track = load_track(sine)
+    now = [100.0]
+    player = Player(track, stream_factory=FakeStream, clock=lambda: now[0])
+    out = np.ones((256, 1), "f4")
+    player.stream.callback(out, 256, None, None)
+    assert not out.any()  # no frame yet: silence
+    player.sync(0.5)
+    player.stream.callback(out, 256, None, None)
+    start = int(0.5 * RATE + 0.5)
+    assert np.array_equal(out[:, 0], track.samples[start : start + 256])  # the sound of the frame's time
+    player.sync(0.5 + 256 / RATE)  # in step: the sound goes on where it was
+    player.stream.callback(out, 256, None, None)
+    assert np.array_equal(out[:, 0], track.samples[start + 256 : start + 512])
+    player.sync(1.5)  # a seek: the sound jumps with the picture
+    player.stream.callback(out, 256, None, None)
+    assert np.array_equal(out[:, 0], track.samples[int(1.5 * RATE + 0.5) :][:256])
+    now[0] += 1.0  # no frame for a second (paused): silence
+    player.stream.callback(out, 256, None, None)
+    assert not out.any()
+    player.close()
+    assert player.stream.closed
+
+
+def test_the_input_device_feeds_the_texture(ctx):
+    from shaderlab._audio import LiveInput
+
+    source = LiveInput(stream_factory=FakeStream)
+    block = tone(0.1, 440.0, 0.01).astype("f4")[:, None]
+    source.stream.callback(block, len(block), None, None)
+    scene = shaderlab.Scene.from_glsl(SHOW, name="mic")
+    with shaderlab.open(scene, size=(512, 2), audio=source, ctx=ctx) as lab:
+        first = lab.step().read()[1, :, 0].astype(int)
+        second = lab.step().read()[1, :, 0].astype(int)
+    assert int(np.argmax(second)) == 20 and second[20] > first[20]  # smoothing 0.5 per frame, as live
+    assert source.stream.closed
