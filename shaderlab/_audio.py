@@ -271,8 +271,8 @@ AUDIO_TARGET = "audio"
 
 
 def with_audio(scene, channel: int | str = 0):
-    """The scene with the music texture: on iChannel`channel` of every pass where that channel is free
-    (a new target 'audio'), or in place of the scene's target named `channel`."""
+    """The scene with the music texture, and the target that holds it: on iChannel`channel` of every
+    pass where that channel is free (a new target 'audio'), or in place of the target named `channel`."""
     from dataclasses import replace
 
     from ._channels import channel_slots
@@ -292,7 +292,7 @@ def with_audio(scene, channel: int | str = 0):
             raise SceneError(f"audio channel '{channel}': target '{channel}' is a {old.kind} target, not 2d")
         targets = dict(scene.targets)
         targets[channel] = replace(music, name=channel, filter=old.filter)
-        return replace(scene, targets=targets)
+        return replace(scene, targets=targets), channel
     index = int(channel)
     if not 0 <= index <= 3:
         raise SceneError(f"audio channel {channel}: expected 0 to 3 (iChannel0..3) or a target name")
@@ -308,4 +308,4 @@ def with_audio(scene, channel: int | str = 0):
     if not bound:
         raise SceneError(f"audio channel {index}: iChannel{index} is bound to a target in every pass")
     targets = {**scene.targets, name: replace(music, name=name)}
-    return replace(scene, targets=targets, passes=tuple(passes))
+    return replace(scene, targets=targets, passes=tuple(passes)), name

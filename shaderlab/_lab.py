@@ -156,6 +156,7 @@ class Lab:
         self._audio_channel: int | str = audio_channel
         self._play_audio = play_audio
         self._player: Any = None
+        self._music_name = ""  # the target that holds the music texture (set when the scene loads)
         if isinstance(audio, str) and audio == "mic":
             from ._audio import LiveInput
 
@@ -246,7 +247,7 @@ class Lab:
         if self.audio is not None or self._live_audio is not None:
             from ._audio import with_audio
 
-            scene = with_audio(scene, self._audio_channel)
+            scene, self._music_name = with_audio(scene, self._audio_channel)
         changes = {k: v for k, v in self._inputs.items() if v is not None}
         return replace(scene, **changes) if changes else scene
 
@@ -273,7 +274,7 @@ class Lab:
         w, h = self._full
         if tile is not None:
             tw, th = _check_size(tile) or (w, h)
-            return (min(tw, w), min(th, h)) if (tw, th) != (w, h) or tw < w or th < h else None
+            return (min(tw, w), min(th, h)) if tw < w or th < h else None
         limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
         if (max(w, h) > limit or w * h > POSTER_PIXELS) and stateful_reason(self.scene) is None:
             return (min(w, POSTER_TILE), min(h, POSTER_TILE))
@@ -303,17 +304,12 @@ class Lab:
                     t = self.scene.targets.get(w)
                     if p.when != "once" and t is not None and t.kind == "2d" and t.size is None and t.file is None:
                         raise UsageError(
-                            f"{what[-1]}: target '{w}' takes its size from the screen and another pass reads "
-                            "it, so the picture cannot be cut into tiles; render it whole"
+                            f"{what[-1]}: target '{w}' takes its size from the screen, so the picture cannot "
+                            "be cut into tiles (a pass reading it would see one tile's part); render it whole"
                         )
 
     def _music_target(self) -> str:
-        from ._audio import AUDIO_TARGET
-
-        channel = self._audio_channel
-        if isinstance(channel, str) and not channel.isdigit():
-            return channel
-        return max((n for n in self.plan.targets if n.startswith(AUDIO_TARGET)), key=len)
+        return self._music_name
 
     def _apply_keys(self, time: float) -> None:
         """Keyed parameters at `time` (values set with `set()` win over keys); the music texture."""
