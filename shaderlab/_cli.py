@@ -1,4 +1,4 @@
-"""The `shaderlab` command line: render, live, watch, list, info, check, sweep, gallery.
+"""The `shaderlab` command line: render, live, watch, list, info, check, sweep, gallery, compare, new.
 
 Exit codes: 0 success, 1 render or compile error, 2 usage or scene error. A
 user error prints one clear message and no traceback (`--debug` shows it).
@@ -74,16 +74,17 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"shaderlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    def scene_options(p, headless: bool = True):
-        p.add_argument(
-            "scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path"
-        )
-        p.add_argument(
-            "images",
-            nargs="*",
-            metavar="IMAGE",
-            help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)",
-        )
+    def scene_options(p, headless: bool = True, positional: bool = True):
+        if positional:
+            p.add_argument(
+                "scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path"
+            )
+            p.add_argument(
+                "images",
+                nargs="*",
+                metavar="IMAGE",
+                help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)",
+            )
         p.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT (default: the scene's)")
         p.add_argument(
             "--set",
@@ -172,6 +173,7 @@ def _parser() -> argparse.ArgumentParser:
             "vectors: T:X,Y,Z;T:X,Y,Z)",
         )
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+        p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
         if headless:
             p.add_argument(
                 "--timeout",
@@ -231,17 +233,31 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--target", default="screen", help="the target to write (default: screen)")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+    p.add_argument(
+        "--replay",
+        metavar="SESSION.toml",
+        help="render a session recorded by `live --record` (at --fps, default the session's)",
+    )
 
     p = sub.add_parser("live", help="run a scene in a window with hot reload")
     scene_options(p, headless=False)
     p.add_argument("--frames", type=_positive(int), help="quit after this many frames")
-    p.add_argument("--screenshot", help="with --frames: save the last frame here before quitting")
+    p.add_argument("--screenshot", help="save the last frame the window shows here (after --frames, or on quit)")
     p.add_argument("--fixed-fps", type=_positive(float), help="advance time by 1/FPS per frame (deterministic)")
+    p.add_argument("--max-fps", type=_positive(float), metavar="FPS", help="draw at most FPS frames a second")
+    p.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
+    p.add_argument(
+        "--record",
+        metavar="SESSION.toml",
+        help="save what you do (time, mouse, keys, parameters, camera) for `render --replay`",
+    )
 
     p = sub.add_parser("watch", help="re-render an image each time a source changes (headless)")
     scene_options(p)
-    p.add_argument("-o", "--output", default="out.png")
+    p.add_argument("-o", "--output", default="out.png", help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4, .npy")
     p.add_argument("--time", type=_finite, default=0.0)
+    p.add_argument("--frames", type=_positive(int), help="frames per render (default: the scene's)")
+    p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--interval", type=_positive(float), default=0.01, help="polling interval in seconds")
 
     p = sub.add_parser("bench", help="milliseconds per frame of a scene (median, min, max)")
@@ -250,6 +266,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive(int), default=30, help="timed frames (default 30)")
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first (default 3)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--passes", action="store_true", help="GPU time of each pass (timer queries) and its share")
 
     sub.add_parser("list", help="list the scenes")
     p = sub.add_parser("info", help="passes, targets and parameters of a scene")
@@ -278,16 +295,41 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="render cells in N processes")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
 
+    p = sub.add_parser("compare", help="render two scenes or shaders with the same options; PSNR or SSIM")
+    p.add_argument("a", metavar="A", help="the reference: scene name, .toml, .glsl, .json, or an image (.png, .npy)")
+    p.add_argument("b", metavar="B", help="the scene, shader or image measured against A")
+    scene_options(p, positional=False)
+    p.add_argument("--metric", choices=("psnr", "ssim"), default="psnr", help="psnr (dB, default) or ssim")
+    p.add_argument("--min", type=_finite, help="exit 1 below this value (default: 35 for psnr, 0.95 for ssim)")
+    p.add_argument("--diff", metavar="FILE.png", help="write the difference image |A - B| x 4 here")
+    p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
+    p.add_argument("--frames", type=_positive(int), help="frames to render (default: A's)")
+    p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
+    p.add_argument("--target", default="screen", help="the target to compare (default: screen)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+    p = sub.add_parser("new", help="write a starting scene folder that renders out of the box")
+    p.add_argument("name", metavar="NAME", help="the folder to create; its name names the scene")
+    p.add_argument(
+        "--template",
+        choices=("fullscreen", "feedback", "raymarch", "volume"),
+        default="fullscreen",
+        help="fullscreen (default): one shader with // @param parameters; feedback: a ping-pong trail; "
+        "raymarch: sphere-traced SDFs with a camera; volume: a compute bake and a ray-marched medium",
+    )
+
     p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --key) into a scene folder")
     p.add_argument("source", metavar="FILE.json|ID")
     p.add_argument("-o", "--output", metavar="DIR", help="the folder to write (default: named after the shader)")
     p.add_argument("--media", metavar="DIR", help="folder with the textures and cube maps the shader needs")
     p.add_argument("--key", help="your Shadertoy API key, to fetch a shader by id")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
     p = sub.add_parser("export", help="write a scene as a Shadertoy JSON export, saying what does not fit")
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("-o", "--output", required=True, metavar="FILE.json")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
     p = sub.add_parser("gallery", help="render every scene and preset to PNG with a Markdown and HTML index")
     p.add_argument("scenes", metavar="SCENE", nargs="*", help="only these scenes (default: all of `shaderlab list`)")
@@ -295,6 +337,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's, at most 256 wide)")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
     p.add_argument(
@@ -510,13 +553,15 @@ _timeout_pipe = None
 
 
 def cmd_render(args) -> int:
-    from ._output import parse_output
+    from ._output import describe, parse_output
     from ._video import frame_count, render_to
 
     spec = parse_output(args.output)
     if args.duration is not None and args.frames is not None:
         raise UsageError("render: give --frames or --duration, not both")
     options = _lab_options(args)
+    if args.replay:
+        return _replay(args, options, spec)
     from ._video import Encoding
 
     if args.bit_depth == 16 and spec.suffix != ".png":
@@ -548,16 +593,53 @@ def cmd_render(args) -> int:
             progress=args.progress,
             encoding=encoding,
         )
+        size = lab.size if args.target == "screen" else lab.target_size(args.target)
+    _wrote(args, describe(spec, size, frames))
     return 0
+
+
+def _replay(args, options: dict, spec) -> int:
+    """render --replay: the recorded session's frames at --fps through the lab (one process: order matters)."""
+    from ._output import describe
+    from ._session import load_session, replay_frames
+    from ._video import render_to
+
+    if args.frames is not None or args.duration is not None:
+        raise UsageError("--replay: the session sets the frames; leave out --frames and --duration")
+    try:
+        session = load_session(args.replay)
+    except SceneError as err:
+        raise UsageError(f"--replay {args.replay}: {err}") from None
+    fps = args.fps or session.fps
+    if session.scene and Path(session.scene).stem != options["scene"].name:
+        print(f"note: {args.replay} was recorded with scene '{session.scene}'", file=sys.stderr)
+    with _open(options, fps=fps) as lab:
+        _check_target(lab, args.target)
+        frames = session.frame_count(fps)
+        driver = replay_frames(session, lab, fps)
+        render_to(lab, spec, frames=frames, target=args.target, progress=args.progress, draw=lambda i: next(driver))
+        size = lab.size if args.target == "screen" else lab.target_size(args.target)
+    _wrote(args, describe(spec, size, frames))
+    return 0
+
+
+def _wrote(args, text: str) -> None:
+    """Say what a command wrote (unless -q), on stderr: stdout stays free for data."""
+    if not getattr(args, "quiet", False):
+        print(text, file=sys.stderr)
 
 
 def cmd_watch(args) -> int:
     import time
 
-    from ._output import parse_output, write_npy, write_png
+    from ._output import describe, parse_output
+    from ._video import render_to, require_ffmpeg
 
     spec = parse_output(args.output)
-    lab = _open(_lab_options(args), time=args.time, strict=False)
+    if spec.is_video:
+        require_ffmpeg()
+    lab = _open(_lab_options(args), time=args.time, fps=args.fps, strict=False)
+    frames = args.frames or lab.scene.frames
     print(
         f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr
     )
@@ -565,11 +647,9 @@ def cmd_watch(args) -> int:
         print(text, file=sys.stderr)
 
     def draw():
-        lab.goto(0).step(lab.scene.frames)
-        if spec.is_npy:
-            write_npy(spec.path, lab.read("screen", "float32"))
-        else:
-            write_png(spec.path, lab.read("screen", "uint8"))
+        # every render starts over: frame 0, feedback buffers as on the first frame
+        render_to(lab.reset(), spec, frames=frames, progress=False)
+        _wrote(args, describe(spec, lab.size, frames))
 
     draw()
     try:
@@ -580,8 +660,6 @@ def cmd_watch(args) -> int:
                     draw()
                 except ShaderlabError as err:  # e.g. the output folder went away: report, keep watching
                     print(f"error: {err}", file=sys.stderr)
-                    continue
-                print(f"wrote {args.output}", file=sys.stderr)
     except KeyboardInterrupt:
         return 0
     finally:
@@ -591,10 +669,29 @@ def cmd_watch(args) -> int:
 def cmd_live(args) -> int:
     from ._live import run_live
 
+    if args.record:
+        _writable(args.record, "--record")
+    if args.screenshot:
+        _writable(args.screenshot, "--screenshot")
     options = _lab_options(args)
     if options.get("audio") is not None:
         options["play_audio"] = True  # the window plays the track in step with its frames
-    return run_live(options, frames=args.frames, screenshot=args.screenshot, fixed_fps=args.fixed_fps)
+    return run_live(
+        options,
+        frames=args.frames,
+        screenshot=args.screenshot,
+        fixed_fps=args.fixed_fps,
+        vsync=args.vsync,
+        max_fps=args.max_fps,
+        record=args.record,
+        quiet=args.quiet,
+    )
+
+
+def _writable(path: str, flag: str) -> None:
+    parent = Path(path).parent
+    if not parent.is_dir():
+        raise UsageError(f"{flag} {path}: folder '{parent}' does not exist")
 
 
 def cmd_bench(args) -> int:
@@ -607,13 +704,27 @@ def cmd_bench(args) -> int:
     with _open(_lab_options(args)) as lab:
         result = summary(bench_lab(lab, args.frames, args.warmup))
         result.update(scene=lab.scene.name, size="x".join(map(str, lab.size)), renderer=lab.ctx.info["GL_RENDERER"])
+        if args.passes:
+            from ._bench import bench_passes, pass_table
+
+            result["passes"] = pass_table(lab, bench_passes(lab, args.frames, 0))
     if args.json:
         print(json.dumps(result))
-    else:
-        print(
-            f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
-            f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})"
-        )
+        return 0
+    print(
+        f"{result['scene']} {result['size']}: median {result['median_ms']:.2f} ms, min {result['min_ms']:.2f}, "
+        f"max {result['max_ms']:.2f} over {result['frames']} frames ({result['renderer']})"
+    )
+    if args.passes:
+        rows = result["passes"]
+        width = max([len(f"{r['index']}. {r['kind']} {r['program']}") for r in rows] + [4])
+        print(f"{'pass':<{width}}  {'writes':<12} {'GPU ms':>8} {'share':>7}")
+        for r in rows:
+            name = f"{r['index']}. {r['kind']} {r['program']}"
+            print(f"{name:<{width}}  {r['writes']:<12} {r['median_ms']:8.3f} {100 * r['share']:6.1f}%")
+        total = sum(r["median_ms"] for r in rows)
+        print(f"{'all timed passes':<{width}}  {'':<12} {total:8.3f} {100.0 if rows else 0:6.1f}%")
+        print("(medians of GL_TIME_ELAPSED timer queries; `once` passes ran before timing and are not listed)")
     return 0
 
 
@@ -725,6 +836,7 @@ def cmd_sweep(args) -> int:
         frames=args.frames,
         jobs=args.jobs,
         progress=args.progress,
+        quiet=args.quiet,
     )
     return 0
 
@@ -746,10 +858,10 @@ def cmd_gallery(args) -> int:
         progress=args.progress,
     )
     failed = [e for e in entries if e.error]
-    print(
+    _wrote(
+        args,
         f"wrote {len(entries) - len(failed)} image(s), {out / 'index.md'} and {out / 'index.html'}"
         + (f"; {len(failed)} failed" if failed else ""),
-        file=sys.stderr,
     )
     return 1 if failed else 0
 
@@ -771,7 +883,8 @@ def cmd_import(args) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"-o {out}: exists and is not a folder")
     result = import_json(shader, out, args.media)
-    print(result.report())
+    if not args.quiet:
+        print(result.report())
     return 0
 
 
@@ -786,7 +899,93 @@ def cmd_export(args) -> int:
     problems = export_scene(scene, out, tuple(args.include_dirs))
     for line in problems:
         print(f"does not fit Shadertoy: {line}", file=sys.stderr)
-    print(f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""), file=sys.stderr)
+    _wrote(args, f"wrote {out}" + (f" ({len(problems)} thing(s) do not fit; see above)" if problems else ""))
+    return 0
+
+
+def cmd_compare(args) -> int:
+    import json
+    import math
+
+    from ._compare import DEFAULT_MIN, compare
+
+    if args.diff is not None and Path(args.diff).suffix.lower() != ".png":
+        raise UsageError(f"--diff {args.diff}: the difference image is a .png file")
+    from ._compare import is_image_file, read_image
+    from ._scene import load_scene
+
+    # Each flag is checked against both scenes and named in the message; a parameter or preset one of
+    # them lacks goes to the other (a student's extra knob), one that neither has is an error.
+    # An image file (.png, .jpg, .npy) is compared as it is: a reference rendered once.
+    sides = [
+        read_image(s) if is_image_file(s) else load_scene(s, tuple(args.include_dirs), media=args.media)
+        for s in (args.a, args.b)
+    ]
+    scenes = [s for s in sides if isinstance(s, Scene)]
+    sets, preset = list(args.sets), args.preset
+    for item in sets:
+        name = item.partition("=")[0].strip()
+        if "=" in item and not any(name in s.params for s in scenes):
+            known = sorted({n for s in scenes for n in s.params})
+            raise UsageError(
+                f"--set {item}: neither scene declares a parameter '{name}'; they declare: "
+                f"{', '.join(known) or '(none)'}"
+            )
+    if preset is not None and not any(preset in s.presets for s in scenes):
+        raise UsageError(f"--preset {preset}: neither scene has this preset")
+    chosen: list = []
+    params: dict = {}
+    common: dict = {}
+    for key, side in zip((args.a, args.b), sides, strict=True):
+        if not isinstance(side, Scene):
+            chosen.append(side)
+            continue
+        args.scene, args.images = key, []
+        args.sets = [i for i in sets if "=" not in i or i.partition("=")[0].strip() in side.params]
+        args.preset = preset if preset in side.presets else None
+        options = _lab_options(args)
+        params.update(options.pop("params"))
+        options.pop("preset")
+        chosen.append(options.pop("scene"))
+        common = common or options
+    common.update(params=params, preset=preset)
+    try:
+        result = compare(
+            chosen[0],
+            chosen[1],
+            metric=args.metric,
+            time=args.time,
+            frames=args.frames,
+            fps=args.fps,
+            target=args.target,
+            **common,
+        )
+    except SceneError as err:
+        if "target" in str(err):
+            raise UsageError(f"--target {args.target}: {err}") from None
+        raise
+    minimum = args.min if args.min is not None else DEFAULT_MIN[args.metric]
+    passed = result.passes(minimum)
+    if args.diff:
+        result.save_diff(args.diff)
+    if args.json:
+        value = result.value if math.isfinite(result.value) else None
+        print(json.dumps(dict(metric=args.metric, value=value, min=minimum, passed=passed, diff=args.diff)))
+    else:
+        verdict = "ok" if passed else "BELOW the minimum"
+        print(f"{result} (min {minimum:g}): {verdict}" + (f"; difference image {args.diff}" if args.diff else ""))
+    return 0 if passed else 1
+
+
+def cmd_new(args) -> int:
+    from ._scene import display_path
+    from ._templates import new_scene
+
+    scene_file = new_scene(args.name, args.template)
+    shown = display_path(scene_file)
+    files = ", ".join(sorted(p.name for p in scene_file.parent.iterdir()))
+    print(f"wrote {display_path(scene_file.parent)}/ ({files}) from the '{args.template}' template")
+    print(f"next: shaderlab live {shown}   (or: shaderlab render {shown} -o out.png; shaderlab info {shown})")
     return 0
 
 
@@ -802,6 +1001,8 @@ COMMANDS = {
     "gallery": cmd_gallery,
     "import": cmd_import,
     "export": cmd_export,
+    "compare": cmd_compare,
+    "new": cmd_new,
 }
 
 
@@ -814,7 +1015,14 @@ def main(argv: list[str] | None = None) -> int:
             _parser().print_help()
             return 2
         _start_timeout(getattr(args, "timeout", None))
-        return COMMANDS[args.command](args)
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
+        return code
+    except BrokenPipeError:
+        # `shaderlab list | head -2`: the reader has gone; stop quietly as cat and ls do
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, what a shell reports for a tool stopped by a closed pipe
     except ShaderlabError as err:
         if debug:
             raise

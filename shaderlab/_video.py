@@ -32,6 +32,7 @@ from ._output import (
     Progress,
     SequenceWriter,
     atomic_write,
+    gif_note,
     require_openexr,
     write_animation,
     write_exr,
@@ -332,12 +333,14 @@ def render_to(
     options: dict[str, Any] | None = None,
     progress: bool | None = None,
     encoding: Encoding | None = None,
+    draw: Any = None,
 ) -> int:
     """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
     `options`) they come from `jobs` worker processes, each running a Lab of its own, and the
-    output is the same. Returns the number of processes used.
+    output is the same. `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
+    Returns the number of processes used.
     """
     encoding = encoding or Encoding()
     if spec.is_video:
@@ -359,7 +362,10 @@ def render_to(
             file=sys.stderr,
         )
         jobs = 1
-    jobs = min(jobs, frames) if options is not None else 1
+    jobs = min(jobs, frames) if options is not None and draw is None else 1
+    note = gif_note(lab.fps) if spec.suffix == ".gif" and frames > 1 else None
+    if note:
+        print(note, file=sys.stderr)
     audio = (lab.audio.path, lab.start + lab.frame / lab.fps) if lab.audio is not None else None
     sink = _Sink(spec, lab.fps, lab.size, target, srgb, audio)
     bar = Progress(frames, "render", progress)
@@ -373,7 +379,10 @@ def render_to(
         else:
             every = spec.is_sequence or spec.is_animation or spec.is_video  # else only the last frame is kept
             for i in range(frames):
-                lab.step()
+                if draw is not None:  # the caller renders frame i its own way (a replayed session)
+                    draw(i)
+                else:
+                    lab.step()
                 if every or i == frames - 1:
                     sink.put(i, frame_image(lab, target, spec, encoding))
                 bar.update(i + 1)

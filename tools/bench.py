@@ -11,6 +11,8 @@ with PSNR against a 512-step reference), scale (ms/frame against pixels and step
 multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
 notebook (frames/s the live notebook view delivers to headless Chromium vs the lab alone, and
 slider-change-to-frame latency; needs Chromium, Voila and Playwright),
+instruments (per-pass timer queries on vs off, session replay vs plain frames),
+compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image),
 production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster).
 Numbers are medians of several runs. Tests never assert on these times.
 """
@@ -720,6 +722,123 @@ def bench_notebook(quick: bool) -> None:
         shutil.rmtree(folder, ignore_errors=True)
 
 
+def bench_instruments(ctx, quick: bool) -> None:
+    print("instruments: per-pass timer queries (bench --passes, the live panel) on vs off, interleaved frames;")
+    print("  the passes' GPU time against the frame's wall time; replaying a recorded session vs plain frames")
+    runs = 7 if quick else 21
+    lab = shaderlab.open("volumetric_clouds", size=(320, 180), ctx=ctx)
+    for frame in range(2):
+        _clouds_frame(lab, frame)
+    pairs, covered = [], []
+    for i in range(runs):
+        lab.executor.time_passes = False
+        off = _clouds_frame(lab, 2 + 2 * i)
+        lab.executor.time_passes = True
+        on = _clouds_frame(lab, 3 + 2 * i)
+        pairs.append((off, on))
+        covered.append(sum(lab.executor.pass_ms.values()) / 1e3 / on)
+    lab.executor.time_passes = False
+    record(
+        "instruments",
+        "volumetric_clouds 320x180, frame without queries",
+        statistics.median(p[0] for p in pairs) * 1e3,
+        "ms",
+    )
+    record(
+        "instruments",
+        "  with a timer query per pass: cost ratio",
+        statistics.median(p[1] / p[0] for p in pairs),
+        "x",
+        "<= 1.1",
+    )
+    record("instruments", "  passes' GPU time / frame wall time", statistics.median(covered), "", "report")
+    lab.close()
+
+    from shaderlab._session import Recorder, load_session, replay_frames
+
+    frames = 120
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = Recorder(scene="feedback", size=(256, 256), fps=60.0, date=(2026.0, 0.0, 1.0, 0.0))
+        for i in range(frames):
+            mouse = (float(i), float(i), 0.0, 0.0)
+            rec.frame(
+                i / 60, i / 60, mouse=mouse, keys=(), camera=(0.0, 0.0, 1.0), params={"increment": 0.001 * (i % 7)}
+            )
+        rec.save(Path(tmp) / "s.toml")
+        session = load_session(Path(tmp) / "s.toml")
+
+        def plain() -> float:
+            with shaderlab.open("feedback", size=(256, 256), ctx=ctx) as lab:
+                t0 = time.perf_counter()
+                lab.step(frames)
+                lab.ctx.finish()
+                return time.perf_counter() - t0
+
+        def replay() -> float:
+            with shaderlab.open("feedback", size=(256, 256), ctx=ctx) as lab:
+                t0 = time.perf_counter()
+                for _ in replay_frames(session, lab, 60.0):
+                    pass
+                lab.ctx.finish()
+                return time.perf_counter() - t0
+
+        ratios = []
+        for _ in range(3 if quick else 7):
+            base, replayed = plain(), replay()
+            ratios.append(replayed / base)
+        record(
+            "instruments",
+            f"replay of a {frames}-frame session (a change every frame) / plain frames",
+            statistics.median(ratios),
+            "x",
+            "report",
+        )
+
+
+# ----------------------------------------------------------------------------- compare
+
+
+def bench_compare(ctx, quick: bool) -> None:
+    print("compare: shaderlab.compare of two scenes vs rendering them; numpy SSIM vs scikit-image")
+    size, runs = (320, 180), 3 if quick else 7
+    options = dict(size=size, ctx=ctx)
+
+    def timed(fn) -> float:
+        start = time.perf_counter()
+        fn()
+        return time.perf_counter() - start
+
+    renders = median_of(
+        lambda: timed(
+            lambda: (
+                shaderlab.render("smin_blend", **options),
+                shaderlab.render("smin_blend", params={"strength": 0.5}, **options),
+            )
+        ),
+        runs,
+    )
+    compared = median_of(
+        lambda: timed(lambda: shaderlab.compare("smin_blend", "smin_blend", params={"strength": 0.5}, **options)),
+        runs,
+    )
+    record("compare", "two renders (smin_blend 320x180)", renders * 1e3, "ms")
+    record("compare", "shaderlab.compare of the same two (psnr)", compared * 1e3, "ms", f"{compared / renders:.2f}x")
+    result = shaderlab.compare(
+        shaderlab.render("smin_blend", **options), shaderlab.render("smin_blend", params={"strength": 0.5}, **options)
+    )
+    ours = median_of(lambda: timed(lambda: result.ssim), runs)
+    record("compare", "SSIM, numpy (Wang et al., 320x180 RGB)", ours * 1e3, "ms")
+    try:
+        from skimage.metrics import structural_similarity
+    except ImportError:
+        print("  (scikit-image not installed: no reference timing)")
+        return
+    a, b = result.a[..., :3], result.b[..., :3]
+    kw = dict(channel_axis=2, data_range=255, gaussian_weights=True, sigma=1.5, use_sample_covariance=False)
+    theirs = median_of(lambda: timed(lambda: structural_similarity(a, b, **kw)), runs)
+    record("compare", "SSIM, scikit-image (same settings)", theirs * 1e3, "ms", f"numpy {ours / theirs:.2f}x")
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -730,6 +849,8 @@ SECTIONS = {
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
     "notebook": bench_notebook,
+    "instruments": bench_instruments,
+    "compare": bench_compare,
     "production": bench_production,
 }
 
