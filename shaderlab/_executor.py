@@ -417,13 +417,17 @@ class Executor:
         self.params.update(values)
         if not changed or self.plan is None:
             return
-        stale = {
-            prog.key
-            for p in self.plan.passes
-            if p.once
-            for prog in [self._programs.get(p.index)]
-            if prog is not None and changed & set(prog.uniforms)
-        }
+        # A once pass is stale when its program reads a changed parameter or it reads a target that
+        # a stale once pass writes (a bake from a bake: the second runs again after the first).
+        stale: set = set()
+        stale_targets: set[str] = set()
+        for p in self.plan.passes:
+            prog = self._programs.get(p.index)
+            if not p.once or prog is None:
+                continue
+            if changed & set(prog.uniforms) or stale_targets & {t for _, t in p.spec.reads}:
+                stale.add(prog.key)
+                stale_targets.update(p.spec.writes)
         if stale:
             self._once_done = {done for done in self._once_done if done[0] not in stale}
 
