@@ -338,3 +338,144 @@ def test_multiple_scattering_models_are_closer_to_mitsuba_than_single_scattering
         assert err_approx < err_single, (name, err_single, err_approx)
         errors.append((err_single, err_approx))
     assert np.mean([e[1] for e in errors]) < 0.5 * np.mean([e[0] for e in errors])
+
+
+# --------------------------------------------------------------------------- light field (ms_model 2)
+
+
+@pytest.mark.parametrize("case", ["cumulus_front", "cumulus_side", "wisps_back"])
+def test_light_field_is_within_the_target_of_full_multiple_scattering(ctx, case):
+    """ms_model = 2 against Mitsuba's full multiple scattering (mean of two seeds; the GLSL path tracer
+    agrees with it, above): image energy within +-10 % and mean absolute error after 4x4 binning at most
+    15 % of the mean bin, the issue's targets. A dense cloud lit from behind the viewer (fitting case),
+    from the side (held out of the fit) and thin wisps lit from behind the cloud (fitting case)."""
+    import fit_multiple_scattering as fit
+
+    params, ref = load_case(case)
+    truth = (ref["multi_0"] + ref["multi_1"]) / 2.0
+    energy, error = fit.metrics(_density_grid(ctx, params, ms_model=2), truth)
+    single_energy, _ = fit.metrics(_density_grid(ctx, params), truth)
+    print(f"{case}: light field energy {energy:.3f}, binned error {error:.3f} (single scattering {single_energy:.3f})")
+    assert abs(energy - 1.0) <= 0.10, (case, energy)
+    assert error <= 0.15, (case, error)
+    assert single_energy < 0.6  # multiple scattering carries most of the light here
+
+
+def test_light_field_bakes_match_numpy(ctx):
+    """ms_model = 2: the first order of the light field (the delta-Eddington-reduced sun scattered once
+    by the remainder HG(g') and gathered from 64 directions) and the sum with the geometric tail,
+    against a numpy implementation of their definitions (ms_scatter / ms_combine .comp.glsl)."""
+    from test_volumetric import trilinear
+
+    params, _ = load_case("puffs_side")
+    sigma, albedo, g = params["sigma_t"], params["albedo"], params["g"]
+    r = render(
+        ctx,
+        "density_grid",
+        size=(8, 8),
+        camera=CAMERA,
+        textures=grid_texture(params),
+        sets=case_sets(params, ms_model=2, ms_tail=0.3),  # this medium's tail ratio is about 0.32
+    )
+    density = np.load(DATA / "grids" / f"{params['grid']}.npy").astype("f8")
+    f = g * g
+    reduced, reduced_albedo, reduced_g = (
+        sigma * (1 - albedo * f),
+        albedo * (1 - f) / (1 - albedo * f),
+        (g - f) / (1 - f),
+    )
+    sun_grid = r.read("ms_sun")[..., 0].astype("f8")
+    order1 = r.read("ms_order1").astype("f8")
+    n = sun_grid.shape[0]
+    axis = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    sun = np.asarray(params["sun_dir"])
+
+    def to_exit(p, d):
+        with np.errstate(divide="ignore"):
+            t = np.maximum((-1.0 - p) / d, (1.0 - p) / d)
+        return np.maximum(t.min(axis=-1), 0.0)
+
+    def hg(c, gg):
+        return (1 - gg * gg) / (4 * np.pi * (1 + gg * gg - 2 * gg * c) ** 1.5)
+
+    # the reduced sun transmittance grid: 48 midpoint steps of sigma_t (1 - albedo g^2)
+    cells = np.random.default_rng(7).integers(0, n, (40, 3))
+    p = np.stack([axis[cells[:, 0]], axis[cells[:, 1]], axis[cells[:, 2]]], axis=-1)
+    dt = to_exit(p, sun) / 48.0
+    depth = sum(reduced * trilinear(density, p + sun * ((i + 0.5) * dt)[:, None]) * dt for i in range(48))
+    np.testing.assert_allclose(sun_grid[cells[:, 2], cells[:, 1], cells[:, 0]], np.exp(-depth), rtol=2e-3, atol=1e-5)
+
+    k = np.arange(64)
+    dz = 1.0 - (2.0 * k + 1.0) / 64.0
+    phi = 2.39996323 * k
+    dirs = np.stack([np.sqrt(1 - dz * dz) * np.cos(phi), np.sqrt(1 - dz * dz) * np.sin(phi), dz], axis=-1)
+    fluence, flux = np.zeros(len(p)), np.zeros((len(p), 3))
+    for d in dirs:
+        step = to_exit(p, d) / 24.0
+        transmittance, radiance = np.ones(len(p)), np.zeros(len(p))
+        for j in range(24):
+            q = p + d * ((j + 0.5) * step)[:, None]
+            step_t = np.exp(-reduced * trilinear(density, q) * step)
+            source = trilinear(sun_grid, q) * hg(d @ sun, reduced_g)
+            radiance += np.where(transmittance >= 1e-4, transmittance * reduced_albedo * (1 - step_t) * source, 0.0)
+            transmittance = np.where(transmittance >= 1e-4, transmittance * step_t, transmittance)
+        fluence += radiance
+        flux -= d * radiance[:, None]
+    got = order1[cells[:, 2], cells[:, 1], cells[:, 0]]
+    assert fluence.max() > 10.0 * fluence.min()  # lit and shadowed texels both sampled
+    np.testing.assert_allclose(got[:, 0], fluence * 4 * np.pi / 64, rtol=5e-3, atol=1e-4)
+    np.testing.assert_allclose(got[:, 1:], flux * 4 * np.pi / 64, rtol=5e-3, atol=2e-4)
+    # summed over the texels, the flux of once-scattered sunlight runs with the sun's light (g' > 0)
+    along = -(got[:, 1:] @ sun).sum()
+    print("flux along the sun's light / total |flux|:", along / np.linalg.norm(got[:, 1:], axis=1).sum())
+    assert along > 0.3 * np.linalg.norm(got[:, 1:], axis=1).sum()
+
+    # ms_field = orders 1 .. K-1 + order K / (1 - r), r = order K / order K-1 clamped to [0, ms_tail],
+    # the orders (some on a coarser grid) sampled linearly at the field's texel centres
+    import shaderlab
+
+    names = [t for t in shaderlab.load_scene("density_grid").targets if t.startswith("ms_order")]
+    orders = [r.read(name).astype("f8") for name in sorted(names, key=lambda t: int(t[len("ms_order") :]))]
+    field = r.read("ms_field").astype("f8")
+    m = field.shape[0]
+    centres = (np.arange(m) + 0.5) / m * 2.0 - 1.0
+    z, y, x = np.meshgrid(centres, centres, centres, indexing="ij")
+    points = np.stack([x, y, z], axis=-1)
+    at = [np.stack([trilinear(o[..., c], points) for c in range(4)], axis=-1) for o in orders]
+    last, before = at[-1][..., :1], at[-2][..., :1]
+    raw = np.divide(last, before, out=np.zeros_like(last), where=before > 0)
+    expected = sum(at[:-1]) + at[-1] / (1 - np.clip(raw, 0.0, 0.3))
+    assert len(orders) >= 6 and orders[1].shape[0] < m  # several orders, the later ones coarser
+    assert (raw > 0.3).mean() > 0.5  # the clamp acts
+    np.testing.assert_allclose(field, expected, rtol=2e-3, atol=1e-6 * np.abs(expected).max())
+    # the tail alone: the field with ms_tail = 0.3 minus the field without a tail (only the last bake
+    # runs again) is order K * r / (1 - r), r clamped to 0.3 (0.32 unclamped would give 9 % more)
+    r.set(ms_tail=0.0)
+    r.goto(0).step()
+    ctx.finish()
+    tail = field[..., 0] - r.read("ms_field").astype("f8")[..., 0]
+    clamped = np.clip(raw[..., 0], 0.0, 0.3)
+    inside = last[..., 0] > 1e-3 * last.max()
+    np.testing.assert_allclose(tail[inside], (last[..., 0] * clamped / (1 - clamped))[inside], rtol=0.05)
+
+
+def test_a_bake_that_reads_another_bake_follows_a_new_sun(ctx):
+    """Live use: after sun_dir changes, every bake downstream of the sun grid runs again (the fluence
+    passes read the sun grid, not sun_dir), so the field equals a fresh render's."""
+    params, _ = load_case("puffs_side")
+    other = case_sets(params, ms_model=2, sun_dir="-0.25,0.3,-0.92")
+    lab = render(
+        ctx,
+        "density_grid",
+        size=(8, 8),
+        camera=CAMERA,
+        textures=grid_texture(params),
+        sets=case_sets(params, ms_model=2),
+    )
+    first = lab.read("ms_field").copy()
+    lab.set(sun_dir=(-0.25, 0.3, -0.92))
+    lab.goto(0).step()
+    ctx.finish()
+    fresh = render(ctx, "density_grid", size=(8, 8), camera=CAMERA, textures=grid_texture(params), sets=other)
+    assert np.abs(first - fresh.read("ms_field")).max() > 0.01  # the sun moved the field
+    np.testing.assert_array_equal(lab.read("ms_field"), fresh.read("ms_field"))

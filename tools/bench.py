@@ -514,6 +514,20 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     record("multiscatter", "  cost ratio grid / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
     record("multiscatter", "  first frame: both 32^3 grid bakes + a frame", bake_s * 1e3, "ms")
     single.release(), grid.release()
+    single = _preset_renderer(ctx, "density_grid", (256, 256))
+    field = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=2)
+    bake_s = _clouds_frame(field, 0)  # first frame: the light-field bakes and a frame
+    _clouds_frame(single, 0)
+    pairs = [(_clouds_frame(single, 1 + i), _clouds_frame(field, 1 + i)) for i in range(runs)]
+    record(
+        "multiscatter",
+        "density_grid 256x256, ms_model 2 (light field), per frame",
+        statistics.median(p[1] for p in pairs) * 1e3,
+        "ms",
+    )
+    record("multiscatter", "  cost ratio light field / single", statistics.median(p[1] / p[0] for p in pairs), "x")
+    record("multiscatter", "  first frame: the light-field bakes + a frame", bake_s * 1e3, "ms")
+    single.release(), field.release()
 
     path = _preset_renderer(ctx, "density_grid_path", (128, 128))
     _clouds_frame(path, 0)

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Fit the octave multiple-scattering model (ms_octaves) of the ray marchers against full
-multiple scattering, and print the error table of docs/techniques.md.
+"""Fit the multiple-scattering models of density_grid (the octaves, ms_octaves; the light field,
+ms_model 2) against full multiple scattering, and print the error table of docs/techniques.md.
 
-    .venv/bin/python tools/fit_multiple_scattering.py [--octaves 2 3 4 6 8] [--json FILE] [--table-only]
+    .venv/bin/python tools/fit_multiple_scattering.py [--octaves 2 3 4 6 8] [--field-only] [--json FILE]
 
 Ground truth: the Mitsuba 3 volpath references of tools/mitsuba_reference.py (tests/data/ms/*.npz,
 mean of two seeds), which the GLSL path tracer density_grid_path matches (tests/test_path_tracer.py).
@@ -12,7 +12,8 @@ over 4x4-pixel bins, divided by the mean of bin(reference) (so 0.15 = 15 % of th
 Fitted on TRAIN, reported on all cases; HELD_OUT (one per grid and one per lighting) never enter the
 fit. The search: for every octave count, coordinate descent over (a, b, c), then over (a, b, c,
 ms_thickness); both fits are reported side by side (Wrenninge's octaves as published, and with the
-escape correction).
+escape correction). The light field (ms_model 2) has two view-side constants, ms_beam_g and ms_tail,
+fitted the same way.
 """
 
 from __future__ import annotations
@@ -53,7 +54,8 @@ def load_reference(name: str) -> tuple[dict, np.ndarray, np.ndarray]:
 
 
 class MarcherCases:
-    """One density_grid renderer per grid, re-rendered with each case's lighting and the model's params."""
+    """One density_grid renderer per case (its lighting set once, so the multiple-scattering bakes of
+    ms_model 1 and 2 run once per case and model), re-rendered with the model's params."""
 
     def __init__(self, ctx, names):
         import shaderlab
@@ -61,23 +63,20 @@ class MarcherCases:
         self.ctx = ctx
         self.cases = {name: load_reference(name) for name in names}
         self.renderers = {}
-        for params, _, _ in self.cases.values():
-            grid = params["grid"]
-            if grid in self.renderers:
-                continue
+        for name, (params, _, _) in self.cases.items():
             lab = shaderlab.open(
                 "density_grid",
                 size=(SIZE, SIZE),
                 camera=CAMERA,
                 ctx=ctx,
-                textures={"density": DATA / "grids" / f"{grid}.npy"},
+                textures={"density": DATA / "grids" / f"{params['grid']}.npy"},
             )
-            self.renderers[grid] = (lab, dict(lab.params))
+            self.renderers[name] = (lab, dict(lab.params))
 
     def render(self, name: str, **model) -> np.ndarray:
         params, _, _ = self.cases[name]
-        renderer, defaults = self.renderers[params["grid"]]
-        # Lab.set re-runs the `once` multiple-scattering grid bake when a parameter it reads changes
+        renderer, defaults = self.renderers[name]
+        # Lab.set re-runs a `once` bake only when a parameter it reads changes
         renderer.set(
             **{
                 **defaults,
@@ -108,36 +107,54 @@ PARAMETERS = {  # name: (start, lowest, highest, first step)
     "ms_eccentricity": (0.5, 0.0, 1.0, 0.2),
     "ms_thickness": (5.0, 0.0, 40.0, 2.0),
 }
+FIELD_PARAMETERS = {  # ms_model 2 (the baked light field): its two fitted view-side constants
+    "ms_beam_g": (1.0, 0.0, 1.0, 0.1),
+    "ms_tail": (0.9, 0.0, 0.99, 0.1),
+}
+
+
+def descend(cases: MarcherCases, model: dict, parameters: dict, free) -> tuple[float, dict]:
+    """Coordinate descent: try each free parameter one step up and down, keep what lowers the
+    objective, halve the steps when nothing does (six times)."""
+    steps = {k: parameters[k][3] for k in free}
+    score = cases.score(TRAIN, **model)
+    for _ in range(6):
+        improved = True
+        while improved:
+            improved = False
+            for name in free:
+                for sign in (1.0, -1.0):
+                    low, high = parameters[name][1:3]
+                    trial = {**model, name: float(np.clip(model[name] + sign * steps[name], low, high))}
+                    trial_score = cases.score(TRAIN, **trial)
+                    if trial_score < score - 1e-5:
+                        model, score, improved = trial, trial_score, True
+        steps = {k: v / 2.0 for k, v in steps.items()}
+    return score, model
+
+
+def fit_field(cases: MarcherCases) -> dict:
+    """ms_model 2: fit ms_beam_g and ms_tail (the bakes do not read them, so they run once per case)."""
+    model = {"ms_model": 2, **{k: v[0] for k, v in FIELD_PARAMETERS.items()}}
+    score, model = descend(cases, model, FIELD_PARAMETERS, tuple(FIELD_PARAMETERS))
+    print(f"  light field (ms_model 2): objective {score:.4f} {model}", flush=True)
+    return model
 
 
 def fit(cases: MarcherCases, octave_counts, free=tuple(PARAMETERS)) -> dict:
-    """Coordinate descent per octave count: try each parameter one step up and down, keep what
-    lowers the objective, halve the steps when nothing does; parameters not in `free` stay at their
-    off value (ms_thickness = 0: Wrenninge's octaves as published)."""
+    """Coordinate descent per octave count; parameters not in `free` stay at their off value
+    (ms_thickness = 0: Wrenninge's octaves as published)."""
     best = None
     for octaves in octave_counts:
         model = {"ms_octaves": octaves, **{k: (v[0] if k in free else 0.0) for k, v in PARAMETERS.items()}}
-        steps = {k: PARAMETERS[k][3] for k in free}
-        score = cases.score(TRAIN, **model)
-        for _ in range(6):
-            improved = True
-            while improved:
-                improved = False
-                for name in free:
-                    for sign in (1.0, -1.0):
-                        low, high = PARAMETERS[name][1:3]
-                        trial = {**model, name: float(np.clip(model[name] + sign * steps[name], low, high))}
-                        trial_score = cases.score(TRAIN, **trial)
-                        if trial_score < score - 1e-5:
-                            model, score, improved = trial, trial_score, True
-            steps = {k: v / 2.0 for k, v in steps.items()}
+        score, model = descend(cases, model, PARAMETERS, free)
         print(f"  {octaves} octaves, free {', '.join(free)}: objective {score:.4f} {model}", flush=True)
         if best is None or score < best[0]:
             best = (score, model)
     return best[1]
 
 
-def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
+def table(cases: MarcherCases, octave: dict, corrected: dict, field: dict) -> list[dict]:
     rows = []
     for name in CASES:
         params, single_ref, multi_ref = cases.cases[name]
@@ -147,6 +164,7 @@ def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
             ("octave", octave),
             ("corrected", corrected),
             ("grid", {"ms_model": 1}),
+            ("field", field),
         ):
             row[f"{label}_energy"], row[f"{label}_error"] = metrics(cases.render(name, **model), multi_ref)
         row["single_vs_mitsuba_single"] = metrics(cases.render(name, ms_octaves=1), single_ref)
@@ -154,45 +172,62 @@ def table(cases: MarcherCases, octave: dict, corrected: dict) -> list[dict]:
     return rows
 
 
-def print_table(rows, octave, corrected) -> None:
-    print(f"\noctaves: {octave}\nwith escape correction: {corrected}\n")
+MODELS = ("single", "octave", "corrected", "grid", "field")
+
+
+def print_table(rows, octave, corrected, field) -> None:
+    print(f"\noctaves: {octave}\nwith escape correction: {corrected}\nlight field: {field}\n")
     print(
         "| case (sigma_t) | fit | single: energy, error | octaves: energy, error | octaves + escape: energy, error "
-        "| grid (ms_model 1, not fitted): energy, error |"
+        "| grid (ms_model 1, not fitted): energy, error | light field (ms_model 2): energy, error |"
     )
-    print("| --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
     for r in rows:
-        cells = " | ".join(
-            f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in ("single", "octave", "corrected", "grid")
-        )
+        cells = " | ".join(f"{r[f'{k}_energy']:.2f}, {100 * r[f'{k}_error']:.0f} %" for k in MODELS)
         print(f"| {r['case']} ({r['sigma_t']:g}) | {'held out' if r['held_out'] else 'train'} | {cells} |")
     for subset, label in ((TRAIN, "train"), (HELD_OUT, "held out"), (tuple(CASES), "all")):
         picked = [r for r in rows if r["case"] in subset]
         cells = " | ".join(
             f"{np.mean([abs(r[f'{k}_energy'] - 1) for r in picked]) * 100:.0f} %, {np.mean([r[f'{k}_error'] for r in picked]) * 100:.0f} %"
-            for k in ("single", "octave", "corrected", "grid")
+            for k in MODELS
         )
         print(f"| mean {label}: abs(energy - 1), error | | {cells} |")
+    cells = " | ".join(
+        f"{max(abs(r[f'{k}_energy'] - 1) for r in rows) * 100:.0f} %, {max(r[f'{k}_error'] for r in rows) * 100:.0f} %"
+        for k in MODELS
+    )
+    print(f"| worst of all: abs(energy - 1), error | | {cells} |")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--octaves", type=int, nargs="*", default=[2, 3, 4, 6, 8], help="octave counts to try")
-    parser.add_argument("--models", default=None, help="skip the fit: JSON [octave model, corrected model]")
+    parser.add_argument(
+        "--models", default=None, help="skip the fit: JSON [octave model, corrected model, light-field model]"
+    )
+    parser.add_argument(
+        "--field-only", action="store_true", help="fit only the light field; the octaves from tests/data/ms/fit.json"
+    )
     parser.add_argument("--json", default=None, help="write the model and table to this file")
     args = parser.parse_args()
     import shaderlab
 
     cases = MarcherCases(shaderlab.headless(), list(CASES))
     if args.models:
-        octave, corrected = json.loads(args.models)
+        octave, corrected, field = json.loads(args.models)
+    elif args.field_only:
+        saved = json.loads((DATA / "fit.json").read_text())
+        octave, corrected, field = saved["octave"], saved["corrected"], fit_field(cases)
     else:
+        field = fit_field(cases)
         octave = fit(cases, args.octaves, free=("ms_attenuation", "ms_contribution", "ms_eccentricity"))
         corrected = fit(cases, args.octaves)
-    rows = table(cases, octave, corrected)
-    print_table(rows, octave, corrected)
+    rows = table(cases, octave, corrected, field)
+    print_table(rows, octave, corrected, field)
     if args.json:
-        Path(args.json).write_text(json.dumps({"octave": octave, "corrected": corrected, "rows": rows}, indent=1))
+        Path(args.json).write_text(
+            json.dumps({"octave": octave, "corrected": corrected, "field": field, "rows": rows}, indent=1)
+        )
 
 
 if __name__ == "__main__":

@@ -59,6 +59,20 @@ void main() {
                 float reduced_sun = sun_shadow ? beer((1.0 - albedo * g) * light_depth) : 1.0;
                 float fluence = texture(ms_fluence, (p - BOX_MIN) / (BOX_MAX - BOX_MIN)).r;
                 source = vec3(sun_irradiance * (phase * reduced_sun + phaseIsotropic() * fluence));
+            } else if (ms_model == 2) {
+                // Exact single scattering; the sun's forward-scattered light (the reduced sun beyond the
+                // unscattered one) in a lobe of asymmetry ms_beam_g * g about the sun; the baked light
+                // field (ms_combine.comp.glsl) as an HG lobe about its flux, of mean cosine
+                // |flux| / fluence, scattered by HG(g) (two HG lobes convolve to HG(g1 g2)).
+                float sun_t = sun_shadow ? beer(light_depth) : 1.0;
+                float reduced_sun = sun_shadow ? beer((1.0 - albedo * g * g) * light_depth) : 1.0;
+                vec4 field = texture(ms_field, (p - BOX_MIN) / (BOX_MAX - BOX_MIN));
+                float flux = length(field.gba);
+                float mean_cos = field.r > 0.0 ? min(flux / field.r, 0.95) : 0.0;
+                float cos_field = flux > 0.0 ? -dot(rd, field.gba / flux) : 0.0;
+                source = vec3(sun_irradiance * (phase * sun_t
+                    + max(reduced_sun - sun_t, 0.0) * phaseHG(dot(rd, sun), g * ms_beam_g)
+                    + field.r * phaseHG(cos_field, g * mean_cos)));
             }
 #endif
             integrateStep(integrator, radiance, transmittance, source, extinction, albedo, dt);
