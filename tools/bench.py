@@ -499,7 +499,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
             "x",
             "<= 1.3",
         )
-        single.release(), octaves.release()
+        single.close(), octaves.close()
     single = _preset_renderer(ctx, "density_grid", (256, 256))
     grid = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=1)
     bake_s = _clouds_frame(grid, 0)  # first frame: the two grid bakes and a frame
@@ -513,7 +513,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     )
     record("multiscatter", "  cost ratio grid / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
     record("multiscatter", "  first frame: both 32^3 grid bakes + a frame", bake_s * 1e3, "ms")
-    single.release(), grid.release()
+    single.close(), grid.close()
     single = _preset_renderer(ctx, "density_grid", (256, 256))
     field = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=2)
     bake_s = _clouds_frame(field, 0)  # first frame: the light-field bakes and a frame
@@ -527,7 +527,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     )
     record("multiscatter", "  cost ratio light field / single", statistics.median(p[1] / p[0] for p in pairs), "x")
     record("multiscatter", "  first frame: the light-field bakes + a frame", bake_s * 1e3, "ms")
-    single.release(), field.release()
+    single.close(), field.close()
 
     path = _preset_renderer(ctx, "density_grid_path", (128, 128))
     _clouds_frame(path, 0)
@@ -539,7 +539,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
         "ms",
         f"{128 * 128 / frame_s / 1e6:.2f} Mpaths/s",
     )
-    path.release()
+    path.close()
 
 
 SECTIONS = {

@@ -199,6 +199,50 @@ def print_table(rows, octave, corrected, field) -> None:
     print(f"| worst of all: abs(energy - 1), error | | {cells} |")
 
 
+FIGURE_ROWS = ("cumulus_front", "cumulus_side", "puffs_back")
+
+
+def figure(cases: MarcherCases, octave: dict, path: Path, scale: int = 2) -> None:
+    """docs/multiple_scattering.png: per row (FIGURE_ROWS), single scattering, the octaves, the grid
+    model, the light field, density_grid_path (1,024 paths per pixel) and Mitsuba, one exposure per row
+    (the Mitsuba image's 99th percentile maps to white, then gamma 2.2)."""
+    from PIL import Image
+
+    import shaderlab
+
+    rows = []
+    for name in FIGURE_ROWS:
+        params, _, truth = cases.cases[name]
+        images = [cases.render(name, **m) for m in ({"ms_octaves": 1}, octave, {"ms_model": 1}, {"ms_model": 2})]
+        lab = shaderlab.open(
+            "density_grid_path",
+            size=(SIZE, SIZE),
+            camera=CAMERA,
+            ctx=cases.ctx,
+            textures={"density": DATA / "grids" / f"{params['grid']}.npy"},
+        )
+        lab.set(
+            sigma_t=params["sigma_t"],
+            albedo=params["albedo"],
+            g=params["g"],
+            sun_dir=tuple(params["sun_dir"]),
+            sun_irradiance=params["sun_irradiance"],
+            samples_per_frame=32,
+        )
+        for frame in range(32):
+            lab.goto(frame).step()
+        cases.ctx.finish()
+        images.append(lab.read("radiance", "float32")[..., 0].astype("f8"))
+        lab.close()
+        images.append(truth)
+        white = np.percentile(truth, 99)
+        rows.append(np.concatenate([np.clip(i / white, 0, 1) ** (1 / 2.2) for i in images], axis=1))
+    picture = (np.concatenate(rows, axis=0) * 255 + 0.5).astype("u1")
+    h, w = picture.shape
+    Image.fromarray(picture).resize((w * scale, h * scale), Image.NEAREST).save(path)
+    print(f"wrote {path}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--octaves", type=int, nargs="*", default=[2, 3, 4, 6, 8], help="octave counts to try")
@@ -207,6 +251,9 @@ def main() -> None:
     )
     parser.add_argument(
         "--field-only", action="store_true", help="fit only the light field; the octaves from tests/data/ms/fit.json"
+    )
+    parser.add_argument(
+        "--figure", default=None, help="also write the comparison figure (docs/multiple_scattering.png)"
     )
     parser.add_argument("--json", default=None, help="write the model and table to this file")
     args = parser.parse_args()
@@ -224,6 +271,8 @@ def main() -> None:
         corrected = fit(cases, args.octaves)
     rows = table(cases, octave, corrected, field)
     print_table(rows, octave, corrected, field)
+    if args.figure:
+        figure(cases, octave, Path(args.figure))
     if args.json:
         Path(args.json).write_text(
             json.dumps({"octave": octave, "corrected": corrected, "field": field, "rows": rows}, indent=1)
