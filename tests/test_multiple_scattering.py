@@ -461,21 +461,21 @@ def test_light_field_bakes_match_numpy(ctx):
 
 def test_a_bake_that_reads_another_bake_follows_a_new_sun(ctx):
     """Live use: after sun_dir changes, every bake downstream of the sun grid runs again (the fluence
-    passes read the sun grid, not sun_dir), so the field equals a fresh render's."""
+    passes of ms_model 1 and 2 read the sun grid, not sun_dir), so the fluence equals a fresh render's."""
     params, _ = load_case("puffs_side")
-    other = case_sets(params, ms_model=2, sun_dir="-0.25,0.3,-0.92")
+    other = case_sets(params, ms_model=1, sun_dir="-0.25,0.3,-0.92")
     lab = render(
         ctx,
         "density_grid",
         size=(8, 8),
         camera=CAMERA,
         textures=grid_texture(params),
-        sets=case_sets(params, ms_model=2),
+        sets=case_sets(params, ms_model=1),
     )
-    first = lab.read("ms_field").copy()
+    first = lab.read("ms_fluence").copy()
     lab.set(sun_dir=(-0.25, 0.3, -0.92))
     lab.goto(0).step()
     ctx.finish()
     fresh = render(ctx, "density_grid", size=(8, 8), camera=CAMERA, textures=grid_texture(params), sets=other)
-    assert np.abs(first - fresh.read("ms_field")).max() > 0.01  # the sun moved the field
-    np.testing.assert_array_equal(lab.read("ms_field"), fresh.read("ms_field"))
+    assert np.abs(first - fresh.read("ms_fluence")).max() > 0.01  # the sun moved the field
+    np.testing.assert_array_equal(lab.read("ms_fluence"), fresh.read("ms_fluence"))
