@@ -567,6 +567,28 @@ MUTATIONS: list[Mutation] = [
         "tests/test_scene.py",
         "tests/test_bad_inputs.py",
     ),
+    # ---------------------------------------------------------------- multiple scattering bakes
+    M(
+        "once-bake-chain",
+        "shaderlab/_executor.py",
+        "            if changed & set(prog.uniforms) or stale_targets & {t for _, t in p.spec.reads}:\n",
+        "            if changed & set(prog.uniforms):\n",
+        "tests/test_multiple_scattering.py::test_a_bake_that_reads_another_bake_follows_a_new_sun",
+    ),
+    M(
+        "light-field-tail-clamp",
+        "glsl/volumetric/ms_combine.comp.glsl",
+        "clamp(o10.r / o9.r, 0.0, ms_tail)",
+        "clamp(o10.r / o9.r, 0.0, 0.99)",
+        "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
+    ),
+    M(
+        "light-field-flux-lobe",
+        "glsl/volumetric/physical.frag.glsl",
+        "field.r * phaseHG(cos_field, g * mean_cos)",
+        "field.r * phaseIsotropic()",
+        "tests/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
+    ),
 ]
 
 
