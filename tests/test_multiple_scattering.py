@@ -479,3 +479,20 @@ def test_a_bake_that_reads_another_bake_follows_a_new_sun(ctx):
     fresh = render(ctx, "density_grid", size=(8, 8), camera=CAMERA, textures=grid_texture(params), sets=other)
     assert np.abs(first - fresh.read("ms_fluence")).max() > 0.01  # the sun moved the field
     np.testing.assert_array_equal(lab.read("ms_fluence"), fresh.read("ms_fluence"))
+
+
+def test_light_field_only_adds_light_for_any_phase(ctx):
+    """Every term of ms_model 2 is light scattered more than once, so the image is finite and at least
+    single scattering everywhere, and brighter in all: here with back-scattering (g < 0, no forward peak
+    to reduce) and albedo 1 (no absorption: only the tail's clamp bounds the orders)."""
+    params, _ = load_case("puffs_side")
+    sets = {**case_sets(params), "g": -0.4, "albedo": 1.0}
+    lab = render(ctx, "density_grid", size=(16, 16), camera=CAMERA, textures=grid_texture(params), sets=sets)
+    single = lab.read("radiance", "float32")[..., 0].astype("f8")
+    lab.set(ms_model=2)
+    lab.goto(0).step()
+    ctx.finish()
+    field = lab.read("radiance", "float32")[..., 0].astype("f8")
+    assert np.isfinite(field).all() and np.isfinite(lab.read("ms_field")).all()
+    assert (field >= single * (1 - 1e-5) - 1e-7).all()
+    assert field.sum() > 1.2 * single.sum()

@@ -10,8 +10,9 @@
 const vec3 MS_BOX_MIN = vec3(-1.0), MS_BOX_MAX = vec3(1.0);
 
 // Fraction f of the scattering counted as unscattered (the forward peak): ms_model 1 takes f = g (an
-// isotropic remainder), ms_model 2 delta-Eddington's f = g^2 (a remainder of asymmetry msReducedG()).
-float msPeak() { return ms_model == 2 ? g * g : g; }
+// isotropic remainder), ms_model 2 delta-Eddington's f = g^2 (a remainder of asymmetry msReducedG()),
+// none for g <= 0 (no forward peak).
+float msPeak() { return ms_model == 2 ? max(g, 0.0) * max(g, 0.0) : g; }
 
 float msReducedExtinction(vec3 p) {
     return sigma_t * (1.0 - albedo * msPeak()) * max(texture(density, (p - MS_BOX_MIN) / (MS_BOX_MAX - MS_BOX_MIN)).r, 0.0);
@@ -19,7 +20,7 @@ float msReducedExtinction(vec3 p) {
 
 float msReducedAlbedo() { return albedo * (1.0 - msPeak()) / max(1.0 - albedo * msPeak(), 1e-6); }
 
-float msReducedG() { return (g - msPeak()) / max(1.0 - msPeak(), 1e-6); }
+float msReducedG() { return clamp((g - msPeak()) / max(1.0 - msPeak(), 1e-6), -0.95, 0.95); }
 
 // World position of the centre of texel `cell` of a grid of `size` texels.
 vec3 msCellCentre(ivec3 cell, ivec3 size) { return MS_BOX_MIN + (vec3(cell) + 0.5) / vec3(size) * (MS_BOX_MAX - MS_BOX_MIN); }

@@ -65,7 +65,8 @@ void main() {
                 // field (ms_combine.comp.glsl) as an HG lobe about its flux, of mean cosine
                 // |flux| / fluence, scattered by HG(g) (two HG lobes convolve to HG(g1 g2)).
                 float sun_t = sun_shadow ? beer(light_depth) : 1.0;
-                float reduced_sun = sun_shadow ? beer((1.0 - albedo * g * g) * light_depth) : 1.0;
+                float peak = max(g, 0.0) * max(g, 0.0);  // delta-Eddington's f, as msPeak() in ms_grid.glsl
+                float reduced_sun = sun_shadow ? beer((1.0 - albedo * peak) * light_depth) : 1.0;
                 vec4 field = texture(ms_field, (p - BOX_MIN) / (BOX_MAX - BOX_MIN));
                 float flux = length(field.gba);
                 float mean_cos = field.r > 0.0 ? min(flux / field.r, 0.95) : 0.0;
