@@ -2,7 +2,8 @@
 // physical.frag.glsl (DENSITY_GRID) in its similarity-reduced form, with the fraction f of the
 // scattering in HG's forward peak counted as unscattered light: sigma_t' = sigma_t (1 - albedo f),
 // albedo' = albedo (1 - f) / (1 - albedo f) and a remainder of asymmetry g' = (g - f) / (1 - f);
-// ms_model 1 takes f = g (isotropic remainder), ms_model 2 delta-Eddington's f = g^2. Grids cover [-1, 1]^3 with texel centres at (i + 0.5) / n.
+// ms_model 1 takes f = g (isotropic remainder), ms_model 2 delta-Eddington's f = g^2.
+// Grids cover [-1, 1]^3 with texel centres at (i + 0.5) / n.
 // No main.
 #include "lib/common.glsl"
 #include "lib/volume.glsl"

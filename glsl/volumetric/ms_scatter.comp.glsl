@@ -7,7 +7,6 @@
 // MS_FIRST: the source is the reduced sun (ms_sun) scattered by HG(g'). Otherwise the order before
 // (texture MS_PREV) as an HG lobe about its flux, scattered by HG(g'). Skipped when ms_model != 2.
 #include "ms_grid.glsl"
-
 #include "lib/phase.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
@@ -21,7 +20,6 @@ vec3 msDirection(int k) {
     float phi = 2.39996323 * float(k);
     return vec3(sqrt(max(0.0, 1.0 - z * z)) * vec2(cos(phi), sin(phi)), z);
 }
-
 
 // What the medium at uvw scatters toward -d (toward the texel marched from along d), per unit sigma_s'.
 float msSource(vec3 uvw, vec3 d, float g_reduced) {

@@ -1,4 +1,4 @@
-// density_grid, ms_model = 1, step 1: transmittance toward the sun in the reduced medium
+// density_grid, ms_model = 1 and 2, step 1: transmittance toward the sun in the reduced medium
 // (ms_grid.glsl) at every texel of `ms_sun`, 48 midpoint steps to the box. Skipped when ms_model = 0.
 #include "ms_grid.glsl"
 
