@@ -46,8 +46,10 @@ __all__ = [
     "Binding",
     "plan",
     "FULLSCREEN_VERTEX",
+    "VIEW_VERTEX",
     "DEFAULT_CLEAR",
     "fullscreen_vertex",
+    "view_vertex",
     "glsl_version",
     "COMPUTE_GL",
 ]
@@ -68,11 +70,32 @@ void main() {
 
 
 def fullscreen_vertex(version: int = 430) -> str:
-    """The built-in vertex stage of fullscreen passes (one triangle over the target), in GLSL `version`."""
+    """The built-in vertex stage (one triangle over the target), in GLSL `version`."""
     return f"#version {version} core" + _VERTEX_BODY
 
 
 FULLSCREEN_VERTEX = fullscreen_vertex(430)
+
+
+def view_vertex(version: int = 430) -> str:
+    """The vertex stage of full-screen passes: the built-in one with vUV following the view (tiles,
+    samples), in GLSL `version`."""
+    return (
+        fullscreen_vertex(version)
+        .replace(
+            "void main() {",
+            "uniform vec4 uUVTransform;  // (1, 1, 0, 0) but in a poster tile or a sub-pixel sample\nvoid main() {",
+        )
+        .replace(
+            "    vUV = p;\n    v_texcoord = p;",
+            "    vUV = p * uUVTransform.xy + uUVTransform.zw;\n    v_texcoord = vUV;",
+        )
+    )
+
+
+VIEW_VERTEX = view_vertex(430)
+"""The vertex stage of full-screen passes: FULLSCREEN_VERTEX with vUV following the view (tiles, samples)."""
+assert "uUVTransform.xy" in VIEW_VERTEX, "FULLSCREEN_VERTEX changed: update view_vertex"
 
 
 def glsl_version(gl_version: int) -> int:
@@ -93,6 +116,10 @@ DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
 _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
 _GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
+_GL_FRAGCOORD = re.compile(r"\bgl_FragCoord\b")
+FRAGCOORD = "shaderlab_FragCoord"
+"""What gl_FragCoord reads as in a fragment stage: the pixel in the whole picture (tile origin and
+sub-pixel sample offset added), so supersampling and poster tiles need no change to a shader."""
 _VARYING = re.compile(r"\bvarying\b")
 _CUBE_MAIN = re.compile(r"\bvoid\s+mainCubemap\s*\(")
 _CHANNEL_READ = re.compile(r"iChannel[0-3]")
@@ -297,6 +324,9 @@ def _stage(
             expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
         if not _GLOBAL_OUT.search(code):
             decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
+        if _GL_FRAGCOORD.search(code) or not expanded.has_main:
+            expanded.body = _GL_FRAGCOORD.sub(FRAGCOORD, expanded.body)
+            decls.append((FRAGCOORD, f"#define {FRAGCOORD} (gl_FragCoord + vec4(uFragCoordOffset, 0.0, 0.0))"))
         if p.writes[0] != "screen" and _target_kind(scene, p.writes[0]) == "cube":
             if expanded.has_main or not _CUBE_MAIN.search(code):
                 raise CompileError(
@@ -309,7 +339,7 @@ def _stage(
         elif not expanded.has_main:
             if not expanded.has_main_image:
                 raise CompileError(f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)")
-            epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+            epilog = f"void main() {{ mainImage(fragColor, {FRAGCOORD}.xy); }}"
             defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:
         raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")
@@ -351,7 +381,9 @@ def _plan_pass(
     fallback = isinstance(p, ComputePass) and gl_version < COMPUTE_GL
     try:
         stages = [_stage(scene, p, stage, path, defines, search, gl_version) for stage, path in sources]
-        if isinstance(p, FullscreenPass) or fallback:
+        if isinstance(p, FullscreenPass):
+            stages.insert(0, Stage("vertex", view_vertex(glsl_version(gl_version)), None))
+        elif fallback:  # a kernel as a fragment shader: gl_FragCoord is the texel, no view transform
             stages.insert(0, Stage("vertex", fullscreen_vertex(glsl_version(gl_version)), None))
     except ShaderlabError as err:
         return PassPlan(stages=(), key=None, error=str(err), **common)

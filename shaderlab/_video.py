@@ -19,6 +19,7 @@ import math
 import queue
 import sys
 import threading
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -27,16 +28,90 @@ import numpy as np
 from ._errors import RenderError, ShaderlabError, UsageError
 from ._output import (
     OutputSpec,
+    PngStream,
     Progress,
     SequenceWriter,
     atomic_write,
     gif_note,
+    require_openexr,
     write_animation,
+    write_exr,
     write_npy,
     write_png,
 )
 
-__all__ = ["VIDEO_EXTRA_MESSAGE", "require_ffmpeg", "VideoWriter", "frame_count", "render_to", "Animation", "animate"]
+__all__ = [
+    "VIDEO_EXTRA_MESSAGE",
+    "require_ffmpeg",
+    "VideoWriter",
+    "frame_count",
+    "render_to",
+    "Encoding",
+    "Animation",
+    "animate",
+]
+
+
+@dataclass(frozen=True)
+class Encoding:
+    """How a target's values become a file's.
+
+    8-bit targets hold sRGB display values: PNGs get them as they are (16 bits: without the 8-bit
+    rounding of a supersampled frame), EXR files the linear light they encode. Float targets hold
+    linear light: EXR files get it as it is; an 8/16-bit file gets it clipped to [0, 1] as it is
+    (data, no colour chunk) unless `tonemap` names a curve (then exposure, curve, sRGB encoding).
+    """
+
+    bit_depth: int = 8
+    tonemap: str | None = None
+    exposure: float = 1.0
+    exr_half: bool = True
+
+    def display(self, image: np.ndarray, is_8bit: bool) -> tuple[np.ndarray, bool]:
+        """(h, w, 4) values for an 8/16-bit file and whether they are sRGB. `image`: what `read()` gives."""
+        if image.dtype == np.uint8:
+            if self.bit_depth == 8:
+                return image, is_8bit
+            image = image.astype("f4") / np.float32(255.0)
+        if is_8bit:
+            return self._quantize(image), True
+        if self.tonemap is not None:
+            from ._color import tonemap
+
+            return self._quantize(tonemap(image, self.tonemap, self.exposure)), True
+        return self._quantize(np.clip(image, 0.0, 1.0)), False
+
+    def _quantize(self, values: np.ndarray) -> np.ndarray:
+        top = 65535.0 if self.bit_depth == 16 else 255.0
+        return np.clip(np.rint(values * top), 0, top).astype("u2" if self.bit_depth == 16 else "u1")
+
+
+def _is_8bit(lab, target: str) -> bool:
+    from ._color import is_8bit
+
+    return is_8bit(lab.plan.targets[target].target.format)
+
+
+def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.ndarray:
+    """The lab's current frame of `target` as the output `spec` stores it."""
+    if spec.is_exr:
+        dtype = "f2" if encoding.exr_half else "f4"
+        if lab.tile is not None:  # a poster: filled band by band, never a float32 copy of it whole
+            w, h = lab.size
+            image = np.empty((h, w, 4), dtype)
+            for top, band in lab.bands(linear=True):
+                image[top : top + band.shape[0]] = band
+            return image
+        linear = lab.read_linear(target)
+        if linear.ndim != 3:
+            raise UsageError(f"target '{target}' is a 3D target: write it as .npy")
+        return linear.astype(dtype)
+    if spec.is_npy:
+        return lab.read(target, "float32")
+    eight = _is_8bit(lab, target)
+    raw = lab.read(target, None if eight and encoding.bit_depth == 8 else "float32")
+    return encoding.display(raw, eight)[0]
+
 
 VIDEO_EXTRA_MESSAGE = "writing .mp4 needs imageio-ffmpeg (it brings its own ffmpeg): pip install 'shaderlab[video]'"
 
@@ -62,9 +137,14 @@ class VideoWriter:
     The file appears only when `close()` succeeds (atomic move of a temporary).
     """
 
-    def __init__(self, path: Path, fps: float, size: tuple[int, int], depth: int = 8):
+    def __init__(
+        self, path: Path, fps: float, size: tuple[int, int], depth: int = 8, audio: tuple[Path, float] | None = None
+    ):
         ffmpeg = require_ffmpeg()
         self.path = Path(path)
+        self.fps = fps
+        self.frames = 0
+        self.audio = audio  # (track, time of the first frame): muxed in as AAC when the video is done
         self.size = size
         self.padded = (size[0] + size[0] % 2, size[1] + size[1] % 2)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
@@ -104,6 +184,7 @@ class VideoWriter:
         if pad_x or pad_y:
             rgb = np.pad(rgb, ((0, pad_y), (0, pad_x), (0, 0)), mode="edge")
         self.queue.put(rgb)
+        self.frames += 1
 
     def close(self, keep: bool = True) -> None:
         self.queue.put(None)
@@ -114,7 +195,13 @@ class VideoWriter:
             self.error = self.error or err
         if keep and self.error is None:
             try:
-                atomic_write(self.path, lambda tmp: Path(self.tmp).replace(tmp))
+                if self.audio is not None:
+                    from ._audio import mux_audio
+
+                    track, start = self.audio
+                    atomic_write(self.path, lambda tmp: mux_audio(self.tmp, track, start, self.frames / self.fps, tmp))
+                else:
+                    atomic_write(self.path, lambda tmp: Path(self.tmp).replace(tmp))
             except OSError as err:
                 self.error = err
         if Path(self.tmp).exists():
@@ -126,18 +213,29 @@ class VideoWriter:
 class _Sink:
     """Where the frames of one output go, in frame order."""
 
-    def __init__(self, spec: OutputSpec, fps: float, size: tuple[int, int], target: str):
+    def __init__(
+        self,
+        spec: OutputSpec,
+        fps: float,
+        size: tuple[int, int],
+        target: str,
+        srgb: bool = True,
+        audio: tuple[Path, float] | None = None,
+    ):
         self.spec, self.fps = spec, fps
+        self.srgb = srgb
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
         self.writer = None
         if spec.is_sequence:
-            self.writer = SequenceWriter(spec)
+            self.writer = SequenceWriter(spec, srgb=srgb)
         elif spec.is_video:
-            self.writer = VideoWriter(spec.path, fps, size)
+            self.writer = VideoWriter(spec.path, fps, size, audio=audio)
 
     def put(self, index: int, image: np.ndarray) -> None:
-        if self.writer is not None:
+        if isinstance(self.writer, SequenceWriter):
+            self.writer.put(index, image)
+        elif self.writer is not None:
             self.writer.put(index, _rgba8(image))
         elif self.spec.is_animation:
             self.images.append(_rgba8(image))
@@ -156,11 +254,15 @@ class _Sink:
         elif self.writer is None and self.last is not None:
             if self.spec.is_npy:
                 write_npy(self.spec.path, self.last)
+            elif self.spec.is_exr:
+                write_exr(self.spec.path, self.last, half=self.last.dtype == np.float16)
             else:
-                write_png(self.spec.path, _rgba8(self.last))
+                write_png(self.spec.path, self.last, srgb=self.srgb)
 
 
 def _rgba8(image: np.ndarray) -> np.ndarray:
+    if image.dtype == np.uint16:
+        return (image >> 8).astype("u1")
     if image.dtype != np.uint8:
         image = np.clip(np.rint(image * 255.0), 0, 255).astype("u1")
     return image
@@ -171,14 +273,15 @@ def _rgba8(image: np.ndarray) -> np.ndarray:
 _worker: dict[str, Any] = {}
 
 
-def _worker_init(options: dict[str, Any], target: str, as_float: bool) -> None:
+def _worker_init(options: dict[str, Any], target: str, spec_path: str, encoding: Encoding) -> None:
     from ._lab import Lab
 
     try:
         _worker["lab"] = Lab(**options)
+        _worker["lab"].averaged = {target}
     except ShaderlabError as err:
         _worker["error"] = str(err)
-    _worker.update(target=target, as_float=as_float)
+    _worker.update(target=target, spec=OutputSpec(Path(spec_path)), encoding=encoding)
 
 
 def _worker_frame(index: int):
@@ -187,19 +290,22 @@ def _worker_frame(index: int):
     try:
         lab = _worker["lab"]
         lab.goto(index).step()
-        return index, lab.read(_worker["target"], "float32" if _worker["as_float"] else None), None
+        return index, frame_image(lab, _worker["target"], _worker["spec"], _worker["encoding"]), None
     except ShaderlabError as err:
         return index, None, str(err)
 
 
-def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
+def _parallel_frames(options, target, spec, encoding, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
     """Frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     spawn = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(
-        max_workers=jobs, mp_context=spawn, initializer=_worker_init, initargs=(options, target, as_float)
+        max_workers=jobs,
+        mp_context=spawn,
+        initializer=_worker_init,
+        initargs=(options, target, str(spec.path), encoding),
     ) as pool:
         pending = []
         submitted = 0
@@ -226,6 +332,7 @@ def render_to(
     jobs: int = 1,
     options: dict[str, Any] | None = None,
     progress: bool | None = None,
+    encoding: Encoding | None = None,
     draw: Any = None,
 ) -> int:
     """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
@@ -235,10 +342,19 @@ def render_to(
     output is the same. `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
     Returns the number of processes used.
     """
+    encoding = encoding or Encoding()
     if spec.is_video:
         require_ffmpeg()
+    if spec.is_exr:
+        require_openexr()
+    if encoding.bit_depth == 16 and (spec.is_animation or spec.is_video or spec.suffix != ".png"):
+        raise UsageError(f"bit depth 16: {spec.path} is not a PNG; 16 bits are for .png (EXR holds half or float)")
     lab.read_check(target)  # an unknown target fails before any frame is rendered
-    as_float = spec.is_npy
+    lab.averaged = {target}
+    srgb = _is_8bit(lab, target) or encoding.tonemap is not None
+    if lab.tile is not None and spec.suffix == ".png" and not spec.is_sequence:
+        _stream_poster(lab, spec, frames, target, encoding, srgb, progress)
+        return 1
     if jobs > 1 and lab.plan.stateful:
         print(
             f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
@@ -250,13 +366,14 @@ def render_to(
     note = gif_note(lab.fps) if spec.suffix == ".gif" and frames > 1 else None
     if note:
         print(note, file=sys.stderr)
-    sink = _Sink(spec, lab.fps, lab.size, target)
+    audio = (lab.audio.path, lab.start + lab.frame / lab.fps) if lab.audio is not None else None
+    sink = _Sink(spec, lab.fps, lab.size, target, srgb, audio)
     bar = Progress(frames, "render", progress)
     ok = False
     try:
         if jobs > 1:
             assert options is not None
-            for i, image in _parallel_frames(options, target, as_float, frames, jobs):
+            for i, image in _parallel_frames(options, target, spec, encoding, frames, jobs):
                 sink.put(i, image)
                 bar.update(i + 1)
         else:
@@ -267,12 +384,31 @@ def render_to(
                 else:
                     lab.step()
                 if every or i == frames - 1:
-                    sink.put(i, lab.read(target, "float32" if as_float else None))
+                    sink.put(i, frame_image(lab, target, spec, encoding))
                 bar.update(i + 1)
         ok = True
     finally:
         sink.close(ok)
     return jobs
+
+
+def _stream_poster(lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress) -> None:
+    """A tiled picture to PNG one row of tiles at a time: memory holds one band, never the picture."""
+    lab.step(frames - 1)  # a tiled lab is stateless: earlier frames leave nothing behind
+    lab.step()
+    w, h = lab.size
+    stream = PngStream(spec.path, (w, h), encoding.bit_depth, srgb)
+    eight = _is_8bit(lab, target)
+    bands = -(-h // lab.tile[1])
+    bar = Progress(bands, "tiles", progress)
+    ok = False
+    try:
+        for done, (_, band) in enumerate(lab.bands(None if eight and encoding.bit_depth == 8 else "float32"), 1):
+            stream.write(encoding.display(band, eight)[0])
+            bar.update(done)
+        ok = True
+    finally:
+        stream.close(keep=ok)
 
 
 # ------------------------------------------------------------------ inline animations (Lab.animate)

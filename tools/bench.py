@@ -12,7 +12,8 @@ multiscatter (octave multiple scattering vs single scattering, path tracer ms pe
 notebook (frames/s the live notebook view delivers to headless Chromium vs the lab alone, and
 slider-change-to-frame latency; needs Chromium, Voila and Playwright),
 instruments (per-pass timer queries on vs off, session replay vs plain frames),
-compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image).
+compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image),
+production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -65,6 +66,8 @@ def bench_overhead(ctx, quick: bool) -> None:
     texture = ctx.texture(size, 4)
     fbo = ctx.framebuffer(color_attachments=[texture])
     buffer = bytearray(size[0] * size[1] * 4)
+    if "uUVTransform" in prog:  # the full-screen vertex stage's vUV transform (identity for a whole frame)
+        prog["uUVTransform"].value = (1.0, 1.0, 0.0, 0.0)
 
     def hand_written() -> float:
         t0 = time.perf_counter()
@@ -503,7 +506,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
             "x",
             "<= 1.3",
         )
-        single.release(), octaves.release()
+        single.close(), octaves.close()
     single = _preset_renderer(ctx, "density_grid", (256, 256))
     grid = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=1)
     bake_s = _clouds_frame(grid, 0)  # first frame: the two grid bakes and a frame
@@ -517,7 +520,21 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     )
     record("multiscatter", "  cost ratio grid / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
     record("multiscatter", "  first frame: both 32^3 grid bakes + a frame", bake_s * 1e3, "ms")
-    single.release(), grid.release()
+    single.close(), grid.close()
+    single = _preset_renderer(ctx, "density_grid", (256, 256))
+    field = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=2)
+    bake_s = _clouds_frame(field, 0)  # first frame: the light-field bakes and a frame
+    _clouds_frame(single, 0)
+    pairs = [(_clouds_frame(single, 1 + i), _clouds_frame(field, 1 + i)) for i in range(runs)]
+    record(
+        "multiscatter",
+        "density_grid 256x256, ms_model 2 (light field), per frame",
+        statistics.median(p[1] for p in pairs) * 1e3,
+        "ms",
+    )
+    record("multiscatter", "  cost ratio light field / single", statistics.median(p[1] / p[0] for p in pairs), "x")
+    record("multiscatter", "  first frame: the light-field bakes + a frame", bake_s * 1e3, "ms")
+    single.close(), field.close()
 
     path = _preset_renderer(ctx, "density_grid_path", (128, 128))
     _clouds_frame(path, 0)
@@ -529,7 +546,55 @@ def bench_multiscatter(ctx, quick: bool) -> None:
         "ms",
         f"{128 * 128 / frame_s / 1e6:.2f} Mpaths/s",
     )
-    path.release()
+    path.close()
+
+
+# ----------------------------------------------------------------------------- production renders
+
+
+def _peak_rss_mib(args: list[str]) -> tuple[float, float]:
+    """(peak resident MiB, seconds) of `shaderlab ARGS` in a process of its own (measured by a parent
+    whose only child it is, so no earlier process's peak counts)."""
+    probe = (
+        "import resource, subprocess, sys, time\n"
+        "t0 = time.perf_counter()\n"
+        "subprocess.run([sys.executable, '-m', 'shaderlab', *sys.argv[1:]], check=True)\n"
+        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0, time.perf_counter() - t0)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe, *args], check=True, capture_output=True, text=True, cwd=ROOT)
+    rss, seconds = out.stdout.split()
+    return float(rss), float(seconds)
+
+
+def bench_production(ctx, quick: bool) -> None:
+    print("production: --ssaa 4 cost against one sample (fragment-bound), tiled poster memory")
+    size = (320, 180)
+    runs = 3 if quick else 5
+
+    def frame_seconds(lab, frames: int) -> float:
+        t0 = time.perf_counter()
+        for _ in range(frames):
+            lab.step()
+            lab.read()
+        return (time.perf_counter() - t0) / frames
+
+    one = shaderlab.open("sdf_primitives", size=size, ctx=ctx)
+    aa = shaderlab.open("sdf_primitives", size=size, ssaa=4, ctx=ctx)
+    frame_seconds(one, 2), frame_seconds(aa, 1)  # warm-up: compile, first allocations
+    t_one = median_of(lambda: frame_seconds(one, 8), runs)
+    t_aa = median_of(lambda: frame_seconds(aa, 1), runs)
+    one.close(), aa.close()
+    record("production", "sdf_primitives 320x180, 1 sample (ms/frame)", t_one * 1e3, "ms")
+    record("production", "sdf_primitives 320x180, --ssaa 4 (ms/frame)", t_aa * 1e3, "ms")
+    record("production", "--ssaa 4 / 1 sample", t_aa / t_one, "x", "<= 17")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = str(Path(tmp) / "poster.png")
+        rss, seconds = _peak_rss_mib(["render", "sdf_primitives", "--size", "8192x8192", "-o", out])
+        record("production", "tiled 8192x8192 sdf_primitives: peak RSS", rss, "MiB", "< 1024")
+        record("production", "tiled 8192x8192 sdf_primitives: wall time", seconds, "s")
+        if not quick:
+            rss_small, _ = _peak_rss_mib(["render", "sdf_primitives", "--size", "1024x1024", "-o", out])
+            record("production", "1024x1024 sdf_primitives (one tile): peak RSS", rss_small, "MiB")
 
 
 # ----------------------------------------------------------------------------- notebook view in a browser
@@ -800,6 +865,7 @@ SECTIONS = {
     "notebook": bench_notebook,
     "instruments": bench_instruments,
     "compare": bench_compare,
+    "production": bench_production,
 }
 
 
