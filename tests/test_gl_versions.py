@@ -39,41 +39,58 @@ def _written(scene):
     return sorted({w for p in scene.passes if p.kind == "compute" for w in p.writes})
 
 
-# (scene, parameters, target sizes shrunk to keep the bakes small): every compute bake shipped
+# (scene, parameters): every shipped scene with a compute bake, with the parameters that turn its bakes on
 BAKES = [
-    ("volumetric_clouds", {}, {"shape": (24, 20, 18), "detail": (16, 16, 16), "weather": (40, 24)}),
-    ("worley_slices", {}, {"shape": (16, 16, 12)}),
-    ("cloud_sea_landscape", {}, {"terrain": (48, 40), "height": (40, 32)}),
-    ("cloud_sea", {}, {"height": (40, 32)}),
-    ("density_grid", {"ms_model": 1}, {"ms_sun": (12, 10, 8), "ms_fluence": (12, 10, 8)}),
-    ("density_grid_path", {}, {"majorant": (6, 5, 4)}),
+    ("volumetric_clouds", {}),
+    ("volumetric_clouds_temporal", {}),
+    ("worley_slices", {}),
+    ("cloud_sea_landscape", {}),
+    ("cloud_sea", {}),
+    ("cloud_sea_flat", {}),
+    ("density_grid", {"ms_model": 1}),
+    ("density_grid", {"ms_model": 2}),
+    ("density_grid_path", {}),
 ]
 # Tolerance: 8-bit targets within one step (1/255: both round the same float to unorm, a
 # different fragment/compute code path may differ in the last float bit); float targets 1e-5
 # relative (the same operations compiled for another stage).
 UNORM_STEP = 1.0 / 255.0
+SMALL = {2: (40, 24), 3: (12, 10, 8)}  # compute-written targets shrunk, to keep the bakes quick
+
+
+def test_every_shipped_compute_bake_is_compared():
+    with_compute = {p.stem for p in shaderlab.list_scenes() if _written(shaderlab.load_scene(p))}
+    assert with_compute <= {name for name, _ in BAKES}
 
 
 @pytest.mark.compute
-@pytest.mark.parametrize("name, params, sizes", BAKES, ids=[b[0] for b in BAKES])
-def test_fragment_kernel_bakes_the_same_texels_as_compute(ctx, name, params, sizes):
+@pytest.mark.parametrize(
+    "name, params", BAKES, ids=[f"{n}{''.join(f'-{k}={v}' for k, v in p.items())}" for n, p in BAKES]
+)
+def test_fragment_kernel_bakes_the_same_texels_as_compute(ctx, name, params):
     scene = shaderlab.load_scene(name)
-    scene = replace(scene, targets={n: replace(t, size=sizes.get(n, t.size)) for n, t in scene.targets.items()})
-    assert set(_written(scene)) == set(sizes)
+    written = _written(scene)
+    targets = {
+        n: replace(t, size=SMALL[len(t.size)]) if n in written and t.size is not None else t
+        for n, t in scene.targets.items()
+    }
+    scene = replace(scene, targets=targets)
     compute, compute_plan = _run(ctx, scene, ctx.version_code, params)
     fragment, fragment_plan = _run(ctx, scene, 410, params)
     try:
         assert not any(p.fallback for p in compute_plan.passes)
         assert [p.fallback for p in fragment_plan.passes] == [p.spec.kind == "compute" for p in fragment_plan.passes]
-        for target in sizes:
+        baked = 0
+        for target in written:
             a = compute.read(target, as_float=True)
             b = fragment.read(target, as_float=True)
             assert a.shape == b.shape
-            assert float(a.std()) > 1e-3, f"{target}: the bake is flat, nothing to compare"
+            baked += float(a.std()) > 1e-3  # a bake these parameters leave off stays zero on both paths
             if scene.targets[target].format.endswith("8"):
                 np.testing.assert_allclose(b, a, rtol=0, atol=UNORM_STEP + 1e-6, err_msg=target)
             else:
                 np.testing.assert_allclose(b, a, rtol=1e-5, atol=1e-6, err_msg=target)
+        assert baked, "every bake is flat: nothing was compared"
     finally:
         compute.release()
         fragment.release()
