@@ -168,7 +168,12 @@ def _parser() -> argparse.ArgumentParser:
         help="out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .npy",
     )
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
-    p.add_argument("--frames", type=_positive(int), help="number of frames (default: the scene's, usually 1)")
+    p.add_argument(
+        "--frames",
+        type=_frames,
+        metavar="N|A:B",
+        help="number of frames (default: the scene's, usually 1), or frames A to B-1 of the whole render",
+    )
     p.add_argument(
         "--duration",
         type=_positive(float),
@@ -185,6 +190,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_positive(float), help="frames per second of the fixed time step")
     p.add_argument("--target", default="screen", help="the target to write (default: screen)")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+    _farm_options(p, "stateful scenes: frames re-run before a chunk or slice (default: the scene's 'warmup' key)")
+    p.add_argument(
+        "--farm-output", metavar="DIR", help="with --farm and a %%d sequence: workers write the frames into DIR"
+    )
 
     p = sub.add_parser("live", help="run a scene in a window with hot reload")
     scene_options(p, headless=False)
@@ -227,6 +236,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive(int), help="frames per cell (default: the scene's)")
     p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="render cells in N processes")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
+    _farm_options(p, "frames each cell runs before its --frames (default 0)")
 
     p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --key) into a scene folder")
     p.add_argument("source", metavar="FILE.json|ID")
@@ -253,7 +263,68 @@ def _parser() -> argparse.ArgumentParser:
         metavar="SECONDS",
         help="give up (exit 1) when the command runs longer than this",
     )
+    _farm_options(p, "frames each entry runs before the scene's frames (default 0)")
     return parser
+
+
+def _frames(text: str):
+    from ._farm import parse_frames
+
+    try:
+        return parse_frames(text)
+    except UsageError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _count(text: str) -> int:
+    if not text.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"expected a whole number of 0 or more, found '{text}'")
+    return int(text)
+
+
+def _farm_options(p, warmup_help: str) -> None:
+    """The render farm's flags (render, sweep, gallery); see `shaderlab._farm`."""
+    p.add_argument(
+        "--farm",
+        metavar="ray|ray://HOST:PORT",
+        help="render on Ray: 'ray' joins RAY_ADDRESS or a local cluster (or starts one); ray://HOST:PORT joins one",
+    )
+    p.add_argument("--farm-workers", type=_positive(int), metavar="N", help="farm workers (default: as the CPUs allow)")
+    p.add_argument("--farm-cpus-per-worker", type=_positive(int), default=1, metavar="N", help="CPUs per farm worker")
+    p.add_argument(
+        "--farm-gpus-per-worker", type=_positive(float), metavar="G", help="GPUs per farm worker (default: none)"
+    )
+    p.add_argument("--warmup", type=_count, metavar="N", help=warmup_help)
+
+
+def _farm(args, pattern: str | None = None):
+    """The `Farm` the flags ask for, or None (the farm flags without --farm are a usage error)."""
+    address = getattr(args, "farm", None)
+    if address is None:
+        for flag in ("farm_workers", "farm_gpus_per_worker", "farm_output"):
+            if getattr(args, flag, None) is not None:
+                raise UsageError(f"--{flag.replace('_', '-')} needs --farm ray or --farm ray://HOST:PORT")
+        return None
+    from ._farm import Farm
+
+    out = getattr(args, "farm_output", None)
+    if out is not None:
+        if pattern is None:
+            raise UsageError(f"--farm-output {out}: workers write PNG frame sequences; give -o like frames/%04d.png")
+        if not Path(out).is_dir():
+            raise UsageError(f"--farm-output {out}: folder does not exist (it should be storage every worker sees)")
+    try:
+        return Farm(
+            address,
+            workers=args.farm_workers,
+            cpus_per_worker=args.farm_cpus_per_worker,
+            gpus_per_worker=args.farm_gpus_per_worker or 0,
+            output=out,
+            pattern=pattern,
+            progress=args.progress,
+        )
+    except UsageError as err:
+        raise UsageError(f"--farm {address}: {str(err).removeprefix('farm: ')}") from None
 
 
 def _vary(text: str):
@@ -412,16 +483,35 @@ def cmd_render(args) -> int:
     from ._video import frame_count, render_to
 
     spec = parse_output(args.output)
-    if args.duration is not None and args.frames is not None:
+    count, first, end = args.frames, 0, None
+    if isinstance(args.frames, tuple):
+        count, (first, end) = None, args.frames
+    if args.duration is not None and count is not None:
         raise UsageError("render: give --frames or --duration, not both")
+    farm = _farm(args, spec.path.name if spec.is_sequence else None)
     options = _lab_options(args)
     with _open(options, time=args.time, fps=args.fps) as lab:
         _check_target(lab, args.target)
         fps = lab.fps
-        frames = frame_count(args.duration, fps) if args.duration is not None else args.frames or lab.scene.frames
+        frames = frame_count(args.duration, fps) if args.duration is not None else count or lab.scene.frames
+        if end is not None:
+            frames = end
+        if first >= frames:
+            raise UsageError(f"--frames {first}:{end or ''}: the render has {frames} frame(s) (0 to {frames - 1})")
         worker_options = {**_for_workers(options), "time": args.time, "fps": fps}
+        if farm is not None:
+            worker_options = {**options, "time": args.time, "fps": fps}
         render_to(
-            lab, spec, frames=frames, target=args.target, jobs=args.jobs, options=worker_options, progress=args.progress
+            lab,
+            spec,
+            frames=frames,
+            target=args.target,
+            jobs=args.jobs,
+            options=worker_options,
+            progress=args.progress,
+            first=first,
+            warmup=args.warmup,
+            farm=farm,
         )
     return 0
 
@@ -581,6 +671,8 @@ def cmd_sweep(args) -> int:
         frames=args.frames,
         jobs=args.jobs,
         progress=args.progress,
+        warmup=args.warmup or 0,
+        farm=_farm(args),
     )
     return 0
 
@@ -591,6 +683,7 @@ def cmd_gallery(args) -> int:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise UsageError(f"-o {args.output}: exists and is not a folder")
+    farm = _farm(args)
     out.mkdir(parents=True, exist_ok=True)
     entries = build_gallery(
         out,
@@ -600,6 +693,8 @@ def cmd_gallery(args) -> int:
         presets=args.presets,
         include_dirs=args.include_dirs,
         progress=args.progress,
+        warmup=args.warmup or 0,
+        farm=farm,
     )
     failed = [e for e in entries if e.error]
     print(

@@ -9,12 +9,14 @@ __all__ = ["headless_context", "Window"]
 GL_REQUIRE = 430
 
 
-def headless_context():
-    """A standalone OpenGL 4.3+ core context through EGL (no display needed)."""
+def headless_context(device_index: int | None = None):
+    """A standalone OpenGL 4.3+ core context through EGL (no display needed); `device_index`: which
+    EGL device (of eglQueryDevicesEXT's list) renders, default the driver's first."""
     import moderngl
 
+    extra = {} if device_index is None else {"device_index": int(device_index)}
     try:
-        return moderngl.create_context(standalone=True, backend="egl", require=GL_REQUIRE)
+        return moderngl.create_context(standalone=True, backend="egl", require=GL_REQUIRE, **extra)
     except Exception as err:
         raise RenderError(
             f"cannot create a headless OpenGL {GL_REQUIRE // 100}.{GL_REQUIRE // 10 % 10} context through EGL: {err}"

@@ -56,8 +56,13 @@ def build_gallery(
     include_dirs=(),
     progress: bool | None = None,
     ctx=None,
+    warmup: int = 0,
+    farm=None,
 ) -> list[Entry]:
-    """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes."""
+    """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes.
+
+    `warmup`: frames each entry runs before the scene's `frames`; `farm` (a `shaderlab._farm.Farm`):
+    the entries render on Ray workers after every program compiled here."""
     from ._lab import Lab, headless
     from ._output import Progress, write_png
     from ._scene import find_scene, list_scenes, load_scene
@@ -73,6 +78,10 @@ def build_gallery(
             continue
         for preset in [None, *scene.presets] if presets else [None]:
             jobs.append(Entry(scene, path.stem, preset, params=scene.param_values(preset)))
+    if farm is not None:
+        _farm_gallery(farm, out_dir, jobs, size, time, max_width, include_dirs, ctx, warmup)
+        write_index(out_dir, jobs)
+        return jobs
     bar = Progress(len(jobs), "gallery", progress)
     for k, entry in enumerate(jobs, 1):
         if entry.error is None:
@@ -87,7 +96,7 @@ def build_gallery(
                     include_dirs=include_dirs,
                     ctx=ctx,
                 ) as lab:
-                    write_png(out_dir / f"{name}.png", lab.step(scene.frames).read("screen", "uint8"))
+                    write_png(out_dir / f"{name}.png", lab.step(scene.frames + warmup).read("screen", "uint8"))
                 entry.image = f"{name}.png"
             except ShaderlabError as err:
                 entry.error = str(err)
@@ -96,6 +105,43 @@ def build_gallery(
         bar.update(k)
     write_index(out_dir, jobs)
     return jobs
+
+
+def _farm_gallery(farm, out_dir, jobs, size, time, max_width, include_dirs, ctx, warmup) -> None:
+    """Compile every entry here (a failing one is listed with its error, as locally), render the rest
+    on the farm, write each image as it arrives (in order)."""
+    from ._farm import _lab_files
+    from ._lab import Lab
+    from ._output import write_png
+
+    todo, files = [], set()
+    for entry in jobs:
+        if entry.error is not None:
+            continue
+        options = dict(
+            scene=entry.scene,
+            size=gallery_size(entry.scene.size, size, max_width),
+            time=time,
+            preset=entry.preset,
+            include_dirs=include_dirs,
+        )
+        try:
+            with Lab(**options, ctx=ctx, watch=False) as lab:
+                files |= _lab_files(lab)
+        except ShaderlabError as err:
+            entry.error = str(err)
+            print(f"error: {entry.name}: {entry.error.splitlines()[0]}", file=sys.stderr)
+            continue
+        todo.append((entry, dict(options=options, frames=entry.scene.frames + warmup)))
+    for k, result in farm.entries([item for _, item in todo], files):
+        entry = todo[k][0]
+        if isinstance(result, str):
+            entry.error = result
+            print(f"error: {entry.name}: {result.splitlines()[0]}", file=sys.stderr)
+            continue
+        name = entry.name + (f"--{entry.preset}" if entry.preset else "")
+        write_png(out_dir / f"{name}.png", result)
+        entry.image = f"{name}.png"
 
 
 def _param_rows(entry: Entry) -> list[tuple[str, str, str, str, str]]:

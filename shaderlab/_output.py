@@ -50,6 +50,7 @@ class OutputSpec:
         self.is_animation = self.suffix in ANIMATION_SUFFIXES
         self.is_npy = self.suffix == ".npy"
         self.is_video = self.suffix in VIDEO_SUFFIXES
+        self.is_stdout = str(path) == "-"  # raw RGBA8 frames on standard output (`-o -`)
 
     def frame_path(self, i: int) -> Path:
         return self.path.with_name(self.path.name % i)
@@ -58,6 +59,8 @@ class OutputSpec:
 def parse_output(text: str) -> OutputSpec:
     path = Path(text)
     spec = OutputSpec(path)
+    if spec.is_stdout:
+        return spec
     if spec.suffix not in IMAGE_SUFFIXES:
         raise UsageError(
             f"-o {text}: unknown output type '{spec.suffix or '(none)'}'; expected one of: "

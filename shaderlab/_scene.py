@@ -303,6 +303,7 @@ class Scene:
     keys: tuple[int, ...] = ()  # offline keyboard: key codes held from the first frame
     sources: Mapping[Path, str] = field(default_factory=dict)  # in-memory files (Scene.from_glsl / from_toml)
     bases: tuple[Path, ...] = ()  # scene files this one extends, nearest first
+    warmup: int | None = None  # stateful scenes: frames that rebuild the state exactly (None: not declared)
 
     @classmethod
     def from_toml(
@@ -610,6 +611,7 @@ _TOP_KEYS = (
     "alpha",
     "mouse",
     "keys",
+    "warmup",
 )
 _CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far", "keyframes")
 _KEYFRAME_KEYS = ("time", "position", "target")
@@ -831,6 +833,7 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
     from ._keyboard import key_codes
 
     keys = key_codes(top.get("keys", list, []), f"{shown} keys")
+    warmup = _warmup(top, frames)
 
     camera = None
     if top.has("camera"):
@@ -879,7 +882,19 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         alpha=alpha,
         mouse=mouse,
         keys=keys,
+        warmup=warmup,
     )
+
+
+def _warmup(top: "_Table", frames: int) -> int | None:
+    """`warmup = N` (frames that rebuild a stateful scene's state from nothing), `true` (the scene's
+    `frames`) or `false` (chunks are not valid: the default)."""
+    value = top.get("warmup", (bool, int), False)
+    if isinstance(value, bool):
+        return frames if value else None
+    if value < 0:
+        raise SceneError(f"{top.where}: key 'warmup' expected a whole number of 0 or more, found {value!r}")
+    return int(value)
 
 
 def _parse_camera(t: _Table) -> Camera:

@@ -164,16 +164,26 @@ def render_cells(
     jobs: int = 1,
     ctx=None,
     progress: bool | None = None,
+    farm=None,
 ) -> list[list[np.ndarray]]:
-    """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1."""
+    """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1, on
+    Ray workers with `farm` (a `shaderlab._farm.Farm`; the programs compile here first)."""
     from ._errors import RenderError
     from ._output import Progress
 
     flat = [values for row in sweep.cells for values in row]
-    bar = Progress(len(flat), "sweep", progress)
+    bar = Progress(len(flat), "sweep", progress and farm is None)
     cell_options = [dict(options) for _ in flat]
     images: list[np.ndarray | None] = [None] * len(flat)
-    if jobs > 1 and len(flat) > 1:
+    if farm is not None:
+        from ._farm import _lab_files
+        from ._lab import Lab, headless
+
+        with Lab(**{**options, "time": time, "ctx": ctx or headless(), "watch": False}) as lab:  # compile errors here
+            files = _lab_files(lab)
+        for i, image in farm.cells(options, flat, files, time, frames):
+            images[i] = image
+    elif jobs > 1 and len(flat) > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
@@ -266,8 +276,11 @@ def run_sweep(
     frames: int | None = None,
     jobs: int = 1,
     progress: bool | None = None,
+    warmup: int = 0,
+    farm=None,
 ):
-    """Plan, render and write the sheet; return (sweep, boxes)."""
+    """Plan, render and write the sheet; return (sweep, boxes). `warmup`: frames each cell runs
+    before its `frames` (a stateful scene's history settling); `farm`: render the cells on Ray."""
     from ._errors import RenderError
     from ._output import atomic_write
     from ._scene import load_scene
@@ -279,7 +292,9 @@ def run_sweep(
     n = sum(len(r) for r in sweep.cells)
     if n > 400:
         raise UsageError(f"sweep: {n} cells is too many for one sheet (at most 400)")
-    images = render_cells(options, sweep, time=time, frames=frames, jobs=jobs, progress=progress)
+    if warmup:
+        frames = (frames or scene.frames) + warmup
+    images = render_cells(options, sweep, time=time, frames=frames, jobs=jobs, progress=progress, farm=farm)
     sheet, boxes = contact_sheet(sweep, images)
     fmt = "JPEG" if output.suffix.lower() in (".jpg", ".jpeg") else "PNG"
     try:

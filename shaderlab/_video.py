@@ -122,7 +122,9 @@ class _Sink:
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
         self.writer = None
-        if spec.is_sequence:
+        if spec.is_stdout:
+            self.writer = _StdoutWriter()
+        elif spec.is_sequence:
             self.writer = SequenceWriter(spec)
         elif spec.is_video:
             self.writer = VideoWriter(spec.path, fps, size)
@@ -149,6 +151,20 @@ class _Sink:
                 write_npy(self.spec.path, self.last)
             else:
                 write_png(self.spec.path, _rgba8(self.last))
+
+
+class _StdoutWriter:
+    """`-o -`: each frame's RGBA8 bytes (row 0 at the top) on standard output, in frame order."""
+
+    def put(self, index: int, image: np.ndarray) -> None:
+        try:
+            sys.stdout.buffer.write(np.ascontiguousarray(image).tobytes())
+            sys.stdout.buffer.flush()
+        except (BrokenPipeError, ValueError) as err:
+            raise RenderError(f"cannot write frame {index} to standard output: {err}") from None
+
+    def close(self) -> None:
+        pass
 
 
 def _rgba8(image: np.ndarray) -> np.ndarray:
@@ -183,8 +199,8 @@ def _worker_frame(index: int):
         return index, None, str(err)
 
 
-def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
-    """Frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
+def _parallel_frames(options, target, as_float, frames: range, jobs) -> Iterator[tuple[int, np.ndarray]]:
+    """The frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -193,12 +209,13 @@ def _parallel_frames(options, target, as_float, frames, jobs) -> Iterator[tuple[
         max_workers=jobs, mp_context=spawn, initializer=_worker_init, initargs=(options, target, as_float)
     ) as pool:
         pending = []
-        submitted = 0
+        todo = iter(frames)
         try:
-            for _ in range(frames):
-                while submitted < frames and len(pending) < 2 * jobs:
-                    pending.append(pool.submit(_worker_frame, submitted))
-                    submitted += 1
+            for _ in frames:
+                for index in todo:
+                    pending.append(pool.submit(_worker_frame, index))
+                    if len(pending) >= 2 * jobs:
+                        break
                 index, image, error = pending.pop(0).result()
                 if error is not None:
                     raise RenderError(error)
@@ -217,41 +234,60 @@ def render_to(
     jobs: int = 1,
     options: dict[str, Any] | None = None,
     progress: bool | None = None,
+    first: int = 0,
+    warmup: int | None = None,
+    farm: Any = None,
 ) -> int:
-    """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
+    """Render frames `first` .. `frames - 1` of a `frames`-frame clip of `lab` into `spec` (PNG,
+    sequence, animation, MP4, .npy, raw frames on stdout); every frame keeps its number and time.
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
-    `options`) they come from `jobs` worker processes, each running a Lab of its own, and the
-    output is the same. Returns the number of processes used.
+    `options`) they come from `jobs` worker processes, each running a Lab of its own, and with
+    `farm` (a `shaderlab._farm.Farm`) from Ray workers; the output is the same. A stateful scene
+    starts `warmup` frames before `first` (the scene's `warmup` key unless given), or at frame 0.
+    Returns the number of processes used.
     """
     if spec.is_video:
         require_ffmpeg()
     lab.read_check(target)  # an unknown target fails before any frame is rendered
     as_float = spec.is_npy
-    if jobs > 1 and lab.plan.stateful:
+    if not 0 <= first < frames:
+        raise UsageError(f"frames: the first frame {first} is not before the end {frames}")
+    stateful = lab.plan.stateful
+    if warmup is None:
+        warmup = lab.scene.warmup
+    if farm is None and jobs > 1 and stateful:
         print(
             f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
             "in one process",
             file=sys.stderr,
         )
         jobs = 1
-    jobs = min(jobs, frames) if options is not None else 1
+    jobs = min(jobs, frames - first) if options is not None else 1
     sink = _Sink(spec, lab.fps, lab.size, target)
-    bar = Progress(frames, "render", progress)
+    bar = Progress(frames - first, "render", progress)
     ok = False
     try:
-        if jobs > 1:
+        if farm is not None:
             assert options is not None
-            for i, image in _parallel_frames(options, target, as_float, frames, jobs):
+            for i, image in farm.frames(options, lab, target, as_float, first, frames, warmup):
+                if image is not None:  # None: the worker wrote the frame itself (farm output folder)
+                    sink.put(i, image)
+            jobs = farm.used
+        elif jobs > 1:
+            assert options is not None
+            for i, image in _parallel_frames(options, target, as_float, range(first, frames), jobs):
                 sink.put(i, image)
-                bar.update(i + 1)
+                bar.update(i + 1 - first)
         else:
-            every = spec.is_sequence or spec.is_animation or spec.is_video  # else only the last frame is kept
-            for i in range(frames):
+            start = first if not stateful else 0 if warmup is None else max(0, first - warmup)
+            lab.goto(start).step(first - start)  # a stateful scene's frames before the slice, not kept
+            every = spec.is_sequence or spec.is_animation or spec.is_video or spec.is_stdout  # else only the last
+            for i in range(first, frames):
                 lab.step()
                 if every or i == frames - 1:
                     sink.put(i, lab.read(target, "float32" if as_float else None))
-                bar.update(i + 1)
+                bar.update(i + 1 - first)
         ok = True
     finally:
         sink.close(ok)
