@@ -366,7 +366,7 @@ class _Worker:
             self.bundles[bundle_id] = root
             self.dirs[bundle_id] = {k: mirror(root, v) for k, v in bundle.dirs.items()}
         dirs = self.dirs[bundle_id]
-        _paths.data_dir = lambda name: dirs[name] if name in dirs else _ORIGINAL_DATA_DIR(name)
+        _paths.data_dir = lambda name: dirs[name] if name in dirs else _ORIGINAL_DATA_DIR(name)  # type: ignore[assignment]
         os.environ.pop("SHADERLAB_PATH", None)  # the caller's search path travels in include_dirs
         return self.bundles[bundle_id]
 
@@ -516,6 +516,8 @@ class Farm:
         self.slots: list[_Slot] = []
         self.retries = 0
         self.used = 0
+        self.tasks: list = []  # the last job's tasks
+        self._hellos: dict = {}
         self.ray: Any = None
 
     # ---------------------------------------------------------------- connecting
@@ -591,7 +593,7 @@ class Farm:
         bundle = make_bundle(files, dirs)
         refs = [ray.put(bundle)]  # in a list: the workers fetch it only when they lack the bundle
         spec_ref = ray.put(spec)
-        self.slots, self._hellos, self.retries = [], {}, 0
+        self.slots, self._hellos, self.retries, self.tasks = [], {}, 0, list(payloads)
         self._start(self._worker_count(len(payloads)))
         bar = _Bar(sum(weights), unit, self.progress)
         if self.hook:
@@ -606,7 +608,8 @@ class Farm:
         try:
             while next_out < len(payloads):
                 for slot in self.slots:
-                    while slot.alive and slot.info is not None and slot.inflight < 2 and queue:
+                    # a second task in flight only while there is more work than workers still starting
+                    while slot.alive and slot.info is not None and queue and slot.inflight < _depth(queue, self):
                         k = queue.popleft()
                         ref = getattr(slot.actor, method).remote(job, bundle.id, refs, spec_ref, payloads[k])
                         pending[ref] = (slot, k)
@@ -718,7 +721,11 @@ class Farm:
             yield k, item["error"] if isinstance(item, dict) else item
 
 
-def _ray_errors(ray) -> tuple[type, ...]:
+def _depth(queue, farm: Farm) -> int:
+    return 2 if len(queue) > len(farm._hellos) else 1
+
+
+def _ray_errors(ray) -> tuple[type[BaseException], ...]:
     ex = ray.exceptions
     names = (
         "RayActorError",

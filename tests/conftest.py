@@ -17,7 +17,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 # Test tiers. unit: no GL context at all (scenes, planning, uniforms, GLSL text, file readers), seconds;
 # gl: renders through EGL (or a window under Xvfb); slow: PSNR, soak and wheel-install tests.
 # `pytest -m "not gl"` runs the unit tier, `pytest -m "gl and not slow"` the GL tier, `pytest` all.
-UNIT_MODULES = {"test_plan", "test_scene", "test_scene_fuzz", "test_glsl", "test_output", "test_api", "test_file_fuzz"}
+UNIT_MODULES = {
+    "test_plan",
+    "test_scene",
+    "test_scene_fuzz",
+    "test_glsl",
+    "test_output",
+    "test_api",
+    "test_file_fuzz",
+    "test_farm_units",
+}
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}
 

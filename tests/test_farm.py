@@ -1,0 +1,334 @@
+"""The render farm against a real Ray runtime (one local cluster for the module, started with
+`ray start --head` on free ports and stopped after), and `--frames A:B` / `-o -` without it.
+
+Every farm output is compared with the local render of the same command, pixel for pixel: the
+local render is the independent reference (the farm runs the same Lab on other processes).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+HERE = Path(__file__).resolve().parent
+FARM = HERE / "scenes" / "farm"
+GRADIENT = HERE / "scenes" / "core" / "gradient.glsl"
+UNIFORMS = HERE / "scenes" / "teaching" / "uniforms.toml"
+RAY_ENV = {"RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}  # a throw-away cluster, this machine only
+
+
+def shaderlab(*args, env=None, **kw):
+    return subprocess.run(
+        [sys.executable, "-m", "shaderlab", *map(str, args)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, **RAY_ENV, **(env or {})},
+        timeout=180,
+        **kw,
+    )
+
+
+def pixels(path) -> np.ndarray:
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGBA"))
+
+
+def same_files(a: Path, b: Path, names):
+    for name in names:
+        np.testing.assert_array_equal(pixels(a / name), pixels(b / name), err_msg=name)
+
+
+def local_frames(scene, n, size=None, **options):
+    """The reference: frames 0..n-1 rendered in this process, one after another."""
+    import shaderlab
+
+    with shaderlab.open(str(scene), size=size, watch=False, **options) as lab:
+        return [image.copy() for image in lab.frames(n)]
+
+
+# ------------------------------------------------------------------ without the farm
+
+
+def test_frames_slice_has_the_numbers_and_times_of_the_whole_render(tmp_path):
+    whole, part = tmp_path / "whole", tmp_path / "part"
+    whole.mkdir(), part.mkdir()
+    assert shaderlab("render", GRADIENT, "--size", "8x4", "--frames", "12", "-o", whole / "f%03d.png").returncode == 0
+    proc = shaderlab("render", GRADIENT, "--size", "8x4", "--frames", "5:9", "-o", part / "f%03d.png")
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in part.iterdir()) == [f"f{i:03d}.png" for i in range(5, 9)]
+    same_files(whole, part, [f"f{i:03d}.png" for i in range(5, 9)])
+    # blue = fract(iTime / 4) at 60 fps: frame 5 is at t = 5/60, an independent check of the time
+    assert abs(int(pixels(part / "f005.png")[0, 0, 2]) - round(255 * (5 / 60 * 0.25))) <= 1
+
+
+def test_stateful_slice_re_runs_the_declared_warm_up(tmp_path):
+    """delay.toml keeps three frames of history and declares warmup = 2: a slice starting at frame 6
+    renders frames 4 and 5 unseen, and equals the whole render's frames 6..9."""
+    reference = local_frames(FARM / "delay.toml", 10)
+    proc = shaderlab("render", FARM / "delay.toml", "--frames", "6:10", "-o", tmp_path / "d%02d.png")
+    assert proc.returncode == 0, proc.stderr
+    for i in range(6, 10):
+        np.testing.assert_array_equal(pixels(tmp_path / f"d{i:02d}.png"), reference[i])
+    # too short a warm-up (--warmup 0) starts with an empty history: blue (two frames back) is 0
+    proc = shaderlab("render", FARM / "delay.toml", "--frames", "6:7", "--warmup", "0", "-o", tmp_path / "w%02d.png")
+    assert proc.returncode == 0 and np.all(pixels(tmp_path / "w06.png")[..., 2] == 0)
+    assert reference[6][..., 2].max() > 0
+
+
+def test_raw_frames_on_stdout(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "render", str(GRADIENT), "--size", "8x4", "--frames", "2:5", "-o", "-"],
+        capture_output=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    reference = local_frames(GRADIENT, 5, size=(8, 4))
+    assert proc.stdout == b"".join(f.tobytes() for f in reference[2:5])  # RGBA8, row 0 at the top, in order
+
+
+def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
+    """The README's pipe: `shaderlab render ... -o - | ffmpeg -f rawvideo -pixel_format rgba ...`."""
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    out = tmp_path / "clip.mp4"
+    render = subprocess.Popen(
+        [sys.executable, "-m", "shaderlab", "render", str(GRADIENT), "--size", "16x8", "--frames", "6", "-o", "-"],
+        stdout=subprocess.PIPE,
+    )
+    encode = subprocess.run(
+        [ffmpeg, "-loglevel", "error", "-f", "rawvideo", "-pixel_format", "rgba", "-video_size", "16x8"]
+        + ["-framerate", "60", "-i", "-", "-c:v", "libx264", "-pix_fmt", "yuv420p", str(out)],
+        stdin=render.stdout,
+        capture_output=True,
+        timeout=120,
+    )
+    render.stdout.close()
+    assert render.wait(timeout=60) == 0 and encode.returncode == 0, encode.stderr
+    reader = imageio_ffmpeg.read_frames(str(out))
+    meta = next(reader)
+    frames = list(reader)
+    assert meta["size"] == (16, 8) and len(frames) == 6
+
+
+# ------------------------------------------------------------------ a real Ray cluster
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A two-CPU Ray head on free ports (its own temp folder, a small object store); its address."""
+    saved = {k: os.environ.get(k) for k in RAY_ENV}
+    os.environ.update(RAY_ENV)  # before Ray is imported: it reads the authentication mode then
+    pytest.importorskip("ray")
+    ray_bin = Path(sys.executable).with_name("ray")
+    temp = tempfile.mkdtemp(prefix="slray")  # short: Ray's socket paths must fit in 107 bytes
+    client = free_port()
+    head = subprocess.Popen(
+        [
+            str(ray_bin),
+            "start",
+            "--head",
+            "--block",
+            f"--port={free_port()}",
+            f"--ray-client-server-port={client}",
+            f"--dashboard-agent-listen-port={free_port()}",
+            f"--metrics-export-port={free_port()}",
+            f"--runtime-env-agent-port={free_port()}",
+            f"--dashboard-port={free_port()}",
+            "--num-cpus=2",
+            "--object-store-memory=80000000",
+            "--include-dashboard=false",
+            "--disable-usage-stats",
+            f"--temp-dir={temp}",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        # a busy machine: give each Ray Client session's server more than the 30 s default to start
+        env={**os.environ, "RAY_CLIENT_SERVER_CHECK_CHANNEL_TIMEOUT_S": "120"},
+    )
+    address = f"ray://127.0.0.1:{client}"
+    import ray
+
+    deadline = time.time() + 90
+    while True:
+        try:
+            ray.init(address, logging_level="ERROR", log_to_driver=False)
+            break
+        except Exception:
+            if time.time() > deadline or head.poll() is not None:
+                head.kill()
+                raise
+            time.sleep(1)
+    yield address
+    ray.shutdown()
+    head.send_signal(signal.SIGINT)  # `ray start --block` stops the processes it started
+    try:
+        head.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        head.kill()
+    try:
+        os.killpg(head.pid, signal.SIGKILL)  # anything of this cluster still in its session
+    except ProcessLookupError:
+        pass
+    shutil.rmtree(temp, ignore_errors=True)
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+def test_48_frame_sequence_matches_local(cluster, tmp_path):
+    local, farm = tmp_path / "local", tmp_path / "farm"
+    local.mkdir(), farm.mkdir()
+    common = ("render", GRADIENT, "--size", "16x8", "--frames", "48", "--fps", "24")
+    assert shaderlab(*common, "-o", local / "f%03d.png").returncode == 0
+    proc = shaderlab(*common, "-o", farm / "f%03d.png", "--farm", cluster, "--progress")
+    assert proc.returncode == 0, proc.stderr
+    names = [f"f{i:03d}.png" for i in range(48)]
+    assert sorted(p.name for p in farm.iterdir()) == names  # every frame once, nothing else
+    same_files(local, farm, names)
+    assert "48/48 frames" in proc.stderr and "frames/s" in proc.stderr and "left" in proc.stderr  # the bar
+    assert "48 frames in" in proc.stderr and "on 2 worker(s)" in proc.stderr and "0 retries" in proc.stderr
+
+
+def test_sweep_matches_local(cluster, tmp_path):
+    args = ("sweep", UNIFORMS, "--size", "12x8", "--vary", "level=0:1:3", "--vary", "count=2,8")
+    assert shaderlab(*args, "-o", tmp_path / "local.png").returncode == 0
+    proc = shaderlab(*args, "-o", tmp_path / "farm.png", "--farm", cluster)
+    assert proc.returncode == 0, proc.stderr
+    np.testing.assert_array_equal(pixels(tmp_path / "farm.png"), pixels(tmp_path / "local.png"))
+    assert "6 cells in" in proc.stderr
+
+
+def test_gallery_matches_local(cluster, tmp_path):
+    args = ("gallery", UNIFORMS, "feedback", FARM / "delay.toml", "--size", "16x12")
+    assert shaderlab(*args, "-o", tmp_path / "local").returncode == 0
+    proc = shaderlab(*args, "-o", tmp_path / "farm", "--farm", cluster)
+    assert proc.returncode == 0, proc.stderr
+    names = ["uniforms.png", "uniforms--bright.png", "feedback.png", "delay.png"]
+    same_files(tmp_path / "local", tmp_path / "farm", names)
+    assert (tmp_path / "farm" / "index.md").read_text() == (tmp_path / "local" / "index.md").read_text()
+
+
+def test_compile_error_fails_before_any_farm_work(cluster, tmp_path):
+    bad = tmp_path / "bad.glsl"
+    bad.write_text("void mainImage(out vec4 c, in vec2 p) {\n    c = vec4(undefined_thing);\n}\n")
+    proc = shaderlab("render", bad, "--frames", "4", "-o", tmp_path / "x%02d.png", "--farm", cluster)
+    assert proc.returncode == 1 and "bad.glsl:2" in proc.stderr and "Traceback" not in proc.stderr
+    assert "farm:" not in proc.stderr and not list(tmp_path.glob("x*.png"))
+
+
+def farm(cluster, **kw):
+    from shaderlab._farm import Farm
+
+    return Farm(cluster, **kw)
+
+
+def test_scene_folder_deleted_after_submission_still_renders(cluster, tmp_path, capsys):
+    """Everything the scene reads (TOML, GLSL, an #include in a sub-folder, a texture) travels with the job."""
+    import shaderlab
+    from shaderlab._output import parse_output
+    from shaderlab._video import render_to
+
+    folder = tmp_path / "laptop"
+    shutil.copytree(FARM / "bundle", folder)
+    scene = folder / "scene.toml"
+    reference = local_frames(scene, 6, params={"gain": 0.5})
+    out = tmp_path / "out"
+    out.mkdir()
+
+    def delete(event, job):
+        if event == "submitted":
+            shutil.rmtree(folder)
+
+    options = dict(scene=shaderlab.load_scene(scene), params={"gain": 0.5}, time=0.0, fps=60.0)
+    with shaderlab.open(scene, params={"gain": 0.5}, watch=False) as lab:
+        render_to(lab, parse_output(str(out / "f%d.png")), frames=6, options=options, farm=farm(cluster, hook=delete))
+    assert not folder.exists()
+    for i in range(6):
+        np.testing.assert_array_equal(pixels(out / f"f{i}.png"), reference[i])
+    assert "6 frames in" in capsys.readouterr().err
+
+
+def test_killed_worker_costs_only_its_task(cluster):
+    """A worker is killed (SIGKILL) right after its first result, with its next task in flight: that
+    task is rendered again elsewhere and every frame arrives exactly once, identical to local."""
+    import shaderlab
+
+    scene = FARM / "slow.glsl"
+    reference = local_frames(scene, 48, size=(48, 32))
+    killed = []
+
+    def kill(event, job):
+        if event == "result" and not killed:
+            victim = next(s for s in job.slots if s.inflight > 0 and s.info is not None)
+            os.kill(victim.info["pid"], signal.SIGKILL)
+            killed.append(victim.info["pid"])
+
+    job = farm(cluster, workers=2, hook=kill)
+    options = dict(scene=str(scene), size=(48, 32), time=0.0, fps=60.0)
+    with shaderlab.open(str(scene), size=(48, 32), watch=False) as lab:
+        got = list(job.frames(options, lab, "screen", False, 0, 48, None))
+    assert killed and job.retries >= 1
+    assert [i for i, _ in got] == list(range(48))  # every frame exactly once, in order
+    for i, image in got:
+        np.testing.assert_array_equal(image, reference[i], err_msg=f"frame {i}")
+    assert killed[0] not in {s.info["pid"] for s in job.slots if s.frames and s.alive}
+
+
+def test_stateful_scene_chunked_with_warm_up_or_on_one_worker(cluster, capsys):
+    import shaderlab
+
+    scene = shaderlab.load_scene(FARM / "delay.toml")
+    assert scene.warmup == 2
+    reference = local_frames(FARM / "delay.toml", 12)
+    without = shaderlab.Scene.from_toml(
+        (FARM / "delay.toml").read_text().replace("warmup = 2", "warmup = false"), base_dir=FARM, name="delay"
+    )
+    from shaderlab._farm import FrameTask
+
+    chunks = [FrameTask(0, 0, 6), FrameTask(4, 6, 12)]  # the second chunk re-runs frames 4 and 5
+    for chosen, tasks in ((scene, chunks), (without, [FrameTask(0, 0, 12)])):
+        job = farm(cluster, workers=2)
+        options = dict(scene=chosen, time=0.0, fps=60.0)
+        with shaderlab.open(chosen, watch=False) as lab:
+            got = list(job.frames(options, lab, "screen", False, 0, 12, chosen.warmup))
+        assert [i for i, _ in got] == list(range(12))
+        for i, image in got:
+            np.testing.assert_array_equal(image, reference[i], err_msg=f"frame {i}")
+        assert job.tasks == tasks and job.used <= len(tasks)
+    err = capsys.readouterr().err
+    assert "each chunk re-runs a warm-up of 2 frame(s)" in err
+    assert "declares no warm-up" in err and "one worker renders them in order" in err
+
+
+def test_farm_output_folder_written_by_the_workers(cluster, tmp_path):
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    local = tmp_path / "local"
+    local.mkdir()
+    common = ("render", GRADIENT, "--size", "8x8", "--frames", "3:9")
+    assert shaderlab(*common, "-o", local / "f%02d.png").returncode == 0
+    proc = shaderlab(*common, "-o", tmp_path / "f%02d.png", "--farm", cluster, "--farm-output", shared)
+    assert proc.returncode == 0, proc.stderr
+    names = [f"f{i:02d}.png" for i in range(3, 9)]
+    assert sorted(p.name for p in shared.iterdir()) == names and not list(tmp_path.glob("f*.png"))
+    same_files(local, shared, names)
