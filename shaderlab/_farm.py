@@ -52,6 +52,8 @@ __all__ = [
 FARM_EXTRA_MESSAGE = "the render farm needs Ray: pip install 'shaderlab[farm]'"
 TASKS_PER_WORKER = 4  # stateless work: small enough tasks to balance the load and to lose little to a crash
 MAX_ATTEMPTS = 3  # a task whose worker died this many times fails the job
+MAX_TASK_FRAMES = 32  # frames a task returns at most: results stay small, Ctrl-C and crashes lose little
+MAX_TASK_BYTES = 64 * 2**20  # and at most this many bytes of pixels (big frames: fewer frames a task)
 
 
 # ------------------------------------------------------------------ frame ranges
@@ -82,11 +84,14 @@ def parse_frames(text: str) -> tuple[int, int | None] | int:
 
 @dataclass(frozen=True)
 class FrameTask:
-    """Frames `first` .. `end - 1` kept; rendering starts at `start` (<= first: warm-up frames not kept)."""
+    """Frames `first` .. `end - 1` kept. `chain`: for a stateful scene, the run of tasks this one
+    continues (a worker that rendered the chain up to `first` goes on from its state); a worker
+    without that state starts at `start` (warm-up frames, not kept). None: a stateless scene."""
 
     start: int
     first: int
     end: int
+    chain: int | None = None
 
     @property
     def kept(self) -> int:
@@ -118,18 +123,34 @@ def chunking(stateful: bool, warmup: int | None, workers: int) -> tuple[int | No
 
 
 def split_frames(
-    first: int, end: int, workers: int, warmup: int | None, *, tasks_per_worker: int = TASKS_PER_WORKER
+    first: int,
+    end: int,
+    workers: int,
+    warmup: int | None,
+    *,
+    tasks_per_worker: int = TASKS_PER_WORKER,
+    max_frames: int = MAX_TASK_FRAMES,
 ) -> list[FrameTask]:
-    """Frames first..end-1 as tasks. warmup 0: a stateless scene (about `tasks_per_worker` tasks per
-    worker); warmup W > 0: one chunk per worker, each starting W frames early (never before 0);
-    warmup None: one task from frame 0 (the state builds up from the first frame)."""
+    """Frames first..end-1 as tasks of at most `max_frames` frames, in frame order.
+
+    warmup 0 (a stateless scene): about `tasks_per_worker` tasks per worker. warmup W > 0: one
+    chain per worker, each task able to start W frames early (never before 0). warmup None: one
+    chain from frame 0 (the state builds up from the first frame), so one worker renders it.
+    """
     if end <= first:
         return []
-    if warmup is None:
-        return [FrameTask(0, first, end)]
     n = end - first
-    parts = workers * (tasks_per_worker if warmup == 0 else 1)
-    return [FrameTask(max(0, first + a - warmup), first + a, first + b) for a, b in split_even(n, parts)]
+    if warmup == 0:
+        size = min(max_frames, math.ceil(n / (workers * tasks_per_worker)))
+        return [FrameTask(first + a, first + a, first + b) for a, b in split_even(n, math.ceil(n / size))]
+    chains = split_even(n, workers) if warmup is not None else [(0, n)]
+    tasks = []
+    for chain, (a, b) in enumerate(chains):
+        for c, d in split_even(b - a, math.ceil((b - a) / max_frames)):
+            lo = first + a + c
+            start = 0 if warmup is None else max(0, lo - warmup)
+            tasks.append(FrameTask(start, lo, first + a + d, chain))
+    return tasks
 
 
 # ------------------------------------------------------------------ the scene bundle
@@ -374,16 +395,21 @@ class _Worker:
         """The task's kept frames, in order: arrays, or None each when the worker wrote them to `out`."""
         root = self._bundle(bundle_id, refs)
         try:
-            lab = self.labs.get(job)
-            fresh = task.start < task.first or spec["stateful"]  # a chunk of a stateful scene: state from frame 0
-            if lab is None or fresh:
+            key = f"{job}/{task.chain}"
+            lab: Any = self.labs.get(key)
+            # A stateful chain goes on from this worker's own state when it stopped just before `first`;
+            # otherwise (a new chain, or a task another worker began) it starts afresh at `start`.
+            carry_on = lab is not None and (task.chain is None or lab.frame == task.first)
+            if not carry_on:
                 from ._lab import Lab
 
                 if lab is not None:
                     lab.close()
                 lab = Lab(**_localise(spec["options"], root), ctx=self.ctx, watch=False)
-                self.labs[job] = lab
-            lab.goto(task.start).step(task.first - task.start)
+                self.labs[key] = lab
+                lab.goto(task.start).step(task.first - task.start)
+            elif task.chain is None:
+                lab.goto(task.first)
             images = []
             for i in range(task.first, task.end):
                 lab.step()
@@ -574,7 +600,9 @@ class Farm:
     # ---------------------------------------------------------------- one job
 
     def _run(self, method: str, payloads: list, weights: list[int], files: set[Path], spec: dict, unit: str):
-        """Yield (task index, results) in task order while the workers render the tasks."""
+        """Yield (task index, results) in task order while the workers render the tasks.
+
+        A payload's `chain` (stateful frames) keeps the tasks of one chain on one worker while it lives."""
         from collections import deque
 
         from ._paths import data_dir
@@ -599,6 +627,22 @@ class Farm:
         if self.hook:
             self.hook("submitted", self)
         queue = deque(range(len(payloads)))
+        chains = [getattr(p, "chain", None) for p in payloads]
+        owner: dict[int, _Slot] = {}  # chain -> the worker rendering it
+        left = {c: chains.count(c) for c in set(chains) if c is not None}  # tasks of each chain not done
+
+        def take(slot: _Slot) -> int | None:
+            """The first queued task this worker may render: stateless, of its chain, or a new chain."""
+            mine = any(s is slot for s in owner.values())
+            for pos, k in enumerate(queue):
+                c = chains[k]
+                if c is None or owner.get(c) is slot or (c not in owner and not mine):
+                    del queue[pos]
+                    if c is not None:
+                        owner[c] = slot
+                    return k
+            return None
+
         attempts = [0] * len(payloads)
         pending: dict[Any, tuple[_Slot, int]] = {}
         done: dict[int, list] = {}
@@ -610,7 +654,9 @@ class Farm:
                 for slot in self.slots:
                     # a second task in flight only while there is more work than workers still starting
                     while slot.alive and slot.info is not None and queue and slot.inflight < _depth(queue, self):
-                        k = queue.popleft()
+                        k = take(slot)
+                        if k is None:
+                            break
                         ref = getattr(slot.actor, method).remote(job, bundle.id, refs, spec_ref, payloads[k])
                         pending[ref] = (slot, k)
                         slot.inflight += 1
@@ -644,11 +690,14 @@ class Farm:
                         raise RenderError(
                             f"farm: a task failed {attempts[k]} times (its workers died); giving up"
                         ) from None
+                    back = [k]
                     for other, (s, j) in list(pending.items()):  # the dead worker's other task, if queued
                         if s is slot:
                             pending.pop(other)
-                            queue.appendleft(j)
-                    queue.appendleft(k)
+                            back.append(j)
+                    queue = deque(sorted([*queue, *back]))  # task order: a chain's tasks stay in order
+                    for c in [c for c, s in owner.items() if s is slot]:
+                        del owner[c]  # its chains go to other workers (which start them with a warm-up)
                     _kill(ray, slot.actor)
                     if spawned_extra < 2 * len(payloads):
                         spawned_extra += 1
@@ -658,6 +707,11 @@ class Farm:
                 if failed and method != "entry":
                     raise RenderError(failed[0])
                 done[k] = result
+                chain = chains[k]
+                if chain is not None:
+                    left[chain] -= 1
+                    if not left[chain]:
+                        owner.pop(chain, None)
                 slot.frames += weights[k]
                 bar.add(weights[k])
                 if self.hook:
@@ -693,7 +747,14 @@ class Farm:
         workers = self._worker_count(end - first)
         chunk, reason = chunking(lab.plan.stateful, warmup, workers)
         print(f"farm: {reason}", file=sys.stderr)
-        tasks = split_frames(first, end, workers, chunk)
+        size = lab.plan.targets[target].size or lab.size
+        from ._scene import FORMATS
+
+        wide = as_float or FORMATS[lab.plan.targets[target].target.format][1] != "f1"  # read as float32
+        frame_bytes = math.prod(size) * 4 * (4 if wide else 1)
+        tasks = split_frames(
+            first, end, workers, chunk, max_frames=max(1, min(MAX_TASK_FRAMES, MAX_TASK_BYTES // frame_bytes))
+        )
         spec = dict(
             options=_portable(options),
             target=target,

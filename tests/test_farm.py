@@ -305,8 +305,8 @@ def test_stateful_scene_chunked_with_warm_up_or_on_one_worker(cluster, capsys):
     )
     from shaderlab._farm import FrameTask
 
-    chunks = [FrameTask(0, 0, 6), FrameTask(4, 6, 12)]  # the second chunk re-runs frames 4 and 5
-    for chosen, tasks in ((scene, chunks), (without, [FrameTask(0, 0, 12)])):
+    chunks = [FrameTask(0, 0, 6, 0), FrameTask(4, 6, 12, 1)]  # the second chunk re-runs frames 4 and 5
+    for chosen, tasks in ((scene, chunks), (without, [FrameTask(0, 0, 12, 0)])):
         job = farm(cluster, workers=2)
         options = dict(scene=chosen, time=0.0, fps=60.0)
         with shaderlab.open(chosen, watch=False) as lab:
@@ -332,3 +332,31 @@ def test_farm_output_folder_written_by_the_workers(cluster, tmp_path):
     names = [f"f{i:02d}.png" for i in range(3, 9)]
     assert sorted(p.name for p in shared.iterdir()) == names and not list(tmp_path.glob("f*.png"))
     same_files(local, shared, names)
+
+
+def test_ctrl_c_cancels_outstanding_tasks_and_keeps_written_frames(cluster, tmp_path):
+    import ray
+
+    out = tmp_path / "frames"
+    out.mkdir()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shaderlab", "render", str(FARM / "slow.glsl"), "--size", "64x48"]
+        + ["--frames", "100000", "-o", str(out / "f%05d.png"), "--farm", cluster],
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, **RAY_ENV},
+    )
+    deadline = time.time() + 120
+    while len(list(out.glob("f*.png"))) < 5 and time.time() < deadline:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in stderr and "Traceback" not in stderr
+    names = sorted(p.name for p in out.iterdir())
+    assert len(names) >= 5 and names == [f"f{i:05d}.png" for i in range(len(names))]  # no gaps, no temporaries
+    for name in names:
+        assert pixels(out / name).shape == (48, 64, 4)  # a truncated PNG would not decode
+    deadline = time.time() + 30  # the workers were stopped: the cluster's CPUs are free again
+    while ray.available_resources().get("CPU", 0) < 2 and time.time() < deadline:
+        time.sleep(0.5)
+    assert ray.available_resources().get("CPU", 0) == 2

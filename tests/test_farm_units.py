@@ -54,27 +54,38 @@ def kept(tasks):
     n=st.integers(1, 200),
     workers=st.integers(1, 9),
     warmup=st.one_of(st.none(), st.integers(0, 30)),
+    max_frames=st.integers(1, 40),
 )
-def test_every_frame_is_kept_exactly_once_in_order(first, n, workers, warmup):
-    tasks = split_frames(first, first + n, workers, warmup)
+def test_every_frame_is_kept_exactly_once_in_order(first, n, workers, warmup, max_frames):
+    tasks = split_frames(first, first + n, workers, warmup, max_frames=max_frames)
     assert kept(tasks) == list(range(first, first + n))
+    chains = [t.chain for t in tasks]
     for t in tasks:
-        assert t.first < t.end
-        if warmup is None:  # one task that builds the state up from frame 0
-            assert len(tasks) == 1 and t.start == 0
+        assert 0 < t.kept <= max_frames
+        if warmup == 0:  # stateless: no warm-up, no chains
+            assert t.start == t.first and t.chain is None
+        elif warmup is None:  # one chain that builds the state up from frame 0
+            assert t.start == 0 and t.chain == 0
         else:
             assert t.start == max(0, t.first - warmup)
+    if warmup:
+        assert chains == sorted(chains) and len(set(chains)) == min(workers, n)  # one chain per worker
 
 
 def test_stateless_work_gives_about_four_tasks_per_worker():
     tasks = split_frames(0, 48, 2, 0)
     assert len(tasks) == 8 and {t.kept for t in tasks} == {6}
     assert split_frames(0, 3, 4, 0) == [FrameTask(0, 0, 1), FrameTask(1, 1, 2), FrameTask(2, 2, 3)]
+    long = split_frames(0, 100000, 2, 0)  # a long render: tasks stay small (results, Ctrl-C, crashes)
+    assert max(t.kept for t in long) == 32 and kept(long) == list(range(100000))
 
 
-def test_warm_up_chunks_are_one_per_worker_and_start_early():
-    assert split_frames(10, 40, 3, 4) == [FrameTask(6, 10, 20), FrameTask(16, 20, 30), FrameTask(26, 30, 40)]
-    assert split_frames(0, 10, 2, 8) == [FrameTask(0, 0, 5), FrameTask(0, 5, 10)]  # never before frame 0
+def test_warm_up_chunks_are_one_chain_per_worker_and_start_early():
+    assert split_frames(10, 40, 3, 4) == [FrameTask(6, 10, 20, 0), FrameTask(16, 20, 30, 1), FrameTask(26, 30, 40, 2)]
+    assert split_frames(0, 10, 2, 8) == [FrameTask(0, 0, 5, 0), FrameTask(0, 5, 10, 1)]  # never before frame 0
+    # a chain longer than a task: its later tasks can also start with the warm-up (on another worker)
+    assert split_frames(0, 8, 1, 2, max_frames=4) == [FrameTask(0, 0, 4, 0), FrameTask(2, 4, 8, 0)]
+    assert split_frames(3, 9, 2, None, max_frames=4) == [FrameTask(0, 3, 6, 0), FrameTask(0, 6, 9, 0)]
 
 
 def test_split_even_lengths_differ_by_at_most_one():
