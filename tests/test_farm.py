@@ -268,13 +268,18 @@ def test_scene_folder_deleted_after_submission_still_renders(cluster, tmp_path, 
     assert "6 frames in" in capsys.readouterr().err
 
 
-def test_killed_worker_costs_only_its_task(cluster):
+@pytest.mark.parametrize("scene", ["slow.glsl", "delay.toml"])
+def test_killed_worker_costs_only_its_task(cluster, scene, monkeypatch):
     """A worker is killed (SIGKILL) right after its first result, with its next task in flight: that
-    task is rendered again elsewhere and every frame arrives exactly once, identical to local."""
+    task is rendered again elsewhere and every frame arrives exactly once, identical to local. For
+    the stateful delay line (warm-up 2, tasks of 4 frames) the orphaned chain restarts with its warm-up."""
     import shaderlab
+    from shaderlab import _farm
 
-    scene = FARM / "slow.glsl"
-    reference = local_frames(scene, 48, size=(48, 32))
+    monkeypatch.setattr(_farm, "MAX_TASK_FRAMES", 4)
+    path = FARM / scene
+    extra = {"size": (48, 32)} if scene.endswith(".glsl") else {"defines": {"SLOW": "1"}}
+    reference = local_frames(path, 48, **extra)
     killed = []
 
     def kill(event, job):
@@ -284,14 +289,14 @@ def test_killed_worker_costs_only_its_task(cluster):
             killed.append(victim.info["pid"])
 
     job = farm(cluster, workers=2, hook=kill)
-    options = dict(scene=str(scene), size=(48, 32), time=0.0, fps=60.0)
-    with shaderlab.open(str(scene), size=(48, 32), watch=False) as lab:
-        got = list(job.frames(options, lab, "screen", False, 0, 48, None))
+    options = dict(scene=str(path), time=0.0, fps=60.0, **extra)
+    with shaderlab.open(str(path), watch=False, **extra) as lab:
+        got = list(job.frames(options, lab, "screen", False, 0, 48, lab.scene.warmup))
     assert killed and job.retries >= 1
     assert [i for i, _ in got] == list(range(48))  # every frame exactly once, in order
     for i, image in got:
         np.testing.assert_array_equal(image, reference[i], err_msg=f"frame {i}")
-    assert killed[0] not in {s.info["pid"] for s in job.slots if s.frames and s.alive}
+    assert killed[0] not in {s.info["pid"] for s in job.slots if s.alive and s.info}
 
 
 def test_stateful_scene_chunked_with_warm_up_or_on_one_worker(cluster, capsys):

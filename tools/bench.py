@@ -8,7 +8,8 @@ Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG fra
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
 with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
-multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
+farm (volumetric_clouds on a local Ray cluster, 1 and 2 workers, against local --jobs 1 and 2).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -528,6 +529,131 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     path.release()
 
 
+# ----------------------------------------------------------------------------- 9. render farm
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _ray_cluster(cpus: int):
+    """A throw-away local Ray head (`ray start --head --block` on free ports); (address, stop)."""
+    import shutil
+    import signal
+
+    env = {**os.environ, "RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}
+    temp = tempfile.mkdtemp(prefix="slray")
+    client = _free_port()
+    ports = [f"--{flag}={_free_port()}" for flag in ("port", "dashboard-agent-listen-port", "metrics-export-port")]
+    ports += [f"--{flag}={_free_port()}" for flag in ("runtime-env-agent-port", "dashboard-port")]
+    head = subprocess.Popen(
+        [str(Path(sys.executable).with_name("ray")), "start", "--head", "--block", f"--ray-client-server-port={client}"]
+        + ports
+        + [f"--num-cpus={cpus}", "--object-store-memory=200000000", "--include-dashboard=false", f"--temp-dir={temp}"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+
+    def stop() -> None:
+        head.send_signal(signal.SIGINT)
+        try:
+            head.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            head.kill()
+        try:
+            os.killpg(head.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        shutil.rmtree(temp, ignore_errors=True)
+
+    address = f"ray://127.0.0.1:{client}"
+    probe = [sys.executable, "-c", f"import ray; ray.init({address!r}, logging_level='ERROR')"]
+    deadline = time.time() + 120
+    while subprocess.run(probe, env=env, capture_output=True).returncode != 0:
+        if time.time() > deadline:
+            stop()
+            raise RuntimeError("the Ray head did not start")
+        time.sleep(1)
+    return address, env, stop
+
+
+def bench_farm(quick: bool) -> None:
+    """volumetric_clouds at 640x360 to a PNG sequence: local --jobs 1 / 2 against the farm with 1 / 2
+    workers on a local Ray cluster (2 CPUs, one llvmpipe thread per farm worker). Whole processes."""
+    frames = 16 if quick else 64
+    runs = 1 if quick else 3
+    print(f"farm: volumetric_clouds 640x360, {frames} frames to PNG, whole `shaderlab render` processes")
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        print("  (skipped: pip install 'shaderlab[farm]')")
+        return
+    address, env, stop = _ray_cluster(2)
+    load = os.getloadavg()[0]
+    try:
+        configs = {
+            "local --jobs 1": ["--jobs", "1"],
+            "local --jobs 2": ["--jobs", "2"],
+            "farm, 1 worker": ["--farm", address, "--farm-workers", "1"],
+            "farm, 2 workers": ["--farm", address, "--farm-workers", "2"],
+        }
+
+        def once(extra, count=frames) -> float:
+            with tempfile.TemporaryDirectory() as tmp:
+                t0 = time.perf_counter()
+                subprocess.run(
+                    [sys.executable, "-m", "shaderlab", "render", "volumetric_clouds", "--size", "640x360"]
+                    + ["--frames", str(count), "-o", os.path.join(tmp, "f%04d.png"), *extra],
+                    check=True,
+                    env=env,
+                    capture_output=True,
+                )
+                return time.perf_counter() - t0
+
+        times: dict[str, list[float]] = {name: [] for name in configs}
+        start: dict[str, list[float]] = {name: [] for name in configs}
+        for _ in range(runs):  # interleaved, so a burst of load on the shared machine hits every config
+            for name, extra in configs.items():
+                times[name].append(once(extra))
+                start[name].append(once(extra, 1))
+        med = {name: statistics.median(v) for name, v in times.items()}
+        per_frame = {name: (med[name] - statistics.median(start[name])) / (frames - 1) for name in configs}
+        for name in configs:
+            record("farm", f"{name}: frames per second (whole process)", frames / med[name], "fps")
+        for name in configs:
+            record("farm", f"{name}: ms per frame after start-up", per_frame[name] * 1e3, "ms")
+        record(
+            "farm",
+            "farm start-up (1-frame run) minus local's",
+            statistics.median(start["farm, 1 worker"]) - statistics.median(start["local --jobs 1"]),
+            "s",
+        )
+        record("farm", "2 workers / 1 worker throughput", med["farm, 1 worker"] / med["farm, 2 workers"], "x", ">= 1.8")
+        record(
+            "farm",
+            "farm 2 workers / local --jobs 2 throughput",
+            med["local --jobs 2"] / med["farm, 2 workers"],
+            "x",
+            ">= 0.9",
+        )
+        record(
+            "farm",
+            "farm overhead per frame, 1 worker vs local --jobs 1",
+            (per_frame["farm, 1 worker"] - per_frame["local --jobs 1"]) * 1e3,
+            "ms",
+        )
+        # the machine is shared: the 1-minute load average before and after says how much CPU the runs had
+        record("farm", "load average before / after (2 CPUs)", load, "", f"after {os.getloadavg()[0]:.1f}")
+    finally:
+        stop()
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -537,6 +663,7 @@ SECTIONS = {
     "volumetric": bench_volumetric,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
+    "farm": bench_farm,
 }
 
 
