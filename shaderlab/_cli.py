@@ -483,6 +483,8 @@ def cmd_render(args) -> int:
     from ._video import frame_count, render_to
 
     spec = parse_output(args.output)
+    if spec.is_stdout and sys.stdout.isatty():
+        raise UsageError("-o -: raw frames go to standard output, which is a terminal; pipe them into a program")
     count, first, end = args.frames, 0, None
     if isinstance(args.frames, tuple):
         count, (first, end) = None, args.frames

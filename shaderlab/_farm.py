@@ -45,6 +45,8 @@ __all__ = [
     "make_bundle",
     "materialise",
     "remap_paths",
+    "egl_devices",
+    "pick_egl_device",
     "egl_device_for_cuda",
     "Farm",
 ]
@@ -293,28 +295,21 @@ def _localise(options: dict[str, Any], root: Path) -> dict[str, Any]:
 EGL_CUDA_DEVICE_NV = 0x323A
 
 
-def egl_device_for_cuda(cuda_ids: list[int], lib: str = "libEGL.so.1") -> int | None:
-    """The index (in eglQueryDevicesEXT's list, what moderngl's `device_index` takes) of the EGL
-    device that is CUDA device `cuda_ids[0]`, from EGL_NV_device_cuda's EGL_CUDA_DEVICE_NV attribute.
-
-    Ray gives a GPU worker its physical GPU ids (and sets CUDA_VISIBLE_DEVICES to them). NVIDIA's
-    EGL lists every GPU of the node whatever CUDA_VISIBLE_DEVICES says; its CUDA attribute is the
-    physical ordinal. None when no device reports that id (Mesa, no NVIDIA driver): the default.
-    """
-    if not cuda_ids:
-        return None
+def egl_devices(lib: str = "libEGL.so.1") -> list[int | None]:
+    """The EGL devices (eglQueryDevicesEXT's list, whose index moderngl's `device_index` takes), each
+    with its CUDA ordinal from EGL_NV_device_cuda's EGL_CUDA_DEVICE_NV attribute, or None (Mesa)."""
     import ctypes
 
     try:
         egl = ctypes.CDLL(lib)
     except OSError:
-        return None
+        return []
     egl.eglGetProcAddress.restype = ctypes.c_void_p
     egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
     query_devices = egl.eglGetProcAddress(b"eglQueryDevicesEXT")
     query_attrib = egl.eglGetProcAddress(b"eglQueryDeviceAttribEXT")
     if not query_devices or not query_attrib:
-        return None
+        return []
     devices_fn = ctypes.CFUNCTYPE(
         ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_int)
     )(query_devices)
@@ -323,16 +318,36 @@ def egl_device_for_cuda(cuda_ids: list[int], lib: str = "libEGL.so.1") -> int | 
     )
     count = ctypes.c_int(0)
     if not devices_fn(0, None, ctypes.byref(count)) or count.value <= 0:
-        return None
+        return []
     devices = (ctypes.c_void_p * count.value)()
     if not devices_fn(count.value, devices, ctypes.byref(count)):
-        return None
-    want = int(cuda_ids[0])
+        return []
+    out: list[int | None] = []
     for index in range(count.value):
         value = ctypes.c_ssize_t(-1)
-        if attrib_fn(devices[index], EGL_CUDA_DEVICE_NV, ctypes.byref(value)) and value.value == want:
+        ok = attrib_fn(devices[index], EGL_CUDA_DEVICE_NV, ctypes.byref(value))
+        out.append(int(value.value) if ok else None)
+    return out
+
+
+def pick_egl_device(devices: list[int | None], cuda_ids: list[int]) -> int | None:
+    """The index of the EGL device that is CUDA device `cuda_ids[0]` (the GPU Ray assigned), or None."""
+    if not cuda_ids:
+        return None
+    for index, cuda in enumerate(devices):
+        if cuda is not None and cuda == int(cuda_ids[0]):
             return index
     return None
+
+
+def egl_device_for_cuda(cuda_ids: list[int], lib: str = "libEGL.so.1") -> int | None:
+    """The EGL device index for the GPU Ray gave this worker (`ray.get_gpu_ids()`, physical ordinals).
+
+    NVIDIA's EGL lists every GPU of the node whatever CUDA_VISIBLE_DEVICES says, and its
+    EGL_CUDA_DEVICE_NV attribute is the physical ordinal. None where no device reports that id
+    (Mesa, no NVIDIA driver): the context then opens on EGL's default device.
+    """
+    return pick_egl_device(egl_devices(lib), cuda_ids) if cuda_ids else None
 
 
 # ------------------------------------------------------------------ the worker (a Ray actor)
@@ -670,6 +685,7 @@ class Farm:
                         slot.info = ray.get(ref)
                     except errors as err:
                         slot.alive = False
+                        print(f"farm: {slot.name} did not start: {_first_line(err)}", file=sys.stderr)
                         if not any(s.alive for s in self.slots):
                             raise RenderError(f"farm: no worker could start: {_first_line(err)}") from None
                     continue
@@ -682,7 +698,6 @@ class Farm:
                         raise RenderError(f"farm: {slot.name} failed: {_first_line(err)}") from None
                     slot.alive = False
                     attempts[k] += 1
-                    self.retries += 1
                     print(
                         f"farm: {slot.name} died ({_first_line(err)}); its task goes to another worker", file=sys.stderr
                     )
@@ -695,6 +710,7 @@ class Farm:
                         if s is slot:
                             pending.pop(other)
                             back.append(j)
+                    self.retries += len(back)  # tasks rendered again
                     queue = deque(sorted([*queue, *back]))  # task order: a chain's tasks stay in order
                     for c in [c for c, s in owner.items() if s is slot]:
                         del owner[c]  # its chains go to other workers (which start them with a warm-up)
@@ -736,7 +752,7 @@ class Farm:
         rate = count / seconds if seconds > 0 else 0.0
         print(
             f"farm: {count} {unit} in {seconds:.1f} s ({rate:.2f}/s) on {len(workers)} worker(s) ({each}); "
-            f"{self.retries} retr{'y' if self.retries == 1 else 'ies'}",
+            f"{self.retries} retr{'y' if self.retries == 1 else 'ies'} (tasks rendered again)",
             file=sys.stderr,
         )
 

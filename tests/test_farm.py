@@ -121,6 +121,27 @@ def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
     assert meta["size"] == (16, 8) and len(frames) == 6
 
 
+def test_egl_devices_on_this_machine_and_a_context_on_one():
+    """Mesa lists its EGL devices without CUDA ordinals (so a worker keeps the default); a context
+    opened on device 0 by index renders what the default context renders."""
+    from shaderlab._context import headless_context
+    from shaderlab._farm import egl_device_for_cuda, egl_devices
+
+    import shaderlab
+
+    devices = egl_devices()
+    assert devices
+    if "llvmpipe" in shaderlab.headless().info["GL_RENDERER"]:  # Mesa reports no CUDA ordinals
+        assert all(d is None for d in devices) and egl_device_for_cuda([0]) is None
+
+    ctx = headless_context(0)
+    try:
+        image = shaderlab.render(GRADIENT, size=(8, 4), ctx=ctx)
+    finally:
+        ctx.release()
+    np.testing.assert_array_equal(image, local_frames(GRADIENT, 1, size=(8, 4))[0])
+
+
 # ------------------------------------------------------------------ a real Ray cluster
 
 

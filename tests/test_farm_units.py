@@ -198,3 +198,13 @@ def test_scene_warmup_key():
         scene("warmup = -1\n")
     with pytest.raises(SceneError, match="warmup"):
         scene("warmup = 1.5\n")
+
+
+def test_gpu_worker_picks_the_egl_device_of_its_cuda_id():
+    from shaderlab._farm import pick_egl_device
+
+    # an NVIDIA node: EGL lists the GPUs (maybe not in CUDA order) plus a software device
+    devices = [2, 0, 1, None]
+    assert pick_egl_device(devices, [1]) == 2 and pick_egl_device(devices, [2]) == 0
+    assert pick_egl_device(devices, [7]) is None and pick_egl_device(devices, []) is None
+    assert pick_egl_device([None], [0]) is None  # Mesa: the default device
