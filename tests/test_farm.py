@@ -124,10 +124,9 @@ def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
 def test_egl_devices_on_this_machine_and_a_context_on_one():
     """Mesa lists its EGL devices without CUDA ordinals (so a worker keeps the default); a context
     opened on device 0 by index renders what the default context renders."""
+    import shaderlab
     from shaderlab._context import headless_context
     from shaderlab._farm import egl_device_for_cuda, egl_devices
-
-    import shaderlab
 
     devices = egl_devices()
     assert devices
