@@ -68,9 +68,13 @@ def parse_frames(text: str) -> tuple[int, int | None] | int:
     """
     text = text.strip()
     if ":" not in text:
-        if not text.isdigit() or int(text) < 1:
-            raise UsageError(f"expected a number of frames of at least 1 or a range A:B, found '{text}'")
-        return int(text)
+        try:
+            count = int(text)
+        except ValueError:
+            raise UsageError(f"expected a whole number of frames or a range A:B, found '{text}'") from None
+        if count < 1:
+            raise UsageError(f"must be greater than 0, found '{text}'")
+        return count
     a, _, b = text.partition(":")
     a, b = a.strip(), b.strip()
     if (a and not a.isdigit()) or (b and not b.isdigit()) or ":" in b:
