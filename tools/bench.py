@@ -648,6 +648,33 @@ def bench_farm(quick: bool) -> None:
             (per_frame["farm, 1 worker"] - per_frame["local --jobs 1"]) * 1e3,
             "ms",
         )
+        # the fixed cost per frame (a Ray task, the pixels through the object store) on a trivial shader
+        trivial = {"local --jobs 1": ["--jobs", "1"], "farm, 1 worker": ["--farm", address, "--farm-workers", "1"]}
+        n = 64 if quick else 256
+
+        def trivial_once(extra, count) -> float:
+            with tempfile.TemporaryDirectory() as tmp:
+                t0 = time.perf_counter()
+                subprocess.run(
+                    [sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "256x256"]
+                    + ["--frames", str(count), "-o", os.path.join(tmp, "f%04d.png"), *extra],
+                    check=True,
+                    env=env,
+                    capture_output=True,
+                )
+                return time.perf_counter() - t0
+
+        cost: dict[str, list[float]] = {name: [] for name in trivial}
+        for _ in range(runs):
+            for name, extra in trivial.items():
+                cost[name].append((trivial_once(extra, n) - trivial_once(extra, 1)) / (n - 1))
+        record(
+            "farm",
+            "overhead per frame, trivial shader 256x256 (farm 1 worker - local)",
+            (statistics.median(cost["farm, 1 worker"]) - statistics.median(cost["local --jobs 1"])) * 1e3,
+            "ms",
+            f"local {statistics.median(cost['local --jobs 1']) * 1e3:.2f} ms/frame",
+        )
         # the machine is shared: the 1-minute load average before and after says how much CPU the runs had
         record("farm", "load average before / after (2 CPUs)", load, "", f"after {os.getloadavg()[0]:.1f}")
     finally:
