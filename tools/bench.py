@@ -589,11 +589,12 @@ def bench_farm(quick: bool) -> None:
     frames = 16 if quick else 64
     runs = 1 if quick else 3
     print(f"farm: volumetric_clouds 640x360, {frames} frames to PNG, whole `shaderlab render` processes")
-    try:
-        import ray  # noqa: F401
-    except ImportError:
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is None:
         print("  (skipped: pip install 'shaderlab[farm]')")
         return
+    os.environ.update({"RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"})  # before Ray is imported
     address, env, stop = _ray_cluster(2)
     load = os.getloadavg()[0]
     try:
@@ -648,33 +649,42 @@ def bench_farm(quick: bool) -> None:
             (per_frame["farm, 1 worker"] - per_frame["local --jobs 1"]) * 1e3,
             "ms",
         )
-        # the fixed cost per frame (a Ray task, the pixels through the object store) on a trivial shader
-        trivial = {"local --jobs 1": ["--jobs", "1"], "farm, 1 worker": ["--farm", address, "--farm-workers", "1"]}
-        n = 64 if quick else 256
+        # the fixed cost per frame (a Ray task, the pixels through the object store) on a trivial shader,
+        # in this process and in steady state: from the first result to the last, start-up left out
+        import ray
 
-        def trivial_once(extra, count) -> float:
-            with tempfile.TemporaryDirectory() as tmp:
+        from shaderlab._farm import MAX_TASK_FRAMES, Farm
+
+        ray.init(address, logging_level="ERROR", log_to_driver=False)
+        n = 256 if quick else 1024
+        size = (256, 256)
+
+        def local_steady() -> float:
+            with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
+                lab.step()
                 t0 = time.perf_counter()
-                subprocess.run(
-                    [sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "256x256"]
-                    + ["--frames", str(count), "-o", os.path.join(tmp, "f%04d.png"), *extra],
-                    check=True,
-                    env=env,
-                    capture_output=True,
-                )
-                return time.perf_counter() - t0
+                for _ in range(n):
+                    lab.step()
+                    lab.read()
+                return (time.perf_counter() - t0) / n
 
-        cost: dict[str, list[float]] = {name: [] for name in trivial}
-        for _ in range(runs):
-            for name, extra in trivial.items():
-                cost[name].append((trivial_once(extra, n) - trivial_once(extra, 1)) / (n - 1))
-        record(
-            "farm",
-            "overhead per frame, trivial shader 256x256 (farm 1 worker - local)",
-            (statistics.median(cost["farm, 1 worker"]) - statistics.median(cost["local --jobs 1"])) * 1e3,
-            "ms",
-            f"local {statistics.median(cost['local --jobs 1']) * 1e3:.2f} ms/frame",
-        )
+        def farm_steady() -> float:
+            job = Farm(address, workers=1, progress=False)
+            with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
+                frames = job.frames({"scene": str(TRIVIAL), "size": size}, lab, "screen", False, 0, n, None)
+                next(frames)
+                t0 = time.perf_counter()
+                for _ in frames:
+                    pass
+                return (time.perf_counter() - t0) / (n - MAX_TASK_FRAMES)
+
+        pairs = [(local_steady(), farm_steady()) for _ in range(runs + 2)]
+        ray.shutdown()
+        local_ms = statistics.median(p[0] for p in pairs) * 1e3
+        farm_ms = statistics.median(p[1] for p in pairs) * 1e3
+        record("farm", "trivial shader 256x256, steady state: local ms per frame", local_ms, "ms")
+        record("farm", "trivial shader 256x256, steady state: farm (1 worker) ms per frame", farm_ms, "ms")
+        record("farm", "farm overhead per frame (trivial shader, steady state)", farm_ms - local_ms, "ms")
         # the machine is shared: the 1-minute load average before and after says how much CPU the runs had
         record("farm", "load average before / after (2 CPUs)", load, "", f"after {os.getloadavg()[0]:.1f}")
     finally:
