@@ -278,6 +278,7 @@ def run_sweep(
     progress: bool | None = None,
     warmup: int = 0,
     farm=None,
+    quiet: bool = False,
 ):
     """Plan, render and write the sheet; return (sweep, boxes). `warmup`: frames each cell runs
     before its `frames` (a stateful scene's history settling); `farm`: render the cells on Ray."""
@@ -301,5 +302,6 @@ def run_sweep(
         atomic_write(output, lambda tmp: sheet.save(tmp, format=fmt))
     except OSError as err:
         raise RenderError(f"cannot write {output}: {err.strerror or err}") from None
-    print(f"wrote {output}: {len(sweep.cells)} row(s) x {len(sweep.cells[0])} column(s)", file=sys.stderr)
+    if not quiet:
+        print(f"wrote {output}: {len(sweep.cells)} row(s) x {len(sweep.cells[0])} column(s)", file=sys.stderr)
     return sweep, boxes

@@ -20,12 +20,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 UNIT_MODULES = {
     "test_plan",
     "test_scene",
+    "test_annotations",
     "test_scene_fuzz",
     "test_glsl",
     "test_output",
     "test_api",
     "test_file_fuzz",
     "test_farm_units",
+    "test_session",
 }
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}
