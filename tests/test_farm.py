@@ -121,24 +121,31 @@ def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
     assert meta["size"] == (16, 8) and len(frames) == 6
 
 
+EGL_CHECK = """
+import numpy as np, shaderlab
+from shaderlab._context import headless_context
+from shaderlab._farm import egl_device_for_cuda, egl_devices
+devices = egl_devices()
+assert devices, devices
+if "llvmpipe" in shaderlab.headless().info["GL_RENDERER"]:  # Mesa reports no CUDA ordinals
+    assert all(d is None for d in devices) and egl_device_for_cuda([0]) is None, devices
+ctx = headless_context(0)
+by_index = shaderlab.render({scene!r}, size=(8, 4), ctx=ctx)
+default = shaderlab.render({scene!r}, size=(8, 4))
+assert np.array_equal(by_index, default)
+print("ok", len(devices))
+"""
+
+
 def test_egl_devices_on_this_machine_and_a_context_on_one():
     """Mesa lists its EGL devices without CUDA ordinals (so a worker keeps the default); a context
-    opened on device 0 by index renders what the default context renders."""
-    import shaderlab
-    from shaderlab._context import headless_context
-    from shaderlab._farm import egl_device_for_cuda, egl_devices
-
-    devices = egl_devices()
-    assert devices
-    if "llvmpipe" in shaderlab.headless().info["GL_RENDERER"]:  # Mesa reports no CUDA ordinals
-        assert all(d is None for d in devices) and egl_device_for_cuda([0]) is None
-
-    ctx = headless_context(0)
-    try:
-        image = shaderlab.render(GRADIENT, size=(8, 4), ctx=ctx)
-    finally:
-        ctx.release()
-    np.testing.assert_array_equal(image, local_frames(GRADIENT, 1, size=(8, 4))[0])
+    opened on device 0 by index renders what the default context renders. In a child process: after
+    this process opened an EGL device context by index, a Ray head it started later failed to start
+    Ray Client servers (seen here, not explained), and the cluster fixture of this module starts one."""
+    proc = subprocess.run(
+        [sys.executable, "-c", EGL_CHECK.format(scene=str(GRADIENT))], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0 and proc.stdout.startswith("ok"), proc.stderr
 
 
 # ------------------------------------------------------------------ a real Ray cluster
@@ -191,10 +198,12 @@ def cluster():
         try:
             ray.init(address, logging_level="ERROR", log_to_driver=False)
             break
-        except Exception:
+        except Exception as err:
             if time.time() > deadline or head.poll() is not None:
+                logs = sorted(Path(temp).glob("session_*/logs/ray_client_server*.err"))
+                tail = "\n".join(f"{p.name}: {p.read_text(errors='replace')[-800:]}" for p in logs[-2:])
                 head.kill()
-                raise
+                raise RuntimeError(f"the test cluster did not accept a client: {err}\n{tail}") from err
             time.sleep(1)
     yield address
     ray.shutdown()
