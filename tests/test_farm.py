@@ -8,6 +8,7 @@ local render is the independent reference (the farm runs the same Lab on other p
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import socket
@@ -207,9 +208,11 @@ def cluster():
             time.sleep(1)
     yield address
     ray.shutdown()
-    head.send_signal(signal.SIGINT)  # `ray start --block` stops the processes it started
+    # `ray start --block` stops the processes it started on SIGTERM or SIGINT (a shell's background
+    # job ignores SIGINT); whatever is left of the cluster's session goes with killpg
+    head.terminate()
     try:
-        head.wait(timeout=30)
+        head.wait(timeout=10)
     except subprocess.TimeoutExpired:
         head.kill()
     try:
@@ -235,7 +238,10 @@ def test_48_frame_sequence_matches_local(cluster, tmp_path):
     assert sorted(p.name for p in farm.iterdir()) == names  # every frame once, nothing else
     same_files(local, farm, names)
     assert "48/48 frames" in proc.stderr and "frames/s" in proc.stderr and "left" in proc.stderr  # the bar
-    assert "48 frames in" in proc.stderr and "on 2 worker(s)" in proc.stderr and "0 retries" in proc.stderr
+    summary = re.search(r"farm: 48 frames in [\d.]+ s .* on (\d) worker\(s\) \((.*)\); 0 retries", proc.stderr)
+    assert summary, proc.stderr  # frames per worker add up (a worker that started late may have none)
+    counts = [int(c.rsplit(": ", 1)[1]) for c in summary.group(2).split(", ")]
+    assert len(counts) == int(summary.group(1)) <= 2 and sum(counts) == 48
 
 
 def test_sweep_matches_local(cluster, tmp_path):

@@ -579,9 +579,9 @@ def _ray_cluster(cpus: int):
     )
 
     def stop() -> None:
-        head.send_signal(signal.SIGINT)
+        head.terminate()  # SIGINT may be ignored (a background job); what is left goes with killpg
         try:
-            head.wait(timeout=30)
+            head.wait(timeout=10)
         except subprocess.TimeoutExpired:
             head.kill()
         try:
