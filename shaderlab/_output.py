@@ -62,6 +62,7 @@ class OutputSpec:
         self.is_npy = self.suffix == ".npy"
         self.is_exr = self.suffix == ".exr"
         self.is_video = self.suffix in VIDEO_SUFFIXES
+        self.is_stdout = str(path) == "-"  # raw RGBA8 frames on standard output (`-o -`)
 
     def frame_path(self, i: int) -> Path:
         return self.path.with_name(self.path.name % i)
@@ -70,6 +71,8 @@ class OutputSpec:
 def parse_output(text: str) -> OutputSpec:
     path = Path(text)
     spec = OutputSpec(path)
+    if spec.is_stdout:
+        return spec
     if spec.suffix not in IMAGE_SUFFIXES:
         raise UsageError(
             f"-o {text}: unknown output type '{spec.suffix or '(none)'}'; expected one of: "
@@ -253,15 +256,17 @@ def gif_note(fps: float) -> str | None:
     )
 
 
-def describe(spec: "OutputSpec", size: tuple[int, ...], frames: int = 1) -> str:
+def describe(spec: "OutputSpec", size: tuple[int, ...], frames: int = 1, first: int = 0) -> str:
     """`wrote PATH (WxH, N frames, 12.5 KiB)`: what a writing command prints (a sequence names its
-    first and last file)."""
+    first and last file; `first`: the number of the first frame of a slice)."""
     shown = "x".join(str(n) for n in size)
     count = f"{frames} frame{'s' if frames != 1 else ''}"
+    if spec.is_stdout:
+        return f"wrote {count} of raw RGBA8 ({shown}) to standard output"
     if frames > 1 and not (spec.is_sequence or spec.is_animation or spec.is_video):
         count = f"the last of {frames} frames"
     if spec.is_sequence:
-        return f"wrote {spec.frame_path(0)} .. {spec.frame_path(frames - 1).name} ({shown}, {count})"
+        return f"wrote {spec.frame_path(first)} .. {spec.frame_path(first + frames - 1).name} ({shown}, {count})"
     try:
         nbytes = spec.path.stat().st_size
         extra = f", {nbytes / 1024:.1f} KiB" if nbytes < 2**20 else f", {nbytes / 2**20:.1f} MiB"

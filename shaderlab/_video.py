@@ -227,7 +227,9 @@ class _Sink:
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
         self.writer = None
-        if spec.is_sequence:
+        if spec.is_stdout:
+            self.writer = _StdoutWriter()
+        elif spec.is_sequence:
             self.writer = SequenceWriter(spec, srgb=srgb)
         elif spec.is_video:
             self.writer = VideoWriter(spec.path, fps, size, audio=audio)
@@ -258,6 +260,20 @@ class _Sink:
                 write_exr(self.spec.path, self.last, half=self.last.dtype == np.float16)
             else:
                 write_png(self.spec.path, self.last, srgb=self.srgb)
+
+
+class _StdoutWriter:
+    """`-o -`: each frame's RGBA8 bytes (row 0 at the top) on standard output, in frame order."""
+
+    def put(self, index: int, image: np.ndarray) -> None:
+        try:
+            sys.stdout.buffer.write(np.ascontiguousarray(image).tobytes())
+            sys.stdout.buffer.flush()
+        except ValueError as err:  # a closed pipe (BrokenPipeError) ends the command quietly: exit 141
+            raise RenderError(f"cannot write frame {index} to standard output: {err}") from None
+
+    def close(self) -> None:
+        pass
 
 
 def _rgba8(image: np.ndarray) -> np.ndarray:
@@ -295,8 +311,8 @@ def _worker_frame(index: int):
         return index, None, str(err)
 
 
-def _parallel_frames(options, target, spec, encoding, frames, jobs) -> Iterator[tuple[int, np.ndarray]]:
-    """Frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
+def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> Iterator[tuple[int, np.ndarray]]:
+    """The frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -308,12 +324,13 @@ def _parallel_frames(options, target, spec, encoding, frames, jobs) -> Iterator[
         initargs=(options, target, str(spec.path), encoding),
     ) as pool:
         pending = []
-        submitted = 0
+        todo = iter(frames)
         try:
-            for _ in range(frames):
-                while submitted < frames and len(pending) < 2 * jobs:
-                    pending.append(pool.submit(_worker_frame, submitted))
-                    submitted += 1
+            for _ in frames:
+                for index in todo:
+                    pending.append(pool.submit(_worker_frame, index))
+                    if len(pending) >= 2 * jobs:
+                        break
                 index, image, error = pending.pop(0).result()
                 if error is not None:
                     raise RenderError(error)
@@ -333,13 +350,19 @@ def render_to(
     options: dict[str, Any] | None = None,
     progress: bool | None = None,
     encoding: Encoding | None = None,
+    first: int = 0,
+    warmup: int | None = None,
+    farm: Any = None,
     draw: Any = None,
 ) -> int:
-    """Render `frames` fixed-step frames of `lab` into `spec` (PNG, sequence, animation, MP4, .npy).
+    """Render frames `first` .. `frames - 1` of a `frames`-frame clip of `lab` into `spec` (PNG,
+    sequence, animation, MP4, .npy, raw frames on stdout); every frame keeps its number and time.
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
-    `options`) they come from `jobs` worker processes, each running a Lab of its own, and the
-    output is the same. `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
+    `options`) they come from `jobs` worker processes, each running a Lab of its own, and with
+    `farm` (a `shaderlab._farm.Farm`) from Ray workers; the output is the same. A stateful scene
+    starts `warmup` frames before `first` (the scene's `warmup` key unless given), or at frame 0.
+    `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
     Returns the number of processes used.
     """
     encoding = encoding or Encoding()
@@ -352,40 +375,54 @@ def render_to(
     lab.read_check(target)  # an unknown target fails before any frame is rendered
     lab.averaged = {target}
     srgb = _is_8bit(lab, target) or encoding.tonemap is not None
+    if not 0 <= first < frames:
+        raise UsageError(f"frames: the first frame {first} is not before the end {frames}")
     if lab.tile is not None and spec.suffix == ".png" and not spec.is_sequence:
         _stream_poster(lab, spec, frames, target, encoding, srgb, progress)
         return 1
-    if jobs > 1 and lab.plan.stateful:
+    stateful = lab.plan.stateful
+    if warmup is None:
+        warmup = lab.scene.warmup
+    if farm is None and jobs > 1 and stateful:
         print(
             f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
             "in one process",
             file=sys.stderr,
         )
         jobs = 1
-    jobs = min(jobs, frames) if options is not None and draw is None else 1
-    note = gif_note(lab.fps) if spec.suffix == ".gif" and frames > 1 else None
+    jobs = min(jobs, frames - first) if options is not None and draw is None else 1
+    note = gif_note(lab.fps) if spec.suffix == ".gif" and frames - first > 1 else None
     if note:
         print(note, file=sys.stderr)
-    audio = (lab.audio.path, lab.start + lab.frame / lab.fps) if lab.audio is not None else None
+    audio = (lab.audio.path, lab.start + (lab.frame + first) / lab.fps) if lab.audio is not None else None
     sink = _Sink(spec, lab.fps, lab.size, target, srgb, audio)
-    bar = Progress(frames, "render", progress)
+    bar = Progress(frames - first, "render", progress)
     ok = False
     try:
-        if jobs > 1:
+        if farm is not None:
             assert options is not None
-            for i, image in _parallel_frames(options, target, spec, encoding, frames, jobs):
+            for i, image in farm.frames(options, lab, target, spec, encoding, first, frames, warmup):
+                if image is not None:  # None: the worker wrote the frame itself (farm output folder)
+                    sink.put(i, image)
+            jobs = farm.used
+        elif jobs > 1:
+            assert options is not None
+            for i, image in _parallel_frames(options, target, spec, encoding, range(first, frames), jobs):
                 sink.put(i, image)
-                bar.update(i + 1)
+                bar.update(i + 1 - first)
         else:
-            every = spec.is_sequence or spec.is_animation or spec.is_video  # else only the last frame is kept
-            for i in range(frames):
+            if draw is None:
+                start = first if not stateful else 0 if warmup is None else max(0, first - warmup)
+                lab.goto(start).step(first - start)  # a stateful scene's frames before the slice, not kept
+            every = spec.is_sequence or spec.is_animation or spec.is_video or spec.is_stdout  # else only the last
+            for i in range(first, frames):
                 if draw is not None:  # the caller renders frame i its own way (a replayed session)
                     draw(i)
                 else:
                     lab.step()
                 if every or i == frames - 1:
                     sink.put(i, frame_image(lab, target, spec, encoding))
-                bar.update(i + 1)
+                bar.update(i + 1 - first)
         ok = True
     finally:
         sink.close(ok)

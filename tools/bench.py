@@ -13,7 +13,8 @@ notebook (frames/s the live notebook view delivers to headless Chromium vs the l
 slider-change-to-frame latency; needs Chromium, Voila and Playwright),
 instruments (per-pass timer queries on vs off, session replay vs plain frames),
 compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image),
-production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster).
+production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster),
+farm (volumetric_clouds on a local Ray cluster, 1 and 2 workers, against local --jobs 1 and 2).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -597,6 +598,168 @@ def bench_production(ctx, quick: bool) -> None:
             record("production", "1024x1024 sdf_primitives (one tile): peak RSS", rss_small, "MiB")
 
 
+# ----------------------------------------------------------------------------- 9. render farm
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _ray_cluster(cpus: int):
+    """A throw-away local Ray head (`ray start --head --block` on free ports); (address, stop)."""
+    import shutil
+    import signal
+
+    env = {**os.environ, "RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}
+    temp = tempfile.mkdtemp(prefix="slray")
+    client = _free_port()
+    ports = [f"--{flag}={_free_port()}" for flag in ("port", "dashboard-agent-listen-port", "metrics-export-port")]
+    ports += [f"--{flag}={_free_port()}" for flag in ("runtime-env-agent-port", "dashboard-port")]
+    head = subprocess.Popen(
+        [str(Path(sys.executable).with_name("ray")), "start", "--head", "--block", f"--ray-client-server-port={client}"]
+        + ports
+        + [f"--num-cpus={cpus}", "--object-store-memory=200000000", "--include-dashboard=false", f"--temp-dir={temp}"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+
+    def stop() -> None:
+        head.terminate()  # SIGINT may be ignored (a background job); what is left goes with killpg
+        try:
+            head.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            head.kill()
+        try:
+            os.killpg(head.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        shutil.rmtree(temp, ignore_errors=True)
+
+    address = f"ray://127.0.0.1:{client}"
+    probe = [sys.executable, "-c", f"import ray; ray.init({address!r}, logging_level='ERROR')"]
+    deadline = time.time() + 120
+    while subprocess.run(probe, env=env, capture_output=True).returncode != 0:
+        if time.time() > deadline:
+            stop()
+            raise RuntimeError("the Ray head did not start")
+        time.sleep(1)
+    return address, env, stop
+
+
+def bench_farm(quick: bool) -> None:
+    """volumetric_clouds at 640x360 to a PNG sequence: local --jobs 1 / 2 against the farm with 1 / 2
+    workers on a local Ray cluster (2 CPUs, one llvmpipe thread per farm worker). Whole processes."""
+    frames = 16 if quick else 64
+    runs = 1 if quick else 3
+    print(f"farm: volumetric_clouds 640x360, {frames} frames to PNG, whole `shaderlab render` processes")
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is None:
+        print("  (skipped: pip install 'shaderlab[farm]')")
+        return
+    os.environ.update({"RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"})  # before Ray is imported
+    address, env, stop = _ray_cluster(2)
+    load = os.getloadavg()[0]
+    try:
+        configs = {
+            "local --jobs 1": ["--jobs", "1"],
+            "local --jobs 2": ["--jobs", "2"],
+            "farm, 1 worker": ["--farm", address, "--farm-workers", "1"],
+            "farm, 2 workers": ["--farm", address, "--farm-workers", "2"],
+        }
+
+        def once(extra, count=frames) -> float:
+            with tempfile.TemporaryDirectory() as tmp:
+                t0 = time.perf_counter()
+                subprocess.run(
+                    [sys.executable, "-m", "shaderlab", "render", "volumetric_clouds", "--size", "640x360"]
+                    + ["--frames", str(count), "-o", os.path.join(tmp, "f%04d.png"), *extra],
+                    check=True,
+                    env=env,
+                    capture_output=True,
+                )
+                return time.perf_counter() - t0
+
+        times: dict[str, list[float]] = {name: [] for name in configs}
+        start: dict[str, list[float]] = {name: [] for name in configs}
+        for _ in range(runs):  # interleaved, so a burst of load on the shared machine hits every config
+            for name, extra in configs.items():
+                times[name].append(once(extra))
+                start[name].append(once(extra, 1))
+        med = {name: statistics.median(v) for name, v in times.items()}
+        per_frame = {name: (med[name] - statistics.median(start[name])) / (frames - 1) for name in configs}
+        for name in configs:
+            record("farm", f"{name}: frames per second (whole process)", frames / med[name], "fps")
+        for name in configs:
+            record("farm", f"{name}: ms per frame after start-up", per_frame[name] * 1e3, "ms")
+        record(
+            "farm",
+            "farm start-up (1-frame run) minus local's",
+            statistics.median(start["farm, 1 worker"]) - statistics.median(start["local --jobs 1"]),
+            "s",
+        )
+        record("farm", "2 workers / 1 worker throughput", med["farm, 1 worker"] / med["farm, 2 workers"], "x", ">= 1.8")
+        record(
+            "farm",
+            "farm 2 workers / local --jobs 2 throughput",
+            med["local --jobs 2"] / med["farm, 2 workers"],
+            "x",
+            ">= 0.9",
+        )
+        record(
+            "farm",
+            "farm overhead per frame, 1 worker vs local --jobs 1",
+            (per_frame["farm, 1 worker"] - per_frame["local --jobs 1"]) * 1e3,
+            "ms",
+        )
+        # the fixed cost per frame (a Ray task, the pixels through the object store) on a trivial shader,
+        # in this process and in steady state: from the first result to the last, start-up left out
+        import ray
+
+        from shaderlab._farm import MAX_TASK_FRAMES, Farm
+
+        ray.init(address, logging_level="ERROR", log_to_driver=False)
+        n = 256 if quick else 1024
+        size = (256, 256)
+
+        def local_steady() -> float:
+            with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
+                lab.step()
+                t0 = time.perf_counter()
+                for _ in range(n):
+                    lab.step()
+                    lab.read()
+                return (time.perf_counter() - t0) / n
+
+        def farm_steady() -> float:
+            job = Farm(address, workers=1, progress=False)
+            with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
+                frames = job.frames({"scene": str(TRIVIAL), "size": size}, lab, "screen", False, 0, n, None)
+                next(frames)
+                t0 = time.perf_counter()
+                for _ in frames:
+                    pass
+                return (time.perf_counter() - t0) / (n - MAX_TASK_FRAMES)
+
+        pairs = [(local_steady(), farm_steady()) for _ in range(runs + 2)]
+        ray.shutdown()
+        local_ms = statistics.median(p[0] for p in pairs) * 1e3
+        farm_ms = statistics.median(p[1] for p in pairs) * 1e3
+        record("farm", "trivial shader 256x256, steady state: local ms per frame", local_ms, "ms")
+        record("farm", "trivial shader 256x256, steady state: farm (1 worker) ms per frame", farm_ms, "ms")
+        record("farm", "farm overhead per frame (trivial shader, steady state)", farm_ms - local_ms, "ms")
+        # the machine is shared: the 1-minute load average before and after says how much CPU the runs had
+        record("farm", "load average before / after (2 CPUs)", load, "", f"after {os.getloadavg()[0]:.1f}")
+    finally:
+        stop()
+
+
 # ----------------------------------------------------------------------------- notebook view in a browser
 
 _COUNTER_JS = """() => {
@@ -862,6 +1025,7 @@ SECTIONS = {
     "volumetric": bench_volumetric,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
+    "farm": bench_farm,
     "notebook": bench_notebook,
     "instruments": bench_instruments,
     "compare": bench_compare,
