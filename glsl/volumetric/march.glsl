@@ -15,8 +15,14 @@
 // Fraction of the cloud layer's height at altitude y: 0 at cloud_bottom, 1 at cloud_top.
 float heightFraction(float y) { return saturate((y - cloud_bottom) / (cloud_top - cloud_bottom)); }
 
-// Horizontal wind displacement at time iTime, km.
-vec3 windOffset() { return vec3(wind.x, 0.0, wind.y) * iTime; }
+// Time the clouds are at: iTime, unless the including file defines CLOUD_TIME (the path-traced
+// reference keeps one time over all its frames).
+#ifndef CLOUD_TIME
+#define CLOUD_TIME iTime
+#endif
+
+// Horizontal wind displacement at time CLOUD_TIME, km.
+vec3 windOffset() { return vec3(wind.x, 0.0, wind.y) * CLOUD_TIME; }
 
 // Cloud density (dimensionless, about [0, 1]) at p in km; with_detail = false skips the detail
 // erosion (cheaper, used by the light march). The detail only erodes, so the result without detail
@@ -46,14 +52,19 @@ float cloudDensity(vec3 p, bool with_detail) {
     return saturate(remap(shaped, erosion, 1.0, 0.0, 1.0)) * profile;
 }
 
-// Sky radiance toward unit direction rd: zenith/horizon gradient, sun glow and disc, hazy ground.
-vec3 skyRadiance(vec3 rd, vec3 sun) {
+// Sky radiance toward unit direction rd without the sun's disc: zenith/horizon gradient, sun glow,
+// hazy ground (what light escaping the clouds sees; the disc is the sun itself).
+vec3 skyRadianceNoDisc(vec3 rd, vec3 sun) {
     float up = max(rd.y, 0.0);
     vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
-    float cos_sun = dot(rd, sun);
-    sky += sun_color * sun_intensity * (0.002 * phaseHG(cos_sun, 0.8) + step(0.99996, cos_sun) * 2.0);
+    sky += sun_color * sun_intensity * 0.002 * phaseHG(dot(rd, sun), 0.8);
     vec3 ground = mix(sky_horizon * 0.7, vec3(0.09, 0.1, 0.08), saturate(-rd.y * 5.0));
     return rd.y >= 0.0 ? sky : ground;
+}
+
+// Sky radiance toward unit direction rd: skyRadianceNoDisc plus the sun's disc.
+vec3 skyRadiance(vec3 rd, vec3 sun) {
+    return skyRadianceNoDisc(rd, sun) + (rd.y >= 0.0 ? sun_color * sun_intensity * step(0.99996, dot(rd, sun)) * 2.0 : vec3(0.0));
 }
 
 // Optical depth toward the sun from p (eq. 15), so the caller can apply Beer's law and the powder
