@@ -180,9 +180,10 @@ def test_shipped_extending_scenes_equal_their_bases_where_they_do_not_differ():
     assert flat.params["rpm"].doc == sea.params["rpm"].doc
     assert [p.sources for p in flat.passes] == [p.sources for p in sea.passes]
     temporal = shaderlab.load_scene("volumetric_clouds_temporal")
-    assert [p.name for p in temporal.passes][-3:] == [
+    assert [p.name for p in temporal.passes][-4:] == [
         "march 1 pixel of each 4x4 block",
         "resolve into the history",
         "tone map",
+        "remember the camera",
     ]
-    assert temporal.passes[-1].reads == (("radiance", "history"),)
+    assert temporal.passes[-2].reads == (("radiance", "history"),)

@@ -30,11 +30,18 @@ from bench import psnr  # noqa: E402
 
 CACHE = ROOT / "out" / "cloud_reference"
 FPS = 30.0
+# Parameters of the march's approximations only: the path tracer ignores them (and the cache too).
+MARCH_ONLY = {
+    "march_mode", "view_steps", "light_steps", "step_growth", "fast_light_steps", "integrator", "use_powder",
+    "darkness_threshold", "ambient_strength", "light_distance", "exposure", "ms_octaves", "ms_attenuation",
+    "ms_contribution", "ms_eccentricity", "ms_thickness",
+}
+CONVERGED = {"march_mode": 0, "view_steps": 512, "light_steps": 24}
 
 
 def path_reference(ctx, size, samples: int, time: float = 0.0, seed: int = 0, **sets) -> np.ndarray:
     """Mean radiance (h, w, 4) of `samples` paths per pixel; the clouds at `time` (cached)."""
-    params = {k: str(v) for k, v in sorted(sets.items())}
+    params = {k: str(v) for k, v in sorted(sets.items()) if k not in MARCH_ONLY}
     key = json.dumps([list(size), samples, time, seed, params])
     CACHE.mkdir(parents=True, exist_ok=True)
     path = CACHE / (hashlib.sha1(key.encode()).hexdigest()[:16] + ".npy")
@@ -82,6 +89,15 @@ def measure(ctx, size, samples: int, sets: dict) -> list[tuple[str, float]]:
     history = march(ctx, "volumetric_clouds_temporal", size, frames=frames, target="history", **sets)
     _, _, ref_t = reference_pair(ctx, size, samples, time=(frames - 1) / FPS, **sets)
     rows.append((f"temporal, frame {frames - 1}", psnr(history, ref_t)))
+    # The march's own converged frame (512 equal steps, 24 light steps) at that time: how close each
+    # mode comes to what its lighting model would give without any march error.
+    converged = march(ctx, "volumetric_clouds", size, **{**sets, **CONVERGED})
+    rows.append(("fast march vs the converged march", psnr(march(ctx, "volumetric_clouds", size, **sets), converged)))
+    lab = shaderlab.open("volumetric_clouds", size=size, params={k: str(v) for k, v in {**sets, **CONVERGED}.items()}, ctx=ctx)
+    lab.draw(shaderlab.FrameInputs(time=(frames - 1) / FPS, time_delta=1.0 / FPS, frame=0))
+    converged_t = lab.read("radiance", "float32")
+    lab.close()
+    rows.append((f"temporal, frame {frames - 1} vs the converged march", psnr(history, converged_t)))
     return rows
 
 

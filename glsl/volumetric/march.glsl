@@ -64,7 +64,12 @@ vec3 skyRadianceNoDisc(vec3 rd, vec3 sun) {
 
 // Sky radiance toward unit direction rd: skyRadianceNoDisc plus the sun's disc.
 vec3 skyRadiance(vec3 rd, vec3 sun) {
-    return skyRadianceNoDisc(rd, sun) + (rd.y >= 0.0 ? sun_color * sun_intensity * step(0.99996, dot(rd, sun)) * 2.0 : vec3(0.0));
+    float up = max(rd.y, 0.0);
+    vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
+    float cos_sun = dot(rd, sun);
+    sky += sun_color * sun_intensity * (0.002 * phaseHG(cos_sun, 0.8) + step(0.99996, cos_sun) * 2.0);
+    vec3 ground = mix(sky_horizon * 0.7, vec3(0.09, 0.1, 0.08), saturate(-rd.y * 5.0));
+    return rd.y >= 0.0 ? sky : ground;
 }
 
 // Optical depth toward the sun from p (eq. 15), so the caller can apply Beer's law and the powder
@@ -86,13 +91,17 @@ float lightOpticalDepth(vec3 p, vec3 sun) {
     } else {
         // Step i has length first * 2^i; the lengths sum to reach.
         float first = reach / (exp2(float(fast_light_steps)) - 1.0);
+        float opaque_depth = FAST_LIGHT_OPAQUE;
+        if (ms_octaves > 1) opaque_depth /= pow(max(ms_attenuation, 1e-3), float(ms_octaves - 1));
         float start = 0.0;
         for (int i = 0; i < fast_light_steps; ++i) {
             float dt = first * exp2(float(i));
             depth += cloudDensity(p + sun * (start + 0.5 * dt), false) * dt;
             start += dt;
             // Past this optical depth the sun is below 0.5 %: the rest cannot change the sample.
-            if (depth * extinction * light_absorption > FAST_LIGHT_OPAQUE) break;
+            // Octave i of the multiple scattering sees ms_attenuation^i of the depth, so with
+            // octaves the march goes on until the least attenuated octave is occluded too.
+            if (depth * extinction * light_absorption > opaque_depth) break;
         }
     }
     return depth * extinction * light_absorption;

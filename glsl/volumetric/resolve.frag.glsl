@@ -1,32 +1,74 @@
 // Temporal scene, step 2: the full-resolution history (ping-pong). The pixel of each 4x4 block
-// marched this frame (sparse.frag.glsl) is taken as it is; every other pixel is last frame's history
-// reprojected along the wind: cloud matter at q now was at q + wind * dt a frame ago (the density is
-// a function of p + wind * t), so the history is read where that point was on screen, at the cloud
-// distance stored in the history's alpha. Pixels with no history yet (the first 16 frames) or
-// reprojected off screen take the nearest fresh sample of their block.
+// marched this frame (sparse.frag.glsl) is taken as it is (blending it with its history averages the
+// jitter but blurs: 0.1-0.35 dB lower against the path-traced reference, tools/cloud_reference.py);
+// every other pixel is last frame's history reprojected (bilinear; a Catmull-Rom read measured 0.1 dB
+// lower):
+// - by the cloud's own depth and motion: cloud matter at q now was at q + wind * dt a frame ago (the
+//   density is a function of p + wind * t), at the distance stored in the history's alpha;
+// - through the previous frame's camera (target `camera`, camera_history.frag.glsl), so a moving
+//   camera is reprojected too;
+// - clamped to the colour range of this frame's fresh samples around it (the 3x3 blocks about the
+//   pixel: neighbourhood clamping), so history that no longer matches what is there now (a moving
+//   edge, a changed parameter, a disocclusion) is pulled to it instead of trailing as a 4x4 dither.
+// Pixels with no history yet, or reprojected from off screen, take the fresh samples bilinearly.
 // rgb = linear radiance, a = cloud distance (km); a = 0 means never marched.
 #include "lib/common.glsl"
 #include "temporal.glsl"
 
+
+// The fresh samples interpolated at output pixel coordinate `pixel` (centres at +0.5): each sparse
+// texel sits at the centre of its block's marched pixel, which moves every frame.
+vec4 freshAt(vec2 pixel) {
+    vec2 offset = vec2(bayerOffset(iFrame)) + 0.5;
+    vec2 texel = (pixel - offset) / 4.0;
+    ivec2 base = ivec2(floor(texel)), last = textureSize(sparse, 0) - 1;
+    vec2 f = texel - vec2(base);
+    vec4 a = texelFetch(sparse, clamp(base, ivec2(0), last), 0);
+    vec4 b = texelFetch(sparse, clamp(base + ivec2(1, 0), ivec2(0), last), 0);
+    vec4 c = texelFetch(sparse, clamp(base + ivec2(0, 1), ivec2(0), last), 0);
+    vec4 d = texelFetch(sparse, clamp(base + ivec2(1, 1), ivec2(0), last), 0);
+    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+}
+
+mat4 previousViewProjection() {
+    return mat4(texelFetch(camera, ivec2(0, 0), 0), texelFetch(camera, ivec2(1, 0), 0),
+                texelFetch(camera, ivec2(2, 0), 0), texelFetch(camera, ivec2(3, 0), 0));
+}
+
+bool offScreen(vec2 uv) { return any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))); }
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     ivec2 block = min(pixel / 4, textureSize(sparse, 0) - 1);
-    vec4 fresh = texelFetch(sparse, block, 0);
-    if (pixel - block * 4 == bayerOffset(iFrame)) { fragColor = fresh; return; }
-    vec4 previous = texelFetch(history, pixel, 0);
-    if (previous.a <= 0.0) { fragColor = fresh; return; }
+    bool marched = pixel - block * 4 == bayerOffset(iFrame);
+    vec4 fresh = marched ? texelFetch(sparse, block, 0) : freshAt(gl_FragCoord.xy);
+    // The colour range of this frame's samples in the 3x3 blocks around this one.
+    vec3 low = vec3(1e30), high = vec3(-1e30);
+    for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) {
+            vec3 c = texelFetch(sparse, clamp(block + ivec2(x, y), ivec2(0), textureSize(sparse, 0) - 1), 0).rgb;
+            low = min(low, c);
+            high = max(high, c);
+        }
+    mat4 previous_camera = previousViewProjection();
+    if (iFrame == 0 || previous_camera[3].w == 0.0) { fragColor = fresh; return; }
     vec3 ro = uCameraPos;
     vec3 rd = rayDirAtPixel(gl_FragCoord.xy, iResolution.xy);
     vec3 wind_step = vec3(wind.x, 0.0, wind.y) * iTimeDelta;
-    // Two fixed-point steps: the distance at the reprojected spot is closer to this pixel's own.
-    float distance_km = previous.a;
-    vec2 uv = projectToUv(ro + rd * distance_km + wind_step);
+    // Where this pixel's cloud was on the previous frame's screen; two fixed-point steps bring the
+    // distance read there closer to this pixel's own.
+    float distance_km = fresh.a > 0.0 ? fresh.a : max_distance;
+    vec2 uv = projectToUvWith(previous_camera, ro + rd * distance_km + wind_step);
     for (int i = 0; i < 2; ++i) {
-        if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) break;
-        distance_km = max(texture(history, uv).a, 1e-3);
-        uv = projectToUv(ro + rd * distance_km + wind_step);
+        if (offScreen(uv)) break;
+        float there = texture(history, uv).a;
+        if (there <= 0.0) break;
+        distance_km = there;
+        uv = projectToUvWith(previous_camera, ro + rd * distance_km + wind_step);
     }
-    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) { fragColor = fresh; return; }
+    if (offScreen(uv)) { fragColor = fresh; return; }
     vec4 reprojected = texture(history, uv);
-    fragColor = reprojected.a > 0.0 ? reprojected : fresh;
+    if (reprojected.a <= 0.0) { fragColor = fresh; return; }
+    vec3 kept = clamp(reprojected.rgb, low, high);
+    fragColor = marched ? fresh : vec4(kept, reprojected.a);
 }

@@ -19,10 +19,13 @@ vec3 rayDirAtPixel(vec2 pixel, vec2 resolution) {
     return normalize(far_point.xyz / far_point.w - near_point.xyz / near_point.w);
 }
 
-// Texture coordinate (0..1 over the image) where world point q appears; outside [0, 1] when off
-// screen or behind the camera.
-vec2 projectToUv(vec3 q) {
-    vec4 clip = uProjection * uView * vec4(q, 1.0);
+// Texture coordinate (0..1 over the image) where world point q appears through the camera whose
+// projection times view matrix is view_projection; outside [0, 1] when off screen or behind it.
+vec2 projectToUvWith(mat4 view_projection, vec3 q) {
+    vec4 clip = view_projection * vec4(q, 1.0);
     if (clip.w <= 0.0) return vec2(-1.0);
     return clip.xy / clip.w * 0.5 + 0.5;
 }
+
+// projectToUvWith through this frame's camera.
+vec2 projectToUv(vec3 q) { return projectToUvWith(uProjection * uView, q); }
