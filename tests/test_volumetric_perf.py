@@ -103,3 +103,104 @@ def test_temporal_follows_the_wind(ctx):
     ).read("radiance", "float32")
     assert psnr(now, before) < psnr(history, now) - 3.0  # the motion over 15 frames is visible
     assert psnr(history, now) > 30.0
+
+
+# --------------------------------------------------------------------------- issue 19: temporal resolve
+
+HERE = __import__("pathlib").Path(__file__).resolve().parent / "scenes" / "volumetric"
+
+
+def _temporal_after_change(ctx, defines):
+    """Steady state at coverage 0.55 (no wind), then coverage 0.35 for one frame: the history."""
+    import shaderlab
+
+    lab = shaderlab.open("volumetric_clouds_temporal", size=SIZE, params={"wind": "0,0"}, defines=defines, ctx=ctx)
+    for frame in range(17):
+        lab.draw(shaderlab.FrameInputs(time=frame / 30.0, time_delta=1 / 30.0, frame=frame))
+    lab.set(coverage=0.35)
+    lab.draw(shaderlab.FrameInputs(time=17 / 30.0, time_delta=1 / 30.0, frame=17))
+    ctx.finish()
+    history = lab.read("history", "float32")
+    lab.close()
+    return history
+
+
+def test_neighbourhood_clamp_pulls_stale_history_to_what_is_there_now(ctx):
+    """One frame after coverage drops, 15 of 16 pixels are stale history; clamped to the range of
+    this frame's fresh samples around them they are far closer to a converged render of the new
+    coverage than the unclamped history (which shows the old clouds: the 4x4 screen-door)."""
+    now = render(ctx, "volumetric_clouds", size=SIZE, sets={**REFERENCE, "wind": "0,0", "coverage": "0.35"}).read(
+        "radiance", "float32"
+    )
+    clamped = psnr(_temporal_after_change(ctx, {}), now)
+    unclamped = psnr(_temporal_after_change(ctx, {"TEMPORAL_CLAMP": "0"}), now)
+    assert clamped > unclamped + 3.0, (clamped, unclamped)  # measured 28.2 vs 23.2 dB
+
+
+def test_camera_motion_is_reprojected(ctx):
+    """A camera panning at 6 degrees/s (about 0.4 pixels per frame here): the history in steady state
+    against a converged render from the same camera; reprojecting through this frame's camera instead
+    of the previous one (as before) leaves every kept pixel where the camera saw it."""
+    frame = 40
+    now = render(ctx, HERE / "clouds_pan.toml", size=SIZE, time=frame / 30.0, sets={**REFERENCE, "wind": "0,0"}).read(
+        "radiance", "float32"
+    )
+
+    def history(defines):
+        r = render(
+            ctx,
+            HERE / "clouds_temporal_pan.toml",
+            size=SIZE,
+            frames=frame + 1,
+            fps=30.0,
+            sets={"wind": "0,0"},
+            defines=defines,
+        )
+        return r.read("history", "float32")
+
+    moving, stale = psnr(history(()), now), psnr(history([("TEMPORAL_PREVIOUS_CAMERA", "0")]), now)
+    assert moving > stale + 2.0, (moving, stale)  # measured 34.8 vs 30.9 dB
+    assert moving > 32.0
+
+
+# --------------------------------------------------------------------------- issue 19: path-traced clouds
+
+PATH_SIZE = (80, 45)
+
+
+def _path_traced(ctx, samples, seed=0, **sets):
+    import shaderlab
+
+    params = {k: str(v) for k, v in {**sets, "path_seed": seed}.items()}
+    lab = shaderlab.open("volumetric_clouds_path", size=PATH_SIZE, params=params, ctx=ctx)
+    for frame in range(samples):
+        lab.draw(shaderlab.FrameInputs(time=0.0, time_delta=1 / 30.0, frame=frame))
+    ctx.finish()
+    image = lab.read("radiance", "float32")
+    lab.close()
+    return image
+
+
+def test_path_traced_clouds_without_density_are_the_marched_sky(ctx):
+    """No medium: every path goes straight to the sky, which the march composites at transmittance 1
+    (the same sky function, but one ray through the pixel centre vs paths spread over the pixel)."""
+    path = _path_traced(ctx, 4, density=0.0)
+    sky = render(ctx, "volumetric_clouds", size=PATH_SIZE, sets={"density": "0"}).read("radiance", "float32")
+    np.testing.assert_array_equal(path[..., 3], 4.0)  # every sample counted
+    assert psnr(path, sky) > 40.0  # measured 44.1 dB (the sun disc and the ground edge within pixels)
+
+
+def test_path_traced_clouds_are_closer_to_the_octaves_than_to_single_scattering(ctx):
+    """Ground truth has every order of scattering: the 4-octave march (the default) is far closer to it
+    than single scattering, which is too dark (README: 28.9 vs 19.9 dB at 320x180). The reference's
+    own noise (two seeds of 32 paths) is well above both."""
+    a, b = _path_traced(ctx, 32, 0), _path_traced(ctx, 32, 1)
+    reference = 0.5 * (a + b)
+    assert psnr(a, b) > 28.0  # measured 30.8 dB; the mean of both is 3 dB better
+    octaves = render(ctx, "volumetric_clouds", size=PATH_SIZE).read("radiance", "float32")
+    single = render(ctx, "volumetric_clouds", size=PATH_SIZE, sets={"ms_octaves": "1"}).read("radiance", "float32")
+    assert psnr(octaves, reference) > psnr(single, reference) + 4.0
+    # single scattering loses light: darker than the ground truth, the octaves closer to its brightness
+    truth = reference[..., :3].mean()
+    assert single[..., :3].mean() < truth
+    assert abs(octaves[..., :3].mean() - truth) < abs(single[..., :3].mean() - truth)

@@ -8,7 +8,8 @@ Sections: overhead (runner vs hand-written moderngl loop), sequence (120 PNG fra
 startup (whole `shaderlab render` process), reload (watch: file write -> image on disk),
 worley (128^3 bake vs vectorised numpy), volumetric (paper march vs optimised vs temporal,
 with PSNR against a 512-step reference), scale (ms/frame against pixels and steps),
-multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample).
+multiscatter (octave multiple scattering vs single scattering, path tracer ms per sample),
+cloudref (PSNR of the march modes against the path-traced clouds, tools/cloud_reference.py).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -265,8 +266,9 @@ def psnr(radiance: np.ndarray, reference: np.ndarray) -> float:
 
 
 # The paper's march (sec. 3.1.6, eqs. 15-17): fixed view and light step counts, full density at every
-# sample, no early exit; 64/6 steps were the scene's defaults before the fast march.
-PAPER_MARCH = {"march_mode": 0, "view_steps": 64, "light_steps": 6}
+# sample, no early exit; as the scene ships it (48 view / 6 light steps: `--set march_mode=0`). The
+# 6.6x of an earlier README was measured against 64 view steps.
+PAPER_MARCH = {"march_mode": 0}
 REFERENCE_MARCH = {"march_mode": 0, "view_steps": 512, "light_steps": 24}
 
 
@@ -389,14 +391,14 @@ def bench_volumetric(ctx, quick: bool) -> None:
     paper_s = statistics.median(p[0] for p in pairs)
     record(
         "volumetric",
-        "paper march (mode 0, 64 view / 6 light steps)",
+        "paper march (mode 0 as shipped, 48 view / 6 light steps)",
         paper_s * 1e3,
         "ms",
         psnr=psnr(paper.read("radiance", "float32"), still_reference),
     )
     record("volumetric", "  its PSNR", RESULTS[-1]["psnr"], "dB")
     record("volumetric", "fast march (default, mode 1)", statistics.median(p[1] for p in pairs) * 1e3, "ms")
-    record("volumetric", "  speed-up paper / fast", statistics.median(p[0] / p[1] for p in pairs), "x", ">= 5")
+    record("volumetric", "  speed-up paper / fast", statistics.median(p[0] / p[1] for p in pairs), "x", ">= 8")
     record(
         "volumetric", "  PSNR fast vs reference", psnr(fast.read("radiance", "float32"), still_reference), "dB", ">= 35"
     )
@@ -419,10 +421,24 @@ def bench_volumetric(ctx, quick: bool) -> None:
     paper_s = statistics.median(paper_times)
     record("volumetric", "temporal (1 of 16 pixels/frame), steady state", temporal_s * 1e3, "ms")
     record("volumetric", "  paper march, same run", paper_s * 1e3, "ms")
-    record("volumetric", "  speed-up paper / temporal", paper_s / temporal_s, "x", ">= 12")
-    record("volumetric", f"  PSNR temporal frame {last} vs reference of frame {last}", moving, "dB", ">= 30")
+    record("volumetric", "  speed-up paper / temporal", paper_s / temporal_s, "x", ">= 25")
+    record("volumetric", f"  PSNR temporal frame {last} vs reference of frame {last}", moving, "dB", ">= 35")
     for r in (paper, fast, reference, temporal):
         r.close()
+
+
+# ----------------------------------------------------------------------------- cloudref
+
+
+def bench_cloudref(ctx, quick: bool) -> None:
+    """PSNR of each march mode against the path-traced clouds (tools/cloud_reference.py, cached)."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from cloud_reference import measure
+
+    size, samples = ((160, 90), 256) if quick else ((320, 180), 512)
+    print(f"cloudref: volumetric_clouds {size[0]}x{size[1]} against its path-traced reference ({samples} paths/pixel)")
+    for name, value in measure(ctx, size, samples, {}):
+        record("cloudref", name, value, "dB")
 
 
 # ----------------------------------------------------------------------------- scale
@@ -535,6 +551,7 @@ SECTIONS = {
     "reload": bench_reload,
     "worley": bench_worley,
     "volumetric": bench_volumetric,
+    "cloudref": bench_cloudref,
     "scale": bench_scale,
     "multiscatter": bench_multiscatter,
 }

@@ -25,16 +25,30 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-import shaderlab  # noqa: E402
 from bench import psnr  # noqa: E402
+
+import shaderlab  # noqa: E402
 
 CACHE = ROOT / "out" / "cloud_reference"
 FPS = 30.0
 # Parameters of the march's approximations only: the path tracer ignores them (and the cache too).
 MARCH_ONLY = {
-    "march_mode", "view_steps", "light_steps", "step_growth", "fast_light_steps", "integrator", "use_powder",
-    "darkness_threshold", "ambient_strength", "light_distance", "exposure", "ms_octaves", "ms_attenuation",
-    "ms_contribution", "ms_eccentricity", "ms_thickness",
+    "march_mode",
+    "view_steps",
+    "light_steps",
+    "step_growth",
+    "fast_light_steps",
+    "integrator",
+    "use_powder",
+    "darkness_threshold",
+    "ambient_strength",
+    "light_distance",
+    "exposure",
+    "ms_octaves",
+    "ms_attenuation",
+    "ms_contribution",
+    "ms_eccentricity",
+    "ms_thickness",
 }
 CONVERGED = {"march_mode": 0, "view_steps": 512, "light_steps": 24}
 
@@ -93,7 +107,9 @@ def measure(ctx, size, samples: int, sets: dict) -> list[tuple[str, float]]:
     # mode comes to what its lighting model would give without any march error.
     converged = march(ctx, "volumetric_clouds", size, **{**sets, **CONVERGED})
     rows.append(("fast march vs the converged march", psnr(march(ctx, "volumetric_clouds", size, **sets), converged)))
-    lab = shaderlab.open("volumetric_clouds", size=size, params={k: str(v) for k, v in {**sets, **CONVERGED}.items()}, ctx=ctx)
+    lab = shaderlab.open(
+        "volumetric_clouds", size=size, params={k: str(v) for k, v in {**sets, **CONVERGED}.items()}, ctx=ctx
+    )
     lab.draw(shaderlab.FrameInputs(time=(frames - 1) / FPS, time_delta=1.0 / FPS, frame=0))
     converged_t = lab.read("radiance", "float32")
     lab.close()

@@ -15,6 +15,14 @@
 #include "lib/common.glsl"
 #include "temporal.glsl"
 
+// Both on by default; a define of 0 turns one off (tests/test_volumetric_perf.py shows what each does).
+#ifndef TEMPORAL_CLAMP
+#define TEMPORAL_CLAMP 1
+#endif
+#ifndef TEMPORAL_PREVIOUS_CAMERA
+#define TEMPORAL_PREVIOUS_CAMERA 1
+#endif
+
 
 // The fresh samples interpolated at output pixel coordinate `pixel` (centres at +0.5): each sparse
 // texel sits at the centre of its block's marched pixel, which moves every frame.
@@ -31,6 +39,9 @@ vec4 freshAt(vec2 pixel) {
 }
 
 mat4 previousViewProjection() {
+#if !TEMPORAL_PREVIOUS_CAMERA
+    if (iFrame > 0) return uProjection * uView;
+#endif
     return mat4(texelFetch(camera, ivec2(0, 0), 0), texelFetch(camera, ivec2(1, 0), 0),
                 texelFetch(camera, ivec2(2, 0), 0), texelFetch(camera, ivec2(3, 0), 0));
 }
@@ -69,6 +80,10 @@ void main() {
     if (offScreen(uv)) { fragColor = fresh; return; }
     vec4 reprojected = texture(history, uv);
     if (reprojected.a <= 0.0) { fragColor = fresh; return; }
+#if TEMPORAL_CLAMP
     vec3 kept = clamp(reprojected.rgb, low, high);
+#else
+    vec3 kept = reprojected.rgb;
+#endif
     fragColor = marched ? fresh : vec4(kept, reprojected.a);
 }
