@@ -1,0 +1,105 @@
+"""The physically based sky (scene `sky`, glsl/sky/): its transmittance table against a numpy
+integration of the same atmosphere through Bruneton's mapping written out independently, the colours
+physics predicts (a blue zenith at noon, a red sun at the horizon), the sun disc's limb darkening, and
+reference images of two times of day (looked at)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from imaging import assert_image_reasonable, assert_matches_reference, render
+
+BOTTOM, TOP = 6360.0, 6460.0
+RAYLEIGH = np.array([5.802, 13.558, 33.1]) * 1e-3
+OZONE = np.array([0.650, 1.881, 0.085]) * 1e-3
+
+
+def extinction(h):
+    """Hillaire 2020's Earth atmosphere: Rayleigh (8 km), Mie extinction 4.44e-3 (1.2 km), ozone tent."""
+    h = np.maximum(h, 0.0)[..., None]
+    ozone = np.maximum(0.0, 1.0 - np.abs(h - 25.0) / 15.0)
+    return RAYLEIGH * np.exp(-h / 8.0) + 4.44e-3 * np.exp(-h / 1.2) + OZONE * ozone
+
+
+def transmittance_numpy(r, mu, steps=20000):
+    d = -r * mu + math.sqrt(r * r * (mu * mu - 1.0) + TOP * TOP)
+    t = (np.arange(steps) + 0.5) * d / steps
+    radius = np.sqrt(r * r + t * t + 2.0 * r * mu * t)
+    return np.exp(-(extinction(radius - BOTTOM) * d / steps).sum(axis=0))
+
+
+def r_mu_of(u, v):
+    """Bruneton & Neyret 2017, GetRMuFromTransmittanceTextureUv (no half-texel remap)."""
+    big_h = math.sqrt(TOP * TOP - BOTTOM * BOTTOM)
+    rho = big_h * v
+    r = math.sqrt(rho * rho + BOTTOM * BOTTOM)
+    d_min, d_max = TOP - r, rho + big_h
+    d = d_min + u * (d_max - d_min)
+    mu = 1.0 if d == 0.0 else max(-1.0, min(1.0, (big_h * big_h - rho * rho - d * d) / (2.0 * r * d)))
+    return r, mu
+
+
+@pytest.fixture(scope="module")
+def table(ctx):
+    return render(ctx, "sky", size=(16, 16)).read("transmittance", "float32")
+
+
+@pytest.mark.parametrize("x,y", [(0, 0), (10, 3), (128, 5), (200, 20), (255, 63), (60, 40)])
+def test_transmittance_table_matches_a_numpy_integration(table, x, y):
+    h, w = table.shape[:2]
+    r, mu = r_mu_of((x + 0.5) / w, (y + 0.5) / h)
+    expected = transmittance_numpy(r, mu)
+    got = table[h - 1 - y, x, :3]  # .read gives row 0 at the top
+    np.testing.assert_allclose(got, expected, rtol=5e-3, atol=1e-5)
+
+
+def test_noon_zenith_is_blue_and_the_setting_sun_is_red(ctx):
+    up = ["target=0,1,0.001", "fov=20"]
+    noon = render(ctx, "sky", size=(8, 8), preset="noon", camera=up).read("radiance", "float32")[..., :3].mean((0, 1))
+    assert noon[2] > noon[1] > noon[0]  # Rayleigh: sigma_s grows as 1/lambda^4
+    # sunset: look at the sun itself (sun_radius 2 degrees fills the view): the light that reaches the
+    # ground through ~40 air masses has lost its blue (ozone and Rayleigh), red is left
+    sun = (
+        render(
+            ctx,
+            "sky",
+            size=(8, 8),
+            sets={"time_of_day": "18.4", "sun_radius": "2"},
+            camera=["target=-0.9,0.04,0.02", "fov=1"],
+        )
+        .read("radiance", "float32")[..., :3]
+        .mean((0, 1))
+    )
+    assert sun[0] > 2.0 * sun[2], sun
+
+
+def test_sun_disc_limb_darkening(ctx):
+    """u = 0.6: I(x)/I(0) = 1 - u (1 - sqrt(1 - x^2)) at x = distance from the centre / radius."""
+    lat, dec = math.radians(45.0), math.radians(10.0)
+    up = math.sin(lat) * math.sin(dec) + math.cos(lat) * math.cos(dec)  # noon: hour angle 0
+    north = math.cos(lat) * math.sin(dec) - math.sin(lat) * math.cos(dec)
+    sun = np.array([0.0, up, -north])
+    n = 65  # odd: a pixel centre on the sun's centre
+    image = render(
+        ctx,
+        "sky",
+        size=(n, n),
+        preset="noon",
+        sets={"sun_radius": "3"},
+        camera=[f"target={sun[0]},{sun[1]},{sun[2]}", "fov=8"],
+    ).read("radiance", "float32")[..., 0]
+    centre = image[n // 2, n // 2]
+    pixel_angle = 8.0 / n  # degrees per pixel near the centre
+    k = int(0.9 * 3.0 / pixel_angle)
+    x = k * pixel_angle / 3.0
+    expected = 1.0 - 0.6 * (1.0 - math.sqrt(1.0 - x * x))
+    np.testing.assert_allclose(image[n // 2, n // 2 + k] / centre, expected, rtol=0.03)
+
+
+@pytest.mark.parametrize("preset", ["afternoon", "sunset"])
+def test_sky_reference_images(ctx, regen, preset):
+    image = render(ctx, "sky", size=(128, 72), preset=None if preset == "afternoon" else preset).read("screen")
+    assert_image_reasonable(image)
+    assert_matches_reference(image, f"sky_{preset}", regen, mean_tol=1.5, max_tol=48)
