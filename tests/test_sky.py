@@ -103,3 +103,26 @@ def test_sky_reference_images(ctx, regen, preset):
     image = render(ctx, "sky", size=(128, 72), preset=None if preset == "afternoon" else preset).read("screen")
     assert_image_reasonable(image)
     assert_matches_reference(image, f"sky_{preset}", regen, mean_tol=1.5, max_tol=48)
+
+
+# --------------------------------------------------------------------------- clouds under the sky
+
+
+def test_clouds_under_a_low_sun_are_lit_red(ctx):
+    """volumetric_clouds_sky: sunlight reaching the clouds crosses the atmosphere, so with the sun
+    3.4 degrees up the light on the clouds is far redder (red over blue) than with the sun 17 degrees up."""
+
+    def red_over_blue(**sets):
+        r = render(ctx, "volumetric_clouds_sky", size=(64, 36), sets=sets).read("radiance", "float32")
+        clouds = r[..., 3] < 0.3  # mostly cloud
+        assert clouds.sum() > 20
+        return (r[..., 0][clouds] / r[..., 2][clouds]).mean()
+
+    assert red_over_blue(sun_dir="-0.9,0.06,-0.45") > 1.5 * red_over_blue()
+
+
+@pytest.mark.parametrize("preset", [None, "evening"])
+def test_clouds_under_the_sky_reference_images(ctx, regen, preset):
+    image = render(ctx, "volumetric_clouds_sky", size=(160, 90), preset=preset).read("screen")
+    assert_image_reasonable(image)
+    assert_matches_reference(image, f"volumetric_clouds_sky_{preset or 'default'}", regen, mean_tol=1.5, max_tol=64)

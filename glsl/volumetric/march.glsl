@@ -12,6 +12,20 @@
 #include "lib/volume.glsl"
 #include "lib/multiple_scattering.glsl"
 
+// PHYSICAL_SKY (scene volumetric_clouds_sky): the sky, the sunlight reaching the clouds, their
+// ambient light and their aerial perspective all come from the atmosphere of glsl/sky/ (Hillaire
+// 2020; the passes read its baked tables `transmittance` and `multiscattering`, and `sky_ambient`).
+// The scene's y is height above the ground in km; the planet's centre is BOTTOM_RADIUS below the origin.
+#ifdef PHYSICAL_SKY
+#define SKY_SUN_ILLUMINANCE sun_intensity
+#define SKY_SUN_RADIUS 0.2666
+#define SKY_GROUND_ALBEDO vec3(0.08, 0.1, 0.06)
+#include "../sky/atmosphere.glsl"
+#include "../sky/lookup.glsl"
+#include "../sky/render.glsl"
+vec3 atmospherePoint(vec3 p) { return vec3(p.x, BOTTOM_RADIUS + max(p.y, 0.001), p.z); }
+#endif
+
 // Fraction of the cloud layer's height at altitude y: 0 at cloud_bottom, 1 at cloud_top.
 float heightFraction(float y) { return saturate((y - cloud_bottom) / (cloud_top - cloud_bottom)); }
 
@@ -64,6 +78,9 @@ vec3 skyRadianceNoDisc(vec3 rd, vec3 sun) {
 
 // Sky radiance toward unit direction rd: skyRadianceNoDisc plus the sun's disc.
 vec3 skyRadiance(vec3 rd, vec3 sun) {
+#ifdef PHYSICAL_SKY
+    return atmosphereRadiance(atmospherePoint(uCameraPos), rd, sun, 24);
+#endif
     float up = max(rd.y, 0.0);
     vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
     float cos_sun = dot(rd, sun);
@@ -117,9 +134,18 @@ vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, ou
         // Powder darkens thin, sun-facing edges; it fades out when looking toward the sun.
         sun_transmittance *= mix(1.0, powder(2.0 * light_depth + sigma * 0.05), 0.5 - 0.5 * cos_theta);
     }
+#ifdef PHYSICAL_SKY
+    // The sky's mean radiance over the upper hemisphere (sky_ambient, baked per frame), occluded
+    // toward the bottom of the layer (a cheap sky occlusion: a quarter at the base), and the sun
+    // through the air above the sample.
+    vec3 ambient = ambient_strength * texelFetch(sky_ambient, ivec2(0), 0).rgb * mix(0.25, 1.0, heightFraction(p.y));
+    vec3 q = atmospherePoint(p);
+    return sun_color * sun_intensity * transmittanceToSpace(length(q), dot(q, sun) / length(q)) * phase * sun_transmittance + ambient;
+#else
     vec3 ambient = ambient_strength * mix(sky_horizon * 0.25, sky_zenith, heightFraction(p.y));
     // Uniform sky light scattered by any normalised phase function gives back the sky radiance.
     return sun_color * sun_intensity * phase * sun_transmittance + ambient;
+#endif
 }
 
 // Interleaved gradient noise (Jimenez 2014) in [0, 1) at a pixel: neighbouring pixels get well spread
@@ -241,15 +267,28 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
         else marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
     }
     if (ms_octaves > 1) {
-        s.radiance += octaveRadiance(s.octaves, ms_octaves, sun_color * sun_intensity, s.transmittance, ms_thickness);
+#ifdef PHYSICAL_SKY
+        vec3 mid = atmospherePoint(ro + rd * (t_exit > t_enter ? 0.5 * (t_enter + t_exit) : 0.0));
+        vec3 octave_sun = sun_color * sun_intensity * transmittanceToSpace(length(mid), dot(mid, sun) / length(mid));
+#else
+        vec3 octave_sun = sun_color * sun_intensity;
+#endif
+        s.radiance += octaveRadiance(s.octaves, ms_octaves, octave_sun, s.transmittance, ms_thickness);
     }
     // Aerial perspective: distant clouds fade into the horizon haze.
     float opacity = 1.0 - s.transmittance;
     // Without clouds: the middle of the ray's span through the layer, where clouds moving in would be.
     float empty_distance = t_exit > t_enter ? 0.5 * (t_enter + t_exit) : max_distance;
     cloud_distance = opacity > 0.0 ? s.weighted_distance / opacity : empty_distance;
+#ifdef PHYSICAL_SKY
+    // Aerial perspective: the air between the camera and the clouds, from the same atmosphere.
+    vec3 air_transmittance;
+    vec3 air = atmosphereSegment(atmospherePoint(ro), rd, sun, cloud_distance, 12, air_transmittance);
+    return vec4(s.radiance * air_transmittance + opacity * air, s.transmittance);
+#else
     float haze = 1.0 - exp(-cloud_distance / haze_distance);
     return vec4(mix(s.radiance, opacity * sky_horizon, haze), s.transmittance);
+#endif
 }
 
 // Linear radiance toward rd: the clouds (from marchCloudLayer) over the sky.
