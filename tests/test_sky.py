@@ -126,3 +126,29 @@ def test_clouds_under_the_sky_reference_images(ctx, regen, preset):
     image = render(ctx, "volumetric_clouds_sky", size=(160, 90), preset=preset).read("screen")
     assert_image_reasonable(image)
     assert_matches_reference(image, f"volumetric_clouds_sky_{preset or 'default'}", regen, mean_tol=1.5, max_tol=64)
+
+
+def test_clouds_shadow_the_ground(ctx):
+    """Looking down from 0.5 km: where no cloud is in view, the ground is darker with clouds above
+    than without (their shadows), and shadowed ground keeps its skylight (not black)."""
+    camera = ["position=0,0.5,0", "target=0,-0.4,-8"]
+
+    def ground(**sets):
+        r = render(ctx, "volumetric_clouds_sky", size=(64, 36), camera=camera, sets=sets).read("radiance", "float32")
+        return r
+
+    lit, shaded = ground(density=0.0), ground()
+    clear = shaded[..., 3] > 0.999  # no cloud between the camera and the ground
+    assert clear.sum() > 500
+    ratio = shaded[..., 0][clear] / lit[..., 0][clear]
+    assert ratio.mean() < 0.9
+    assert ratio.min() > 0.05
+
+
+def test_above_the_clouds_reference_image(ctx, regen):
+    """Flying at 6 km over the spherical shell: the cloud sea recedes to a curved horizon."""
+    image = render(ctx, "volumetric_clouds_sky", size=(160, 90), camera=["position=0,6,0", "target=0,5,-8"]).read(
+        "screen"
+    )
+    assert_image_reasonable(image)
+    assert_matches_reference(image, "volumetric_clouds_sky_above", regen, mean_tol=1.5, max_tol=64)

@@ -1,7 +1,9 @@
 // Radiance through the atmosphere (atmosphere.glsl, lookup.glsl): the in-scattered light along a
 // view segment (single scattering of the sun with Rayleigh and Mie phases plus Hillaire's multiple
 // scattering sigma_s * Psi_ms, integrated per step as (S - S exp(-sigma_t dt)) / sigma_t) and its
-// transmittance; the sun's disc with limb darkening; the ground. No main. The including file may
+// transmittance; the sun's disc with limb darkening; the ground (shadowed by SKY_GROUND_SHADOW(p, sun)
+// when the including file defines it, p relative to the planet's centre; plus SKY_GROUND_AMBIENT, the
+// sky's mean radiance, if defined). No main. The including file may
 // define SKY_SUN_ILLUMINANCE, SKY_SUN_RADIUS (degrees) and SKY_GROUND_ALBEDO (vec3); by default
 // they are the parameters sun_illuminance, sun_radius and ground_albedo.
 #ifndef SKY_SUN_ILLUMINANCE
@@ -63,8 +65,16 @@ vec3 atmosphereRadiance(vec3 ro, vec3 rd, vec3 sun, int steps) {
     if (hitsGround(r, mu)) {
         vec3 p = ro + rd * distanceToSphere(r, mu, BOTTOM_RADIUS);
         float mu_sun = max(dot(normalize(p), sun), 0.0);
-        radiance += transmittance * SKY_GROUND_ALBEDO / ATMO_PI * SKY_SUN_ILLUMINANCE * mu_sun
+        float shadow = 1.0;
+#ifdef SKY_GROUND_SHADOW
+        shadow = SKY_GROUND_SHADOW(p, sun);  // the including file's shadow of whatever is above
+#endif
+        radiance += transmittance * SKY_GROUND_ALBEDO / ATMO_PI * SKY_SUN_ILLUMINANCE * mu_sun * shadow
                   * transmittanceToSpace(BOTTOM_RADIUS, mu_sun);
+#ifdef SKY_GROUND_AMBIENT
+        // Skylight: a Lambertian ground under sky of mean radiance L reflects albedo * L.
+        radiance += transmittance * SKY_GROUND_ALBEDO * SKY_GROUND_AMBIENT;
+#endif
     } else {
         radiance += transmittance * sunDisc(rd, sun);
     }

@@ -22,8 +22,20 @@
 #define SKY_GROUND_ALBEDO vec3(0.08, 0.1, 0.06)
 #include "../sky/atmosphere.glsl"
 #include "../sky/lookup.glsl"
+float groundCloudShadow(vec3 p, vec3 sun);
+#define SKY_GROUND_SHADOW groundCloudShadow
+#define SKY_GROUND_AMBIENT (texelFetch(sky_ambient, ivec2(0), 0).rgb)
 #include "../sky/render.glsl"
-vec3 atmospherePoint(vec3 p) { return vec3(p.x, BOTTOM_RADIUS + max(p.y, 0.001), p.z); }
+vec3 atmospherePoint(vec3 p) { return vec3(p.x, BOTTOM_RADIUS + max(p.y, 0.001), p.z); }  // flat: x, z small next to the radius
+#endif
+
+// Height of p above the ground, km: p.y over a flat ground, or with CURVED_EARTH the height above a
+// planet of radius planet_radius whose surface touches the origin (the cloud layer is then a
+// spherical shell, which meets the horizon as the real one does).
+#ifdef CURVED_EARTH
+float altitudeOf(vec3 p) { return length(p + vec3(0.0, planet_radius, 0.0)) - planet_radius; }
+#else
+float altitudeOf(vec3 p) { return p.y; }
 #endif
 
 // Fraction of the cloud layer's height at altitude y: 0 at cloud_bottom, 1 at cloud_top.
@@ -42,7 +54,7 @@ vec3 windOffset() { return vec3(wind.x, 0.0, wind.y) * CLOUD_TIME; }
 // erosion (cheaper, used by the light march). The detail only erodes, so the result without detail
 // is never below the one with it: a zero without detail is a safe "empty" test.
 float cloudDensity(vec3 p, bool with_detail) {
-    float h = heightFraction(p.y);
+    float h = heightFraction(altitudeOf(p));
     vec3 moved = p + windOffset();
     vec4 w = textureLod(weather, moved.xz / weather_size, 0.0);
     float coverage_here = weatherCoverage(w.r, w.g, coverage);
@@ -65,6 +77,19 @@ float cloudDensity(vec3 p, bool with_detail) {
     // Remapping by the erosion removes more where `shaped` is small: the edges erode most.
     return saturate(remap(shaped, erosion, 1.0, 0.0, 1.0)) * profile;
 }
+
+#ifdef PHYSICAL_SKY
+// Cloud shadow on the ground at p (relative to the planet's centre, as the sky's ground point): the
+// sun's transmittance through the layer above, 8 steps of the density without detail (Beer's law).
+float groundCloudShadow(vec3 p, vec3 sun) {
+    if (sun.y < 0.02) return 1.0;
+    vec3 q = vec3(p.x, p.y - BOTTOM_RADIUS, p.z);  // the scene's coordinates (flat near the camera)
+    float t0 = cloud_bottom / sun.y, t1 = cloud_top / sun.y, dt = (t1 - t0) / 8.0;
+    float depth = 0.0;
+    for (int i = 0; i < 8; ++i) depth += cloudDensity(q + sun * (t0 + (float(i) + 0.5) * dt), false) * dt;
+    return beer(depth * extinction * light_absorption);
+}
+#endif
 
 // Sky radiance toward unit direction rd without the sun's disc: zenith/horizon gradient, sun glow,
 // hazy ground (what light escaping the clouds sees; the disc is the sun itself).
@@ -97,7 +122,7 @@ vec3 skyRadiance(vec3 rd, vec3 sun) {
 #define FAST_LIGHT_OPAQUE 5.3
 #endif
 float lightOpticalDepth(vec3 p, vec3 sun) {
-    float to_top = (cloud_top - p.y) / max(sun.y, 0.05);
+    float to_top = (cloud_top - altitudeOf(p)) / max(sun.y, 0.05);
     float reach = min(to_top, light_distance);
     float depth = 0.0;
     if (march_mode == 0) {
@@ -138,7 +163,7 @@ vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, ou
     // The sky's mean radiance over the upper hemisphere (sky_ambient, baked per frame), occluded
     // toward the bottom of the layer (a cheap sky occlusion: a quarter at the base), and the sun
     // through the air above the sample.
-    vec3 ambient = ambient_strength * texelFetch(sky_ambient, ivec2(0), 0).rgb * mix(0.25, 1.0, heightFraction(p.y));
+    vec3 ambient = ambient_strength * texelFetch(sky_ambient, ivec2(0), 0).rgb * mix(0.25, 1.0, heightFraction(altitudeOf(p)));
     vec3 q = atmospherePoint(p);
     return sun_color * sun_intensity * transmittanceToSpace(length(q), dot(q, sun) / length(q)) * phase * sun_transmittance + ambient;
 #else
@@ -253,11 +278,35 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
 // none: the middle of the ray's span through the layer, or max_distance), for the haze and reprojection.
 vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
     vec3 sun = normalize(sun_dir);
+#ifdef CURVED_EARTH
+    // The layer is the shell between radii planet_radius + cloud_bottom and + cloud_top about the
+    // planet's centre, cut at max_distance; the first stretch of the ray inside it. A ray that meets
+    // the ground first sees no clouds.
+    vec3 centre_to_ro = ro + vec3(0.0, planet_radius, 0.0);
+    float b = dot(centre_to_ro, rd), c0 = dot(centre_to_ro, centre_to_ro);
+    float r_in = planet_radius + cloud_bottom, r_out = planet_radius + cloud_top;
+    float disc_out = b * b - c0 + r_out * r_out, disc_in = b * b - c0 + r_in * r_in;
+    float disc_ground = b * b - c0 + planet_radius * planet_radius;
+    float t_enter = 0.0, t_exit = 0.0;
+    if (disc_out > 0.0 && !(disc_ground > 0.0 && -b - sqrt(disc_ground) > 0.0 && c0 < r_in * r_in)) {
+        float out_near = -b - sqrt(disc_out), out_far = -b + sqrt(disc_out);
+        if (c0 < r_in * r_in) {  // below the layer: from leaving the inner sphere to leaving the outer
+            t_enter = -b + sqrt(max(disc_in, 0.0));
+            t_exit = out_far;
+        } else {
+            t_enter = max(out_near, 0.0);
+            float in_near = disc_in > 0.0 ? -b - sqrt(disc_in) : -1.0;
+            t_exit = in_near > t_enter ? in_near : out_far;
+        }
+        t_exit = min(t_exit, max_distance);
+    }
+#else
     // The layer is the slab cloud_bottom < y < cloud_top, cut at max_distance.
     float t_bottom = (cloud_bottom - ro.y) / rd.y, t_top = (cloud_top - ro.y) / rd.y;
     float t_enter = max(min(t_bottom, t_top), 0.0);
     float t_exit = min(max(t_bottom, t_top), max_distance);
     if (abs(rd.y) < 1e-5) { t_enter = 0.0; t_exit = (ro.y > cloud_bottom && ro.y < cloud_top) ? max_distance : 0.0; }
+#endif
 
     MarchState s = MarchState(vec3(0.0), 1.0, 0.0, startOctaves());
     if (t_exit > t_enter) {
