@@ -79,7 +79,7 @@ def control_kind(param) -> str:
     ranged = param.range is not None
     if param.type == "bool":
         return "checkbox"
-    if param.type == "color":
+    if param.type in ("color", "color4"):  # a vec3 or vec4 colour (// @color on either)
         return "color"
     if param.type == "int":
         return "int_slider" if ranged else "int_field"

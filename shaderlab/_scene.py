@@ -34,6 +34,7 @@ __all__ = [
     "find_scene",
     "list_scenes",
     "shadertoy_scene",
+    "single_file_params",
     "display_path",
     "is_stateful",
     "FORMATS",
@@ -56,7 +57,7 @@ FORMATS = {
 PASS_KINDS = ("compute", "fullscreen", "mesh")
 TARGET_KINDS = ("2d", "3d", "cube", "keyboard")
 _CHANNEL = re.compile(r"^iChannel[0-3]$")
-PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color")
+PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color", "color4")
 MESH_GENERATORS = ("plane",)
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -83,11 +84,11 @@ class Param:
 
     @property
     def components(self) -> int:
-        return {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}.get(self.type, 1)
+        return {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3, "color4": 4}.get(self.type, 1)
 
     @property
     def glsl_type(self) -> str:
-        return "vec3" if self.type == "color" else self.type
+        return {"color": "vec3", "color4": "vec4"}.get(self.type, self.type)
 
     def coerce(self, value: Any, where: str) -> Any:
         """Check a TOML or command-line value against this parameter; return it normalised."""
@@ -639,8 +640,14 @@ _MESH_KEYS = ("generator", "file", "size", "segments")
 
 
 def find_scene(arg: str) -> Path:
-    """A scene name from `shaderlab list`, or a path to a .toml or .glsl file."""
+    """A scene name from `shaderlab list`, a path to a .toml or .glsl file, or a scene folder."""
     path = Path(arg)
+    if path.is_dir():  # a scene folder (`shaderlab new`, `shaderlab import`): FOLDER/FOLDER.toml or scene.toml
+        inside = [path / f"{path.resolve().name}.toml", path / "scene.toml"]
+        found = next((c for c in inside if c.is_file()), None)
+        candidate = scenes_dir() / f"{arg}.toml"
+        if found is not None and not (candidate.is_file() and os.sep not in arg and "/" not in arg):
+            return found
     if path.suffix in (".toml", ".glsl", ".frag", ".fs", ".json") or os.sep in arg or "/" in arg:
         if not path.is_file():
             raise SceneError(f"{arg}: file not found")
@@ -681,7 +688,7 @@ def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str 
 
         return scene_from_json(path, media=media)
     if path.suffix != ".toml":
-        return shadertoy_scene(path)
+        return shadertoy_scene(path, tuple(include_dirs))
     shown = display_path(path)
     doc, bases = _document(_read_scene_text(path, shown), path.resolve(), shown, tuple(include_dirs), ())
     return _with_saved_presets(replace(_parse(doc, path.resolve(), shown, tuple(include_dirs)), bases=bases))
@@ -911,12 +918,6 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         _identifier(name, where, "parameter")
         params[name] = _parse_param(name, _Table(body, where, _PARAM_KEYS))
 
-    presets: dict[str, dict[str, Any]] = {}
-    for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
-        where = f"{shown} [presets.{pname}]"
-        table = _Table(body, where, tuple(params))
-        presets[pname] = {k: params[k].coerce(v, f"{where} {k}") for k, v in table.data.items()}
-
     targets: dict[str, Target] = {}
     for i, body in enumerate(top.get("targets", list, [])):
         where = f"{shown} [[targets]] #{i + 1}"
@@ -932,6 +933,14 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
         _parse_pass(i, _Table(body, f"{shown} [[passes]] #{i + 1}", _PASS_KEYS), base, include_dirs, targets, params)
         for i, body in enumerate(raw_passes)
     )
+    # Parameters annotated in the programs (`uniform float k; // @param ...`); the scene file's win.
+    for name, param in _program_params(passes, include_dirs, {}).items():
+        params.setdefault(name, param)
+    presets: dict[str, dict[str, Any]] = {}
+    for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
+        where = f"{shown} [presets.{pname}]"
+        table = _Table(body, where, tuple(params))
+        presets[pname] = {k: params[k].coerce(v, f"{where} {k}") for k, v in table.data.items()}
     return Scene(
         path=path,
         name=path.stem,
@@ -1209,15 +1218,30 @@ def _parse_pass(
     return FullscreenPass(program=program, clear=clear, **common)
 
 
-def shadertoy_scene(path: Path) -> Scene:
+def shadertoy_scene(path: Path, include_dirs: tuple[str, ...] = ()) -> Scene:
     """A one-pass scene for a single GLSL file with `mainImage` (or its own `main`)."""
     shown = display_path(path)
     if not path.is_file():
         raise SceneError(f"{shown}: file not found")
-    return _single_file_scene(path.resolve(), shown)
+    return _single_file_scene(path.resolve(), shown, include_dirs=include_dirs)
 
 
-def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene:
+def _program_params(
+    passes: tuple[Pass, ...], include_dirs: tuple[str, ...], memory: Mapping[Path, str]
+) -> dict[str, Param]:
+    """The `// @param` annotations of the passes' programs and the files they include."""
+    from ._annotations import annotated_params, program_files
+
+    sources = [(path, p.defines) for p in passes for path in p.sources]
+    return annotated_params(program_files(sources, include_dirs, memory))
+
+
+def single_file_params(scene: Scene, include_dirs: tuple[str, ...] = ()) -> dict[str, Param]:
+    """The parameters a single-file scene's shader declares (`// @param`), read from its files now."""
+    return _program_params(scene.passes[-1:], include_dirs, scene.sources)
+
+
+def _single_file_scene(path: Path, shown: str, text: str | None = None, include_dirs: tuple[str, ...] = ()) -> Scene:
     scene = Scene(
         path=path,
         name=path.stem,
@@ -1229,12 +1253,14 @@ def _single_file_scene(path: Path, shown: str, text: str | None = None) -> Scene
     )
     from ._channels import glslviewer_buffers
 
+    memory = {path: text} if text is not None else {}
     if text is None:
         try:
             text = path.read_text("utf-8")
         except (OSError, UnicodeDecodeError):
             return scene  # the compile step reports it
-    return glslviewer_buffers(scene, text)
+    scene = glslviewer_buffers(scene, text)
+    return replace(scene, params=_program_params(scene.passes[-1:], include_dirs, memory))
 
 
 def is_stateful(scene: Scene) -> bool:

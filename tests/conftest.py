@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 UNIT_MODULES = {
     "test_plan",
     "test_scene",
+    "test_annotations",
     "test_scene_fuzz",
     "test_glsl",
     "test_output",

@@ -12,6 +12,7 @@ multiscatter (octave multiple scattering vs single scattering, path tracer ms pe
 notebook (frames/s the live notebook view delivers to headless Chromium vs the lab alone, and
 slider-change-to-frame latency; needs Chromium, Voila and Playwright),
 instruments (per-pass timer queries on vs off, session replay vs plain frames),
+compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image),
 cloudref (PSNR of the march modes against the path-traced clouds, tools/cloud_reference.py).
 Numbers are medians of several runs. Tests never assert on these times.
 """
@@ -759,6 +760,50 @@ def bench_instruments(ctx, quick: bool) -> None:
         )
 
 
+# ----------------------------------------------------------------------------- compare
+
+
+def bench_compare(ctx, quick: bool) -> None:
+    print("compare: shaderlab.compare of two scenes vs rendering them; numpy SSIM vs scikit-image")
+    size, runs = (320, 180), 3 if quick else 7
+    options = dict(size=size, ctx=ctx)
+
+    def timed(fn) -> float:
+        start = time.perf_counter()
+        fn()
+        return time.perf_counter() - start
+
+    renders = median_of(
+        lambda: timed(
+            lambda: (
+                shaderlab.render("smin_blend", **options),
+                shaderlab.render("smin_blend", params={"strength": 0.5}, **options),
+            )
+        ),
+        runs,
+    )
+    compared = median_of(
+        lambda: timed(lambda: shaderlab.compare("smin_blend", "smin_blend", params={"strength": 0.5}, **options)),
+        runs,
+    )
+    record("compare", "two renders (smin_blend 320x180)", renders * 1e3, "ms")
+    record("compare", "shaderlab.compare of the same two (psnr)", compared * 1e3, "ms", f"{compared / renders:.2f}x")
+    result = shaderlab.compare(
+        shaderlab.render("smin_blend", **options), shaderlab.render("smin_blend", params={"strength": 0.5}, **options)
+    )
+    ours = median_of(lambda: timed(lambda: result.ssim), runs)
+    record("compare", "SSIM, numpy (Wang et al., 320x180 RGB)", ours * 1e3, "ms")
+    try:
+        from skimage.metrics import structural_similarity
+    except ImportError:
+        print("  (scikit-image not installed: no reference timing)")
+        return
+    a, b = result.a[..., :3], result.b[..., :3]
+    kw = dict(channel_axis=2, data_range=255, gaussian_weights=True, sigma=1.5, use_sample_covariance=False)
+    theirs = median_of(lambda: timed(lambda: structural_similarity(a, b, **kw)), runs)
+    record("compare", "SSIM, scikit-image (same settings)", theirs * 1e3, "ms", f"numpy {ours / theirs:.2f}x")
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -771,6 +816,7 @@ SECTIONS = {
     "multiscatter": bench_multiscatter,
     "notebook": bench_notebook,
     "instruments": bench_instruments,
+    "compare": bench_compare,
 }
 
 
