@@ -266,7 +266,7 @@ MUTATIONS: list[Mutation] = [
     M(
         "fast-light-early-exit",
         "glsl/volumetric/march.glsl",
-        "if (depth * extinction * light_absorption > FAST_LIGHT_OPAQUE) break;",
+        "if (depth * extinction * light_absorption > opaque_depth) break;",
         "if (depth * extinction * light_absorption > 1.0) break;",
         TERMS + "::test_light_optical_depth",
     ),
