@@ -28,6 +28,27 @@ from ._uniforms import FrameInputs, frame_values
 __all__ = ["Executor"]
 
 MAGENTA = (1.0, 0.0, 1.0, 1.0)
+_ACCUMULATE_FRAGMENT = """#version 330 core
+// Adds one sample of a target to its float accumulation (additive blending), in linear light.
+uniform sampler2D source;
+uniform int decode;  // 1: an 8-bit target, which holds sRGB-encoded values (IEC 61966-2-1)
+uniform int opaque;  // 1: the screen of a scene shown opaque
+out vec4 sum;
+void main() {
+    vec4 c = texelFetch(source, ivec2(gl_FragCoord.xy), 0);
+    if (decode == 1) {
+        c.rgb = mix(c.rgb / 12.92, pow((c.rgb + 0.055) / 1.055, vec3(2.4)), greaterThan(c.rgb, vec3(0.04045)));
+    }
+    if (opaque == 1) c.a = 1.0;
+    sum = c;
+}
+"""
+_ACCUMULATE_VERTEX = """#version 330 core
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
 _STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|compute_shader|geometry_shader)\s*\n=+\s*$", re.M)
 
 
@@ -171,7 +192,7 @@ class Executor:
         self._targets: dict[str, _TargetGL] = {}
         self._keyboards: list[_TargetGL] = []  # Shadertoy keyboard textures, written each frame
         self._wanted: frozenset[str] = frozenset()  # every uniform name a program in use kept
-        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...]]] = {}  # each pass's static uniform values
+        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...], bool]] = {}  # each pass's static values
         self._programs: dict[int, _Program | None] = {}
         self._program_cache: dict[tuple, _Program] = {}
         self._meshes: dict[Any, tuple] = {}
@@ -182,6 +203,8 @@ class Executor:
         self.keyboard = KeyboardState()
         self.frame_count = 0
         self._camera_cache: tuple = (None, None)
+        self._accumulators: dict[str, tuple[Any, Any, Any, int]] = {}  # name: (texture, framebuffer, target, samples)
+        self._accumulate: tuple[Any, Any] | None = None  # the program and its vertex array
         # Optional instrumentation: GPU time of each pass from timer queries (GL_TIME_ELAPSED), in ms,
         # for the last frame. Reading a query waits for its pass, so this is off unless asked for.
         self.time_passes = False
@@ -230,6 +253,8 @@ class Executor:
         stale = [old for old in self._targets.values() if old not in new_targets.values()]
         if stale:
             self._unbind()
+        if stale:
+            self._release_accumulators()
         for old in stale:
             old.release()
         self._targets = new_targets
@@ -264,7 +289,7 @@ class Executor:
             if key not in used_keys:
                 del self._program_cache[key]
         self._programs = new_programs
-        self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...]]] = {}
+        self._pass_values = {}
         self._wanted = frozenset(name for prog in new_programs.values() if prog is not None for name in prog.uniforms)
         after = self._live_programs()
         for ident, prog in before.items():
@@ -445,7 +470,8 @@ class Executor:
         cam = inputs.camera
         if cam is None and plan.scene.camera is not None:
             cam = camera_at(plan.scene.camera, inputs.time)
-        aspect = plan.size[0] / plan.size[1]
+        full = inputs.full_size or plan.size
+        aspect = full[0] / full[1]
         matrices: dict[str, Any] = {}
         if cam is not None:
             if self._camera_cache[0] != (cam, aspect):
@@ -474,10 +500,10 @@ class Executor:
                 if query is None:
                     query = self._queries[p.index] = self.ctx.query(time=True)
                 with query:
-                    self._run_pass(p, prog, common, cleared, depth_cleared)
+                    self._run_pass(p, prog, common, cleared, depth_cleared, inputs)
                 timed.append(p.index)
             else:
-                self._run_pass(p, prog, common, cleared, depth_cleared)
+                self._run_pass(p, prog, common, cleared, depth_cleared, inputs)
             if p.once:
                 self._once_done.add(once_key)
             for w in p.spec.writes:
@@ -495,14 +521,16 @@ class Executor:
                 fb.clear(*MAGENTA)
                 tgl.swap()
 
-    def _static_values(self, p: PassPlan, prog: _Program) -> tuple[dict[str, Any], tuple[int, ...]]:
-        """A pass's own uniform values (the size it writes, its channels' units and sizes), and the
-        texture units of the unbound channels the program samples (they get the black texture)."""
+    def _static_values(self, p: PassPlan, prog: _Program) -> tuple[dict[str, Any], tuple[int, ...], bool]:
+        """A pass's own uniform values (the size it writes, its channels' units and sizes), the
+        texture units of the unbound channels the program samples (they get the black texture), and
+        whether the pass draws the view (a poster tile's origin and a sample's offset apply to it)."""
         spec = p.spec
         size = self._targets[spec.writes[0]].size
         values: dict[str, Any] = {}
         values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
         values["u_resolution"] = values["iResolution"][:2]
+        values["uUVTransform"] = (1.0, 1.0, 0.0, 0.0)
         for b in p.bindings:
             tgl = self._targets[b.target]
             values[b.uniform] = b.unit
@@ -523,9 +551,53 @@ class Executor:
         if spec.kind == "compute":
             values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
         black = tuple(unit for channel, unit in p.black_channels if f"iChannel{channel}" in prog.uniforms)
-        return values, black
+        return values, black, spec.kind != "compute" and not p.once and all(map(self.follows_screen, spec.writes))
 
-    def _run_pass(self, p: PassPlan, prog: _Program, common: dict[str, Any], cleared: set, depth_cleared: set) -> None:
+    def follows_screen(self, name: str) -> bool:
+        """True for the screen and the 2D targets whose size is a scale of it (no size, no file)."""
+        if name == "screen":
+            return True
+        t = self._targets[name].target
+        return t.kind == "2d" and t.size is None and t.file is None
+
+    def _view_values(
+        self, p: PassPlan, values: dict[str, Any], size: tuple[int, ...], inputs: FrameInputs, common: dict[str, Any]
+    ) -> dict[str, Any]:
+        """A pass's values when it draws part of a larger picture or a sub-pixel sample: the whole
+        picture's resolution, gl_FragCoord's offset, vUV's transform and (mesh passes) a projection
+        that puts the picture's part on this target."""
+        assert self.plan is not None
+        screen = self.plan.size
+        scale = (size[0] / screen[0], size[1] / screen[1])
+        full = inputs.full_size or screen
+        whole = (full[0] * scale[0], full[1] * scale[1])  # the picture in this target's pixels
+        offset = (inputs.pixel_offset[0] * scale[0], inputs.pixel_offset[1] * scale[1])
+        values = dict(values)
+        values["iResolution"] = (float(whole[0]), float(whole[1]), 1.0)
+        values["u_resolution"] = values["iResolution"][:2]
+        values["uFragCoordOffset"] = offset
+        values["uUVTransform"] = (size[0] / whole[0], size[1] / whole[1], offset[0] / whole[0], offset[1] / whole[1])
+        projection = common.get("uProjection")
+        if p.spec.kind == "mesh" and projection is not None:
+            # clip-space affine map from the picture's NDC to this target's: x_t = a x + b w
+            a = (whole[0] / size[0], whole[1] / size[1])
+            b = (a[0] - 1.0 - 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])
+            to_target = np.eye(4)
+            to_target[0, 0], to_target[1, 1] = a
+            to_target[0, 3], to_target[1, 3] = b
+            # pyrr's matrices are row-vector (clip = p @ P): the column-vector map applies as its transpose
+            values["uProjection"] = (np.asarray(projection, "f8") @ to_target.T).astype("f4")
+        return values
+
+    def _run_pass(
+        self,
+        p: PassPlan,
+        prog: _Program,
+        common: dict[str, Any],
+        cleared: set,
+        depth_cleared: set,
+        inputs: FrameInputs | None = None,
+    ) -> None:
         ctx = self.ctx
         spec = p.spec
         first = self._targets[spec.writes[0]]
@@ -533,7 +605,13 @@ class Executor:
         cached = self._pass_values.get(p.index)
         if cached is None:  # computed once per apply: they change only with the targets
             cached = self._pass_values[p.index] = self._static_values(p, prog)
-        values, black_units = cached
+        values, black_units, draws_view = cached
+        if (
+            draws_view
+            and inputs is not None
+            and (inputs.pixel_offset != (0.0, 0.0) or inputs.full_size not in (None, self.plan.size))  # type: ignore[union-attr]
+        ):
+            values = self._view_values(p, values, size, inputs, common)
         for b in p.bindings:
             self._targets[b.target].front.use(location=b.unit)
         for unit in black_units:
@@ -582,6 +660,57 @@ class Executor:
         else:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
         tgl.after_write()
+
+    def write(self, name: str, data: np.ndarray) -> None:
+        """Replace a 2D target's texels (rows in GL order: row 0 at the bottom), e.g. the music texture."""
+        self._targets[name].front.write(np.ascontiguousarray(data).tobytes())
+
+    # ------------------------------------------------------------------ accumulation (multi-sample frames)
+
+    def accumulate(self, name: str, first: bool) -> None:
+        """Add the 2D target's current contents, in linear light, to its float accumulation
+        (`first`: start a new sum). The sum stays on the GPU until `read_accumulated`."""
+        import moderngl
+
+        ctx = self.ctx
+        tgl = self._targets[name]
+        entry = self._accumulators.get(name)
+        if entry is None or entry[2] is not tgl:
+            if entry is not None:
+                entry[1].release(), entry[0].release()
+            texture = ctx.texture(tgl.size, 4, dtype="f4")
+            entry = (texture, ctx.framebuffer(color_attachments=[texture]), tgl, 0)
+        if self._accumulate is None:
+            program = ctx.program(vertex_shader=_ACCUMULATE_VERTEX, fragment_shader=_ACCUMULATE_FRAGMENT)
+            self._accumulate = (program, ctx.vertex_array(program, []))
+        program, vao = self._accumulate
+        texture, fbo, _, count = entry
+        fbo.use()
+        if first:
+            fbo.clear(0.0, 0.0, 0.0, 0.0)
+            count = 0
+        tgl.front.use(location=0)
+        program["source"].value = 0
+        program["decode"].value = 1 if FORMATS[tgl.target.format][1] == "f1" else 0
+        program["opaque"].value = 1 if name == "screen" and not self.scene.alpha else 0
+        ctx.enable_only(moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        vao.render(4, vertices=3)
+        ctx.blend_func = moderngl.DEFAULT_BLENDING
+        ctx.enable_only(0)
+        self._accumulators[name] = (texture, fbo, tgl, count + 1)
+
+    def read_accumulated(self, name: str) -> np.ndarray:
+        """The mean of the samples accumulated for `name`: float32 (h, w, 4), linear, row 0 at the top."""
+        texture, fbo, tgl, count = self._accumulators[name]
+        w, h = tgl.size
+        data = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)[::-1]
+        return np.ascontiguousarray(data) * np.float32(1.0 / max(count, 1))
+
+    def _release_accumulators(self) -> None:
+        for texture, fbo, _, _ in self._accumulators.values():
+            fbo.release(), texture.release()
+        self._accumulators = {}
 
     def reset_state(self) -> None:
         """Every target a per-frame pass writes back to its first-frame contents: zero, or its file."""
@@ -742,6 +871,10 @@ class Executor:
         for vbo, ibo, _, _ in self._meshes.values():
             vbo.release(), ibo.release()
         self._black.release()
+        self._release_accumulators()
+        if self._accumulate is not None:
+            self._accumulate[1].release(), self._accumulate[0].release()
+            self._accumulate = None
         self._queries = {}  # moderngl's Query has no release(); its GL object goes with the context
         self._targets, self._program_cache, self._programs, self._meshes = {}, {}, {}, {}
 

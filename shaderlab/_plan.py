@@ -38,7 +38,17 @@ from ._scene import (
 )
 from ._uniforms import declarations_for
 
-__all__ = ["Plan", "PassPlan", "TargetSpec", "Stage", "Binding", "plan", "FULLSCREEN_VERTEX", "DEFAULT_CLEAR"]
+__all__ = [
+    "Plan",
+    "PassPlan",
+    "TargetSpec",
+    "Stage",
+    "Binding",
+    "plan",
+    "FULLSCREEN_VERTEX",
+    "VIEW_VERTEX",
+    "DEFAULT_CLEAR",
+]
 
 FULLSCREEN_VERTEX = """#version 430 core
 out vec2 vUV;
@@ -50,12 +60,24 @@ void main() {
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 """
+VIEW_VERTEX = FULLSCREEN_VERTEX.replace(
+    "void main() {",
+    "uniform vec4 uUVTransform;  // (1, 1, 0, 0) but in a poster tile or a sub-pixel sample\nvoid main() {",
+).replace(
+    "    vUV = p;\n    v_texcoord = p;", "    vUV = p * uUVTransform.xy + uUVTransform.zw;\n    v_texcoord = vUV;"
+)
+"""The vertex stage of full-screen passes: FULLSCREEN_VERTEX with vUV following the view (tiles, samples)."""
+assert "uUVTransform.xy" in VIEW_VERTEX, "FULLSCREEN_VERTEX changed: update VIEW_VERTEX"
 DEFAULT_CLEAR = (0.0, 0.0, 0.0, 1.0)
 """What a pass's target is cleared to the first time it is drawn in a frame, unless `clear` says otherwise."""
 
 _LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
 _GLOBAL_OUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+\w+\s+\w+\s*;", re.M)
 _GL_FRAGCOLOR = re.compile(r"\bgl_FragColor\b")
+_GL_FRAGCOORD = re.compile(r"\bgl_FragCoord\b")
+FRAGCOORD = "shaderlab_FragCoord"
+"""What gl_FragCoord reads as in a fragment stage: the pixel in the whole picture (tile origin and
+sub-pixel sample offset added), so supersampling and poster tiles need no change to a shader."""
 _VARYING = re.compile(r"\bvarying\b")
 _CUBE_MAIN = re.compile(r"\bvoid\s+mainCubemap\s*\(")
 _CHANNEL_READ = re.compile(r"iChannel[0-3]")
@@ -237,6 +259,9 @@ def _stage(
             expanded.body = _GL_FRAGCOLOR.sub("fragColor", expanded.body)
         if not _GLOBAL_OUT.search(code):
             decls.append(("fragColor", "layout(location = 0) out vec4 fragColor;"))
+        if _GL_FRAGCOORD.search(code) or not expanded.has_main:
+            expanded.body = _GL_FRAGCOORD.sub(FRAGCOORD, expanded.body)
+            decls.append((FRAGCOORD, f"#define {FRAGCOORD} (gl_FragCoord + vec4(uFragCoordOffset, 0.0, 0.0))"))
         if p.writes[0] != "screen" and _target_kind(scene, p.writes[0]) == "cube":
             if expanded.has_main or not _CUBE_MAIN.search(code):
                 raise CompileError(
@@ -249,7 +274,7 @@ def _stage(
         elif not expanded.has_main:
             if not expanded.has_main_image:
                 raise CompileError(f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)")
-            epilog = "void main() { mainImage(fragColor, gl_FragCoord.xy); }"
+            epilog = f"void main() {{ mainImage(fragColor, {FRAGCOORD}.xy); }}"
             defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:
         raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")
@@ -289,7 +314,7 @@ def _plan_pass(scene: Scene, p: Pass, defines: tuple[tuple[str, str], ...], sear
     try:
         stages = [_stage(scene, p, stage, path, defines, search) for stage, path in sources]
         if isinstance(p, FullscreenPass):
-            stages.insert(0, Stage("vertex", FULLSCREEN_VERTEX, None))
+            stages.insert(0, Stage("vertex", VIEW_VERTEX, None))
     except ShaderlabError as err:
         return PassPlan(stages=(), key=None, error=str(err), **common)
     deps: set[Path] = set()
