@@ -44,14 +44,18 @@ def backend_order(platform: str | None = None, forced: str | None = None) -> tup
     return ("egl", "osmesa", "window")
 
 
-def headless_context(order: tuple[str, ...] | None = None) -> Any:
-    """A standalone OpenGL 3.3+ core context at the highest version offered (no display needed)."""
+def headless_context(device_index: int | None = None, *, order: tuple[str, ...] | None = None) -> Any:
+    """A standalone OpenGL 3.3+ core context at the highest version offered (no display needed).
+
+    `device_index`: which EGL device (of eglQueryDevicesEXT's list) renders (a farm worker's GPU);
+    only EGL is tried then. `order`: the backends to try (default: the platform's, or SHADERLAB_GL)."""
     if order is None:
-        order = backend_order(forced=os.environ.get(ENV))
+        order = ("egl",) if device_index is not None else backend_order(forced=os.environ.get(ENV))
     failures = []
     for name in order:
         try:
-            ctx = _BACKEND_MAKERS[name]()
+            maker = _BACKEND_MAKERS[name]
+            ctx = maker(device_index) if name == "egl" and device_index is not None else maker()
         except Exception as err:  # every backend fails its own way (ctypes, glcontext, glfw)
             failures.append(f"{name}: {_reason(err)}")
             continue
@@ -71,10 +75,11 @@ def _reason(err: BaseException) -> str:
     return text[:200]
 
 
-def _egl() -> Any:
+def _egl(device_index: int | None = None) -> Any:
     import moderngl
 
-    return moderngl.create_context(standalone=True, backend="egl", require=GL_MINIMUM)
+    extra = {} if device_index is None else {"device_index": int(device_index)}
+    return moderngl.create_context(standalone=True, backend="egl", require=GL_MINIMUM, **extra)
 
 
 def _standalone() -> Any:

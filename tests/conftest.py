@@ -27,6 +27,7 @@ UNIT_MODULES = {
     "test_api",
     "test_file_fuzz",
     "test_platform",
+    "test_farm_units",
     "test_session",
 }
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}

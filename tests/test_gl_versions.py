@@ -43,6 +43,9 @@ def _written(scene):
 BAKES = [
     ("volumetric_clouds", {}),
     ("volumetric_clouds_temporal", {}),
+    ("volumetric_clouds_path", {}),
+    ("volumetric_clouds_sky", {}),
+    ("sky", {}),
     ("worley_slices", {}),
     ("cloud_sea_landscape", {}),
     ("cloud_sea", {}),

@@ -50,7 +50,7 @@ def test_one_error_lists_every_backend_tried_in_order_with_its_reason(monkeypatc
     monkeypatch.setitem(_context._BACKEND_MAKERS, "osmesa", failing("libOSMesa not found"))
     monkeypatch.setitem(_context._BACKEND_MAKERS, "window", failing("no display"))
     with pytest.raises(shaderlab.RenderError) as err:
-        _context.headless_context(("egl", "osmesa", "window"))
+        _context.headless_context(order=("egl", "osmesa", "window"))
     text = str(err.value)
     assert "\n" not in text
     assert text.index("egl: eglInitialize failed (0x3001)") < text.index("osmesa: libOSMesa not found")
@@ -70,7 +70,7 @@ def test_a_context_older_than_3_3_is_refused_with_its_version(monkeypatch):
 
     monkeypatch.setitem(_context._BACKEND_MAKERS, "egl", Old)
     with pytest.raises(shaderlab.RenderError) as err:
-        _context.headless_context(("egl",))
+        _context.headless_context(order=("egl",))
     assert "egl: OpenGL 2.1, shaderlab needs 3.3 core or later" in str(err.value)
     assert released == [True]
 
