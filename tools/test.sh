@@ -17,4 +17,7 @@ xvfb .venv/bin/python -m pytest "$@"
 case " $* " in *" -m "* | *" -k "* | *" -m="* | *" -k="* | *"::"* | *.py* ) exit 0 ;; esac
 [ "${SHADERLAB_GL41:-1}" = 0 ] && exit 0
 echo "--- the GL tier again on OpenGL 4.1 (MESA_GL_VERSION_OVERRIDE=4.1)" >&2
-MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 xvfb .venv/bin/python -m pytest -q -m "gl and not slow" -p no:cacheprovider
+# The render farm, the notebooks and the browser test drive the same Lab as the first pass and say
+# nothing new about the GL version; they run once, which keeps the whole suite near 10 minutes.
+MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 xvfb .venv/bin/python -m pytest -q -m "gl and not slow" \
+  -p no:cacheprovider --ignore=tests/test_farm.py --ignore=tests/test_notebooks.py --ignore=tests/test_notebook_browser.py
