@@ -625,6 +625,14 @@ def _free_port() -> int:
         return sock.getsockname()[1]
 
 
+def _png_sequence():
+    """The output and encoding a `-o f%04d.png` render hands the farm."""
+    from shaderlab._output import parse_output
+    from shaderlab._video import Encoding
+
+    return parse_output("f%04d.png"), Encoding()
+
+
 def _ray_cluster(cpus: int):
     """A throw-away local Ray head (`ray start --head --block` on free ports); (address, stop)."""
     import shutil
@@ -756,7 +764,7 @@ def bench_farm(quick: bool) -> None:
         def farm_steady() -> float:
             job = Farm(address, workers=1, progress=False)
             with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
-                frames = job.frames({"scene": str(TRIVIAL), "size": size}, lab, "screen", False, 0, n, None)
+                frames = job.frames({"scene": str(TRIVIAL), "size": size}, lab, "screen", *_png_sequence(), 0, n, None)
                 next(frames)
                 t0 = time.perf_counter()
                 for _ in frames:
