@@ -79,13 +79,13 @@ def __getattr__(name: str) -> Any:
         value = getattr(import_module(f".{module}", __name__), attr)
         globals()[name] = value
         return value
-    if name in ("mesh", "notebook"):
+    if name in ("mesh", "notebook", "session"):
         return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'shaderlab' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(__all__) | {"mesh", "notebook"} | set(globals()))
+    return sorted(set(__all__) | {"mesh", "notebook", "session"} | set(globals()))
 
 
 def main(argv: list[str] | None = None) -> int:

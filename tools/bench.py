@@ -625,14 +625,6 @@ def _free_port() -> int:
         return sock.getsockname()[1]
 
 
-def _png_sequence():
-    """The output and encoding a `-o f%04d.png` render hands the farm."""
-    from shaderlab._output import parse_output
-    from shaderlab._video import Encoding
-
-    return parse_output("f%04d.png"), Encoding()
-
-
 def _ray_cluster(cpus: int):
     """A throw-away local Ray head (`ray start --head --block` on free ports); (address, stop)."""
     import shutil
@@ -742,37 +734,27 @@ def bench_farm(quick: bool) -> None:
             (per_frame["farm, 1 worker"] - per_frame["local --jobs 1"]) * 1e3,
             "ms",
         )
-        # the fixed cost per frame (a Ray task, the pixels through the object store) on a trivial shader,
-        # in this process and in steady state: from the first result to the last, start-up left out
-        import ray
-
-        from shaderlab._farm import MAX_TASK_FRAMES, Farm
-
-        ray.init(address, logging_level="ERROR", log_to_driver=False)
+        # the fixed cost per frame (a Ray task, the pixels through the object store) on a trivial shader:
+        # whole `render -o -` processes of n frames and of 1 frame, start-up subtracted
         n = 256 if quick else 1024
-        size = (256, 256)
 
-        def local_steady() -> float:
-            with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
-                lab.step()
-                t0 = time.perf_counter()
-                for _ in range(n):
-                    lab.step()
-                    lab.read()
-                return (time.perf_counter() - t0) / n
+        def raw(extra, count) -> float:
+            t0 = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "256x256"]
+                + ["--frames", str(count), "-o", "-", *extra],
+                check=True,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+            return time.perf_counter() - t0
 
-        def farm_steady() -> float:
-            job = Farm(address, workers=1, progress=False)
-            with shaderlab.open(TRIVIAL, size=size, watch=False) as lab:
-                frames = job.frames({"scene": str(TRIVIAL), "size": size}, lab, "screen", *_png_sequence(), 0, n, None)
-                next(frames)
-                t0 = time.perf_counter()
-                for _ in frames:
-                    pass
-                return (time.perf_counter() - t0) / (n - MAX_TASK_FRAMES)
+        def steady(extra) -> float:
+            return (raw(extra, n) - raw(extra, 1)) / (n - 1)
 
-        pairs = [(local_steady(), farm_steady()) for _ in range(runs + 2)]
-        ray.shutdown()
+        farm_one = ["--farm", address, "--farm-workers", "1"]
+        pairs = [(steady([]), steady(farm_one)) for _ in range(runs + 2)]
         local_ms = statistics.median(p[0] for p in pairs) * 1e3
         farm_ms = statistics.median(p[1] for p in pairs) * 1e3
         record("farm", "trivial shader 256x256, steady state: local ms per frame", local_ms, "ms")
@@ -955,7 +937,7 @@ def bench_instruments(ctx, quick: bool) -> None:
     record("instruments", "  passes' GPU time / frame wall time", statistics.median(covered), "", "report")
     lab.close()
 
-    from shaderlab._session import Recorder, load_session, replay_frames
+    from shaderlab.session import Recorder, load_session, replay_frames
 
     frames = 120
     with tempfile.TemporaryDirectory() as tmp:
