@@ -102,6 +102,16 @@ def bench_overhead(ctx, quick: bool) -> None:
     renderer.close()
 
 
+def _render_seconds(*args: str, env: dict | None = None, quiet: bool = False) -> float:
+    """Wall-clock seconds of one whole `shaderlab render ARGS...` process (start-up included)."""
+    t0 = time.perf_counter()
+    out = subprocess.DEVNULL if quiet else None
+    subprocess.run(
+        [sys.executable, "-m", "shaderlab", "render", *args], check=True, cwd=ROOT, env=env, stdout=out, stderr=out
+    )
+    return time.perf_counter() - t0
+
+
 # ----------------------------------------------------------------------------- 4. sequences
 
 
@@ -110,42 +120,10 @@ def bench_sequence(quick: bool) -> None:
     runs = []
     for _ in range(3 if quick else 5):
         with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
-            subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "shaderlab",
-                    "render",
-                    str(TRIVIAL),
-                    "--size",
-                    "512x512",
-                    "--frames",
-                    "120",
-                    "-o",
-                    os.path.join(tmp, "f%04d.png"),
-                ],
-                check=True,
-                cwd=ROOT,
+            total = _render_seconds(
+                str(TRIVIAL), "--size", "512x512", "--frames", "120", "-o", os.path.join(tmp, "f%04d.png")
             )
-            total = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "shaderlab",
-                    "render",
-                    str(TRIVIAL),
-                    "--size",
-                    "512x512",
-                    "-o",
-                    os.path.join(tmp, "one.png"),
-                ],
-                check=True,
-                cwd=ROOT,
-            )
-            single = time.perf_counter() - t0
+            single = _render_seconds(str(TRIVIAL), "--size", "512x512", "-o", os.path.join(tmp, "one.png"))
         runs.append(((total - single) / 119, total / 120))
     record("sequence", "ms per frame (whole process / 120)", statistics.median(r[1] for r in runs) * 1e3, "ms")
     record(
@@ -165,22 +143,7 @@ def bench_startup(quick: bool) -> None:
     with tempfile.TemporaryDirectory() as tmp:
 
         def once() -> float:
-            t0 = time.perf_counter()
-            subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "shaderlab",
-                    "render",
-                    str(TRIVIAL),
-                    "--size",
-                    "512x512",
-                    "-o",
-                    os.path.join(tmp, "a.png"),
-                ],
-                check=True,
-            )
-            return time.perf_counter() - t0
+            return _render_seconds(str(TRIVIAL), "--size", "512x512", "-o", os.path.join(tmp, "a.png"))
 
         def python_only() -> float:
             t0 = time.perf_counter()
@@ -692,15 +655,16 @@ def bench_farm(quick: bool) -> None:
 
         def once(extra, count=frames) -> float:
             with tempfile.TemporaryDirectory() as tmp:
-                t0 = time.perf_counter()
-                subprocess.run(
-                    [sys.executable, "-m", "shaderlab", "render", "volumetric_clouds", "--size", "640x360"]
-                    + ["--frames", str(count), "-o", os.path.join(tmp, "f%04d.png"), *extra],
-                    check=True,
-                    env=env,
-                    capture_output=True,
-                )
-                return time.perf_counter() - t0
+                args = [
+                    "volumetric_clouds",
+                    "--size",
+                    "640x360",
+                    "--frames",
+                    str(count),
+                    "-o",
+                    os.path.join(tmp, "f%04d.png"),
+                ]
+                return _render_seconds(*args, *extra, env=env, quiet=True)
 
         times: dict[str, list[float]] = {name: [] for name in configs}
         start: dict[str, list[float]] = {name: [] for name in configs}
@@ -739,16 +703,8 @@ def bench_farm(quick: bool) -> None:
         n = 256 if quick else 1024
 
         def raw(extra, count) -> float:
-            t0 = time.perf_counter()
-            subprocess.run(
-                [sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "256x256"]
-                + ["--frames", str(count), "-o", "-", *extra],
-                check=True,
-                env=env,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
-            )
-            return time.perf_counter() - t0
+            args = [str(TRIVIAL), "--size", "256x256", "--frames", str(count), "-o", "-"]
+            return _render_seconds(*args, *extra, env=env, quiet=True)
 
         def steady(extra) -> float:
             return (raw(extra, n) - raw(extra, 1)) / (n - 1)
