@@ -54,6 +54,7 @@ __all__ = [
 FARM_EXTRA_MESSAGE = "the render farm needs Ray: pip install 'shaderlab[farm]'"
 TASKS_PER_WORKER = 4  # stateless work: small enough tasks to balance the load and to lose little to a crash
 MAX_ATTEMPTS = 3  # a task whose worker died this many times fails the job
+CLIENT_CONNECT_TRIES = 3  # attempts at a ray:// address before giving up (see Farm.connect)
 MAX_TASK_FRAMES = 32  # frames a task returns at most: results stay small, Ctrl-C and crashes lose little
 MAX_TASK_BYTES = 64 * 2**20  # and at most this many bytes of pixels (big frames: fewer frames a task)
 
@@ -583,11 +584,21 @@ class Farm:
             kwargs: dict[str, Any] = dict(logging_level="WARNING", log_to_driver=False)
             if address is None or not address.startswith("ray://"):
                 kwargs.update(include_dashboard=False, configure_logging=True)
-            try:
-                ray.init(address=address, **kwargs)
-            except (ConnectionError, RuntimeError, ValueError) as err:
-                shown = address or "a local Ray runtime"
-                raise RenderError(f"farm: cannot connect to {shown}: {str(err).splitlines()[0]}") from None
+            # A Ray Client head starts a server per client; on a busy head that start can miss its own
+            # timeout ("Initialization failure from server"), and a second try usually finds it up.
+            tries = CLIENT_CONNECT_TRIES if address is not None and address.startswith("ray://") else 1
+            for attempt in range(1, tries + 1):
+                try:
+                    ray.init(address=address, **kwargs)
+                    break
+                except ConnectionError as err:
+                    if attempt < tries:
+                        _time.sleep(2.0)
+                        continue
+                    raise RenderError(f"farm: cannot connect to {address}: {str(err).splitlines()[0]}") from None
+                except (RuntimeError, ValueError) as err:
+                    shown = address or "a local Ray runtime"
+                    raise RenderError(f"farm: cannot connect to {shown}: {str(err).splitlines()[0]}") from None
         self.ray = ray
         return ray
 
