@@ -379,8 +379,9 @@ def _farm_options(p, warmup_help: str) -> None:
     """The render farm's flags (render, sweep, gallery); see `shaderlab._farm`."""
     p.add_argument(
         "--farm",
-        metavar="ray|ray://HOST:PORT",
-        help="render on Ray: 'ray' joins RAY_ADDRESS or a local cluster (or starts one); ray://HOST:PORT joins one",
+        metavar="ray|HOST:PORT|ray://HOST:PORT",
+        help="render on Ray: 'ray' joins RAY_ADDRESS or a local cluster (or starts one); HOST:PORT joins the "
+        "cluster whose head is there; ray://HOST:PORT joins one through Ray Client",
     )
     p.add_argument("--farm-workers", type=_positive(int), metavar="N", help="farm workers (default: as the CPUs allow)")
     p.add_argument("--farm-cpus-per-worker", type=_positive(int), default=1, metavar="N", help="CPUs per farm worker")
@@ -396,7 +397,7 @@ def _farm(args, pattern: str | None = None):
     if address is None:
         for flag in ("farm_workers", "farm_gpus_per_worker", "farm_output"):
             if getattr(args, flag, None) is not None:
-                raise UsageError(f"--{flag.replace('_', '-')} needs --farm ray or --farm ray://HOST:PORT")
+                raise UsageError(f"--{flag.replace('_', '-')} needs --farm (ray, HOST:PORT or ray://HOST:PORT)")
         return None
     from ._farm import Farm
 

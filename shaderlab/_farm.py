@@ -1,7 +1,8 @@
 """The render farm: frames of a render, cells of a sweep and entries of a gallery on Ray workers.
 
 `--farm ray` joins the Ray cluster that RAY_ADDRESS names, or one started on this machine, or
-starts a local runtime; `--farm ray://HOST:PORT` joins a cluster through Ray Client. Nothing here
+starts a local runtime; `--farm HOST:PORT` joins the cluster whose head is there as a Ray driver
+(this machine on the cluster's network); `--farm ray://HOST:PORT` joins a cluster through Ray Client. Nothing here
 imports Ray until a `Farm` connects: the frame-range parser, the task splitting and the scene
 bundle are plain Python (and unit-tested without Ray).
 
@@ -25,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import re
 import sys
 import time as _time
 from dataclasses import dataclass, field, fields, is_dataclass, replace
@@ -54,6 +56,9 @@ __all__ = [
 FARM_EXTRA_MESSAGE = "the render farm needs Ray: pip install 'shaderlab[farm]'"
 TASKS_PER_WORKER = 4  # stateless work: small enough tasks to balance the load and to lose little to a crash
 MAX_ATTEMPTS = 3  # a task whose worker died this many times fails the job
+CLIENT_ADDRESS = re.compile(r"ray://[^\s/:]+:\d+")  # Ray Client: the head's client server port
+CLUSTER_ADDRESS = re.compile(r"[^\s/:]+:\d+")  # a head's address (its GCS port, 6379 by default)
+CONNECT_PROBE_S = 5.0  # how long a HOST:PORT head may take to accept a TCP connection
 CLIENT_CONNECT_TRIES = 3  # attempts at a ray:// address before giving up (see Farm.connect)
 MAX_TASK_FRAMES = 32  # frames a task returns at most: results stay small, Ctrl-C and crashes lose little
 MAX_TASK_BYTES = 64 * 2**20  # and at most this many bytes of pixels (big frames: fewer frames a task)
@@ -539,7 +544,8 @@ class _Bar:
 
 class Farm:
     """Ray workers for one command. `address`: "ray" (RAY_ADDRESS, else a cluster running on this
-    machine, else a new local runtime) or "ray://HOST:PORT" (Ray Client)."""
+    machine, else a new local runtime), "HOST:PORT" (a cluster's head, joined as a Ray driver) or
+    "ray://HOST:PORT" (Ray Client)."""
 
     def __init__(
         self,
@@ -553,8 +559,8 @@ class Farm:
         progress: bool | None = None,
         hook: Callable[[str, "Farm"], None] | None = None,
     ):
-        if address != "ray" and not address.startswith("ray://"):
-            raise UsageError(f"farm: expected 'ray' or 'ray://HOST:PORT', found '{address}'")
+        if address != "ray" and not (CLIENT_ADDRESS.fullmatch(address) or CLUSTER_ADDRESS.fullmatch(address)):
+            raise UsageError(f"farm: expected 'ray', 'HOST:PORT' or 'ray://HOST:PORT', found '{address}'")
         self.address = address
         self.workers = workers
         self.cpus = max(1, int(cpus_per_worker))
@@ -581,6 +587,8 @@ class Farm:
             raise UsageError(FARM_EXTRA_MESSAGE) from None
         if not ray.is_initialized():
             address = self.address if self.address != "ray" else os.environ.get("RAY_ADDRESS") or None
+            if address is not None and CLUSTER_ADDRESS.fullmatch(address):
+                _reachable(address)  # Ray itself retries an unreachable head for minutes
             kwargs: dict[str, Any] = dict(logging_level="WARNING", log_to_driver=False)
             if address is None or not address.startswith("ray://"):
                 kwargs.update(include_dashboard=False, configure_logging=True)
@@ -817,6 +825,20 @@ class Farm:
         for k, result in self._run("entry", payloads, [1] * len(payloads), files, {}, "images"):
             item = result[0]
             yield k, item["error"] if isinstance(item, dict) else item
+
+
+def _reachable(address: str, timeout: float = CONNECT_PROBE_S) -> None:
+    """A RenderError unless something accepts TCP connections at a head's HOST:PORT."""
+    import socket
+
+    host, port = address.rsplit(":", 1)
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as err:
+        reason = err.strerror or type(err).__name__
+        raise RenderError(
+            f"farm: cannot connect to {address}: {reason} (is a Ray head running there? `ray start --head`)"
+        ) from None
 
 
 def _depth(queue, farm: Farm) -> int:

@@ -170,21 +170,22 @@ def free_port() -> int:
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    """A two-CPU Ray head on free ports (its own temp folder, a small object store); its address."""
+def head():
+    """A two-CPU Ray head on free ports (its own temp folder, a small object store), joined by this
+    process as a Ray driver; its addresses: `cluster` (HOST:PORT) and `client` (ray://HOST:PORT)."""
     saved = {k: os.environ.get(k) for k in RAY_ENV}
     os.environ.update(RAY_ENV)  # before Ray is imported: it reads the authentication mode then
     pytest.importorskip("ray")
     ray_bin = Path(sys.executable).with_name("ray")
     temp = tempfile.mkdtemp(prefix="slray")  # short: Ray's socket paths must fit in 107 bytes
-    client = free_port()
+    gcs, client = free_port(), free_port()
     head = subprocess.Popen(
         [
             str(ray_bin),
             "start",
             "--head",
             "--block",
-            f"--port={free_port()}",
+            f"--port={gcs}",
             f"--ray-client-server-port={client}",
             f"--dashboard-agent-listen-port={free_port()}",
             f"--metrics-export-port={free_port()}",
@@ -202,22 +203,21 @@ def cluster():
         # a busy machine: give each Ray Client session's server more than the 30 s default to start
         env={**os.environ, "RAY_CLIENT_SERVER_CHECK_CHANNEL_TIMEOUT_S": "120"},
     )
-    address = f"ray://127.0.0.1:{client}"
+    address = f"127.0.0.1:{gcs}"
     import ray
 
     deadline = time.time() + 90
     while True:
         try:
+            socket.create_connection(("127.0.0.1", gcs), timeout=1).close()  # Ray retries a closed port for minutes
             ray.init(address, logging_level="ERROR", log_to_driver=False)
             break
         except Exception as err:
             if time.time() > deadline or head.poll() is not None:
-                logs = sorted(Path(temp).glob("session_*/logs/ray_client_server*.err"))
-                tail = "\n".join(f"{p.name}: {p.read_text(errors='replace')[-800:]}" for p in logs[-2:])
                 head.kill()
-                raise RuntimeError(f"the test cluster did not accept a client: {err}\n{tail}") from err
+                raise RuntimeError(f"the test cluster did not start: {err}") from err
             time.sleep(1)
-    yield address
+    yield {"cluster": address, "client": f"ray://127.0.0.1:{client}", "temp": temp}
     ray.shutdown()
     # `ray start --block` stops the processes it started on SIGTERM or SIGINT (a shell's background
     # job ignores SIGINT); whatever is left of the cluster's session goes with killpg
@@ -238,12 +238,48 @@ def cluster():
             os.environ[k] = v
 
 
-def test_48_frame_sequence_matches_local(cluster, tmp_path):
+@pytest.fixture(scope="module")
+def cluster(head):
+    """The test head's address as `--farm HOST:PORT` takes it (the farm joins as a Ray driver)."""
+    return head["cluster"]
+
+
+CLIENT_PROBE = "import ray; ray.init({address!r}, logging_level='ERROR', log_to_driver=False); ray.shutdown()"
+
+
+def client_address(head) -> str:
+    """The head's ray:// address, or a skip where Ray Client cannot start a client server here.
+
+    The head starts one Ray Client server per client. One CI sandbox refused that ('Starting Ray
+    client server failed', an empty server log) for every try; this probe is Ray alone, before any
+    shaderlab code runs, so a skip says the machine cannot, never that shaderlab did not."""
+    if "probe" not in head:
+        head["probe"] = subprocess.run(
+            [sys.executable, "-c", CLIENT_PROBE.format(address=head["client"])],
+            capture_output=True,
+            text=True,
+            env={**os.environ, **RAY_ENV},
+            timeout=180,
+        )
+    probe = head["probe"]
+    if probe.returncode != 0:
+        last = (probe.stderr.strip().splitlines() or ["no message"])[-1]
+        pytest.skip(f"Ray Client cannot start a client server on this machine: {last}")
+    return head["client"]
+
+
+@pytest.fixture(params=["HOST:PORT", "ray://"])
+def joined(request, head):
+    """The farm address both ways a cluster is joined: as a Ray driver and through Ray Client."""
+    return head["cluster"] if request.param == "HOST:PORT" else client_address(head)
+
+
+def test_48_frame_sequence_matches_local(joined, tmp_path):
     local, farm = tmp_path / "local", tmp_path / "farm"
     local.mkdir(), farm.mkdir()
     common = ("render", GRADIENT, "--size", "16x8", "--frames", "48", "--fps", "24")
     assert shaderlab(*common, "-o", local / "f%03d.png").returncode == 0
-    proc = shaderlab(*common, "-o", farm / "f%03d.png", "--farm", cluster, "--progress")
+    proc = shaderlab(*common, "-o", farm / "f%03d.png", "--farm", joined, "--progress")
     assert proc.returncode == 0, proc.stderr
     names = [f"f{i:03d}.png" for i in range(48)]
     assert sorted(p.name for p in farm.iterdir()) == names  # every frame once, nothing else
@@ -255,19 +291,19 @@ def test_48_frame_sequence_matches_local(cluster, tmp_path):
     assert len(counts) == int(summary.group(1)) <= 2 and sum(counts) == 48
 
 
-def test_sweep_matches_local(cluster, tmp_path):
+def test_sweep_matches_local(joined, tmp_path):
     args = ("sweep", UNIFORMS, "--size", "12x8", "--vary", "level=0:1:3", "--vary", "count=2,8")
     assert shaderlab(*args, "-o", tmp_path / "local.png").returncode == 0
-    proc = shaderlab(*args, "-o", tmp_path / "farm.png", "--farm", cluster)
+    proc = shaderlab(*args, "-o", tmp_path / "farm.png", "--farm", joined)
     assert proc.returncode == 0, proc.stderr
     np.testing.assert_array_equal(pixels(tmp_path / "farm.png"), pixels(tmp_path / "local.png"))
     assert "6 cells in" in proc.stderr
 
 
-def test_gallery_matches_local(cluster, tmp_path):
+def test_gallery_matches_local(joined, tmp_path):
     args = ("gallery", UNIFORMS, "feedback", FARM / "delay.toml", "--size", "16x12")
     assert shaderlab(*args, "-o", tmp_path / "local").returncode == 0
-    proc = shaderlab(*args, "-o", tmp_path / "farm", "--farm", cluster)
+    proc = shaderlab(*args, "-o", tmp_path / "farm", "--farm", joined)
     assert proc.returncode == 0, proc.stderr
     names = ["uniforms.png", "uniforms--bright.png", "feedback.png", "delay.png"]
     same_files(tmp_path / "local", tmp_path / "farm", names)
@@ -396,6 +432,8 @@ def test_ctrl_c_cancels_outstanding_tasks_and_keeps_written_frames(cluster, tmp_
         stderr=subprocess.PIPE,
         text=True,
         env={**os.environ, **RAY_ENV},
+        # as from a terminal: a shell's background job (a CI script's, say) passes SIGINT on ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 120
     while len(list(out.glob("f*.png"))) < 5 and time.time() < deadline:
@@ -411,3 +449,27 @@ def test_ctrl_c_cancels_outstanding_tasks_and_keeps_written_frames(cluster, tmp_
     while ray.available_resources().get("CPU", 0) < 2 and time.time() < deadline:
         time.sleep(0.5)
     assert ray.available_resources().get("CPU", 0) == 2
+
+
+def test_farm_ray_joins_the_cluster_that_RAY_ADDRESS_names(cluster, tmp_path):
+    local, farm = tmp_path / "local", tmp_path / "farm"
+    local.mkdir(), farm.mkdir()
+    common = ("render", GRADIENT, "--size", "8x8", "--frames", "6")
+    assert shaderlab(*common, "-o", local / "f%d.png").returncode == 0
+    proc = shaderlab(*common, "-o", farm / "f%d.png", "--farm", "ray", env={"RAY_ADDRESS": cluster})
+    assert proc.returncode == 0, proc.stderr
+    same_files(local, farm, [f"f{i}.png" for i in range(6)])
+    assert re.search(r"farm: 6 frames in .* on [12] worker\(s\)", proc.stderr), proc.stderr
+
+
+def test_unreachable_head_is_one_clear_error_without_waiting(tmp_path):
+    pytest.importorskip("ray")
+    port = free_port()  # closed again: nothing listens there
+    proc = shaderlab("render", GRADIENT, "--frames", "2", "-o", tmp_path / "f%d.png", "--farm", f"127.0.0.1:{port}")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.stderr.strip() == (
+        f"error: farm: cannot connect to 127.0.0.1:{port}: Connection refused (is a Ray head running there? `ray start --head`)"
+    )
+    assert not list(tmp_path.glob("f*.png"))
+    proc = shaderlab("render", GRADIENT, "--frames", "2", "-o", tmp_path / "f%d.png", "--farm", "head")
+    assert proc.returncode == 2 and "expected 'ray', 'HOST:PORT' or 'ray://HOST:PORT', found 'head'" in proc.stderr

@@ -182,6 +182,8 @@ def test_interrupted_sequence_keeps_earlier_frames(tmp_path):
         ],
         stderr=subprocess.PIPE,
         text=True,
+        # as from a terminal: a shell's background job (a CI script's, say) passes SIGINT on ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 60
     while len(list(out.glob("f*.png"))) < 5 and time.time() < deadline:
