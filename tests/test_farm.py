@@ -264,7 +264,10 @@ def client_address(head) -> str:
     probe = head["probe"]
     if probe.returncode != 0:
         last = (probe.stderr.strip().splitlines() or ["no message"])[-1]
-        pytest.skip(f"Ray Client cannot start a client server on this machine: {last}")
+        # the per-client servers' own logs, for whoever looks into it (seen: empty, or a zombie shim)
+        logs = sorted(Path(head["temp"]).glob("session_*/logs/ray_client_server_2*.*"))
+        said = "; ".join(f"{p.name}: {(p.read_text(errors='replace').strip().splitlines() or [''])[-1]}" for p in logs)
+        pytest.skip(f"Ray Client cannot start a client server on this machine: {last} [{said or 'no server log'}]")
     return head["client"]
 
 

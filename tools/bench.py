@@ -595,8 +595,9 @@ def _ray_cluster(cpus: int):
 
     env = {**os.environ, "RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}
     temp = tempfile.mkdtemp(prefix="slray")
-    client = _free_port()
-    ports = [f"--{flag}={_free_port()}" for flag in ("port", "dashboard-agent-listen-port", "metrics-export-port")]
+    client, gcs = _free_port(), _free_port()
+    ports = [f"--port={gcs}"]
+    ports += [f"--{flag}={_free_port()}" for flag in ("dashboard-agent-listen-port", "metrics-export-port")]
     ports += [f"--{flag}={_free_port()}" for flag in ("runtime-env-agent-port", "dashboard-port")]
     head = subprocess.Popen(
         [str(Path(sys.executable).with_name("ray")), "start", "--head", "--block", f"--ray-client-server-port={client}"]
@@ -620,10 +621,22 @@ def _ray_cluster(cpus: int):
             pass
         shutil.rmtree(temp, ignore_errors=True)
 
-    address = f"ray://127.0.0.1:{client}"
+    # joined as a Ray driver (`--farm HOST:PORT`): the frames go through the object store, not
+    # through a Ray Client server that would re-send every frame on the same two cores
+    address = f"127.0.0.1:{gcs}"
     probe = [sys.executable, "-c", f"import ray; ray.init({address!r}, logging_level='ERROR')"]
     deadline = time.time() + 120
-    while subprocess.run(probe, env=env, capture_output=True).returncode != 0:
+
+    def listening() -> bool:  # Ray itself retries a closed port for minutes
+        import socket
+
+        try:
+            socket.create_connection(("127.0.0.1", gcs), timeout=1).close()
+            return True
+        except OSError:
+            return False
+
+    while not listening() or subprocess.run(probe, env=env, capture_output=True).returncode != 0:
         if time.time() > deadline:
             stop()
             raise RuntimeError("the Ray head did not start")
@@ -689,6 +702,21 @@ def bench_farm(quick: bool) -> None:
             "farm",
             "farm 2 workers / local --jobs 2 throughput",
             med["local --jobs 2"] / med["farm, 2 workers"],
+            "x",
+            ">= 0.9",
+        )
+        # the same two ratios after start-up (each worker compiles and bakes once): what a long render sees
+        record(
+            "farm",
+            "2 workers / 1 worker throughput after start-up",
+            per_frame["farm, 1 worker"] / per_frame["farm, 2 workers"],
+            "x",
+            ">= 1.8",
+        )
+        record(
+            "farm",
+            "farm 2 workers / local --jobs 2 throughput after start-up",
+            per_frame["local --jobs 2"] / per_frame["farm, 2 workers"],
             "x",
             ">= 0.9",
         )
