@@ -34,6 +34,31 @@ float shapeAltering(float height_fraction, float peak_height) {
     return round_bottom * round_top;
 }
 
+// Cloud-type height gradient (after Schneider 2015, "The real-time volumetric cloudscapes of Horizon
+// Zero Dawn", and GPU Pro 7): how much cloud a type allows at height_fraction p_h in [0, 1] of the
+// layer (0 outside it). Each of the three types is a ramp up then down over p_h,
+// SAT(R(p_h, a, b, 0, 1)) * SAT(R(p_h, c, d, 1, 0)) with (a, b, c, d) from the CLOUD_TYPE_* below;
+// cloud_type in [0, 1] blends them: 0 stratus (low and thin), 0.5 cumulus (a flat base, rounded
+// tops halfway up), 1 cumulonimbus (the whole layer), linearly in between.
+const vec4 CLOUD_TYPE_STRATUS = vec4(0.0, 0.05, 0.15, 0.3);
+const vec4 CLOUD_TYPE_CUMULUS = vec4(0.0, 0.06, 0.4, 0.7);
+const vec4 CLOUD_TYPE_CUMULONIMBUS = vec4(0.0, 0.05, 0.75, 1.0);
+
+float cloudTypeRamp(float height_fraction, vec4 ramp) {
+    return saturate(remap(height_fraction, ramp.x, ramp.y, 0.0, 1.0)) *
+           saturate(remap(height_fraction, ramp.z, ramp.w, 1.0, 0.0));
+}
+
+float cloudTypeGradient(float height_fraction, float cloud_type) {
+    float t = saturate(cloud_type);
+    float stratus = 1.0 - saturate(2.0 * t);
+    float cumulus = 1.0 - abs(2.0 * t - 1.0);
+    float cumulonimbus = saturate(2.0 * t - 1.0);
+    return stratus * cloudTypeRamp(height_fraction, CLOUD_TYPE_STRATUS) +
+           cumulus * cloudTypeRamp(height_fraction, CLOUD_TYPE_CUMULUS) +
+           cumulonimbus * cloudTypeRamp(height_fraction, CLOUD_TYPE_CUMULONIMBUS);
+}
+
 // Density profile over height (after Haggstrom 2018): a quick rise above the base, denser toward the
 // top, fading at the very top. height_fraction in [0, 1]; weather_density from the weather map's A.
 float densityProfile(float height_fraction, float weather_density, float global_density) {

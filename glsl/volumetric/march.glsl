@@ -1,7 +1,8 @@
 // The cloud layer's density, sky and view march, shared by the full-frame scene (clouds.frag.glsl)
 // and the temporal scene (sparse.frag.glsl). Units: km, sigma in 1/km. No main.
-// Density: weather map coverage (eq. 18), shape rounding (eq. 19), a height profile, Perlin-Worley
-// shape noise eroded by detail noise, all moving with the wind. Lighting: a light march toward the
+// Density: weather map coverage (eq. 18), shape rounding (eq. 19) or a cloud-type height gradient
+// (Schneider 2015), a height profile, Perlin-Worley shape noise eroded by detail noise, all moving
+// with the wind. Lighting: a light march toward the
 // sun with Beer's law, dual-lobe HG phase (eq. 11), ambient sky light, optional powder term.
 // march_mode 0 is the paper's fixed-step march (view_steps equal steps through the layer, the full
 // density and a light_steps light march at every sample, no early exit); march_mode 1 is the fast
@@ -50,7 +51,12 @@ float heightFraction(float y) { return saturate((y - cloud_bottom) / (cloud_top 
 // Horizontal wind displacement at time CLOUD_TIME, km.
 vec3 windOffset() { return vec3(wind.x, 0.0, wind.y) * CLOUD_TIME; }
 
-// Cloud density (dimensionless, about [0, 1]) at p in km; with_detail = false skips the detail
+// Cloud type in [0, 1] where the weather map's peak height (B) is w_h: cloud_type, lowered where
+// w_h is low by cloud_type_variation (0: the same type everywhere), so shorter and taller clouds mix.
+float cloudTypeAt(float w_h) { return saturate(cloud_type * mix(1.0, w_h, cloud_type_variation)); }
+
+// Cloud density (dimensionless, about [0, 1]) at p in km; the height shape is eq. 19's shape
+// altering, or with cloud_type >= 0 Schneider's cloud-type gradient (lib/volume.glsl); with_detail = false skips the detail
 // erosion (cheaper, used by the light march). The detail only erodes, so the result without detail
 // is never below the one with it: a zero without detail is a safe "empty" test.
 float cloudDensity(vec3 p, bool with_detail) {
@@ -58,7 +64,7 @@ float cloudDensity(vec3 p, bool with_detail) {
     vec3 moved = p + windOffset();
     vec4 w = textureLod(weather, moved.xz / weather_size, 0.0);
     float coverage_here = weatherCoverage(w.r, w.g, coverage);
-    float altering = shapeAltering(h, w.b);
+    float altering = cloud_type < 0.0 ? shapeAltering(h, w.b) : cloudTypeGradient(h, cloudTypeAt(w.b));
     if (coverage_here * altering <= 0.0) return 0.0;
     // Tops lean downwind, as wind shear pushes them.
     vec3 shape_pos = moved + vec3(wind.x, 0.0, wind.y) * (h * 0.5 / max(length(wind), 1e-3));
