@@ -111,6 +111,25 @@ def remap(x, a, b, c, d):
     return c + (x - a) * (d - c) / (b - a)
 
 
+# Schneider's cloud-type gradients (lib/volume.glsl): (a, b, c, d) of SAT(R(h, a, b, 0, 1)) * SAT(R(h, c, d, 1, 0))
+CLOUD_TYPE_RAMPS = {"stratus": (0.0, 0.05, 0.15, 0.3), "cumulus": (0.0, 0.06, 0.4, 0.7), "cumulonimbus": (0.0, 0.05, 0.75, 1.0)}
+
+
+def cloud_type_ramp(h, ramp):
+    a, b, c, d = ramp
+    return sat(remap(h, a, b, 0.0, 1.0)) * sat(remap(h, c, d, 1.0, 0.0))
+
+
+def cloud_type_gradient(h, cloud_type):
+    """Weights 1 - SAT(2t), 1 - |2t - 1|, SAT(2t - 1) of the stratus, cumulus and cumulonimbus ramps."""
+    t = sat(cloud_type)
+    return (
+        (1.0 - sat(2.0 * t)) * cloud_type_ramp(h, CLOUD_TYPE_RAMPS["stratus"])
+        + (1.0 - np.abs(2.0 * t - 1.0)) * cloud_type_ramp(h, CLOUD_TYPE_RAMPS["cumulus"])
+        + sat(2.0 * t - 1.0) * cloud_type_ramp(h, CLOUD_TYPE_RAMPS["cumulonimbus"])
+    )
+
+
 def hg(cos_theta, g):
     return (1.0 - g * g) / (4.0 * np.pi * (1.0 + g * g - 2.0 * g * cos_theta) ** 1.5)
 
@@ -132,8 +151,14 @@ class Clouds:
         w = sample_repeat(self.weather, moved[..., [0, 2]] / p["weather_size"])
         # eq. 18: WM_c = max(w_c0, SAT(g_c - 0.5) * w_c1 * 2)
         coverage_here = np.maximum(w[..., 0], sat(p["coverage"] - 0.5) * w[..., 1] * 2.0)
-        # eq. 19: SA = SR_b * SR_t with SR_b = SAT(R(p_h, 0, 0.07, 0, 1)), SR_t = SAT(R(p_h, w_h 0.2, w_h, 1, 0))
-        altering = sat(remap(h, 0.0, 0.07, 0.0, 1.0)) * sat(remap(h, w[..., 2] * 0.2, w[..., 2], 1.0, 0.0))
+        if p.get("cloud_type", -1.0) < 0.0:
+            # eq. 19: SA = SR_b * SR_t with SR_b = SAT(R(p_h, 0, 0.07, 0, 1)), SR_t = SAT(R(p_h, w_h 0.2, w_h, 1, 0))
+            altering = sat(remap(h, 0.0, 0.07, 0.0, 1.0)) * sat(remap(h, w[..., 2] * 0.2, w[..., 2], 1.0, 0.0))
+        else:
+            # the cloud type lowered by the weather map's peak height: cloud_type * mix(1, w_h, variation)
+            variation = p.get("cloud_type_variation", 0.5)
+            local_type = sat(p["cloud_type"] * (1.0 + (w[..., 2] - 1.0) * variation))
+            altering = cloud_type_gradient(h, local_type)
         shear = wind * (h * 0.5 / max(np.linalg.norm(p["wind"]), 1e-3))[..., None]
         s = sample_repeat(self.shape, (moved + shear) / p["shape_size"])
         low_freq_fbm = 0.625 * s[..., 1] + 0.25 * s[..., 2] + 0.125 * s[..., 3]
@@ -242,6 +267,19 @@ def test_density_with_and_without_detail(terms):
     np.testing.assert_allclose(shader[..., 0], cheap, atol=2e-4, err_msg="cloudDensity(p, false)")
     np.testing.assert_allclose(shader[..., 1], full, atol=2e-4, err_msg="cloudDensity(p, true)")
     assert np.all(shader[..., 1] <= shader[..., 0] + 1e-6)  # detail only erodes
+
+
+@pytest.mark.parametrize("cloud_type,variation", [(0.0, 0.5), (0.3, 0.0), (0.5, 0.5), (0.9, 1.0)])
+def test_density_with_cloud_type(terms, cloud_type, variation):
+    """cloud_type >= 0: the cloud-type gradient replaces eq. 19's shape altering, in the cheap and full
+    density and so in the light march."""
+    shader, _, model = terms(cloud_type=cloud_type, cloud_type_variation=variation)
+    pos, _ = grid_points(BASE)
+    cheap, full = model.density(pos, False), model.density(pos, True)
+    assert (cheap > 0.05).mean() > 0.1 and (cheap == 0).mean() > 0.1  # the grid sees cloud and gaps
+    np.testing.assert_allclose(shader[..., 0], cheap, atol=2e-4, err_msg="cloudDensity(p, false)")
+    np.testing.assert_allclose(shader[..., 1], full, atol=2e-4, err_msg="cloudDensity(p, true)")
+    np.testing.assert_allclose(shader[..., 2], model.light_optical_depth(pos, _sun(BASE)), rtol=1e-3, atol=1e-3)
 
 
 @pytest.mark.parametrize("march_mode", [0, 1])
