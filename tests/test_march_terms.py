@@ -112,7 +112,11 @@ def remap(x, a, b, c, d):
 
 
 # Schneider's cloud-type gradients (lib/volume.glsl): (a, b, c, d) of SAT(R(h, a, b, 0, 1)) * SAT(R(h, c, d, 1, 0))
-CLOUD_TYPE_RAMPS = {"stratus": (0.0, 0.05, 0.15, 0.3), "cumulus": (0.0, 0.06, 0.4, 0.7), "cumulonimbus": (0.0, 0.05, 0.75, 1.0)}
+CLOUD_TYPE_RAMPS = {
+    "stratus": (0.0, 0.05, 0.15, 0.3),
+    "cumulus": (0.0, 0.06, 0.4, 0.7),
+    "cumulonimbus": (0.0, 0.05, 0.75, 1.0),
+}
 
 
 def cloud_type_ramp(h, ramp):
