@@ -1,7 +1,8 @@
 // Radiance through the atmosphere (atmosphere.glsl, lookup.glsl): the in-scattered light along a
 // view segment (single scattering of the sun with Rayleigh and Mie phases plus Hillaire's multiple
 // scattering sigma_s * Psi_ms, integrated per step as (S - S exp(-sigma_t dt)) / sigma_t) and its
-// transmittance; the sun's disc with limb darkening; the ground (shadowed by SKY_GROUND_SHADOW(p, sun)
+// transmittance (the sun's single scattering in the air shadowed by SKY_SUN_SHADOW(p, sun) when the
+// including file defines it: light shafts); the sun's disc with limb darkening; the ground (shadowed by SKY_GROUND_SHADOW(p, sun)
 // when the including file defines it, p relative to the planet's centre; plus SKY_GROUND_AMBIENT, the
 // sky's mean radiance, if defined). No main. The including file may
 // define SKY_SUN_ILLUMINANCE, SKY_SUN_RADIUS (degrees) and SKY_GROUND_ALBEDO (vec3); by default
@@ -42,10 +43,22 @@ vec3 atmosphereSegment(vec3 ro, vec3 rd, vec3 sun, float max_t, int steps, out v
     float dt = length_km / float(steps);
     for (int i = 0; i < steps; ++i) {
         vec3 p = ro + rd * ((float(i) + 0.5) * dt);
+#ifdef SKY_SUN_SHADOW
+        if (SKY_SHAFTS_ON) {
+            // light shafts: the samples crowd toward the camera (t = u^2 length), where the clouds'
+            // shadows are, at a jittered u in each step (SKY_SHAFT_JITTER in [0, 1): noise, not bands)
+            float u = (float(i) + SKY_SHAFT_JITTER) / float(steps);
+            dt = 2.0 * u * length_km / float(steps);
+            p = ro + rd * (u * u * length_km);
+        }
+#endif
         float rp = length(p);
         float mu_sun = dot(p, sun) / rp;
         Medium m = mediumAt(rp - BOTTOM_RADIUS);
         vec3 single = (m.rayleigh * phase_r + vec3(m.mie * phase_m)) * transmittanceToSpace(rp, mu_sun);
+#ifdef SKY_SUN_SHADOW
+        single *= SKY_SUN_SHADOW(p, sun);  // the including file's shadow of the air (light shafts)
+#endif
         vec3 multiple = (m.rayleigh + vec3(m.mie)) * multipleScattering(rp, mu_sun);
         vec3 source = SKY_SUN_ILLUMINANCE * (single + multiple);
         vec3 step_t = exp(-m.extinction * dt);

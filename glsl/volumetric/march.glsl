@@ -24,7 +24,12 @@
 #include "../sky/atmosphere.glsl"
 #include "../sky/lookup.glsl"
 float groundCloudShadow(vec3 p, vec3 sun);
+float airCloudShadow(vec3 p, vec3 sun);
 #define SKY_GROUND_SHADOW groundCloudShadow
+#define SKY_SUN_SHADOW airCloudShadow
+#define SKY_SHAFTS_ON (light_shafts > 0.0)
+float interleavedGradientNoise(vec2 pixel, int frame);
+#define SKY_SHAFT_JITTER interleavedGradientNoise(floor(gl_FragCoord.xy), iFrame)
 #define SKY_GROUND_AMBIENT (texelFetch(sky_ambient, ivec2(0), 0).rgb)
 #include "../sky/render.glsl"
 vec3 atmospherePoint(vec3 p) { return vec3(p.x, BOTTOM_RADIUS + max(p.y, 0.001), p.z); }  // flat: x, z small next to the radius
@@ -94,6 +99,21 @@ float groundCloudShadow(vec3 p, vec3 sun) {
     float depth = 0.0;
     for (int i = 0; i < 8; ++i) depth += cloudDensity(q + sun * (t0 + (float(i) + 0.5) * dt), false) * dt;
     return beer(depth * extinction * light_absorption);
+}
+
+// Light shafts (crepuscular rays): the sun's transmittance through the clouds between the air at p
+// (relative to the planet's centre) and the sun, 8 steps of the density without detail across the
+// layer (locally flat, along the local vertical), faded in by light_shafts (0: off, no cost).
+float airCloudShadow(vec3 p, vec3 sun) {
+    if (light_shafts <= 0.0) return 1.0;
+    vec3 q = vec3(p.x, p.y - BOTTOM_RADIUS, p.z);  // the scene's coordinates
+    float h = altitudeOf(q);
+    float mu = dot(normalize(p), sun);
+    if (h >= cloud_top || mu < 0.02) return 1.0;
+    float t0 = max(cloud_bottom - h, 0.0) / mu, t1 = (cloud_top - h) / mu, dt = (t1 - t0) / 8.0;
+    float depth = 0.0;
+    for (int i = 0; i < 8; ++i) depth += cloudDensity(q + sun * (t0 + (float(i) + 0.5) * dt), false) * dt;
+    return mix(1.0, beer(depth * extinction * light_absorption), saturate(light_shafts));
 }
 #endif
 
