@@ -11,6 +11,7 @@ Everything about *what* to draw was decided by the planner; this module only doe
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Any
 
@@ -23,7 +24,7 @@ from ._mesh import mesh_for
 from ._plan import DEFAULT_CLEAR, PassPlan, Plan, TargetSpec
 from ._scene import FORMATS, Target, display_path
 from ._textures import load_texture
-from ._uniforms import FrameInputs, frame_values
+from ._uniforms import BUILTINS, FrameInputs, frame_values
 
 __all__ = ["Executor"]
 
@@ -488,8 +489,10 @@ class Executor:
 
     # ------------------------------------------------------------------ frames
 
-    def frame(self, inputs: FrameInputs) -> None:
-        """Run every pass once with these inputs."""
+    def frame(self, inputs: FrameInputs, bakes: str | None = None) -> None:
+        """Run every pass once with these inputs. `bakes`: only the `once` bakes not yet run, all of
+        them ("all") or those whose targets a farm ships ("shippable", see `_shippable`); the frame
+        counter stays."""
         plan = self.plan
         assert plan is not None, "apply a plan first"
         cam = inputs.camera
@@ -511,10 +514,16 @@ class Executor:
         cleared: set[tuple[str, int]] = set()
         depth_cleared: set[tuple[str, int]] = set()
         timed: list[int] = []
+        if bakes == "shippable":
+            chosen = {p.index for p in self._shippable().values()}
+        elif bakes == "all":
+            chosen = {p.index for p in plan.passes if p.once}
         for p in plan.passes:
+            if bakes is not None and p.index not in chosen:
+                continue
             prog = self._programs.get(p.index)
             if p.once:
-                once_key = (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.spec.writes))
+                once_key = self._once_key(p, prog)
                 if once_key in self._once_done:
                     continue
             if prog is None:
@@ -535,7 +544,78 @@ class Executor:
                 self._targets[w].swap()
         if self.time_passes:
             self.pass_ms = {index: self._queries[index].elapsed / 1e6 for index in timed}
-        self.frame_count += 1
+        if bakes is None:
+            self.frame_count += 1
+
+    def _once_key(self, p: PassPlan, prog: "_Program | None") -> tuple:
+        return (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.spec.writes))
+
+    def _shippable(self) -> dict[str, PassPlan]:
+        """Targets that `once` bakes alone write, 2D or 3D, by bakes that read no per-frame input
+        (time, frame, mouse, date, camera): their contents are the same whenever the bake runs.
+        Each maps to the last once pass writing it."""
+        plan = self.plan
+        assert plan is not None, "apply a plan first"
+        per_frame = {u.name for u in BUILTINS if u.value is not None}
+        changing = {w for p in plan.passes if not p.once for w in p.spec.writes}  # or baked from such
+        out: dict[str, PassPlan] = {}
+        for p in plan.passes:
+            if not p.once:
+                continue
+            prog = self._programs.get(p.index)
+            writes = set(p.spec.writes)
+            if (
+                prog is None
+                or per_frame & set(prog.uniforms)
+                or changing & ({t for _, t in p.spec.reads} | writes)
+                or any(self._targets[w].target.kind not in ("2d", "3d") for w in writes)
+            ):
+                changing |= writes
+                for w in writes:
+                    out.pop(w, None)
+                continue
+            for w in writes:
+                out[w] = p
+        return out
+
+    def baked(self) -> dict[str, bytes]:
+        """The texels of the shippable targets (see `_shippable`) whose bakes have run, raw: what a
+        render farm's caller sends its workers so that each need not bake them again."""
+        out: dict[str, bytes] = {}
+        ran = [w for w, p in self._shippable().items() if self._once_key(p, self._programs[p.index]) in self._once_done]
+        if ran:
+            self.ctx.finish()  # glGetTexImage may not wait for the compute writes on every driver
+        for w in ran:
+            tgl = self._targets[w]
+            out[w] = self._read_front(tgl) if tgl.target.kind == "2d" else tgl.front.read()
+        return out
+
+    def preload(self, texels: dict[str, bytes]) -> set[str]:
+        """Write `baked()` texels of another context into the same targets here; the `once` passes
+        that write only preloaded targets then count as run. Targets of another size or format, or
+        not shippable here, are left to their own bakes. The targets written."""
+        plan = self.plan
+        assert plan is not None, "apply a plan first"
+        shippable = self._shippable()
+        written: set[str] = set()
+        for name, raw in texels.items():
+            tgl = self._targets.get(name)
+            if name not in shippable or tgl is None:
+                continue
+            texel_bytes = FORMATS[tgl.target.format][3]
+            if len(raw) != math.prod(tgl.size) * texel_bytes:
+                continue
+            for texture in tgl.textures:
+                texture.write(raw)
+            if tgl.mipmaps:
+                for texture in tgl.textures:
+                    texture.build_mipmaps()
+            written.add(name)
+        for p in plan.passes:
+            prog = self._programs.get(p.index)
+            if p.once and prog is not None and p.spec.writes and set(p.spec.writes) <= written:
+                self._once_done.add(self._once_key(p, prog))
+        return written
 
     def _draw_magenta(self, p: PassPlan) -> None:
         for w in p.spec.writes:

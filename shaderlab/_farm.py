@@ -58,6 +58,7 @@ TASKS_PER_WORKER = 4  # stateless work: small enough tasks to balance the load a
 MAX_ATTEMPTS = 3  # a task whose worker died this many times fails the job
 CLIENT_ADDRESS = re.compile(r"ray://[^\s/:]+:\d+")  # Ray Client: the head's client server port
 CLUSTER_ADDRESS = re.compile(r"[^\s/:]+:\d+")  # a head's address (its GCS port, 6379 by default)
+SHIP_BAKES = True  # the caller bakes a render's time-independent `once` targets and ships them (Lab._bake)
 CONNECT_PROBE_S = 5.0  # how long a HOST:PORT head may take to accept a TCP connection
 CLIENT_CONNECT_TRIES = 3  # attempts at a ray:// address before giving up (see Farm.connect)
 MAX_TASK_FRAMES = 32  # frames a task returns at most: results stay small, Ctrl-C and crashes lose little
@@ -431,6 +432,9 @@ class _Worker:
                 if lab is not None:
                     lab.close()
                 lab = Lab(**_localise(spec["options"], root), ctx=self.ctx, watch=False)
+                lab._preload(spec.get("baked") or {})  # the caller's bakes: this worker skips them
+                # the other bakes (they read the time or the frame) at the frame a local render makes them
+                lab._bake(spec.get("bake_frame", task.start), everything=True)
                 lab.averaged = {spec["target"]}
                 self.labs[key] = lab
                 lab.goto(task.start).step(task.first - task.start)
@@ -641,10 +645,20 @@ class Farm:
 
     # ---------------------------------------------------------------- one job
 
-    def _run(self, method: str, payloads: list, weights: list[int], files: set[Path], spec: dict, unit: str):
+    def _run(
+        self,
+        method: str,
+        payloads: list,
+        weights: list[int],
+        files: set[Path],
+        spec: dict,
+        unit: str,
+        late: Callable[[], dict] | None = None,
+    ):
         """Yield (task index, results) in task order while the workers render the tasks.
 
-        A payload's `chain` (stateful frames) keeps the tasks of one chain on one worker while it lives."""
+        A payload's `chain` (stateful frames) keeps the tasks of one chain on one worker while it lives.
+        `late()` adds to the spec once the workers are starting (the caller's bakes, made meanwhile)."""
         from collections import deque
 
         from ._paths import data_dir
@@ -662,9 +676,9 @@ class Farm:
                 pass
         bundle = make_bundle(files, dirs)
         refs = [ray.put(bundle)]  # in a list: the workers fetch it only when they lack the bundle
-        spec_ref = ray.put(spec)
         self.slots, self._hellos, self.retries, self.tasks = [], {}, 0, list(payloads)
         self._start(self._worker_count(len(payloads)))
+        spec_ref = ray.put({**spec, **late()} if late else spec)
         bar = _Bar(sum(weights), unit, self.progress)
         if self.hook:
             self.hook("submitted", self)
@@ -808,7 +822,21 @@ class Farm:
             out=self.output,
             pattern=self.pattern,
         )
-        for k, images in self._run("frames", tasks, [t.kept for t in tasks], _lab_files(lab), spec, "frames"):
+
+        # A local render makes its bakes on its first frame: the first task's start (a slice's first
+        # frame, or where a stateful render's warm-up begins).
+        spec["bake_frame"] = min(t.start for t in tasks)
+
+        def bake() -> dict:
+            """The caller's bakes (while the workers start), so that no worker bakes them again."""
+            baked = lab._bake(spec["bake_frame"]) if SHIP_BAKES else {}
+            if baked:
+                mib = sum(map(len, baked.values())) / 2**20
+                print(f"farm: the bakes of {', '.join(baked)} travel with the job ({mib:.1f} MiB)", file=sys.stderr)
+            return dict(baked=baked)
+
+        files = _lab_files(lab)
+        for k, images in self._run("frames", tasks, [t.kept for t in tasks], files, spec, "frames", late=bake):
             yield from zip(range(tasks[k].first, tasks[k].end), images, strict=True)
 
     def cells(self, options: dict, cells: list[dict], files: set[Path], time: float, frames: int | None):

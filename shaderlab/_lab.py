@@ -551,6 +551,21 @@ class Lab:
             self.executor.frame(inputs)
         self.frame = inputs.frame + 1
 
+    def _bake(self, frame: int | None = None, everything: bool = False) -> dict[str, bytes]:
+        """Run the `once` bakes not yet run with the inputs of `frame` (default: the next), nothing
+        else (the frame counter stays): those whose output does not depend on when they run, or
+        `everything`. Returns the texels of the former (Executor.baked): the render farm's caller
+        bakes them once and ships them, so its workers skip those bakes; a worker then bakes the
+        rest at the frame a local render would have baked them at."""
+        at = self.frame if frame is None else frame
+        inputs = offline_inputs(self.start, self.fps, at, self.scene.mouse)
+        self.executor.frame(inputs, bakes="all" if everything else "shippable")
+        return self.executor.baked()
+
+    def _preload(self, texels: dict[str, bytes]) -> set[str]:
+        """Take another lab's `_bake()` texels for the same targets (Executor.preload)."""
+        return self.executor.preload(texels)
+
     def frames(self, n: int, target: str = "screen", dtype: Any = None) -> Iterator[np.ndarray]:
         """Render `n` frames, yielding `read(target, dtype)` after each."""
         self.read_check(target)

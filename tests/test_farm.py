@@ -476,3 +476,16 @@ def test_unreachable_head_is_one_clear_error_without_waiting(tmp_path):
     assert not list(tmp_path.glob("f*.png"))
     proc = shaderlab("render", GRADIENT, "--frames", "2", "-o", tmp_path / "f%d.png", "--farm", "head")
     assert proc.returncode == 2 and "expected 'ray', 'HOST:PORT' or 'ray://HOST:PORT', found 'head'" in proc.stderr
+
+
+def test_time_independent_bakes_travel_with_the_job(cluster, tmp_path):
+    """baked.toml: the caller bakes the table and the volume once and ships them; the bake that reads
+    iTime is each worker's own. Frames 4..11 (so no worker's first frame is frame 0) match local."""
+    local, farm = tmp_path / "local", tmp_path / "farm"
+    local.mkdir(), farm.mkdir()
+    common = ("render", FARM / "baked.toml", "--frames", "4:12", "--set", "seed=0.7")
+    assert shaderlab(*common, "-o", local / "f%02d.png").returncode == 0
+    proc = shaderlab(*common, "-o", farm / "f%02d.png", "--farm", cluster, "--farm-workers", "2")
+    assert proc.returncode == 0, proc.stderr
+    assert "farm: the bakes of table, volume travel with the job (0.0 MiB)" in proc.stderr
+    same_files(local, farm, [f"f{i:02d}.png" for i in range(4, 12)])
