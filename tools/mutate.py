@@ -838,6 +838,36 @@ MUTATIONS: list[Mutation] = [
         "field.r * phaseIsotropic()",
         "tests/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
     ),
+    # ---------------------------------------------------------------- the farm's shipped bakes
+    M(
+        "bake-preload-writes-nothing",
+        "shaderlab/_executor.py",
+        "            for texture in tgl.textures:\n                texture.write(raw)",
+        "            for texture in tgl.textures:\n                pass",
+        "tests/test_bake_shipping.py",
+    ),
+    M(
+        "bake-ships-time-dependent",
+        "shaderlab/_executor.py",
+        "or per_frame & set(prog.uniforms)",
+        "or False",
+        "tests/test_bake_shipping.py",
+    ),
+    # ---------------------------------------------------------------- light shafts
+    M(
+        "shafts-no-shadow",
+        "glsl/volumetric/march.glsl",
+        "return mix(1.0, beer(depth * extinction * light_absorption), saturate(light_shafts));",
+        "return 1.0;",
+        "tests/test_light_shafts.py",
+    ),
+    M(
+        "shafts-samples-not-crowded",
+        "glsl/sky/render.glsl",
+        "p = ro + rd * (u * u * length_km);",
+        "p = ro + rd * (u * length_km);",
+        "tests/test_light_shafts.py",
+    ),
 ]
 
 
