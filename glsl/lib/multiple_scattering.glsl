@@ -43,6 +43,35 @@ void integrateOctaves(inout OctaveTransmittance o, int octaves, float light_opti
     }
 }
 
+// What integrateOctaves works out per sample that depends only on the ray and the uniforms, for a
+// march to compute once per ray: octave i's phase (cos_theta is fixed along a ray), attenuation a^i
+// and scale (b^i / a^i) * albedo.
+struct OctaveTerms { float phase[MS_MAX_OCTAVES]; float a[MS_MAX_OCTAVES]; float scale[MS_MAX_OCTAVES]; };
+
+OctaveTerms octaveTerms(int octaves, float cos_theta, float g_forward, float g_back, float back_weight, float albedo,
+                        float a, float b, float c) {
+    OctaveTerms k;
+    float ai = 1.0, bi = 1.0, ci = 1.0;
+    for (int i = 0; i < MS_MAX_OCTAVES; ++i) { k.phase[i] = 0.0; k.a[i] = 1.0; k.scale[i] = 0.0; }
+    for (int i = 1; i < min(octaves, MS_MAX_OCTAVES); ++i) {
+        ai *= a; bi *= b; ci *= c;
+        k.phase[i] = phaseDualHG(cos_theta, ci * g_forward, ci * g_back, back_weight);
+        k.a[i] = ai;
+        k.scale[i] = (bi / max(ai, 1e-6)) * albedo;
+    }
+    return k;
+}
+
+// integrateOctaves with the per-ray terms k (octaveTerms) computed once: the same sums.
+void integrateOctavesWith(inout OctaveTransmittance o, int octaves, OctaveTerms k, float light_optical_depth,
+                          float sigma_t, float dt) {
+    for (int i = 1; i < min(octaves, MS_MAX_OCTAVES); ++i) {
+        float step_transmittance = exp(-k.a[i] * sigma_t * dt);
+        o.l[i] += o.t[i] * k.phase[i] * exp(-k.a[i] * light_optical_depth) * k.scale[i] * (1.0 - step_transmittance);
+        o.t[i] *= step_transmittance;
+    }
+}
+
 // Radiance of octaves 1 .. octaves-1 at the end of a ray, for a light of radiance sun_radiance
 // (irradiance times colour). thickness > 0 is this project's escape correction: octave i is
 // weighted by P^i with P = 1 - exp(-tau_view / thickness), tau_view the optical depth of the whole

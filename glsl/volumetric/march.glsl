@@ -6,7 +6,8 @@
 // sun with Beer's law, dual-lobe HG phase (eq. 11), ambient sky light, optional powder term.
 // march_mode 0 is the paper's fixed-step march (view_steps equal steps through the layer, the full
 // density and a light_steps light march at every sample, no early exit); march_mode 1 is the fast
-// march (see marchFast).
+// march (see marchFast). A program that runs only one of them defines MARCH_FIXED_ONLY or
+// MARCH_FAST_ONLY before including this file: marchCloudLayer then leaves the other out.
 #include "lib/common.glsl"
 #include "lib/camera.glsl"
 #include "lib/phase.glsl"
@@ -127,39 +128,50 @@ vec3 skyRadiance(vec3 rd, vec3 sun) {
 #ifndef FAST_LIGHT_OPAQUE
 #define FAST_LIGHT_OPAQUE 5.3
 #endif
-float lightOpticalDepth(vec3 p, vec3 sun) {
+// march_mode 1: the optical depth past which the fast light march stops (uniforms only: the fast
+// view march computes it once per ray).
+float fastLightOpaqueDepth() {
+    float opaque_depth = FAST_LIGHT_OPAQUE;
+    if (ms_octaves > 1) opaque_depth /= pow(max(ms_attenuation, 1e-3), float(ms_octaves - 1));
+    return opaque_depth;
+}
+
+// The fast light march (march_mode 1), stopping past opaque_depth (fastLightOpaqueDepth).
+float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
     float to_top = (cloud_top - altitudeOf(p)) / max(sun.y, 0.05);
     float reach = min(to_top, light_distance);
     float depth = 0.0;
-    if (march_mode == 0) {
-        float dt = reach / float(light_steps);
-        for (int i = 0; i < light_steps; ++i) {
-            depth += cloudDensity(p + sun * ((float(i) + 0.5) * dt), false) * dt;
-        }
-    } else {
-        // Step i has length first * 2^i; the lengths sum to reach.
-        float first = reach / (exp2(float(fast_light_steps)) - 1.0);
-        float opaque_depth = FAST_LIGHT_OPAQUE;
-        if (ms_octaves > 1) opaque_depth /= pow(max(ms_attenuation, 1e-3), float(ms_octaves - 1));
-        float start = 0.0;
-        for (int i = 0; i < fast_light_steps; ++i) {
-            float dt = first * exp2(float(i));
-            depth += cloudDensity(p + sun * (start + 0.5 * dt), false) * dt;
-            start += dt;
-            // Past this optical depth the sun is below 0.5 %: the rest cannot change the sample.
-            // Octave i of the multiple scattering sees ms_attenuation^i of the depth, so with
-            // octaves the march goes on until the least attenuated octave is occluded too.
-            if (depth * extinction * light_absorption > opaque_depth) break;
-        }
+    // Step i has length first * 2^i; the lengths sum to reach.
+    float first = reach / (exp2(float(fast_light_steps)) - 1.0);
+    float start = 0.0;
+    for (int i = 0; i < fast_light_steps; ++i) {
+        float dt = first * exp2(float(i));
+        depth += cloudDensity(p + sun * (start + 0.5 * dt), false) * dt;
+        start += dt;
+        // Past this optical depth the sun is below 0.5 %: the rest cannot change the sample.
+        // Octave i of the multiple scattering sees ms_attenuation^i of the depth, so with
+        // octaves the march goes on until the least attenuated octave is occluded too.
+        if (depth * extinction * light_absorption > opaque_depth) break;
     }
     return depth * extinction * light_absorption;
 }
 
-// Source radiance J at p with density `cloud` (see integrateStep): sun through the light march, times
-// the phase function, plus ambient sky light. light_depth: the light march's optical depth (returned).
-vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, out float light_depth) {
+float lightOpticalDepth(vec3 p, vec3 sun) {
+    if (march_mode != 0) return fastLightOpticalDepth(p, sun, fastLightOpaqueDepth());
+    float to_top = (cloud_top - altitudeOf(p)) / max(sun.y, 0.05);
+    float reach = min(to_top, light_distance);
+    float depth = 0.0;
+    float dt = reach / float(light_steps);
+    for (int i = 0; i < light_steps; ++i) {
+        depth += cloudDensity(p + sun * ((float(i) + 0.5) * dt), false) * dt;
+    }
+    return depth * extinction * light_absorption;
+}
+
+// Source radiance J at p with density `cloud` (see integrateStep) for a light march already done
+// (light_depth: its optical depth): sun times the phase function, plus ambient sky light.
+vec3 inScatteredGivenDepth(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, float light_depth) {
     float sigma = cloud * extinction;
-    light_depth = lightOpticalDepth(p, sun);
     float sun_transmittance = saturate((beer(light_depth) - darkness_threshold) / (1.0 - darkness_threshold));
     if (use_powder) {
         // Powder darkens thin, sun-facing edges; it fades out when looking toward the sun.
@@ -177,6 +189,12 @@ vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, ou
     // Uniform sky light scattered by any normalised phase function gives back the sky radiance.
     return sun_color * sun_intensity * phase * sun_transmittance + ambient;
 #endif
+}
+
+// inScatteredGivenDepth after the light march toward the sun; light_depth: its optical depth (returned).
+vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, out float light_depth) {
+    light_depth = lightOpticalDepth(p, sun);
+    return inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth);
 }
 
 // Interleaved gradient noise (Jimenez 2014) in [0, 1) at a pixel: neighbouring pixels get well spread
@@ -234,12 +252,27 @@ void marchFixed(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exi
 #define FAST_EMPTY_STEP_FACTOR 3.0
 #endif
 // Fine samples in a row without cloud before going back to empty-space steps.
-const int FAST_EMPTY_RUN = 4;
+#ifndef FAST_EMPTY_RUN
+#define FAST_EMPTY_RUN 4
+#endif
 
 // Fine step length at distance t: the layer's thickness over view_steps, growing linearly with t
 // (a pixel's footprint does), doubling every step_growth km.
 float fastStepLength(float t) {
     return (cloud_top - cloud_bottom) / float(view_steps) * (1.0 + max(t, 0.0) / step_growth);
+}
+
+// One fast-march sample (addSample for march_mode 1) with what depends only on the ray computed once
+// by marchFast: opaque_depth (fastLightOpaqueDepth) and the octaves' terms k.
+void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
+                   float cos_theta, float phase, float opaque_depth, OctaveTerms k) {
+    vec3 p = ro + rd * t;
+    float light_depth = fastLightOpticalDepth(p, sun, opaque_depth);
+    vec3 source = inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth);
+    float before = s.transmittance;
+    integrateStep(integrator, s.radiance, s.transmittance, source, cloud * extinction, albedo, dt);
+    s.weighted_distance += (before - s.transmittance) * t;
+    if (ms_octaves > 1) integrateOctavesWith(s.octaves, ms_octaves, k, light_depth, cloud * extinction, dt);
 }
 
 // The fast march: long cheap steps (no detail, no light march) until the density is non-zero, then a
@@ -248,6 +281,9 @@ float fastStepLength(float t) {
 // the first sample by a fraction of the first step.
 void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit, float jitter, vec3 sun,
                float cos_theta, float phase) {
+    float opaque_depth = fastLightOpaqueDepth();
+    OctaveTerms k = octaveTerms(ms_octaves, cos_theta, g_forward, g_back, back_scatter, albedo, ms_attenuation,
+                                ms_contribution, ms_eccentricity);
     float t = t_enter + jitter * fastStepLength(t_enter) * FAST_EMPTY_STEP_FACTOR;
     int empty_run = FAST_EMPTY_RUN;  // start with long steps
     float last_empty = t_enter;
@@ -269,7 +305,7 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
         float cloud = cloudDensity(p, true);
         if (cloud > 0.0) {
             empty_run = 0;
-            addSample(s, ro, rd, t, fine, cloud, sun, cos_theta, phase);
+            addSampleFast(s, ro, rd, t, fine, cloud, sun, cos_theta, phase, opaque_depth, k);
         } else {
             ++empty_run;
             last_empty = t;
@@ -318,8 +354,14 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
     if (t_exit > t_enter) {
         float cos_theta = dot(rd, sun);
         float phase = phaseDualHG(cos_theta, g_forward, g_back, back_scatter);
+#if defined(MARCH_FIXED_ONLY)
+        marchFixed(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
+#elif defined(MARCH_FAST_ONLY)
+        marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
+#else
         if (march_mode == 0) marchFixed(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
         else marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
+#endif
     }
     if (ms_octaves > 1) {
 #ifdef PHYSICAL_SKY
