@@ -6,7 +6,7 @@
 // (Catmull-Rom) and adds the sky per pixel, so the sun disc and the horizon stay sharp.
 // llvmpipe runs both sides of a branch on a uniform under a mask, so what march_mode 1 does not
 // use still costs it: MARCH_FIXED_ONLY leaves the fast march out of this program (march_mode 0 never
-// runs it here), which made a fast-march frame 7 % cheaper.
+// runs it here), about 2 % of a fast-march frame (the rest of the unused branch still runs).
 #define MARCH_FIXED_ONLY 1
 #include "march.glsl"
 
@@ -43,7 +43,7 @@ void main() {
         float cloud_distance;
         clouds = marchCloudLayer(cameraRayOrigin(), rd, rayJitter(gl_FragCoord.xy, 0), cloud_distance);
     } else {
-        // A Catmull-Rom filter: 0.04 dB closer to the path-traced clouds than one bilinear tap, which
+        // A Catmull-Rom filter: 0.05 dB closer to the path-traced clouds than one bilinear tap, which
         // was 0.25 dB closer than a tent over 4x4 texels (tools/cloud_reference.py); the sharper the
         // filter, the more of the erosion detail survives.
         clouds = upsampleCatmullRom(gl_FragCoord.xy / iResolution.xy);
