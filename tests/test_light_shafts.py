@@ -32,11 +32,11 @@ def test_without_clouds_only_the_sampling_changes(ctx):
     assert np.abs(on[..., :3] - off[..., :3]).mean() / off[..., :3].mean() < 0.04
 
 
-def test_strength_mixes_linearly(ctx, on_and_barely):
+def test_strength_mixes_linearly(ctx):
     """The shadow enters as mix(1, T, light_shafts) on a term the radiance is linear in: the 0.5 image
-    is the mean of the 0 and 1 images (to float rounding)."""
-    on, barely = on_and_barely
-    half = radiance(ctx, light_shafts=0.5)
+    is the mean of the 0 and 1 images (to float rounding). With the paper's full-resolution march:
+    the fast mode's upsample clamps to its taps, which is not linear."""
+    on, barely, half = (radiance(ctx, light_shafts=k, march_mode=0) for k in (1.0, 1e-6, 0.5))
     middle = 0.5 * (on[..., :3] + barely[..., :3])
     assert np.abs(half[..., :3] - middle).max() <= 1e-3 * middle.max()
 
