@@ -599,9 +599,9 @@ class Executor:
         shippable = self._shippable()
         written: set[str] = set()
         for name, raw in texels.items():
-            tgl = self._targets.get(name)
-            if name not in shippable or tgl is None:
+            if name not in shippable:
                 continue
+            tgl = self._targets[name]
             texel_bytes = FORMATS[tgl.target.format][3]
             if len(raw) != math.prod(tgl.size) * texel_bytes:
                 continue

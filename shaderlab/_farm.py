@@ -58,7 +58,6 @@ TASKS_PER_WORKER = 4  # stateless work: small enough tasks to balance the load a
 MAX_ATTEMPTS = 3  # a task whose worker died this many times fails the job
 CLIENT_ADDRESS = re.compile(r"ray://[^\s/:]+:\d+")  # Ray Client: the head's client server port
 CLUSTER_ADDRESS = re.compile(r"[^\s/:]+:\d+")  # a head's address (its GCS port, 6379 by default)
-SHIP_BAKES = True  # the caller bakes a render's time-independent `once` targets and ships them (Lab._bake)
 CONNECT_PROBE_S = 5.0  # how long a HOST:PORT head may take to accept a TCP connection
 CLIENT_CONNECT_TRIES = 3  # attempts at a ray:// address before giving up (see Farm.connect)
 MAX_TASK_FRAMES = 32  # frames a task returns at most: results stay small, Ctrl-C and crashes lose little
@@ -821,22 +820,21 @@ class Farm:
             stateful=lab.plan.stateful,
             out=self.output,
             pattern=self.pattern,
+            # a local render makes its bakes on its first frame: the first task's start (a slice's
+            # first frame, or where a stateful render's warm-up begins)
+            bake_frame=min(t.start for t in tasks),
         )
-
-        # A local render makes its bakes on its first frame: the first task's start (a slice's first
-        # frame, or where a stateful render's warm-up begins).
-        spec["bake_frame"] = min(t.start for t in tasks)
 
         def bake() -> dict:
             """The caller's bakes (while the workers start), so that no worker bakes them again."""
-            baked = lab._bake(spec["bake_frame"]) if SHIP_BAKES else {}
+            baked = lab._bake(spec["bake_frame"])
             if baked:
                 mib = sum(map(len, baked.values())) / 2**20
                 print(f"farm: the bakes of {', '.join(baked)} travel with the job ({mib:.1f} MiB)", file=sys.stderr)
             return dict(baked=baked)
 
         files = _lab_files(lab)
-        for k, images in self._run("frames", tasks, [t.kept for t in tasks], files, spec, "frames", late=bake):
+        for k, images in self._run("frames", tasks, [t.kept for t in tasks], files, spec, "frames", bake):
             yield from zip(range(tasks[k].first, tasks[k].end), images, strict=True)
 
     def cells(self, options: dict, cells: list[dict], files: set[Path], time: float, frames: int | None):

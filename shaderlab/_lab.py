@@ -554,13 +554,13 @@ class Lab:
     def _bake(self, frame: int | None = None, everything: bool = False) -> dict[str, bytes]:
         """Run the `once` bakes not yet run with the inputs of `frame` (default: the next), nothing
         else (the frame counter stays): those whose output does not depend on when they run, or
-        `everything`. Returns the texels of the former (Executor.baked): the render farm's caller
+        `everything`. Returns the texels of the former (Executor.baked; nothing with `everything`): the render farm's caller
         bakes them once and ships them, so its workers skip those bakes; a worker then bakes the
         rest at the frame a local render would have baked them at."""
         at = self.frame if frame is None else frame
         inputs = offline_inputs(self.start, self.fps, at, self.scene.mouse)
         self.executor.frame(inputs, bakes="all" if everything else "shippable")
-        return self.executor.baked()
+        return {} if everything else self.executor.baked()  # a worker needs no readback
 
     def _preload(self, texels: dict[str, bytes]) -> set[str]:
         """Take another lab's `_bake()` texels for the same targets (Executor.preload)."""

@@ -857,7 +857,7 @@ MUTATIONS: list[Mutation] = [
     M(
         "shafts-no-shadow",
         "glsl/volumetric/march.glsl",
-        "return mix(1.0, beer(depth * extinction * light_absorption), saturate(light_shafts));",
+        "return mix(1.0, transmittance, saturate(light_shafts));",
         "return 1.0;",
         "tests/test_light_shafts.py",
     ),

@@ -91,30 +91,34 @@ float cloudDensity(vec3 p, bool with_detail) {
 }
 
 #ifdef PHYSICAL_SKY
-// Cloud shadow on the ground at p (relative to the planet's centre, as the sky's ground point): the
-// sun's transmittance through the layer above, 8 steps of the density without detail (Beer's law).
-float groundCloudShadow(vec3 p, vec3 sun) {
-    if (sun.y < 0.02) return 1.0;
-    vec3 q = vec3(p.x, p.y - BOTTOM_RADIUS, p.z);  // the scene's coordinates (flat near the camera)
-    float t0 = cloud_bottom / sun.y, t1 = cloud_top / sun.y, dt = (t1 - t0) / 8.0;
+// The sun's transmittance (Beer's law) along q + sun t, t0 < t < t1: 8 steps of the density without
+// detail. The cloud shadows of the ground and of the air (light shafts).
+float sunThroughLayer(vec3 q, vec3 sun, float t0, float t1) {
+    float dt = (t1 - t0) / 8.0;
     float depth = 0.0;
     for (int i = 0; i < 8; ++i) depth += cloudDensity(q + sun * (t0 + (float(i) + 0.5) * dt), false) * dt;
     return beer(depth * extinction * light_absorption);
 }
 
+// Cloud shadow on the ground at p (relative to the planet's centre, as the sky's ground point): the
+// sun's transmittance through the layer above, 8 steps of the density without detail (Beer's law).
+float groundCloudShadow(vec3 p, vec3 sun) {
+    if (sun.y < 0.02) return 1.0;
+    vec3 q = vec3(p.x, p.y - BOTTOM_RADIUS, p.z);  // the scene's coordinates (flat near the camera)
+    return sunThroughLayer(q, sun, cloud_bottom / sun.y, cloud_top / sun.y);
+}
+
 // Light shafts (crepuscular rays): the sun's transmittance through the clouds between the air at p
-// (relative to the planet's centre) and the sun, 8 steps of the density without detail across the
-// layer (locally flat, along the local vertical), faded in by light_shafts (0: off, no cost).
+// (relative to the planet's centre) and the sun, across the layer (locally flat, along the local
+// vertical), faded in by light_shafts (0: off, no cost).
 float airCloudShadow(vec3 p, vec3 sun) {
     if (light_shafts <= 0.0) return 1.0;
     vec3 q = vec3(p.x, p.y - BOTTOM_RADIUS, p.z);  // the scene's coordinates
     float h = altitudeOf(q);
     float mu = dot(normalize(p), sun);
     if (h >= cloud_top || mu < 0.02) return 1.0;
-    float t0 = max(cloud_bottom - h, 0.0) / mu, t1 = (cloud_top - h) / mu, dt = (t1 - t0) / 8.0;
-    float depth = 0.0;
-    for (int i = 0; i < 8; ++i) depth += cloudDensity(q + sun * (t0 + (float(i) + 0.5) * dt), false) * dt;
-    return mix(1.0, beer(depth * extinction * light_absorption), saturate(light_shafts));
+    float transmittance = sunThroughLayer(q, sun, max(cloud_bottom - h, 0.0) / mu, (cloud_top - h) / mu);
+    return mix(1.0, transmittance, saturate(light_shafts));
 }
 #endif
 
