@@ -521,6 +521,8 @@ class Executor:
         for p in plan.passes:
             if bakes is not None and p.index not in chosen:
                 continue
+            if p.spec.only_if and not p.spec.enabled(self.params):
+                continue
             prog = self._programs.get(p.index)
             if p.once:
                 once_key = self._once_key(p, prog)

@@ -249,10 +249,17 @@ class _PassBase:
     writes: tuple[str, ...] = ("screen",)
     when: str = "every-frame"
     defines: tuple[tuple[str, str], ...] = ()
+    # `only_if = { march_mode = 1 }`: the pass runs only while every named int or bool parameter
+    # has one of the values given (a value or a list); () = always.
+    only_if: tuple[tuple[str, tuple[Any, ...]], ...] = ()
 
     @property
     def sources(self) -> tuple[Path, ...]:
         raise NotImplementedError
+
+    def enabled(self, values: Mapping[str, Any]) -> bool:
+        """Whether this pass runs with these parameter values (see `only_if`)."""
+        return all(values.get(name) in allowed for name, allowed in self.only_if)
 
     @property
     def label(self) -> str:
@@ -470,6 +477,7 @@ class Scene:
                     "reads": [list(r) for r in p.reads],
                     "writes": list(p.writes),
                     "when": p.when,
+                    **({"only_if": {k: list(v) for k, v in p.only_if}} if p.only_if else {}),
                 }
                 for p in self.passes
             ],
@@ -664,6 +672,7 @@ _PASS_KEYS = (
     "writes",
     "when",
     "defines",
+    "only_if",
     "mesh",
     "clear",
     "depth",
@@ -972,6 +981,8 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
     # Parameters annotated in the programs (`uniform float k; // @param ...`); the scene file's win.
     for name, param in _program_params(passes, include_dirs, {}).items():
         params.setdefault(name, param)
+    for i, p in enumerate(passes):
+        _check_only_if(p, f"{shown} [[passes]] #{i + 1}" + (f" ('{p.name}')" if p.name else ""), params)
     presets: dict[str, dict[str, Any]] = {}
     for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
         where = f"{shown} [presets.{pname}]"
@@ -1137,6 +1148,23 @@ def _parse_target(t: _Table, where: str, base: Path, include_dirs: tuple[str, ..
     )
 
 
+def _check_only_if(p: Pass, where: str, params: Mapping[str, Param]) -> None:
+    """Every `only_if` key names an int or bool parameter, and every value is one it can take."""
+    for name, allowed in p.only_if:
+        param = params.get(name)
+        if param is None:
+            raise SceneError(f"{where} only_if: unknown parameter '{name}'{closest(name, list(params))}")
+        if param.type not in ("int", "bool"):
+            raise SceneError(f"{where} only_if: '{name}' is a {param.type} parameter; only int and bool ones can switch a pass")
+        if not allowed:
+            raise SceneError(f"{where} only_if: '{name}' needs at least one value")
+        for value in allowed:
+            if param.type == "bool" and not isinstance(value, bool):
+                raise SceneError(f"{where} only_if: '{name}' is a bool parameter, got {value!r}")
+            if param.type == "int" and (isinstance(value, bool) or not isinstance(value, int)):
+                raise SceneError(f"{where} only_if: '{name}' is an int parameter, got {value!r}")
+
+
 def _parse_pass(
     i: int, t: _Table, base: Path, include_dirs: tuple[str, ...], targets: dict[str, Target], params: dict[str, Param]
 ) -> Pass:
@@ -1263,6 +1291,10 @@ def _parse_pass(
         writes=writes,
         when=t.choice("when", ("once", "every-frame"), "every-frame"),
         defines=tuple(defines),
+        only_if=tuple(
+            (k, tuple(v) if isinstance(v, list) else (v,))
+            for k, v in _Table(t.get("only_if", dict, {}), f"{where} only_if", None).data.items()
+        ),
     )
     if kind == "mesh":
         assert vertex is not None and fragment is not None and mesh is not None

@@ -1,15 +1,15 @@
 // Ray-marched cloud layer under a sky (paper sec. 3.2-3.3, Figs. 16-18); density, lighting and both
 // march modes are in march.glsl. Writes linear radiance: rgb = clouds composited over the sky,
 // a = view transmittance through clouds.
-// march_mode 0 marches every pixel here (the paper's fixed-step march). march_mode 1 marched the
-// clouds at half resolution into `clouds_low` (clouds_low.frag.glsl); this pass upsamples them
-// (Catmull-Rom) and adds the sky per pixel, so the sun disc and the horizon stay sharp.
-// llvmpipe runs both sides of a branch on a uniform under a mask, so what march_mode 1 does not
-// use still costs it: MARCH_FIXED_ONLY leaves the fast march out of this program (march_mode 0 never
-// runs it here), about 2 % of a fast-march frame (the rest of the unused branch still runs).
-#define MARCH_FIXED_ONLY 1
+// Two passes of the scene compile this file (only_if picks one by march_mode):
+// - with MARCH_FIXED_ONLY (march_mode 0): the paper's fixed-step march at every pixel;
+// - without (march_mode 1): clouds_low, marched at half resolution (clouds_low.frag.glsl), upsampled
+//   through a Catmull-Rom filter, with the sky added per pixel so the sun disc and the horizon stay
+//   sharp. No march is compiled in: llvmpipe runs a branch that no pixel takes under a mask, loop
+//   body included, which cost this pass 9 of its 23 ms at 640x360.
 #include "march.glsl"
 
+#ifndef MARCH_FIXED_ONLY
 // clouds_low at uv through a Catmull-Rom filter over its 4x4 nearest texels, in 9 bilinear taps (the
 // inner 2x2 weights merged into one tap per row and column), clamped to the range of the taps so its
 // negative lobes cannot ring at cloud edges (and an even region, a clear sky, keeps its exact value).
@@ -35,18 +35,18 @@ vec4 upsampleCatmullRom(vec2 uv) {
     vec4 hi = max(max(max(t00, t10), max(t20, t01)), max(max(t11, t21), max(max(t02, t12), t22)));
     return clamp(sum, lo, hi);
 }
+#endif
 
 void main() {
     vec3 rd = cameraRayDir(gl_FragCoord.xy);
-    vec4 clouds;
-    if (march_mode == 0) {
-        float cloud_distance;
-        clouds = marchCloudLayer(cameraRayOrigin(), rd, rayJitter(gl_FragCoord.xy, 0), cloud_distance);
-    } else {
-        // A Catmull-Rom filter: 0.05 dB closer to the path-traced clouds than one bilinear tap, which
-        // was 0.25 dB closer than a tent over 4x4 texels (tools/cloud_reference.py); the sharper the
-        // filter, the more of the erosion detail survives.
-        clouds = upsampleCatmullRom(gl_FragCoord.xy / iResolution.xy);
-    }
+#ifdef MARCH_FIXED_ONLY
+    float cloud_distance;
+    vec4 clouds = marchCloudLayer(cameraRayOrigin(), rd, rayJitter(gl_FragCoord.xy, 0), cloud_distance);
+#else
+    // A Catmull-Rom filter: 0.05 dB closer to the path-traced clouds than one bilinear tap, which
+    // was 0.25 dB closer than a tent over 4x4 texels (tools/cloud_reference.py); the sharper the
+    // filter, the more of the erosion detail survives.
+    vec4 clouds = upsampleCatmullRom(gl_FragCoord.xy / iResolution.xy);
+#endif
     fragColor = vec4(composeOverSky(clouds, rd), clouds.a);
 }

@@ -181,7 +181,9 @@ float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
 }
 
 float lightOpticalDepth(vec3 p, vec3 sun) {
+#ifndef MARCH_FIXED_ONLY
     if (march_mode != 0) return fastLightOpticalDepth(p, sun, fastLightOpaqueDepth());
+#endif
     float to_top = (cloud_top - altitudeOf(p)) / max(sun.y, 0.05);
     float reach = min(to_top, light_distance);
     float depth = 0.0;
