@@ -8,7 +8,7 @@
 // - through the previous frame's camera (target `camera`, camera_history.frag.glsl), so a moving
 //   camera is reprojected too;
 // - clamped to the colour range of this frame's fresh samples around it (the 3x3 blocks about the
-//   pixel: neighbourhood clamping), so history that no longer matches what is there now (a moving
+//   pixel: neighbourhood clamping, worked out per block by fresh_range.frag.glsl), so history that no longer matches what is there now (a moving
 //   edge, a changed parameter, a disocclusion) is pulled to it instead of trailing as a 4x4 dither.
 // Pixels with no history yet, or reprojected from off screen, take the fresh samples bilinearly.
 // rgb = linear radiance, a = cloud distance (km); a = 0 means never marched.
@@ -53,14 +53,8 @@ void main() {
     ivec2 block = min(pixel / 4, textureSize(sparse, 0) - 1);
     bool marched = pixel - block * 4 == bayerOffset(iFrame);
     vec4 fresh = marched ? texelFetch(sparse, block, 0) : freshAt(gl_FragCoord.xy);
-    // The colour range of this frame's samples in the 3x3 blocks around this one.
-    vec3 low = vec3(1e30), high = vec3(-1e30);
-    for (int y = -1; y <= 1; ++y)
-        for (int x = -1; x <= 1; ++x) {
-            vec3 c = texelFetch(sparse, clamp(block + ivec2(x, y), ivec2(0), textureSize(sparse, 0) - 1), 0).rgb;
-            low = min(low, c);
-            high = max(high, c);
-        }
+    // The colour range of this frame's samples in the 3x3 blocks around this one (fresh_range.frag.glsl).
+    vec3 low = texelFetch(fresh_low, block, 0).rgb, high = texelFetch(fresh_high, block, 0).rgb;
     mat4 previous_camera = previousViewProjection();
     if (iFrame == 0 || previous_camera[3].w == 0.0) { fragColor = fresh; return; }
     vec3 ro = uCameraPos;
