@@ -868,6 +868,28 @@ MUTATIONS: list[Mutation] = [
         "p = ro + rd * (u * length_km);",
         "tests/test_light_shafts.py",
     ),
+    # ---------------------------------------------------------------- only_if (passes switched by a parameter)
+    M(
+        "only-if-ignored",
+        "shaderlab/_executor.py",
+        "if p.spec.only_if and not p.spec.enabled(self.params):",
+        "if False:",
+        "tests/test_only_if.py",
+    ),
+    M(
+        "only-if-any-value",
+        "shaderlab/_scene.py",
+        "return all(values.get(name) in allowed for name, allowed in self.only_if)",
+        "return all(values.get(name) in allowed or True for name, allowed in self.only_if)",
+        "tests/test_only_if.py",
+    ),
+    M(
+        "fresh-range-not-clamped-high",
+        "glsl/volumetric/fresh_range.frag.glsl",
+        "range = max(range, c);",
+        "range = min(range, c);",
+        "tests/test_volumetric_perf.py",
+    ),
 ]
 
 
