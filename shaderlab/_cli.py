@@ -874,10 +874,10 @@ def cmd_info(args) -> int:
     for p in info["passes"]:
         src = ", ".join(display_path(s) for s in p["sources"])
         reads = ", ".join(u if u == t else f"{u}={t}" for u, t in p["reads"]) or "-"
-        only = "".join(
-            f", only if {k} = {' or '.join(map(str, v))}" for k, v in p.get("only_if", {}).items()
+        only = "".join(f", only if {k} = {' or '.join(map(str, v))}" for k, v in p.get("only_if", {}).items())
+        print(
+            f"  {p['index'] + 1}. {p['kind']} {src}  reads {reads}  writes {', '.join(p['writes'])}  ({p['when']}{only})"
         )
-        print(f"  {p['index'] + 1}. {p['kind']} {src}  reads {reads}  writes {', '.join(p['writes'])}  ({p['when']}{only})")
     print("parameters:" if info["params"] else "parameters: (none)")
     for q in info["params"]:
         param = scene.params[q["name"]]

@@ -1155,7 +1155,9 @@ def _check_only_if(p: Pass, where: str, params: Mapping[str, Param]) -> None:
         if param is None:
             raise SceneError(f"{where} only_if: unknown parameter '{name}'{closest(name, list(params))}")
         if param.type not in ("int", "bool"):
-            raise SceneError(f"{where} only_if: '{name}' is a {param.type} parameter; only int and bool ones can switch a pass")
+            raise SceneError(
+                f"{where} only_if: '{name}' is a {param.type} parameter; only int and bool ones can switch a pass"
+            )
         if not allowed:
             raise SceneError(f"{where} only_if: '{name}' needs at least one value")
         for value in allowed:

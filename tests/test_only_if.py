@@ -93,8 +93,8 @@ def test_a_bad_condition_is_a_scene_error_naming_the_pass(scene, condition, mess
         scene(SCENE.replace("only_if = { mode = [1, 2] }", f"only_if = {condition}"))
 
 
-def test_only_float_parameters_cannot_switch(scene):
-    text = SCENE.replace('[params.tint]\ndefault = false', "[params.tint]\ndefault = 0.5") + "\n"
+def test_a_float_parameter_cannot_switch_a_pass(scene):
+    text = SCENE.replace("[params.tint]\ndefault = false", "[params.tint]\ndefault = 0.5") + "\n"
     text = text.replace("fragColor = tint ?", "fragColor = tint > 0.0 ?")
     with pytest.raises(shaderlab.SceneError, match=r"only_if: 'tint' is a float parameter"):
         scene(text.replace("only_if = { mode = 0 }", "only_if = { tint = 0 }"))
