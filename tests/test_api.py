@@ -180,9 +180,11 @@ def test_shipped_extending_scenes_equal_their_bases_where_they_do_not_differ():
     assert flat.params["rpm"].doc == sea.params["rpm"].doc
     assert [p.sources for p in flat.passes] == [p.sources for p in sea.passes]
     temporal = shaderlab.load_scene("volumetric_clouds_temporal")
-    assert [p.name for p in temporal.passes][-5:] == [
+    assert [p.name for p in temporal.passes][-7:] == [
         "march 1 pixel of each 4x4 block",
         "march 1 pixel of each 4x4 block, the paper's march",
+        "lowest fresh colour about each block",
+        "highest fresh colour about each block",
         "resolve into the history",
         "tone map",
         "remember the camera",
