@@ -205,8 +205,14 @@ def test_bench_passes_lists_every_per_frame_pass(tmp_path):
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
     info = run("info", "volumetric_clouds").stdout
-    every_frame = [int(m.group(1)) for m in re.finditer(r"^\s+(\d+)\. .*\(every-frame\)$", info, re.M)]
-    assert [row["index"] for row in result["passes"]] == every_frame  # the `once` bakes are not listed
+    # The `once` bakes are not listed, nor the passes that only_if leaves out (march_mode 0's).
+    every_frame = [
+        int(m.group(1))
+        for m in re.finditer(r"^\s+(\d+)\. .*\(every-frame(?:, only if march_mode = (\d))?\)$", info, re.M)
+        if m.group(2) in (None, "1")
+    ]
+    assert len(every_frame) == 3
+    assert [row["index"] for row in result["passes"]] == every_frame
     assert all(row["median_ms"] > 0 for row in result["passes"])
     assert sum(row["share"] for row in result["passes"]) == pytest.approx(1.0)
     proc = run("bench", "feedback", "--frames", "3", "--passes")
