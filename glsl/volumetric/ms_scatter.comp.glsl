@@ -1,11 +1,13 @@
 // density_grid, ms_model = 2: one order of the multiply scattered light field, by source iteration in
-// the delta-Eddington-reduced medium of ms_grid.glsl (sigma_t', albedo', remainder phase HG(g')). For
+// the delta-Eddington-reduced medium of ms_grid.glsl (sigma_t', albedo'; the remainder phases below). For
 // every texel of MS_OUT, 64 directions (a Fibonacci sphere) are marched to the box (24 steps each,
 // stopping below transmittance 1e-4); what the medium along them scatters toward the texel is summed
 // into the fluence (r) and the flux vector (gba: the direction the light travels, weighted by its
 // radiance), per unit sun irradiance.
-// MS_FIRST: the source is the reduced sun (ms_sun) scattered by HG(g'). Otherwise the order before
-// (texture MS_PREV) as an HG lobe about its flux, scattered by HG(g'). Skipped when ms_model != 2.
+// MS_FIRST: the source is the reduced sun (ms_sun) scattered by the remainder of HG(g) itself, its
+// forward peak cut off flat (msFirstOrderCap in ms_grid.glsl). Otherwise the order before (texture
+// MS_PREV) as an HG lobe about its flux, scattered by HG(g') (the HG closure needs an HG remainder).
+// Skipped when ms_model != 2.
 #include "ms_grid.glsl"
 #include "lib/phase.glsl"
 
@@ -22,9 +24,11 @@ vec3 msDirection(int k) {
 }
 
 // What the medium at uvw scatters toward -d (toward the texel marched from along d), per unit sigma_s'.
-float msSource(vec3 uvw, vec3 d, float g_reduced) {
+// lobe: MS_FIRST, the cut of the remainder (msFirstOrderCap); otherwise the reduced asymmetry g'.
+float msSource(vec3 uvw, vec3 d, float lobe) {
 #ifdef MS_FIRST
-    return texture(ms_sun, uvw).r * phaseHG(dot(d, normalize(sun_dir)), g_reduced);
+    // the sun scattered by what HG(g) leaves when its forward peak (mass f, in ms_sun) is cut off flat
+    return texture(ms_sun, uvw).r * min(phaseHG(dot(d, normalize(sun_dir)), g), lobe) / max(1.0 - msPeak(), 1e-6);
 #else
     // the order before as a lobe: fluence r times an HG lobe of mean cosine |flux| / fluence about the
     // flux direction, scattered by the reduced HG phase (HG lobes convolve to HG(g1 g2))
@@ -32,7 +36,7 @@ float msSource(vec3 uvw, vec3 d, float g_reduced) {
     float flux = length(field.gba);
     if (field.r <= 0.0 || flux <= 0.0) return field.r * phaseIsotropic();
     float mean_cos = min(flux / field.r, 0.95);
-    return field.r * phaseHG(-dot(d, field.gba / flux), g_reduced * mean_cos);
+    return field.r * phaseHG(-dot(d, field.gba / flux), lobe * mean_cos);
 #endif
 }
 
@@ -40,7 +44,12 @@ void main() {
     ivec3 cell = ivec3(gl_GlobalInvocationID);
     if (ms_model != 2 || any(greaterThanEqual(cell, uImageSize))) return;
     vec3 p = msCellCentre(cell, uImageSize);
-    float reduced_albedo = msReducedAlbedo(), g_reduced = msReducedG();
+    float reduced_albedo = msReducedAlbedo();
+#ifdef MS_FIRST
+    float lobe = msFirstOrderCap();
+#else
+    float lobe = msReducedG();
+#endif
     float fluence = 0.0;
     vec3 flux = vec3(0.0);
     for (int k = 0; k < MS_DIRECTIONS; ++k) {
@@ -51,7 +60,7 @@ void main() {
             vec3 q = p + d * ((float(j) + 0.5) * dt);
             float step_transmittance = exp(-msReducedExtinction(q) * dt);
             // exact per step: T * albedo' * (1 - exp(-sigma_t' dt)) of the source scattered isotropically
-            radiance += transmittance * reduced_albedo * (1.0 - step_transmittance) * msSource((q - MS_BOX_MIN) / (MS_BOX_MAX - MS_BOX_MIN), d, g_reduced);
+            radiance += transmittance * reduced_albedo * (1.0 - step_transmittance) * msSource((q - MS_BOX_MIN) / (MS_BOX_MAX - MS_BOX_MIN), d, lobe);
             transmittance *= step_transmittance;
             if (transmittance < 1e-4) break;
         }

@@ -3,7 +3,8 @@
 // DENSITY_GRID: sigma_t * density texture over the box [-1, 1]^3 (texel centres at (i + 0.5) / n),
 // black background. Otherwise: constant sigma_t in the box [-box_half_size, box_half_size].
 // Multiple scattering: ms_octaves > 1 adds the octaves (lib/multiple_scattering.glsl); with the
-// density grid, ms_model = 1 instead takes the similarity-reduced sun and the baked fluence grid.
+// density grid, ms_model = 1 instead takes the similarity-reduced sun and the baked fluence grid,
+// ms_model = 2 the baked light field (ms_scatter / ms_combine .comp.glsl).
 #include "lib/common.glsl"
 #include "lib/camera.glsl"
 #include "lib/phase.glsl"
@@ -34,6 +35,17 @@ float sunOpticalDepth(vec3 p, vec3 sun) {
     return optical_depth;
 }
 
+#ifdef DENSITY_GRID
+// A light field texel (fluence r, flux gba) as an HG lobe of mean cosine |flux| / fluence about the flux,
+// scattered toward -rd by HG(g): HG(cos_flux, g * mean_cos) (two HG lobes convolve to HG(g1 g2)).
+float fieldLobe(vec4 field, vec3 rd) {
+    float flux = length(field.gba);
+    float mean_cos = field.r > 0.0 ? min(flux / field.r, 0.95) : 0.0;
+    float cos_field = flux > 0.0 ? -dot(rd, field.gba / flux) : 0.0;
+    return field.r * phaseHG(cos_field, g * mean_cos);
+}
+#endif
+
 void main() {
     vec3 ro = cameraRayOrigin();
     vec3 rd = cameraRayDir(gl_FragCoord.xy);
@@ -62,18 +74,15 @@ void main() {
             } else if (ms_model == 2) {
                 // Exact single scattering; the sun's forward-scattered light (the reduced sun beyond the
                 // unscattered one) in a lobe of asymmetry ms_beam_g * g about the sun; the baked light
-                // field (ms_combine.comp.glsl) as an HG lobe about its flux, of mean cosine
-                // |flux| / fluence, scattered by HG(g) (two HG lobes convolve to HG(g1 g2)).
+                // field as two lobes, order 1 (ms_order1: narrow, along the sun's light) and orders 2..
+                // (ms_field, broad; ms_combine.comp.glsl): one lobe about their sum fits neither.
                 float sun_t = sun_shadow ? beer(light_depth) : 1.0;
                 float peak = max(g, 0.0) * max(g, 0.0);  // delta-Eddington's f, as msPeak() in ms_grid.glsl
                 float reduced_sun = sun_shadow ? beer((1.0 - albedo * peak) * light_depth) : 1.0;
-                vec4 field = texture(ms_field, (p - BOX_MIN) / (BOX_MAX - BOX_MIN));
-                float flux = length(field.gba);
-                float mean_cos = field.r > 0.0 ? min(flux / field.r, 0.95) : 0.0;
-                float cos_field = flux > 0.0 ? -dot(rd, field.gba / flux) : 0.0;
+                vec3 uvw = (p - BOX_MIN) / (BOX_MAX - BOX_MIN);
                 source = vec3(sun_irradiance * (phase * sun_t
                     + max(reduced_sun - sun_t, 0.0) * phaseHG(dot(rd, sun), g * ms_beam_g)
-                    + field.r * phaseHG(cos_field, g * mean_cos)));
+                    + fieldLobe(texture(ms_order1, uvw), rd) + fieldLobe(texture(ms_field, uvw), rd)));
             }
 #endif
             integrateStep(integrator, radiance, transmittance, source, extinction, albedo, dt);
