@@ -343,12 +343,15 @@ def test_multiple_scattering_models_are_closer_to_mitsuba_than_single_scattering
 # --------------------------------------------------------------------------- light field (ms_model 2)
 
 
-@pytest.mark.parametrize("case", ["cumulus_front", "cumulus_side", "wisps_back"])
+@pytest.mark.parametrize(
+    "case",
+    [f"{grid}_{light}" for grid in ("cumulus", "puffs", "wisps") for light in ("front", "side", "back")],
+)
 def test_light_field_is_within_the_target_of_full_multiple_scattering(ctx, case):
     """ms_model = 2 against Mitsuba's full multiple scattering (mean of two seeds; the GLSL path tracer
     agrees with it, above): image energy within +-10 % and mean absolute error after 4x4 binning at most
-    15 % of the mean bin, the issue's targets. A dense cloud lit from behind the viewer (fitting case),
-    from the side (held out of the fit) and thin wisps lit from behind the cloud (fitting case)."""
+    15 % of the mean bin, the issue's targets, in all nine cases: the six that fit ms_beam_g and ms_tail
+    and the three held out of the fit (cumulus_side, puffs_back, wisps_front)."""
     import fit_multiple_scattering as fit
 
     params, ref = load_case(case)
@@ -363,8 +366,9 @@ def test_light_field_is_within_the_target_of_full_multiple_scattering(ctx, case)
 
 def test_light_field_bakes_match_numpy(ctx):
     """ms_model = 2: the first order of the light field (the delta-Eddington-reduced sun scattered once
-    by the remainder HG(g') and gathered from 64 directions) and the sum with the geometric tail,
-    against a numpy implementation of their definitions (ms_scatter / ms_combine .comp.glsl)."""
+    by what HG(g) leaves when its forward peak of mass f = g^2 is cut off flat, gathered from 64
+    directions) and the sum of orders 2.. with the geometric tail, against a numpy implementation of
+    their definitions (ms_scatter / ms_combine .comp.glsl); the cut found here by quadrature."""
     from test_volumetric import trilinear
 
     params, _ = load_case("puffs_side")
@@ -398,6 +402,19 @@ def test_light_field_bakes_match_numpy(ctx):
     def hg(c, gg):
         return (1 - gg * gg) / (4 * np.pi * (1 + gg * gg - 2 * gg * c) ** 1.5)
 
+    # the first order's remainder: (1 - f) R = min(HG(g), cap), the cap where the mass above it is f
+    mu = np.linspace(-1.0, 1.0, 200001)
+    caps = np.geomspace(hg(-1.0, g), hg(1.0, g), 4001)
+    above = np.array([2 * np.pi * np.trapezoid(np.maximum(hg(mu, g) - c, 0.0), mu) for c in caps])
+    cap = np.interp(-f, -above, caps)  # mass above the cap falls as the cap rises
+    remainder = np.minimum(hg(mu, g), cap) / (1 - f)
+    assert abs(2 * np.pi * np.trapezoid(remainder, mu) - 1.0) < 1e-3  # a phase function
+    # the cut sits in the forward peak (at about 42 degrees for g = 0.8), so the back-scatter is HG(g)'s,
+    # where HG(g') has 1.6x it; the first moment is above g'
+    assert hg(np.cos(np.radians(30.0)), g) > cap > hg(np.cos(np.radians(60.0)), g)
+    assert (1 - f) * hg(-1.0, reduced_g) > 1.5 * hg(-1.0, g)
+    assert 2 * np.pi * np.trapezoid(remainder * mu, mu) > reduced_g
+
     # the reduced sun transmittance grid: 48 midpoint steps of sigma_t (1 - albedo g^2)
     cells = np.random.default_rng(7).integers(0, n, (40, 3))
     p = np.stack([axis[cells[:, 0]], axis[cells[:, 1]], axis[cells[:, 2]]], axis=-1)
@@ -416,7 +433,7 @@ def test_light_field_bakes_match_numpy(ctx):
         for j in range(24):
             q = p + d * ((j + 0.5) * step)[:, None]
             step_t = np.exp(-reduced * trilinear(density, q) * step)
-            source = trilinear(sun_grid, q) * hg(d @ sun, reduced_g)
+            source = trilinear(sun_grid, q) * np.minimum(hg(d @ sun, g), cap) / (1 - f)
             radiance += np.where(transmittance >= 1e-4, transmittance * reduced_albedo * (1 - step_t) * source, 0.0)
             transmittance = np.where(transmittance >= 1e-4, transmittance * step_t, transmittance)
         fluence += radiance
@@ -430,8 +447,9 @@ def test_light_field_bakes_match_numpy(ctx):
     print("flux along the sun's light / total |flux|:", along / np.linalg.norm(got[:, 1:], axis=1).sum())
     assert along > 0.3 * np.linalg.norm(got[:, 1:], axis=1).sum()
 
-    # ms_field = orders 1 .. K-1 + order K / (1 - r), r = order K / order K-1 clamped to [0, ms_tail],
-    # the orders (some on a coarser grid) sampled linearly at the field's texel centres
+    # ms_field = orders 2 .. K-1 + order K / (1 - r), r = order K / order K-1 clamped to [0, ms_tail],
+    # the orders (on a coarser grid) sampled linearly at the field's texel centres; order 1, the view's
+    # other lobe, is not in it
     import shaderlab
 
     names = [t for t in shaderlab.load_scene("density_grid").targets if t.startswith("ms_order")]
@@ -444,7 +462,7 @@ def test_light_field_bakes_match_numpy(ctx):
     at = [np.stack([trilinear(o[..., c], points) for c in range(4)], axis=-1) for o in orders]
     last, before = at[-1][..., :1], at[-2][..., :1]
     raw = np.divide(last, before, out=np.zeros_like(last), where=before > 0)
-    expected = sum(at[:-1]) + at[-1] / (1 - np.clip(raw, 0.0, 0.3))
+    expected = sum(at[1:-1]) + at[-1] / (1 - np.clip(raw, 0.0, 0.3))
     assert len(orders) >= 6 and orders[1].shape[0] < m  # several orders, the later ones coarser
     assert (raw > 0.3).mean() > 0.5  # the clamp acts
     np.testing.assert_allclose(field, expected, rtol=2e-3, atol=1e-6 * np.abs(expected).max())

@@ -503,8 +503,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     single.close(), grid.close()
     single = _preset_renderer(ctx, "density_grid", (256, 256))
     field = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=2)
-    bake_s = _clouds_frame(field, 0)  # first frame: the light-field bakes and a frame
-    _clouds_frame(single, 0)
+    _clouds_frame(field, 0), _clouds_frame(single, 0)
     pairs = [(_clouds_frame(single, 1 + i), _clouds_frame(field, 1 + i)) for i in range(runs)]
     record(
         "multiscatter",
@@ -513,8 +512,28 @@ def bench_multiscatter(ctx, quick: bool) -> None:
         "ms",
     )
     record("multiscatter", "  cost ratio light field / single", statistics.median(p[1] / p[0] for p in pairs), "x")
-    record("multiscatter", "  first frame: the light-field bakes + a frame", bake_s * 1e3, "ms")
     single.close(), field.close()
+
+    # the bakes alone, re-run by a new sigma_t (every bake reads it) at 16x16, less a frame that bakes
+    # nothing, the light field's interleaved with the grid model's in this process
+    bakers = {model: _preset_renderer(ctx, "density_grid", (16, 16), ms_model=model) for model in (1, 2)}
+    bakes = {1: [], 2: []}
+    for lab in bakers.values():
+        _clouds_frame(lab, 0)
+    for i in range(runs):
+        for model, lab in bakers.items():
+            lab.set(sigma_t=8.0 + 0.001 * (i + 1))
+            bakes[model].append(_clouds_frame(lab, 0) - _clouds_frame(lab, 0))
+    record("multiscatter", "  light-field bakes (density_grid default grid)", statistics.median(bakes[2]) * 1e3, "ms")
+    record("multiscatter", "  grid-model bakes", statistics.median(bakes[1]) * 1e3, "ms")
+    record(
+        "multiscatter",
+        "  bake ratio light field / grid model",
+        statistics.median(b / a for a, b in zip(bakes[1], bakes[2], strict=True)),
+        "x",
+    )
+    for lab in bakers.values():
+        lab.close()
 
     path = _preset_renderer(ctx, "density_grid_path", (128, 128))
     _clouds_frame(path, 0)
