@@ -832,6 +832,27 @@ MUTATIONS: list[Mutation] = [
         "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
     ),
     M(
+        "light-field-first-order-hg-remainder",
+        "glsl/volumetric/ms_scatter.comp.glsl",
+        "min(phaseHG(dot(d, normalize(sun_dir)), g), lobe) / max(1.0 - msPeak(), 1e-6)",
+        "phaseHG(dot(d, normalize(sun_dir)), msReducedG())",
+        "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
+    ),
+    M(
+        "light-field-cut-bisection-reversed",
+        "glsl/volumetric/ms_grid.glsl",
+        "if (mass > f) low = mu; else high = mu;",
+        "if (mass > f) high = mu; else low = mu;",
+        "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
+    ),
+    M(
+        "light-field-one-lobe",
+        "glsl/volumetric/physical.frag.glsl",
+        "fieldLobe(texture(ms_order1, uvw), rd) + fieldLobe(texture(ms_field, uvw), rd)",
+        "fieldLobe(texture(ms_order1, uvw) + texture(ms_field, uvw), rd)",
+        "tests/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
+    ),
+    M(
         "light-field-flux-lobe",
         "glsl/volumetric/physical.frag.glsl",
         "field.r * phaseHG(cos_field, g * mean_cos)",
