@@ -981,8 +981,8 @@ def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> 
     # Parameters annotated in the programs (`uniform float k; // @param ...`); the scene file's win.
     for name, param in _program_params(passes, include_dirs, {}).items():
         params.setdefault(name, param)
-    for i, p in enumerate(passes):
-        _check_only_if(p, f"{shown} [[passes]] #{i + 1}" + (f" ('{p.name}')" if p.name else ""), params)
+    for p in passes:
+        _check_only_if(p, f"{shown} {p.label}", params)
     presets: dict[str, dict[str, Any]] = {}
     for pname, body in _Table(top.get("presets", dict, {}), f"{shown} [presets]", None).data.items():
         where = f"{shown} [presets.{pname}]"

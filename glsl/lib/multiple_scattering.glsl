@@ -24,27 +24,8 @@ float octaveMinTransmittanceKept(OctaveTransmittance o, int octaves) {
     return o.t[clamp(octaves, 1, MS_MAX_OCTAVES) - 1];
 }
 
-// Adds octaves 1 .. octaves-1 of one view-march step of length dt (per unit light; octaveRadiance
-// sums them at the end of the ray). light_optical_depth: tau toward the light from the sample; cos_theta: dot(view dir, toward light);
-// the phase is the dual HG lobe (g_forward, g_back, back_weight); sigma_t, albedo at the sample;
-// a, b, c: attenuation, contribution and eccentricity factors. Exact per-step integral of
-// b^i sigma_s J_i exp(-a^i sigma_t s) ds, as integrateStepAnalytic.
-void integrateOctaves(inout OctaveTransmittance o, int octaves, float light_optical_depth, float cos_theta, float g_forward, float g_back,
-                      float back_weight, float sigma_t, float albedo, float dt, float a, float b, float c) {
-    float ai = 1.0, bi = 1.0, ci = 1.0;
-    int count = min(octaves, MS_MAX_OCTAVES);
-    for (int i = 1; i < count; ++i) {
-        ai *= a; bi *= b; ci *= c;
-        float step_transmittance = exp(-ai * sigma_t * dt);
-        float phase = phaseDualHG(cos_theta, ci * g_forward, ci * g_back, back_weight);
-        float source = phase * exp(-ai * light_optical_depth);
-        o.l[i] += o.t[i] * source * (bi / max(ai, 1e-6)) * albedo * (1.0 - step_transmittance);
-        o.t[i] *= step_transmittance;
-    }
-}
-
-// What integrateOctaves works out per sample that depends only on the ray and the uniforms, for a
-// march to compute once per ray: octave i's phase (cos_theta is fixed along a ray), attenuation a^i
+// What integrateOctaves works out that depends only on the ray and the uniforms (a march may compute
+// it once per ray): octave i's phase (cos_theta is fixed along a ray), attenuation a^i
 // and scale (b^i / a^i) * albedo.
 struct OctaveTerms { float phase[MS_MAX_OCTAVES]; float a[MS_MAX_OCTAVES]; float scale[MS_MAX_OCTAVES]; };
 
@@ -62,7 +43,7 @@ OctaveTerms octaveTerms(int octaves, float cos_theta, float g_forward, float g_b
     return k;
 }
 
-// integrateOctaves with the per-ray terms k (octaveTerms) computed once: the same sums.
+// Octaves 1 .. octaves-1 of one view-march step (integrateOctaves) with its terms k (octaveTerms).
 void integrateOctavesWith(inout OctaveTransmittance o, int octaves, OctaveTerms k, float light_optical_depth,
                           float sigma_t, float dt) {
     for (int i = 1; i < min(octaves, MS_MAX_OCTAVES); ++i) {
@@ -70,6 +51,18 @@ void integrateOctavesWith(inout OctaveTransmittance o, int octaves, OctaveTerms 
         o.l[i] += o.t[i] * k.phase[i] * exp(-k.a[i] * light_optical_depth) * k.scale[i] * (1.0 - step_transmittance);
         o.t[i] *= step_transmittance;
     }
+}
+
+// Adds octaves 1 .. octaves-1 of one view-march step of length dt (per unit light; octaveRadiance
+// sums them at the end of the ray). light_optical_depth: tau toward the light from the sample; cos_theta: dot(view dir, toward light);
+// the phase is the dual HG lobe (g_forward, g_back, back_weight); sigma_t, albedo at the sample;
+// a, b, c: attenuation, contribution and eccentricity factors. Exact per-step integral of
+// b^i sigma_s J_i exp(-a^i sigma_t s) ds, as integrateStepAnalytic. A march whose cos_theta is fixed
+// along the ray can work out octaveTerms once and call integrateOctavesWith instead.
+void integrateOctaves(inout OctaveTransmittance o, int octaves, float light_optical_depth, float cos_theta, float g_forward, float g_back,
+                      float back_weight, float sigma_t, float albedo, float dt, float a, float b, float c) {
+    OctaveTerms k = octaveTerms(octaves, cos_theta, g_forward, g_back, back_weight, albedo, a, b, c);
+    integrateOctavesWith(o, octaves, k, light_optical_depth, sigma_t, dt);
 }
 
 // Radiance of octaves 1 .. octaves-1 at the end of a ray, for a light of radiance sun_radiance

@@ -243,15 +243,19 @@ bool marchStillVisible(MarchState s, float min_transmittance) {
     return ms_octaves > 1 && octaveMinTransmittanceKept(s.octaves, ms_octaves) >= min_transmittance;
 }
 
-// One view-ray sample at distance t with step length dt and density `cloud` (> 0).
-void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
-               float cos_theta, float phase) {
-    vec3 p = ro + rd * t;
-    float light_depth;
-    vec3 source = inScattered(p, cloud, sun, cos_theta, phase, light_depth);
+// Octave 0 of a view-ray sample at distance t, step length dt, density `cloud`, source radiance
+// `source`: the radiance, transmittance and opacity-weighted distance.
+void accumulateSample(inout MarchState s, float t, float dt, float cloud, vec3 source) {
     float before = s.transmittance;
     integrateStep(integrator, s.radiance, s.transmittance, source, cloud * extinction, albedo, dt);
     s.weighted_distance += (before - s.transmittance) * t;
+}
+
+// One view-ray sample at distance t with step length dt and density `cloud` (> 0).
+void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
+               float cos_theta, float phase) {
+    float light_depth;
+    accumulateSample(s, t, dt, cloud, inScattered(ro + rd * t, cloud, sun, cos_theta, phase, light_depth));
     if (ms_octaves > 1) {
         integrateOctaves(s.octaves, ms_octaves, light_depth, cos_theta, g_forward, g_back, back_scatter,
                          cloud * extinction, albedo, dt, ms_attenuation, ms_contribution, ms_eccentricity);
@@ -294,10 +298,7 @@ void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, floa
                    float cos_theta, float phase, float opaque_depth, OctaveTerms k) {
     vec3 p = ro + rd * t;
     float light_depth = fastLightOpticalDepth(p, sun, opaque_depth);
-    vec3 source = inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth);
-    float before = s.transmittance;
-    integrateStep(integrator, s.radiance, s.transmittance, source, cloud * extinction, albedo, dt);
-    s.weighted_distance += (before - s.transmittance) * t;
+    accumulateSample(s, t, dt, cloud, inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth));
     if (ms_octaves > 1) integrateOctavesWith(s.octaves, ms_octaves, k, light_depth, cloud * extinction, dt);
 }
 
