@@ -302,10 +302,23 @@ void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, floa
     if (ms_octaves > 1) integrateOctavesWith(s.octaves, ms_octaves, k, light_depth, cloud * extinction, dt);
 }
 
+// Fine samples the fast march finds before it lights them (marchFast); a ray with more takes
+// several rounds.
+#ifndef FAST_BATCH
+#define FAST_BATCH 16
+#endif
+
 // The fast march: long cheap steps (no detail, no light march) until the density is non-zero, then a
 // step back and fine steps with the full density; back to long steps after FAST_EMPTY_RUN empty fine
 // samples; step length growing with distance; stop below FAST_MIN_TRANSMITTANCE. The jitter offsets
 // the first sample by a fraction of the first step.
+// It runs in two loops, a round at a time: the first finds up to FAST_BATCH fine samples with one
+// density a step (the view transmittance, which decides where the march stops, needs only the
+// densities), the second lights them (light march, phase, octaves). A CPU's vector units and a GPU's
+// SIMD groups run every side of a branch that any lane takes, and llvmpipe runs them even when no
+// lane does (a loop at least once): with the long step, the fine step and the lighting in one loop
+// body, every step paid for all three. The same samples in the same order as that loop: the same
+// image, bit for bit; the march costs 0.6x (README, "Clouds against ground truth").
 void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit, float jitter, vec3 sun,
                float cos_theta, float phase) {
     float opaque_depth = fastLightOpaqueDepth();
@@ -314,30 +327,54 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
     float t = t_enter + jitter * fastStepLength(t_enter) * FAST_EMPTY_STEP_FACTOR;
     int empty_run = FAST_EMPTY_RUN;  // start with long steps
     float last_empty = t_enter;
-    for (int i = 0; i < 4096; ++i) {
-        if (t >= t_exit || !marchStillVisible(s, FAST_MIN_TRANSMITTANCE)) break;
-        float fine = fastStepLength(t);
-        vec3 p = ro + rd * t;
-        if (empty_run >= FAST_EMPTY_RUN) {
-            if (cloudDensity(p, false) > 0.0) {
-                // Cloud starts somewhere in the last long step: go back and sample it finely.
+    // The view transmittance of octave 0 and of the least attenuated octave, as accumulateSample and
+    // integrateOctavesWith will work them out (marchStillVisible).
+    int last_octave = clamp(ms_octaves, 1, MS_MAX_OCTAVES) - 1;
+    float view_t = s.transmittance, octave_t = octaveMinTransmittanceKept(s.octaves, ms_octaves);
+    float sample_t[FAST_BATCH], sample_dt[FAST_BATCH], sample_cloud[FAST_BATCH];
+    bool more = true;
+    for (int round = 0; round < 256 && more; ++round) {
+        // 1. Where the fine samples are and their densities: one density a step, the detail only on
+        // fine steps.
+        int count = 0;
+        more = false;
+        for (int i = 0; i < 4096; ++i) {
+            bool visible = view_t >= FAST_MIN_TRANSMITTANCE || (ms_octaves > 1 && octave_t >= FAST_MIN_TRANSMITTANCE);
+            if (t >= t_exit || !visible) break;
+            if (count == FAST_BATCH) { more = true; break; }
+            float fine = fastStepLength(t);
+            bool long_step = empty_run >= FAST_EMPTY_RUN;
+            float cloud = cloudDensity(ro + rd * t, !long_step);
+            if (long_step) {
+                if (cloud > 0.0) {
+                    // Cloud starts somewhere in the last long step: go back and sample it finely.
+                    empty_run = 0;
+                    t = max(last_empty, t - fine * FAST_EMPTY_STEP_FACTOR) + fine;
+                } else {
+                    last_empty = t;
+                    t += fine * FAST_EMPTY_STEP_FACTOR;
+                }
+            } else if (cloud > 0.0) {
                 empty_run = 0;
-                t = max(last_empty, t - fine * FAST_EMPTY_STEP_FACTOR) + fine;
-                continue;
+                sample_t[count] = t;
+                sample_dt[count] = fine;
+                sample_cloud[count] = cloud;
+                ++count;
+                float sigma_dt = cloud * extinction * fine;
+                view_t *= exp(-sigma_dt);
+                octave_t *= exp(-k.a[last_octave] * sigma_dt);
+                t += fine;
+            } else {
+                ++empty_run;
+                last_empty = t;
+                t += fine;
             }
-            last_empty = t;
-            t += fine * FAST_EMPTY_STEP_FACTOR;
-            continue;
         }
-        float cloud = cloudDensity(p, true);
-        if (cloud > 0.0) {
-            empty_run = 0;
-            addSampleFast(s, ro, rd, t, fine, cloud, sun, cos_theta, phase, opaque_depth, k);
-        } else {
-            ++empty_run;
-            last_empty = t;
+        // 2. The light march toward the sun and the lighting of each, in order.
+        for (int j = 0; j < FAST_BATCH; ++j) {
+            if (j >= count) break;
+            addSampleFast(s, ro, rd, sample_t[j], sample_dt[j], sample_cloud[j], sun, cos_theta, phase, opaque_depth, k);
         }
-        t += fine;
     }
 }
 
