@@ -10,9 +10,13 @@
 #include "march.glsl"
 
 #ifndef MARCH_FIXED_ONLY
-// clouds_low at uv through a Catmull-Rom filter over its 4x4 nearest texels, in 9 bilinear taps (the
-// inner 2x2 weights merged into one tap per row and column), clamped to the range of the taps so its
-// negative lobes cannot ring at cloud edges (and an even region, a clear sky, keeps its exact value).
+// clouds_low at uv through a Catmull-Rom filter over its 4x4 nearest texels, in 5 bilinear taps: the
+// 9-tap form (the inner 2x2 weights merged into one tap per row and column) without its 4 corner
+// taps, whose weights are products of the two negative lobes (at most 1/64 together), the rest
+// renormalised (Jimenez's 5-tap bicubic, "Filmic SMAA", SIGGRAPH 2016). Clamped to the range of the
+// taps so its negative lobes cannot ring at cloud edges (and an even region, a clear sky, keeps its
+// exact value). The same PSNR against the path-traced clouds as the 9 taps (28.95 dB) for 4 fewer
+// fetches per pixel.
 vec4 upsampleCatmullRom(vec2 uv) {
     vec2 size = vec2(textureSize(clouds_low, 0));
     vec2 texel = uv * size;
@@ -24,15 +28,12 @@ vec4 upsampleCatmullRom(vec2 uv) {
     vec2 w3 = f * f * (-0.5 + 0.5 * f);
     vec2 w12 = w1 + w2;
     vec2 a0 = (centre - 1.0) / size, a1 = (centre + w2 / w12) / size, a2 = (centre + 2.0) / size;
-    vec4 t00 = texture(clouds_low, vec2(a0.x, a0.y)), t10 = texture(clouds_low, vec2(a1.x, a0.y));
-    vec4 t20 = texture(clouds_low, vec2(a2.x, a0.y)), t01 = texture(clouds_low, vec2(a0.x, a1.y));
+    vec4 t10 = texture(clouds_low, vec2(a1.x, a0.y)), t01 = texture(clouds_low, vec2(a0.x, a1.y));
     vec4 t11 = texture(clouds_low, vec2(a1.x, a1.y)), t21 = texture(clouds_low, vec2(a2.x, a1.y));
-    vec4 t02 = texture(clouds_low, vec2(a0.x, a2.y)), t12 = texture(clouds_low, vec2(a1.x, a2.y));
-    vec4 t22 = texture(clouds_low, vec2(a2.x, a2.y));
-    vec4 sum = (t00 * w0.x + t10 * w12.x + t20 * w3.x) * w0.y + (t01 * w0.x + t11 * w12.x + t21 * w3.x) * w12.y
-               + (t02 * w0.x + t12 * w12.x + t22 * w3.x) * w3.y;
-    vec4 lo = min(min(min(t00, t10), min(t20, t01)), min(min(t11, t21), min(min(t02, t12), t22)));
-    vec4 hi = max(max(max(t00, t10), max(t20, t01)), max(max(t11, t21), max(max(t02, t12), t22)));
+    vec4 t12 = texture(clouds_low, vec2(a1.x, a2.y));
+    float c10 = w12.x * w0.y, c01 = w0.x * w12.y, c11 = w12.x * w12.y, c21 = w3.x * w12.y, c12 = w12.x * w3.y;
+    vec4 sum = (t10 * c10 + t01 * c01 + t11 * c11 + t21 * c21 + t12 * c12) / (c10 + c01 + c11 + c21 + c12);
+    vec4 lo = min(min(t10, t01), min(min(t11, t21), t12)), hi = max(max(t10, t01), max(max(t11, t21), t12));
     return clamp(sum, lo, hi);
 }
 #endif

@@ -60,17 +60,12 @@ void main() {
     vec3 ro = uCameraPos;
     vec3 rd = rayDirAtPixel(gl_FragCoord.xy, iResolution.xy);
     vec3 wind_step = vec3(wind.x, 0.0, wind.y) * iTimeDelta;
-    // Where this pixel's cloud was on the previous frame's screen; two fixed-point steps bring the
-    // distance read there closer to this pixel's own.
+    // Where this pixel's cloud was on the previous frame's screen, at the distance of this frame's
+    // fresh samples about it. (Two fixed-point steps that read the distance from the history there
+    // instead, as before, measured 0.5 dB lower at frame 47 of the wind-blown clouds against the
+    // 512-step march, and the same while panning, for two more history reads.)
     float distance_km = fresh.a > 0.0 ? fresh.a : max_distance;
     vec2 uv = projectToUvWith(previous_camera, ro + rd * distance_km + wind_step);
-    for (int i = 0; i < 2; ++i) {
-        if (offScreen(uv)) break;
-        float there = texture(history, uv).a;
-        if (there <= 0.0) break;
-        distance_km = there;
-        uv = projectToUvWith(previous_camera, ro + rd * distance_km + wind_step);
-    }
     if (offScreen(uv)) { fragColor = fresh; return; }
     vec4 reprojected = texture(history, uv);
     if (reprojected.a <= 0.0) { fragColor = fresh; return; }
