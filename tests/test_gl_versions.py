@@ -43,6 +43,7 @@ def _written(scene):
 BAKES = [
     ("volumetric_clouds", {}),
     ("volumetric_clouds_temporal", {}),
+    ("volumetric_clouds_temporal_half", {}),
     ("volumetric_clouds_path", {}),
     ("volumetric_clouds_sky", {}),
     ("sky", {}),

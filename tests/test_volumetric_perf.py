@@ -163,6 +163,69 @@ def test_camera_motion_is_reprojected(ctx):
     assert moving > 32.0
 
 
+# --------------------------------------------------------------------------- issue 19: temporal at half resolution
+
+
+def _doubled(image):
+    """A GL linear read at exactly twice the size, clamp to edge: each output pixel is 3/4 of its
+    own texel and 1/4 of the next one toward it, per axis (the edge texel repeated past the edge)."""
+    padded = np.pad(image.astype("f8"), ((1, 1), (1, 1), (0, 0)), mode="edge")
+    rows = np.empty((2 * image.shape[0], padded.shape[1], image.shape[2]))
+    rows[0::2] = 0.75 * padded[1:-1] + 0.25 * padded[:-2]
+    rows[1::2] = 0.75 * padded[1:-1] + 0.25 * padded[2:]
+    out = np.empty((rows.shape[0], 2 * image.shape[1], image.shape[2]))
+    out[:, 0::2] = 0.75 * rows[:, 1:-1] + 0.25 * rows[:, :-2]
+    out[:, 1::2] = 0.75 * rows[:, 1:-1] + 0.25 * rows[:, 2:]
+    return out
+
+
+def test_half_resolution_history_is_upsampled_by_the_tone_map(ctx):
+    """volumetric_clouds_temporal_half keeps its history at half the output's size; the screen is that
+    history read bilinearly and tone mapped, which numpy reproduces to the 8-bit rounding."""
+    r = render(ctx, "volumetric_clouds_temporal_half", size=SIZE, frames=3)
+    history = r.read("history", "float32")
+    assert history.shape[:2] == (SIZE[1] // 2, SIZE[0] // 2)
+    screen = r.read("screen")[..., :3].astype("f8")
+    np.testing.assert_allclose(tone_mapped(_doubled(history)) * 255.0, screen, atol=1.0)
+
+
+def test_half_resolution_temporal_converges_on_a_still_frame(ctx, still_reference):
+    """No wind: after 16 frames each history pixel was marched once; at 256x144 the upsampled history
+    measures 35.4 dB against the 512-step march (30.9 dB at its second frame; at the bench's 640x360,
+    37.2 dB at frame 47 against the full-resolution history's 39.3)."""
+
+    def shown(frames):
+        r = render(ctx, "volumetric_clouds_temporal_half", size=FAST_SIZE, frames=frames, sets={"wind": "0,0"})
+        history = r.read("history", "float32")
+        assert np.all(history[..., 3] > 0.0) or frames < 16  # every pixel marched after 16 frames
+        return _doubled(history)
+
+    reference = still_reference(FAST_SIZE)
+    early, converged = shown(2), shown(16)
+    assert psnr(converged, reference) > 34.0
+    assert psnr(converged, reference) > psnr(early, reference) + 3.0
+
+
+def test_half_resolution_temporal_keeps_the_sun_disc(ctx):
+    """The sun's disc is narrower than the spacing of one frame's fresh samples at half resolution, so
+    a clamp to their range alone erases it on most frames; raising the range's top by the disc's
+    radiance on the disc (TEMPORAL_SUN_DISC) keeps it as bright as in the marched frame."""
+    sets = {"wind": "0,0"}
+    marched = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets=sets).read("radiance", "float32")
+    disc = marched[..., :3].sum(axis=-1) > 6.0  # the disc: 2 x sun_intensity x sun_color, far above clouds or sky
+    assert 1 <= disc.sum() < 40
+
+    def brightest_on_disc(scene):
+        r = render(ctx, scene, size=FAST_SIZE, frames=40, sets=sets)
+        return _doubled(r.read("history", "float32"))[disc][:, :3].sum(axis=-1).max()
+
+    kept = brightest_on_disc("volumetric_clouds_temporal_half")
+    erased = brightest_on_disc(HERE / "clouds_temporal_half_no_disc.toml")
+    peak = marched[disc][:, :3].sum(axis=-1).max()
+    assert kept > 0.5 * peak, (kept, peak)  # measured 51.1 of 67.6 (the disc's edge blurred by the upsample)
+    assert erased < 0.5 * peak, (erased, peak)  # measured 6.3
+
+
 # --------------------------------------------------------------------------- issue 19: path-traced clouds
 
 PATH_SIZE = (80, 45)

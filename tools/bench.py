@@ -236,6 +236,34 @@ def psnr(radiance: np.ndarray, reference: np.ndarray) -> float:
     return 10.0 * np.log10(1.0 / max(mse, 1e-12))
 
 
+def upsample_bilinear(image: np.ndarray, size) -> np.ndarray:
+    """image (h, w, c) resampled to size (width, height) as a GL linear filter with clamp-to-edge
+    reads it at each output pixel's centre (what volumetric/tonemap.frag.glsl's TONEMAP_UPSAMPLE
+    does to the half-resolution history), in float64."""
+    h, w = image.shape[:2]
+
+    def axis(n_out: int, n_in: int):
+        u = (np.arange(n_out) + 0.5) * n_in / n_out - 0.5
+        i0 = np.floor(u).astype(int)
+        f = u - i0
+        return np.clip(i0, 0, n_in - 1), np.clip(i0 + 1, 0, n_in - 1), f
+
+    y0, y1, fy = axis(size[1], h)
+    x0, x1, fx = axis(size[0], w)
+    img = image.astype("f8")
+    rows = img[y0] * (1.0 - fy)[:, None, None] + img[y1] * fy[:, None, None]
+    return rows[:, x0] * (1.0 - fx)[None, :, None] + rows[:, x1] * fx[None, :, None]
+
+
+def temporal_output(lab: "shaderlab.Lab", size) -> np.ndarray:
+    """The linear radiance a temporal scene shows at `size` (width, height): its history, upsampled
+    as its tone map reads it where the history is smaller than the output."""
+    history = lab.read("history", "float32")
+    if history.shape[:2] == (size[1], size[0]):
+        return history
+    return upsample_bilinear(history, size)
+
+
 # The paper's march (sec. 3.1.6, eqs. 15-17): fixed view and light step counts, full density at every
 # sample, no early exit; as the scene ships it (48 view / 6 light steps: `--set march_mode=0`). The
 # 6.6x of an earlier README was measured against 64 view steps.
@@ -376,25 +404,32 @@ def bench_volumetric(ctx, quick: bool) -> None:
 
     # Temporal: the clouds move with the wind, the camera is still. Steady state = after the first
     # 16 frames every pixel has been marched at least once; timed frames come after 2 full cycles.
-    temporal = _clouds_renderer(ctx, "volumetric_clouds_temporal", size)
-    warm, timed = 32, 16 if quick else 32
-    temporal_times, paper_times = [], []
-    for frame in range(warm + timed):
-        dt = _clouds_frame(temporal, frame)
-        if frame >= warm:
-            temporal_times.append(dt)
-            if frame % 4 == 0:
-                paper_times.append(_clouds_frame(paper, 0))
-    last = warm + timed - 1
-    _clouds_frame(reference, last)
-    moving = psnr(temporal.read("history", "float32"), reference.read("radiance", "float32"))
-    temporal_s = statistics.median(temporal_times)
-    paper_s = statistics.median(paper_times)
-    record("volumetric", "temporal (1 of 16 pixels/frame), steady state", temporal_s * 1e3, "ms")
-    record("volumetric", "  paper march, same run", paper_s * 1e3, "ms")
-    record("volumetric", "  speed-up paper / temporal", paper_s / temporal_s, "x", ">= 25")
-    record("volumetric", f"  PSNR temporal frame {last} vs reference of frame {last}", moving, "dB", ">= 35")
-    for r in (paper, fast, reference, temporal):
+    # Both temporal scenes: the full-resolution history (1 pixel in 16 marched a frame) and the
+    # half-resolution one (1 in 64, upsampled by the tone map).
+    for scene, label in (
+        ("volumetric_clouds_temporal", "temporal (1 of 16 pixels/frame)"),
+        ("volumetric_clouds_temporal_half", "temporal at half resolution (1 of 64 pixels/frame)"),
+    ):
+        temporal = _clouds_renderer(ctx, scene, size)
+        warm, timed = 32, 16 if quick else 32
+        temporal_times, paper_times = [], []
+        for frame in range(warm + timed):
+            dt = _clouds_frame(temporal, frame)
+            if frame >= warm:
+                temporal_times.append(dt)
+                if frame % 4 == 0:
+                    paper_times.append(_clouds_frame(paper, 0))
+        last = warm + timed - 1
+        _clouds_frame(reference, last)
+        moving = psnr(temporal_output(temporal, size), reference.read("radiance", "float32"))
+        temporal_s = statistics.median(temporal_times)
+        paper_s = statistics.median(paper_times)
+        record("volumetric", f"{label}, steady state", temporal_s * 1e3, "ms")
+        record("volumetric", "  paper march, same run", paper_s * 1e3, "ms")
+        record("volumetric", "  speed-up paper / temporal", paper_s / temporal_s, "x", ">= 25")
+        record("volumetric", f"  PSNR temporal frame {last} vs reference of frame {last}", moving, "dB", ">= 35")
+        temporal.close()
+    for r in (paper, fast, reference):
         r.close()
 
 

@@ -13,6 +13,7 @@
 #include "lib/phase.glsl"
 #include "lib/volume.glsl"
 #include "lib/multiple_scattering.glsl"
+#include "sun_disc.glsl"
 
 // PHYSICAL_SKY (scene volumetric_clouds_sky): the sky, the sunlight reaching the clouds, their
 // ambient light and their aerial perspective all come from the atmosphere of glsl/sky/ (Hillaire
@@ -139,8 +140,7 @@ vec3 skyRadiance(vec3 rd, vec3 sun) {
 #endif
     float up = max(rd.y, 0.0);
     vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
-    float cos_sun = dot(rd, sun);
-    sky += sun_color * sun_intensity * (0.002 * phaseHG(cos_sun, 0.8) + step(0.99996, cos_sun) * 2.0);
+    sky += sun_color * sun_intensity * (0.002 * phaseHG(dot(rd, sun), 0.8) + sunDisc(rd, sun));
     vec3 ground = mix(sky_horizon * 0.7, vec3(0.09, 0.1, 0.08), saturate(-rd.y * 5.0));
     return rd.y >= 0.0 ? sky : ground;
 }

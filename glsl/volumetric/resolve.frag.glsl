@@ -14,10 +14,17 @@
 // rgb = linear radiance, a = cloud distance (km); a = 0 means never marched.
 #include "lib/common.glsl"
 #include "temporal.glsl"
+#include "sun_disc.glsl"
 
 // Both on by default; a define of 0 turns one off (tests/test_volumetric_perf.py shows what each does).
 #ifndef TEMPORAL_CLAMP
 #define TEMPORAL_CLAMP 1
+#endif
+// TEMPORAL_SUN_DISC 1 (volumetric_clouds_temporal_half): the clamp's upper end is raised by the sun
+// disc's radiance on the disc, where the fresh samples about a pixel can all miss a disc smaller
+// than their spacing (8 output pixels at half resolution) and the clamp would erase it.
+#ifndef TEMPORAL_SUN_DISC
+#define TEMPORAL_SUN_DISC 0
 #endif
 #ifndef TEMPORAL_PREVIOUS_CAMERA
 #define TEMPORAL_PREVIOUS_CAMERA 1
@@ -70,6 +77,9 @@ void main() {
     vec4 reprojected = texture(history, uv);
     if (reprojected.a <= 0.0) { fragColor = fresh; return; }
 #if TEMPORAL_CLAMP
+#if TEMPORAL_SUN_DISC
+    high += sun_color * sun_intensity * sunDisc(rd, normalize(sun_dir));
+#endif
     vec3 kept = clamp(reprojected.rgb, low, high);
 #else
     vec3 kept = reprojected.rgb;
