@@ -206,6 +206,32 @@ def test_half_resolution_temporal_converges_on_a_still_frame(ctx, still_referenc
     assert psnr(converged, reference) > psnr(early, reference) + 3.0
 
 
+def test_half_resolution_temporal_reprojects_camera_motion(ctx):
+    """The panning camera of test_camera_motion_is_reprojected with the history at half resolution,
+    at 256x144 (its history 128x72): through the previous frame's camera the upsampled history stays
+    close to a converged render from the same camera, closer than through this frame's camera."""
+    frame = 40
+    now = render(
+        ctx, HERE / "clouds_pan.toml", size=FAST_SIZE, time=frame / 30.0, sets={**REFERENCE, "wind": "0,0"}
+    ).read("radiance", "float32")
+
+    def shown(defines):
+        r = render(
+            ctx,
+            HERE / "clouds_temporal_half_pan.toml",
+            size=FAST_SIZE,
+            frames=frame + 1,
+            fps=30.0,
+            sets={"wind": "0,0"},
+            defines=defines,
+        )
+        return _doubled(r.read("history", "float32"))
+
+    moving, stale = psnr(shown(()), now), psnr(shown([("TEMPORAL_PREVIOUS_CAMERA", "0")]), now)
+    assert moving > stale + 1.5, (moving, stale)  # measured 34.2 vs 31.8 dB
+    assert moving > 33.0
+
+
 def test_half_resolution_temporal_keeps_the_sun_disc(ctx):
     """The sun's disc is narrower than the spacing of one frame's fresh samples at half resolution, so
     a clamp to their range alone erases it on most frames; raising the range's top by the disc's
