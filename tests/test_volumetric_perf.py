@@ -15,6 +15,7 @@ from imaging import render
 
 SIZE = (128, 72)  # divisible by 4: the temporal scene's 4x4 blocks tile it exactly
 REFERENCE = {"march_mode": "0", "view_steps": "512", "light_steps": "24"}
+HERE = __import__("pathlib").Path(__file__).resolve().parent / "scenes" / "volumetric"
 
 
 def tone_mapped(radiance):
@@ -71,6 +72,28 @@ def test_fast_march_matches_the_512_step_reference(ctx, still_reference):
     assert psnr(paper, reference) > 38.0  # the paper's march at 64 steps converges toward it
 
 
+def test_span_pass_skips_only_empty_space(ctx, still_reference):
+    """The span pass (quarter resolution) tells the half-resolution march where along each ray cloud
+    can be; the march skips the rest. Against the march that walks every whole ray
+    (tests/scenes/volumetric/clouds_no_span.toml): close to it, and as close to the 512-step frame
+    within a few tenths of a dB (the clipped march starts its jittered steps elsewhere, and a wisp
+    that every quarter-resolution ray about a pixel steps over is lost)."""
+    sets = {"wind": "0,0"}
+    reference = still_reference(FAST_SIZE)
+    lab = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets=sets)
+    clipped, spans = lab.read("radiance", "float32"), lab.read("cloud_span", "float32")
+    whole = render(ctx, HERE / "clouds_no_span.toml", size=FAST_SIZE, sets=sets).read("radiance", "float32")
+    assert psnr(clipped, whole) > 41.0  # measured 43.6 dB
+    assert psnr(clipped, reference) > psnr(whole, reference) - 0.5  # measured 37.4 and 37.7 dB
+    assert spans.shape[:2] == (FAST_SIZE[1] // 4, FAST_SIZE[0] // 4)
+    assert (spans[..., 0] > spans[..., 1]).mean() > 0.3  # rays with no cloud at all: measured 57 %
+    # no density: every ray is empty, the march is skipped and the frame is the sky, as without spans
+    empty = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={**sets, "density": "0"})
+    assert np.all(empty.read("cloud_span", "float32")[..., 0] > empty.read("cloud_span", "float32")[..., 1])
+    sky = render(ctx, HERE / "clouds_no_span.toml", size=FAST_SIZE, sets={**sets, "density": "0"})
+    np.testing.assert_array_equal(empty.read("radiance", "float32"), sky.read("radiance", "float32"))
+
+
 def test_temporal_converges_on_a_still_frame(ctx, still_reference):
     """No wind: after 16 frames every pixel was marched once (Bayer order over 4x4 blocks) and the
     history is a full fast-march frame; before that, unmarched pixels are block copies (worse)."""
@@ -106,8 +129,6 @@ def test_temporal_follows_the_wind(ctx):
 
 
 # --------------------------------------------------------------------------- issue 19: temporal resolve
-
-HERE = __import__("pathlib").Path(__file__).resolve().parent / "scenes" / "volumetric"
 
 
 def _temporal_after_change(ctx, defines):

@@ -28,9 +28,13 @@ vec4 upsampleCatmullRom(vec2 uv) {
     vec2 w3 = f * f * (-0.5 + 0.5 * f);
     vec2 w12 = w1 + w2;
     vec2 a0 = (centre - 1.0) / size, a1 = (centre + w2 / w12) / size, a2 = (centre + 2.0) / size;
-    vec4 t10 = texture(clouds_low, vec2(a1.x, a0.y)), t01 = texture(clouds_low, vec2(a0.x, a1.y));
-    vec4 t11 = texture(clouds_low, vec2(a1.x, a1.y)), t21 = texture(clouds_low, vec2(a2.x, a1.y));
-    vec4 t12 = texture(clouds_low, vec2(a1.x, a2.y));
+    // textureLod: texture() in a fragment shader has llvmpipe work out a level of detail per fetch
+    // (of a texture with one level): 4 % of the frame.
+    vec4 t10 = textureLod(clouds_low, vec2(a1.x, a0.y), 0.0);
+    vec4 t01 = textureLod(clouds_low, vec2(a0.x, a1.y), 0.0);
+    vec4 t11 = textureLod(clouds_low, vec2(a1.x, a1.y), 0.0);
+    vec4 t21 = textureLod(clouds_low, vec2(a2.x, a1.y), 0.0);
+    vec4 t12 = textureLod(clouds_low, vec2(a1.x, a2.y), 0.0);
     float c10 = w12.x * w0.y, c01 = w0.x * w12.y, c11 = w12.x * w12.y, c21 = w3.x * w12.y, c12 = w12.x * w3.y;
     vec4 sum = (t10 * c10 + t01 * c01 + t11 * c11 + t21 * c21 + t12 * c12) / (c10 + c01 + c11 + c21 + c12);
     vec4 lo = min(min(t10, t01), min(min(t11, t21), t12)), hi = max(max(t10, t01), max(max(t11, t21), t12));

@@ -140,7 +140,7 @@ vec3 skyRadiance(vec3 rd, vec3 sun) {
 #endif
     float up = max(rd.y, 0.0);
     vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
-    sky += sun_color * sun_intensity * (0.002 * phaseHG(dot(rd, sun), 0.8) + sunDisc(rd, sun));
+    sky += sun_color * sun_intensity * (0.002 * phaseHG(dot(rd, sun), 0.8) + analyticSunDisc(rd, sun));
     vec3 ground = mix(sky_horizon * 0.7, vec3(0.09, 0.1, 0.08), saturate(-rd.y * 5.0));
     return rd.y >= 0.0 ? sky : ground;
 }
@@ -302,6 +302,31 @@ void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, floa
     if (ms_octaves > 1) integrateOctavesWith(s.octaves, ms_octaves, k, light_depth, cloud * extinction, dt);
 }
 
+#ifdef FAST_SPAN
+// FAST_SPAN (the scene's half-resolution march): [t_enter, t_exit] narrowed to where the rays of the
+// span pass (cloud_span.frag.glsl, a quarter of the output's resolution) in the 3x3 texels about this
+// pixel found cloud, widened by FAST_SPAN_MARGIN long steps on each side (a cloud can begin just past
+// the last empty long step). The walk through the empty space before the first cloud and after the
+// last, which the march would take with long steps too, is taken once for 4 of its pixels; where
+// no ray about a pixel met cloud the pixel is not marched at all.
+#ifndef FAST_SPAN_MARGIN
+#define FAST_SPAN_MARGIN 2.0
+#endif
+void clipToCloudSpan(inout float t_enter, inout float t_exit) {
+    ivec2 size = textureSize(cloud_span, 0), last = size - 1;
+    ivec2 centre = ivec2(gl_FragCoord.xy / iResolution.xy * vec2(size));
+    vec2 span = vec2(1e30, -1e30);
+    for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) {
+            vec2 there = texelFetch(cloud_span, clamp(centre + ivec2(x, y), ivec2(0), last), 0).xy;
+            span = vec2(min(span.x, there.x), max(span.y, there.y));
+        }
+    if (span.x > span.y) { t_exit = t_enter; return; }  // no cloud about this pixel
+    t_enter = max(t_enter, span.x - FAST_SPAN_MARGIN * FAST_EMPTY_STEP_FACTOR * fastStepLength(span.x));
+    t_exit = min(t_exit, span.y + FAST_SPAN_MARGIN * FAST_EMPTY_STEP_FACTOR * fastStepLength(span.y));
+}
+#endif
+
 // Fine samples the fast march finds before it lights them (marchFast); a ray with more takes
 // several rounds.
 #ifndef FAST_BATCH
@@ -321,6 +346,9 @@ void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, floa
 // image, bit for bit; the march costs 0.6x (README, "Clouds against ground truth").
 void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit, float jitter, vec3 sun,
                float cos_theta, float phase) {
+#ifdef FAST_SPAN
+    clipToCloudSpan(t_enter, t_exit);
+#endif
     float opaque_depth = fastLightOpaqueDepth();
     OctaveTerms k = octaveTerms(ms_octaves, cos_theta, g_forward, g_back, back_scatter, albedo, ms_attenuation,
                                 ms_contribution, ms_eccentricity);
@@ -378,12 +406,9 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
     }
 }
 
-// The cloud layer seen along the view ray (ro, unit rd): rgb = in-scattered radiance with the haze
-// applied (premultiplied, add transmittance * sky behind it), a = view transmittance through the
-// clouds. cloud_distance: opacity-weighted distance to the clouds, km (where there are
-// none: the middle of the ray's span through the layer, or max_distance), for the haze and reprojection.
-vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
-    vec3 sun = normalize(sun_dir);
+// The first stretch [t_enter, t_exit] of the view ray (ro, unit rd) inside the cloud layer, cut at
+// max_distance; t_exit <= t_enter where the ray meets none of it.
+void layerSpan(vec3 ro, vec3 rd, out float t_enter, out float t_exit) {
 #ifdef CURVED_EARTH
     // The layer is the shell between radii planet_radius + cloud_bottom and + cloud_top about the
     // planet's centre, cut at max_distance; the first stretch of the ray inside it. A ray that meets
@@ -393,7 +418,8 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
     float r_in = planet_radius + cloud_bottom, r_out = planet_radius + cloud_top;
     float disc_out = b * b - c0 + r_out * r_out, disc_in = b * b - c0 + r_in * r_in;
     float disc_ground = b * b - c0 + planet_radius * planet_radius;
-    float t_enter = 0.0, t_exit = 0.0;
+    t_enter = 0.0;
+    t_exit = 0.0;
     if (disc_out > 0.0 && !(disc_ground > 0.0 && -b - sqrt(disc_ground) > 0.0 && c0 < r_in * r_in)) {
         float out_near = -b - sqrt(disc_out), out_far = -b + sqrt(disc_out);
         if (c0 < r_in * r_in) {  // below the layer: from leaving the inner sphere to leaving the outer
@@ -409,10 +435,37 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
 #else
     // The layer is the slab cloud_bottom < y < cloud_top, cut at max_distance.
     float t_bottom = (cloud_bottom - ro.y) / rd.y, t_top = (cloud_top - ro.y) / rd.y;
-    float t_enter = max(min(t_bottom, t_top), 0.0);
-    float t_exit = min(max(t_bottom, t_top), max_distance);
+    t_enter = max(min(t_bottom, t_top), 0.0);
+    t_exit = min(max(t_bottom, t_top), max_distance);
     if (abs(rd.y) < 1e-5) { t_enter = 0.0; t_exit = (ro.y > cloud_bottom && ro.y < cloud_top) ? max_distance : 0.0; }
 #endif
+}
+
+// Where cloud is along the view ray (ro, unit rd) for the fast march's span pass
+// (cloud_span.frag.glsl): the first and last of its long steps (FAST_EMPTY_STEP_FACTOR fine steps,
+// from the layer's entry, no jitter) at which the density without detail is non-zero, km;
+// (1e30, -1e30) where none is. The detail only erodes, so a zero there is a zero with it too.
+vec2 cloudSpan(vec3 ro, vec3 rd) {
+    float t_enter, t_exit;
+    layerSpan(ro, rd, t_enter, t_exit);
+    vec2 span = vec2(1e30, -1e30);
+    float t = t_enter;
+    for (int i = 0; i < 4096; ++i) {
+        if (t >= t_exit) break;
+        if (cloudDensity(ro + rd * t, false) > 0.0) span = vec2(min(span.x, t), t);
+        t += fastStepLength(t) * FAST_EMPTY_STEP_FACTOR;
+    }
+    return span;
+}
+
+// The cloud layer seen along the view ray (ro, unit rd): rgb = in-scattered radiance with the haze
+// applied (premultiplied, add transmittance * sky behind it), a = view transmittance through the
+// clouds. cloud_distance: opacity-weighted distance to the clouds, km (where there are
+// none: the middle of the ray's span through the layer, or max_distance), for the haze and reprojection.
+vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
+    vec3 sun = normalize(sun_dir);
+    float t_enter, t_exit;
+    layerSpan(ro, rd, t_enter, t_exit);
 
     MarchState s = MarchState(vec3(0.0), 1.0, 0.0, startOctaves());
     if (t_exit > t_enter) {

@@ -74,11 +74,11 @@ void main() {
     float distance_km = fresh.a > 0.0 ? fresh.a : max_distance;
     vec2 uv = projectToUvWith(previous_camera, ro + rd * distance_km + wind_step);
     if (offScreen(uv)) { fragColor = fresh; return; }
-    vec4 reprojected = texture(history, uv);
+    vec4 reprojected = textureLod(history, uv, 0.0);
     if (reprojected.a <= 0.0) { fragColor = fresh; return; }
 #if TEMPORAL_CLAMP
 #if TEMPORAL_SUN_DISC
-    high += sun_color * sun_intensity * sunDisc(rd, normalize(sun_dir));
+    high += sun_color * sun_intensity * analyticSunDisc(rd, normalize(sun_dir));
 #endif
     vec3 kept = clamp(reprojected.rgb, low, high);
 #else

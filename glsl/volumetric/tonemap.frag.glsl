@@ -12,7 +12,7 @@ vec3 encodeSrgb(vec3 c) { return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) 
 
 void main() {
 #ifdef TONEMAP_UPSAMPLE
-    vec3 linear = max(texture(radiance, gl_FragCoord.xy / iResolution.xy).rgb, 0.0);
+    vec3 linear = max(textureLod(radiance, gl_FragCoord.xy / iResolution.xy, 0.0).rgb, 0.0);
 #else
     vec3 linear = max(texelFetch(radiance, ivec2(gl_FragCoord.xy), 0).rgb, 0.0);
 #endif
