@@ -295,10 +295,31 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "sun-disc",
-        "glsl/volumetric/march.glsl",
-        "step(0.99996, cos_sun) * 2.0",
-        "step(0.99996, cos_sun) * 0.5",
+        "glsl/volumetric/sun_disc.glsl",
+        "step(0.99996, dot(rd, sun)) * 2.0",
+        "step(0.99996, dot(rd, sun)) * 0.5",
         VOL + "::test_reference_images",
+    ),
+    M(
+        "span-first-is-last",
+        "glsl/volumetric/march.glsl",
+        "span = vec2(min(span.x, t), t);",
+        "span = vec2(t, t);",
+        PERF + "::test_span_pass_skips_only_empty_space",
+    ),
+    M(
+        "resolve-erases-sun-disc",
+        "glsl/volumetric/resolve.frag.glsl",
+        "high += sun_color * sun_intensity * analyticSunDisc(",
+        "high += 0.0 * sun_color * sun_intensity * analyticSunDisc(",
+        PERF + "::test_half_resolution_temporal_keeps_the_sun_disc",
+    ),
+    M(
+        "tonemap-upsample-snaps",
+        "glsl/volumetric/tonemap.frag.glsl",
+        "textureLod(radiance, gl_FragCoord.xy / iResolution.xy, 0.0)",
+        "textureLod(radiance, floor(gl_FragCoord.xy * 0.5) * 2.0 / iResolution.xy, 0.0)",
+        PERF + "::test_half_resolution_history_is_upsampled_by_the_tone_map",
     ),
     # ---------------------------------------------------------------- glsl/lib/relief.glsl
     M(
