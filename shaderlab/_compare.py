@@ -181,7 +181,8 @@ class Comparison:
             rgb = _rgb(image) * (255.0 / self.data_range)
             if rgb.shape[2] == 1:
                 rgb = np.repeat(rgb, 3, axis=2)
-            return np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
+            out: np.ndarray = np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
+            return out
 
         h = self.diff.shape[0]
         gap = np.full((h, 4, 3), 255, np.uint8)
