@@ -158,28 +158,29 @@ def test_neighbourhood_clamp_pulls_stale_history_to_what_is_there_now(ctx):
     assert clamped > unclamped + 3.0, (clamped, unclamped)  # measured 28.2 vs 23.2 dB
 
 
-def test_camera_motion_is_reprojected(ctx):
-    """A camera panning at 6 degrees/s (about 0.4 pixels per frame here): the history in steady state
-    against a converged render from the same camera; reprojecting through this frame's camera instead
-    of the previous one (as before) leaves every kept pixel where the camera saw it."""
+def _panned(ctx, temporal_scene, size, shown=lambda history: history):
+    """PSNR of a temporal scene's shown history (frame 40, clouds_pan.toml's panning camera) against a
+    converged render from that camera: reprojected through the previous frame's camera, and through
+    this frame's (TEMPORAL_PREVIOUS_CAMERA 0)."""
     frame = 40
-    now = render(ctx, HERE / "clouds_pan.toml", size=SIZE, time=frame / 30.0, sets={**REFERENCE, "wind": "0,0"}).read(
+    now = render(ctx, HERE / "clouds_pan.toml", size=size, time=frame / 30.0, sets={**REFERENCE, "wind": "0,0"}).read(
         "radiance", "float32"
     )
 
     def history(defines):
         r = render(
-            ctx,
-            HERE / "clouds_temporal_pan.toml",
-            size=SIZE,
-            frames=frame + 1,
-            fps=30.0,
-            sets={"wind": "0,0"},
-            defines=defines,
+            ctx, HERE / temporal_scene, size=size, frames=frame + 1, fps=30.0, sets={"wind": "0,0"}, defines=defines
         )
-        return r.read("history", "float32")
+        return shown(r.read("history", "float32"))
 
-    moving, stale = psnr(history(()), now), psnr(history([("TEMPORAL_PREVIOUS_CAMERA", "0")]), now)
+    return psnr(history(()), now), psnr(history([("TEMPORAL_PREVIOUS_CAMERA", "0")]), now)
+
+
+def test_camera_motion_is_reprojected(ctx):
+    """A camera panning at 6 degrees/s (about 0.4 pixels per frame here): the history in steady state
+    against a converged render from the same camera; reprojecting through this frame's camera instead
+    of the previous one (as before) leaves every kept pixel where the camera saw it."""
+    moving, stale = _panned(ctx, "clouds_temporal_pan.toml", SIZE)
     assert moving > stale + 2.0, (moving, stale)  # measured 34.8 vs 30.9 dB
     assert moving > 32.0
 
@@ -231,24 +232,7 @@ def test_half_resolution_temporal_reprojects_camera_motion(ctx):
     """The panning camera of test_camera_motion_is_reprojected with the history at half resolution,
     at 256x144 (its history 128x72): through the previous frame's camera the upsampled history stays
     close to a converged render from the same camera, closer than through this frame's camera."""
-    frame = 40
-    now = render(
-        ctx, HERE / "clouds_pan.toml", size=FAST_SIZE, time=frame / 30.0, sets={**REFERENCE, "wind": "0,0"}
-    ).read("radiance", "float32")
-
-    def shown(defines):
-        r = render(
-            ctx,
-            HERE / "clouds_temporal_half_pan.toml",
-            size=FAST_SIZE,
-            frames=frame + 1,
-            fps=30.0,
-            sets={"wind": "0,0"},
-            defines=defines,
-        )
-        return _doubled(r.read("history", "float32"))
-
-    moving, stale = psnr(shown(()), now), psnr(shown([("TEMPORAL_PREVIOUS_CAMERA", "0")]), now)
+    moving, stale = _panned(ctx, "clouds_temporal_half_pan.toml", FAST_SIZE, _doubled)
     assert moving > stale + 1.5, (moving, stale)  # measured 34.2 vs 31.8 dB
     assert moving > 33.0
 
