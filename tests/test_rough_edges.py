@@ -211,7 +211,7 @@ def test_bench_passes_lists_every_per_frame_pass(tmp_path):
         for m in re.finditer(r"^\s+(\d+)\. .*\(every-frame(?:, only if march_mode = (\d))?\)$", info, re.M)
         if m.group(2) in (None, "1")
     ]
-    assert len(every_frame) == 3
+    assert len(every_frame) == 4  # the span pass, the half-resolution march, upsample and sky, tone map
     assert [row["index"] for row in result["passes"]] == every_frame
     assert all(row["median_ms"] > 0 for row in result["passes"])
     assert sum(row["share"] for row in result["passes"]) == pytest.approx(1.0)
