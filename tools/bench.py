@@ -255,10 +255,10 @@ def upsample_bilinear(image: np.ndarray, size) -> np.ndarray:
     return rows[:, x0] * (1.0 - fx)[None, :, None] + rows[:, x1] * fx[None, :, None]
 
 
-def temporal_output(lab: "shaderlab.Lab", size) -> np.ndarray:
-    """The linear radiance a temporal scene shows at `size` (width, height): its history, upsampled
-    as its tone map reads it where the history is smaller than the output."""
-    history = lab.read("history", "float32")
+def shown_at(history: np.ndarray, size) -> np.ndarray:
+    """The linear radiance a temporal scene shows at `size` (width, height) from its `history`
+    target: the history itself, or, where it is smaller than the output, upsampled as its tone map
+    reads it."""
     if history.shape[:2] == (size[1], size[0]):
         return history
     return upsample_bilinear(history, size)
@@ -421,7 +421,7 @@ def bench_volumetric(ctx, quick: bool) -> None:
                     paper_times.append(_clouds_frame(paper, 0))
         last = warm + timed - 1
         _clouds_frame(reference, last)
-        moving = psnr(temporal_output(temporal, size), reference.read("radiance", "float32"))
+        moving = psnr(shown_at(temporal.read("history", "float32"), size), reference.read("radiance", "float32"))
         temporal_s = statistics.median(temporal_times)
         paper_s = statistics.median(paper_times)
         record("volumetric", f"{label}, steady state", temporal_s * 1e3, "ms")

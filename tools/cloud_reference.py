@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from bench import psnr, temporal_output  # noqa: E402
+from bench import psnr, shown_at  # noqa: E402
 
 import shaderlab  # noqa: E402
 
@@ -103,13 +103,8 @@ def measure(ctx, size, samples: int, sets: dict) -> list[tuple[str, float]]:
     history = march(ctx, "volumetric_clouds_temporal", size, frames=frames, target="history", **sets)
     _, _, ref_t = reference_pair(ctx, size, samples, time=(frames - 1) / FPS, **sets)
     rows.append((f"temporal, frame {frames - 1}", psnr(history, ref_t)))
-    half = shaderlab.open(
-        "volumetric_clouds_temporal_half", size=size, params={k: str(v) for k, v in sets.items()}, ctx=ctx
-    )
-    for frame in range(frames):
-        half.draw(shaderlab.FrameInputs(time=frame / FPS, time_delta=1.0 / FPS, frame=frame))
-    half_history = temporal_output(half, size)
-    half.close()
+    half = march(ctx, "volumetric_clouds_temporal_half", size, frames=frames, target="history", **sets)
+    half_history = shown_at(half, size)
     rows.append((f"temporal at half resolution, frame {frames - 1}", psnr(half_history, ref_t)))
     # The march's own converged frame (512 equal steps, 24 light steps) at that time: how close each
     # mode comes to what its lighting model would give without any march error.
