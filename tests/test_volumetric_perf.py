@@ -237,24 +237,28 @@ def test_half_resolution_temporal_reprojects_camera_motion(ctx):
     assert moving > 33.0
 
 
-def test_half_resolution_temporal_keeps_the_sun_disc(ctx):
-    """The sun's disc is narrower than the spacing of one frame's fresh samples at half resolution, so
-    a clamp to their range alone erases it on most frames; raising the range's top by the disc's
-    radiance on the disc (TEMPORAL_SUN_DISC) keeps it as bright as in the marched frame."""
+@pytest.mark.parametrize(
+    "scene, shown", [("volumetric_clouds_temporal", lambda h: h), ("volumetric_clouds_temporal_half", _doubled)]
+)
+def test_temporal_keeps_the_sun_disc(ctx, scene, shown):
+    """At 256x144 the sun's disc (3 pixels across) is narrower than the spacing of one frame's fresh
+    samples (4 history pixels, 8 output pixels at half resolution), so a clamp to their range alone
+    erases it on most frames; raising the range's top by the disc's radiance on the disc
+    (TEMPORAL_SUN_DISC, the default) keeps it as bright as in the marched frame."""
     sets = {"wind": "0,0"}
     marched = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets=sets).read("radiance", "float32")
     disc = marched[..., :3].sum(axis=-1) > 6.0  # the disc: 2 x sun_intensity x sun_color, far above clouds or sky
     assert 1 <= disc.sum() < 40
 
-    def brightest_on_disc(scene):
-        r = render(ctx, scene, size=FAST_SIZE, frames=40, sets=sets)
-        return _doubled(r.read("history", "float32"))[disc][:, :3].sum(axis=-1).max()
+    def brightest_on_disc(defines):
+        r = render(ctx, scene, size=FAST_SIZE, frames=40, sets=sets, defines=defines)
+        return shown(r.read("history", "float32"))[disc][:, :3].sum(axis=-1).max()
 
-    kept = brightest_on_disc("volumetric_clouds_temporal_half")
-    erased = brightest_on_disc(HERE / "clouds_temporal_half_no_disc.toml")
+    kept, erased = brightest_on_disc(()), brightest_on_disc([("TEMPORAL_SUN_DISC", "0")])
     peak = marched[disc][:, :3].sum(axis=-1).max()
-    assert kept > 0.5 * peak, (kept, peak)  # measured 51.1 of 67.6 (the disc's edge blurred by the upsample)
-    assert erased < 0.5 * peak, (erased, peak)  # measured 6.3
+    # measured: full resolution 67.6 of 67.6, half 51.1 (the disc's edge blurred by the upsample)
+    assert kept > 0.5 * peak, (kept, peak)
+    assert erased < 0.5 * peak, (erased, peak)  # measured 6.7 and 6.3
 
 
 # --------------------------------------------------------------------------- issue 19: path-traced clouds

@@ -312,7 +312,7 @@ MUTATIONS: list[Mutation] = [
         "glsl/volumetric/resolve.frag.glsl",
         "high += sun_color * sun_intensity * analyticSunDisc(",
         "high += 0.0 * sun_color * sun_intensity * analyticSunDisc(",
-        PERF + "::test_half_resolution_temporal_keeps_the_sun_disc",
+        PERF + "::test_temporal_keeps_the_sun_disc",
     ),
     M(
         "tonemap-upsample-snaps",

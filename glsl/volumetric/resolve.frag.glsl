@@ -16,15 +16,16 @@
 #include "temporal.glsl"
 #include "sun_disc.glsl"
 
-// Both on by default; a define of 0 turns one off (tests/test_volumetric_perf.py shows what each does).
+// All on by default; a define of 0 turns one off (tests/test_volumetric_perf.py shows what each does).
 #ifndef TEMPORAL_CLAMP
 #define TEMPORAL_CLAMP 1
 #endif
-// TEMPORAL_SUN_DISC 1 (volumetric_clouds_temporal_half): the clamp's upper end is raised by the sun
-// disc's radiance on the disc, where the fresh samples about a pixel can all miss a disc smaller
-// than their spacing (8 output pixels at half resolution) and the clamp would erase it.
+// TEMPORAL_SUN_DISC 1 (the default): the clamp's upper end is raised by the sun disc's radiance on
+// the disc, where the fresh samples about a pixel can all miss a disc narrower than their spacing
+// (4 history pixels: at 320x180 the disc is 4 pixels across, at half resolution 2) and the clamp
+// would erase it.
 #ifndef TEMPORAL_SUN_DISC
-#define TEMPORAL_SUN_DISC 0
+#define TEMPORAL_SUN_DISC 1
 #endif
 #ifndef TEMPORAL_PREVIOUS_CAMERA
 #define TEMPORAL_PREVIOUS_CAMERA 1
