@@ -220,6 +220,7 @@ class Executor:
         self._meshes: dict[Any, tuple] = {}
         self._slabs: dict[tuple, _Slab] = {}  # 2D stand-ins for 3D targets of fragment kernels
         self._once_done: set[tuple] = set()
+        self._once_time: dict[tuple, float] = {}  # the frame time each `once` pass last ran at
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
         from ._keyboard import KeyboardState
 
@@ -518,6 +519,7 @@ class Executor:
             chosen = {p.index for p in self._shippable().values()}
         elif bakes == "all":
             chosen = {p.index for p in plan.passes if p.once}
+        rebaked: set[str] = set()  # targets of `once` passes that ran again this frame
         for p in plan.passes:
             if bakes is not None and p.index not in chosen:
                 continue
@@ -526,8 +528,10 @@ class Executor:
             prog = self._programs.get(p.index)
             if p.once:
                 once_key = self._once_key(p, prog)
-                if once_key in self._once_done:
+                if once_key in self._once_done and not self._due(p, once_key, inputs.time, rebaked):
                     continue
+                rebaked.update(p.spec.writes)
+                self._once_time[once_key] = inputs.time
             if prog is None:
                 self._draw_magenta(p)
                 continue
@@ -548,6 +552,15 @@ class Executor:
             self.pass_ms = {index: self._queries[index].elapsed / 1e6 for index in timed}
         if bakes is None:
             self.frame_count += 1
+
+    def _due(self, p: PassPlan, once_key: tuple, time: float, rebaked: set[str]) -> bool:
+        """Whether a `once` pass that ran already runs again at frame time `time`: its `every`
+        seconds have gone by (either way: a clock set back counts too), or it reads a target that a
+        `once` pass before it ran again into this frame (a bake from a bake)."""
+        if rebaked & {t for _, t in p.spec.reads}:
+            return True
+        every = p.spec.every
+        return every is not None and abs(time - self._once_time.get(once_key, time)) >= every
 
     def _once_key(self, p: PassPlan, prog: "_Program | None") -> tuple:
         return (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.spec.writes))

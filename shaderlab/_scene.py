@@ -248,6 +248,10 @@ class _PassBase:
     reads: tuple[tuple[str, str], ...] = ()  # (uniform name, target name)
     writes: tuple[str, ...] = ("screen",)
     when: str = "every-frame"
+    # `every = 8.0` (a `once` pass): it runs again once the frame time is that many seconds from the
+    # time it last ran at (a bake that follows the clock or the camera, such as a cache of lighting
+    # in the clouds' wind-blown frame); None: only when its program, target or parameters change.
+    every: float | None = None
     defines: tuple[tuple[str, str], ...] = ()
     # `only_if = { march_mode = 1 }`: the pass runs only while every named int or bool parameter
     # has one of the values given (a value or a list); () = always.
@@ -477,6 +481,7 @@ class Scene:
                     "reads": [list(r) for r in p.reads],
                     "writes": list(p.writes),
                     "when": p.when,
+                    **({"every": p.every} if p.every is not None else {}),
                     **({"only_if": {k: list(v) for k, v in p.only_if}} if p.only_if else {}),
                 }
                 for p in self.passes
@@ -671,6 +676,7 @@ _PASS_KEYS = (
     "reads",
     "writes",
     "when",
+    "every",
     "defines",
     "only_if",
     "mesh",
@@ -1286,12 +1292,22 @@ def _parse_pass(
         if clear is True:
             clear = (0.0, 0.0, 0.0, 1.0)
 
+    when = t.choice("when", ("once", "every-frame"), "every-frame")
+    every = None
+    if t.has("every"):
+        raw_every = t.get("every", (int, float))
+        if isinstance(raw_every, bool) or not raw_every > 0 or not math.isfinite(raw_every):
+            raise SceneError(f"{where}: every expected a positive number of seconds, found {raw_every!r}")
+        if when != "once":
+            raise SceneError(f'{where}: every = {raw_every} needs when = "once" (an every-frame pass runs each frame)')
+        every = float(raw_every)
     common: dict[str, Any] = dict(
         index=i,
         name=name,
         reads=tuple(reads),
         writes=writes,
-        when=t.choice("when", ("once", "every-frame"), "every-frame"),
+        when=when,
+        every=every,
         defines=tuple(defines),
         only_if=tuple(
             (k, tuple(v) if isinstance(v, list) else (v,))

@@ -57,6 +57,18 @@ CASES = {
         '[[passes]]\nkind = "compute"\nprogram = "p.glsl"\nwrites = "screen"\n',
         r"'screen' is not one",
     ),
+    "every_without_once": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nevery = 2.0\n',
+        r"\[\[passes\]\] #1: every = 2\.0 needs when = \"once\"",
+    ),
+    "every_not_positive": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nwhen = "once"\nevery = 0\n',
+        r"\[\[passes\]\] #1: every expected a positive number of seconds, found 0",
+    ),
+    "every_not_a_number": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nwhen = "once"\nevery = "8s"\n',
+        r"\[\[passes\]\] #1: key 'every' expected",
+    ),
     "3d_without_size": ('[[targets]]\nname = "v"\nkind = "3d"\n' + PASS, r"a 3d target needs 'size'"),
 }
 

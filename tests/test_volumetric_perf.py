@@ -94,6 +94,49 @@ def test_span_pass_skips_only_empty_space(ctx, still_reference):
     np.testing.assert_array_equal(empty.read("radiance", "float32"), sky.read("radiance", "float32"))
 
 
+def test_baked_light_stands_in_for_the_light_march(ctx, still_reference):
+    """The half-resolution march reads the light toward the sun from a grid baked once (march.glsl,
+    SUN_DEPTH) instead of marching it at every sample (tests/scenes/volumetric/clouds_light_marched.toml):
+    close to that march, and as close to the 512-step frame."""
+    sets = {"wind": "0,0"}
+    reference = still_reference(FAST_SIZE)
+    lab = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets=sets)
+    baked, grid = lab.read("radiance", "float32"), lab.read("sun_depth", "float32")
+    marched = render(ctx, HERE / "clouds_light_marched.toml", size=FAST_SIZE, sets=sets).read("radiance", "float32")
+    assert psnr(baked, marched) > 50.0  # measured 55.7 dB
+    assert psnr(baked, reference) > psnr(marched, reference) - 0.1  # measured 37.47 and 37.42 dB
+    # the grid: 33 heights and the header (the camera, at the origin, in the wind's frame at time 0)
+    assert grid.shape == (34, 512, 512, 1)
+    np.testing.assert_array_equal(grid[-1, 0, :2, 0], [0.0, 0.0])
+    assert grid[:-1].min() >= 0.0 and grid[:-1].max() > 0.1  # a density integral, km: cloud casts light depth
+    # no cloud, no light depth
+    empty = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={**sets, "density": "0"})
+    np.testing.assert_array_equal(empty.read("sun_depth", "float32")[:-1], 0.0)
+
+
+def test_light_grid_baked_earlier_elsewhere_stands_in_for_one_baked_now(ctx):
+    """The grid is fixed in the clouds' wind-blown frame: baked at time 0, read at 5 s after the wind
+    has carried the clouds 1.25 km and the camera has flown 3 km (tests/scenes/volumetric/clouds_flying.toml),
+    it gives the frame a grid baked at 5 s gives; 8 s on (`every`) the bake runs again about where
+    the camera then is in that frame (the header: camera + wind * time)."""
+    import shaderlab
+
+    def at(lab, time):
+        lab.draw(shaderlab.FrameInputs(time=time, time_delta=1 / 30, frame=0))
+        return lab.read("radiance", "float32"), lab.read("sun_depth", "float32")[-1, 0, :2, 0]
+
+    flying = shaderlab.open(str(HERE / "clouds_flying.toml"), size=FAST_SIZE, ctx=ctx)
+    first, centre = at(flying, 0.0)
+    stale, stale_centre = at(flying, 5.0)
+    fresh, fresh_centre = at(shaderlab.open(str(HERE / "clouds_flying.toml"), size=FAST_SIZE, ctx=ctx, time=5.0), 5.0)
+    np.testing.assert_array_equal(stale_centre, centre)  # not baked again within 8 s
+    np.testing.assert_allclose(fresh_centre, [-3.0 + 0.25 * 5.0, 0.05 * 5.0], atol=1e-6)
+    assert psnr(first, fresh) < 30.0  # the clouds and the camera did move (measured 23.7 dB)
+    assert psnr(stale, fresh) > 55.0  # measured 64.2 dB
+    _, later_centre = at(flying, 8.5)
+    np.testing.assert_allclose(later_centre, [-3.0 + 0.25 * 8.5, 0.05 * 8.5], atol=1e-6)
+
+
 def test_temporal_converges_on_a_still_frame(ctx, still_reference):
     """No wind: after 16 frames every pixel was marched once (Bayer order over 4x4 blocks) and the
     history is a full fast-march frame; before that, unmarched pixels are block copies (worse)."""

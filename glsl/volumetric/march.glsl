@@ -160,8 +160,10 @@ float fastLightOpaqueDepth() {
     return opaque_depth;
 }
 
-// The fast light march (march_mode 1), stopping past opaque_depth (fastLightOpaqueDepth).
-float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
+// The fast light march (march_mode 1) as the density without detail integrated along it, km (times
+// extinction * light_absorption it is the optical depth), stopping once that optical depth is past
+// opaque_depth (fastLightOpaqueDepth; 1e30: never).
+float fastLightPath(vec3 p, vec3 sun, float opaque_depth) {
     float to_top = (cloud_top - altitudeOf(p)) / max(sun.y, 0.05);
     float reach = min(to_top, light_distance);
     float depth = 0.0;
@@ -177,8 +179,83 @@ float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
         // octaves the march goes on until the least attenuated octave is occluded too.
         if (depth * extinction * light_absorption > opaque_depth) break;
     }
-    return depth * extinction * light_absorption;
+    return depth;
 }
+
+// The fast light march's optical depth (march_mode 1), stopping past opaque_depth.
+float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
+    return fastLightPath(p, sun, opaque_depth) * extinction * light_absorption;
+}
+
+// SUN_DEPTH (volumetric_clouds' half-resolution march and sun_depth.comp.glsl): the fast light
+// march read from the 3D target `sun_depth` instead of marched at every sample. What the light
+// march sees, the density without detail, stands still in the clouds' own frame, which the wind
+// carries (cloudDensity reads it at p + windOffset()); so the bake marches it once, at the nodes of
+// a grid fixed in that frame, and the view march interpolates it (trilinear filtering).
+// The grid: a square of side 2 sunDepthHalfSize() about the camera (in the wind's frame at the time of
+// the bake), sunDepthLevels(size) heights from cloud_bottom to cloud_top. Texel (i, j, k) of a target
+// of size (W, H, L + 1), k < L, is the node x = centre.x + (2 (i + 0.5) / W - 1) half, z likewise with
+// j and H, at the height of level k (cloud_bottom at 0, cloud_top at L - 1); the last layer holds
+// the square's centre, texel (0, 0, L) its x and (1, 0, L) its z (wind frame), so the march finds
+// the grid wherever the camera and the clock were when it was baked. The bake stores the density
+// integral (fastLightPath, no early stop), so extinction and light_absorption change nothing in it.
+// The scene bakes it again when a parameter it reads changes and, `every` few seconds of scene
+// time, about where the wind has carried the camera to (SUN_DEPTH_MARGIN km of drift and camera
+// travel are allowed for; past them the edge nodes stand in for the clouds beyond the square).
+#if defined(SUN_DEPTH) || defined(SUN_DEPTH_BAKE)
+#ifndef SUN_DEPTH_MARGIN
+#define SUN_DEPTH_MARGIN 4.0
+#endif
+// Half the side of the square, km: the march's reach and the margin.
+float sunDepthHalfSize() { return max_distance + SUN_DEPTH_MARGIN; }
+// Height levels of a sun_depth target of this size (the last layer is the header).
+int sunDepthLevels(ivec3 size) { return size.z - 1; }
+// The nodes are closer together near the centre: a node's footprint on screen shrinks with its
+// distance, as the detail it must hold does. Offset s from the centre over the half side, in
+// [-1, 1] (per axis) to the texture's [-1, 1]: sqrt(|s| + c) - sqrt(c), scaled to reach 1 at 1;
+// nodes about 0.2x the evenly spaced ones' spacing at the centre, 0.6x at a tenth of the half
+// side, 1.8x at its edge.
+#ifndef SUN_DEPTH_WARP
+#define SUN_DEPTH_WARP 0.01
+#endif
+vec2 sunDepthWarp(vec2 s) {
+    const float c = SUN_DEPTH_WARP, root_c = sqrt(c), norm = 1.0 / (sqrt(1.0 + c) - sqrt(c));
+    return sign(s) * (sqrt(abs(s) + c) - root_c) * norm;
+}
+// Its inverse: texture offset w in [-1, 1] to s.
+vec2 sunDepthUnwarp(vec2 w) {
+    const float c = SUN_DEPTH_WARP, root_c = sqrt(c), norm = 1.0 / (sqrt(1.0 + c) - sqrt(c));
+    vec2 r = abs(w) / norm + root_c;
+    return sign(w) * (r * r - c);
+}
+
+#endif
+
+#ifdef SUN_DEPTH
+// Where the grid is at this frame: coordinates in sun_depth are scene position p (x, z, height)
+// times scale plus offset, the height's capped below the header layer (max_level).
+struct SunDepthGrid { vec3 scale; vec3 offset; float max_level; };
+
+SunDepthGrid sunDepthGrid() {
+    ivec3 size = textureSize(sun_depth, 0);
+    int levels = sunDepthLevels(size);
+    vec2 centre = vec2(texelFetch(sun_depth, ivec3(0, 0, levels), 0).r, texelFetch(sun_depth, ivec3(1, 0, levels), 0).r);
+    // The square's centre, moved back from the wind's frame to the scene's at this time.
+    centre -= windOffset().xz;
+    float per_level = float(levels - 1) / (cloud_top - cloud_bottom);
+    float depth = float(size.z);
+    vec3 scale = vec3(vec2(1.0 / sunDepthHalfSize()), per_level / depth);
+    vec3 offset = vec3(-centre / sunDepthHalfSize(), (0.5 - cloud_bottom * per_level) / depth);
+    return SunDepthGrid(scale, offset, (float(levels) - 0.5) / depth);
+}
+
+// The baked fast light march's optical depth at scene position p inside the cloud layer (flat).
+float bakedLightOpticalDepth(vec3 p, SunDepthGrid grid) {
+    vec3 coord = p.xzy * grid.scale + grid.offset;
+    coord = vec3(0.5 + 0.5 * sunDepthWarp(coord.xy), min(coord.z, grid.max_level));
+    return textureLod(sun_depth, coord, 0.0).r * extinction * light_absorption;
+}
+#endif
 
 float lightOpticalDepth(vec3 p, vec3 sun) {
 #ifndef MARCH_FIXED_ONLY
@@ -294,10 +371,21 @@ float fastStepLength(float t) {
 
 // One fast-march sample (addSample for march_mode 1) with what depends only on the ray computed once
 // by marchFast: opaque_depth (fastLightOpaqueDepth) and the octaves' terms k.
+#ifdef SUN_DEPTH
+#define LIGHT_CONTEXT SunDepthGrid
+#else
+#define LIGHT_CONTEXT float
+#endif
+// light: the baked grid (SUN_DEPTH, sunDepthGrid) or the optical depth the light march stops past
+// (fastLightOpaqueDepth).
 void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
-                   float cos_theta, float phase, float opaque_depth, OctaveTerms k) {
+                   float cos_theta, float phase, LIGHT_CONTEXT light, OctaveTerms k) {
     vec3 p = ro + rd * t;
-    float light_depth = fastLightOpticalDepth(p, sun, opaque_depth);
+#ifdef SUN_DEPTH
+    float light_depth = bakedLightOpticalDepth(p, light);
+#else
+    float light_depth = fastLightOpticalDepth(p, sun, light);
+#endif
     accumulateSample(s, t, dt, cloud, inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth));
     if (ms_octaves > 1) integrateOctavesWith(s.octaves, ms_octaves, k, light_depth, cloud * extinction, dt);
 }
@@ -349,7 +437,11 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
 #ifdef FAST_SPAN
     clipToCloudSpan(t_enter, t_exit);
 #endif
-    float opaque_depth = fastLightOpaqueDepth();
+#ifdef SUN_DEPTH
+    SunDepthGrid light = sunDepthGrid();
+#else
+    float light = fastLightOpaqueDepth();
+#endif
     OctaveTerms k = octaveTerms(ms_octaves, cos_theta, g_forward, g_back, back_scatter, albedo, ms_attenuation,
                                 ms_contribution, ms_eccentricity);
     float t = t_enter + jitter * fastStepLength(t_enter) * FAST_EMPTY_STEP_FACTOR;
@@ -401,7 +493,7 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
         // 2. The light march toward the sun and the lighting of each, in order.
         for (int j = 0; j < FAST_BATCH; ++j) {
             if (j >= count) break;
-            addSampleFast(s, ro, rd, sample_t[j], sample_dt[j], sample_cloud[j], sun, cos_theta, phase, opaque_depth, k);
+            addSampleFast(s, ro, rd, sample_t[j], sample_dt[j], sample_cloud[j], sun, cos_theta, phase, light, k);
         }
     }
 }
