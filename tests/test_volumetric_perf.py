@@ -109,6 +109,12 @@ def test_baked_light_stands_in_for_the_light_march(ctx, still_reference):
     assert grid.shape == (34, 512, 512, 1)
     np.testing.assert_array_equal(grid[-1, 0, :2, 0], [0.0, 0.0])
     assert grid[:-1].min() >= 0.0 and grid[:-1].max() > 0.1  # a density integral, km: cloud casts light depth
+    # the wind blowing (the default), 5 s on: the grid is read where the wind has carried the clouds
+    windy = render(ctx, "volumetric_clouds", size=FAST_SIZE, time=5.0).read("radiance", "float32")
+    windy_marched = render(ctx, HERE / "clouds_light_marched.toml", size=FAST_SIZE, time=5.0).read(
+        "radiance", "float32"
+    )
+    assert psnr(windy, windy_marched) > 50.0  # measured 55.1 dB (26.9 read where the clouds were at 0 s)
     # no cloud, no light depth
     empty = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={**sets, "density": "0"})
     np.testing.assert_array_equal(empty.read("sun_depth", "float32")[:-1], 0.0)
