@@ -184,15 +184,9 @@ def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
     "name,scene,size,sets,target",
     [
         ("density_grid", "density_grid", (32, 32), {}, "radiance"),
-        # the fast march with its light march at every sample, as before the baked light grid (that
-        # grid is checked against it in test_volumetric_perf.py)
-        (
-            "volumetric_clouds",
-            Path(__file__).resolve().parent / "scenes" / "volumetric" / "clouds_light_marched.toml",
-            (64, 36),
-            {},
-            "radiance",
-        ),
+        # the fast march with its light march at every sample (march_mode 2), as before the baked
+        # light grid (that grid is checked against it in test_volumetric_perf.py)
+        ("volumetric_clouds", "volumetric_clouds", (64, 36), {"march_mode": 2}, "radiance"),
         (
             "volumetric_clouds_paper",
             "volumetric_clouds",

@@ -205,11 +205,11 @@ def test_bench_passes_lists_every_per_frame_pass(tmp_path):
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
     info = run("info", "volumetric_clouds").stdout
-    # The `once` bakes are not listed, nor the passes that only_if leaves out (march_mode 0's).
+    # The `once` bakes are not listed, nor the passes that only_if leaves out (march_mode 0's and 2's).
     every_frame = [
         int(m.group(1))
-        for m in re.finditer(r"^\s+(\d+)\. .*\(every-frame(?:, only if march_mode = (\d))?\)$", info, re.M)
-        if m.group(2) in (None, "1")
+        for m in re.finditer(r"^\s+(\d+)\. .*\(every-frame(?:, only if march_mode = ([\d or]+))?\)$", info, re.M)
+        if m.group(2) is None or "1" in m.group(2).split(" or ")
     ]
     assert len(every_frame) == 4  # the span pass, the half-resolution march, upsample and sky, tone map
     assert [row["index"] for row in result["passes"]] == every_frame

@@ -96,13 +96,15 @@ def test_span_pass_skips_only_empty_space(ctx, still_reference):
 
 def test_baked_light_stands_in_for_the_light_march(ctx, still_reference):
     """The half-resolution march reads the light toward the sun from a grid baked once (march.glsl,
-    SUN_DEPTH) instead of marching it at every sample (tests/scenes/volumetric/clouds_light_marched.toml):
+    SUN_DEPTH) instead of marching it at every sample (march_mode 2):
     close to that march, and as close to the 512-step frame."""
     sets = {"wind": "0,0"}
     reference = still_reference(FAST_SIZE)
     lab = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets=sets)
     baked, grid = lab.read("radiance", "float32"), lab.read("sun_depth", "float32")
-    marched = render(ctx, HERE / "clouds_light_marched.toml", size=FAST_SIZE, sets=sets).read("radiance", "float32")
+    marched = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={**sets, "march_mode": "2"}).read(
+        "radiance", "float32"
+    )
     assert psnr(baked, marched) > 50.0  # measured 55.7 dB
     assert psnr(baked, reference) > psnr(marched, reference) - 0.1  # measured 37.47 and 37.42 dB
     # the grid: 33 heights and the header (the camera, at the origin, in the wind's frame at time 0)
@@ -111,13 +113,15 @@ def test_baked_light_stands_in_for_the_light_march(ctx, still_reference):
     assert grid[:-1].min() >= 0.0 and grid[:-1].max() > 0.1  # a density integral, km: cloud casts light depth
     # the wind blowing (the default), 5 s on: the grid is read where the wind has carried the clouds
     windy = render(ctx, "volumetric_clouds", size=FAST_SIZE, time=5.0).read("radiance", "float32")
-    windy_marched = render(ctx, HERE / "clouds_light_marched.toml", size=FAST_SIZE, time=5.0).read(
+    windy_marched = render(ctx, "volumetric_clouds", size=FAST_SIZE, time=5.0, sets={"march_mode": "2"}).read(
         "radiance", "float32"
     )
     assert psnr(windy, windy_marched) > 50.0  # measured 55.1 dB (26.9 read where the clouds were at 0 s)
-    # no cloud, no light depth
+    # the grid holds the density integral at density 1 (the march scales it): another density bakes
+    # the same grid, and density 0 shows no cloud through it
     empty = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets={**sets, "density": "0"})
-    np.testing.assert_array_equal(empty.read("sun_depth", "float32")[:-1], 0.0)
+    np.testing.assert_array_equal(empty.read("sun_depth", "float32"), grid)
+    np.testing.assert_array_equal(empty.read("radiance", "float32")[..., 3], 1.0)
 
 
 def test_light_grid_baked_earlier_elsewhere_stands_in_for_one_baked_now(ctx):

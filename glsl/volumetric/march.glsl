@@ -58,6 +58,12 @@ float heightFraction(float y) { return saturate((y - cloud_bottom) / (cloud_top 
 // Horizontal wind displacement at time CLOUD_TIME, km.
 vec3 windOffset() { return vec3(wind.x, 0.0, wind.y) * CLOUD_TIME; }
 
+// The global density multiplier: the parameter `density`, unless the including file defines it (the
+// light grid's bake bakes density 1 and the march scales it: the density is linear in it).
+#ifndef CLOUD_DENSITY
+#define CLOUD_DENSITY density
+#endif
+
 // Cloud type in [0, 1] where the weather map's peak height (B) is w_h: cloud_type, lowered where
 // w_h is low by cloud_type_variation (0: the same type everywhere), so shorter and taller clouds mix.
 float cloudTypeAt(float w_h) { return saturate(cloud_type * mix(1.0, w_h, cloud_type_variation)); }
@@ -80,7 +86,7 @@ float cloudDensity(vec3 p, bool with_detail) {
     float base_shape = remap(s.r, -(1.0 - low_freq_fbm), 1.0, 0.0, 1.0);
     float shaped = saturate(remap(base_shape * altering, 1.0 - coverage * coverage_here, 1.0, 0.0, 1.0));
     if (shaped <= 0.0) return 0.0;
-    float profile = densityProfile(h, w.a, density);
+    float profile = densityProfile(h, w.a, CLOUD_DENSITY);
     if (!with_detail) return shaped * profile;
     // Detail noise moves faster than the shape; wispy at the bottom, billowy at the top.
     vec4 d = textureLod(detail, (moved + windOffset() * 1.5) / detail_size, 0.0);
@@ -197,8 +203,9 @@ float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
 // of size (W, H, L + 1), k < L, is the node x = centre.x + (2 (i + 0.5) / W - 1) half, z likewise with
 // j and H, at the height of level k (cloud_bottom at 0, cloud_top at L - 1); the last layer holds
 // the square's centre, texel (0, 0, L) its x and (1, 0, L) its z (wind frame), so the march finds
-// the grid wherever the camera and the clock were when it was baked. The bake stores the density
-// integral (fastLightPath, no early stop), so extinction and light_absorption change nothing in it.
+// the grid wherever the camera and the clock were when it was baked. The bake stores the integral of
+// the density at `density` 1 (fastLightPath, no early stop; the density is linear in it), so
+// density, extinction and light_absorption change nothing in it.
 // The scene bakes it again when a parameter it reads changes and, `every` few seconds of scene
 // time, about where the wind has carried the camera to (SUN_DEPTH_MARGIN km of drift and camera
 // travel are allowed for; past them the edge nodes stand in for the clouds beyond the square).
@@ -253,7 +260,7 @@ SunDepthGrid sunDepthGrid() {
 float bakedLightOpticalDepth(vec3 p, SunDepthGrid grid) {
     vec3 coord = p.xzy * grid.scale + grid.offset;
     coord = vec3(0.5 + 0.5 * sunDepthWarp(coord.xy), min(coord.z, grid.max_level));
-    return textureLod(sun_depth, coord, 0.0).r * extinction * light_absorption;
+    return textureLod(sun_depth, coord, 0.0).r * (density * extinction * light_absorption);
 }
 #endif
 
