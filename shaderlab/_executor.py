@@ -221,6 +221,7 @@ class Executor:
         self._slabs: dict[tuple, _Slab] = {}  # 2D stand-ins for 3D targets of fragment kernels
         self._once_done: set[tuple] = set()
         self._once_time: dict[tuple, float] = {}  # the frame time each `once` pass last ran at
+        self._once_camera: dict[tuple, tuple[float, ...]] = {}  # and the camera's position then
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
         from ._keyboard import KeyboardState
 
@@ -528,10 +529,13 @@ class Executor:
             prog = self._programs.get(p.index)
             if p.once:
                 once_key = self._once_key(p, prog)
-                if once_key in self._once_done and not self._due(p, once_key, inputs.time, rebaked):
+                position = tuple(cam.position) if cam is not None else None
+                if once_key in self._once_done and not self._due(p, once_key, inputs.time, position, rebaked):
                     continue
                 rebaked.update(p.spec.writes)
                 self._once_time[once_key] = inputs.time
+                if position is not None:
+                    self._once_camera[once_key] = position
             if prog is None:
                 self._draw_magenta(p)
                 continue
@@ -553,14 +557,20 @@ class Executor:
         if bakes is None:
             self.frame_count += 1
 
-    def _due(self, p: PassPlan, once_key: tuple, time: float, rebaked: set[str]) -> bool:
-        """Whether a `once` pass that ran already runs again at frame time `time`: its `every`
-        seconds have gone by (either way: a clock set back counts too), or it reads a target that a
-        `once` pass before it ran again into this frame (a bake from a bake)."""
+    def _due(
+        self, p: PassPlan, once_key: tuple, time: float, position: tuple[float, ...] | None, rebaked: set[str]
+    ) -> bool:
+        """Whether a `once` pass that ran already runs again at frame time `time` with the camera at
+        `position`: its `every` seconds have gone by (either way: a clock set back counts too), the
+        camera has moved `camera_moved` from where it was, or the pass reads a target that a `once`
+        pass before it ran again into this frame (a bake from a bake)."""
         if rebaked & {t for _, t in p.spec.reads}:
             return True
-        every = p.spec.every
-        return every is not None and abs(time - self._once_time.get(once_key, time)) >= every
+        every, moved = p.spec.every, p.spec.camera_moved
+        if every is not None and abs(time - self._once_time.get(once_key, time)) >= every:
+            return True
+        last = self._once_camera.get(once_key)
+        return moved is not None and position is not None and last is not None and math.dist(position, last) >= moved
 
     def _once_key(self, p: PassPlan, prog: "_Program | None") -> tuple:
         return (prog.key if prog else None, tuple(id(self._targets[w]) for w in p.spec.writes))

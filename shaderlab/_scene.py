@@ -252,6 +252,9 @@ class _PassBase:
     # time it last ran at (a bake that follows the clock or the camera, such as a cache of lighting
     # in the clouds' wind-blown frame); None: only when its program, target or parameters change.
     every: float | None = None
+    # `camera_moved = 2.0` (a `once` pass): it runs again once the camera is that far (scene units)
+    # from where it was when the pass last ran; None: the camera does not re-run it.
+    camera_moved: float | None = None
     defines: tuple[tuple[str, str], ...] = ()
     # `only_if = { march_mode = 1 }`: the pass runs only while every named int or bool parameter
     # has one of the values given (a value or a list); () = always.
@@ -482,6 +485,7 @@ class Scene:
                     "writes": list(p.writes),
                     "when": p.when,
                     **({"every": p.every} if p.every is not None else {}),
+                    **({"camera_moved": p.camera_moved} if p.camera_moved is not None else {}),
                     **({"only_if": {k: list(v) for k, v in p.only_if}} if p.only_if else {}),
                 }
                 for p in self.passes
@@ -677,6 +681,7 @@ _PASS_KEYS = (
     "writes",
     "when",
     "every",
+    "camera_moved",
     "defines",
     "only_if",
     "mesh",
@@ -1293,21 +1298,24 @@ def _parse_pass(
             clear = (0.0, 0.0, 0.0, 1.0)
 
     when = t.choice("when", ("once", "every-frame"), "every-frame")
-    every = None
-    if t.has("every"):
-        raw_every = t.get("every", (int, float))
-        if isinstance(raw_every, bool) or not raw_every > 0 or not math.isfinite(raw_every):
-            raise SceneError(f"{where}: every expected a positive number of seconds, found {raw_every!r}")
-        if when != "once":
-            raise SceneError(f'{where}: every = {raw_every} needs when = "once" (an every-frame pass runs each frame)')
-        every = float(raw_every)
+    again: dict[str, float | None] = {}
+    for key, unit in (("every", "seconds"), ("camera_moved", "scene units")):
+        again[key] = None
+        if t.has(key):
+            raw = t.get(key, (int, float))
+            if isinstance(raw, bool) or not raw > 0 or not math.isfinite(raw):
+                raise SceneError(f"{where}: {key} expected a positive number of {unit}, found {raw!r}")
+            if when != "once":
+                raise SceneError(f'{where}: {key} = {raw} needs when = "once" (an every-frame pass runs each frame)')
+            again[key] = float(raw)
     common: dict[str, Any] = dict(
         index=i,
         name=name,
         reads=tuple(reads),
         writes=writes,
         when=when,
-        every=every,
+        every=again["every"],
+        camera_moved=again["camera_moved"],
         defines=tuple(defines),
         only_if=tuple(
             (k, tuple(v) if isinstance(v, list) else (v,))

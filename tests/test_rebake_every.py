@@ -81,3 +81,53 @@ def test_a_bake_without_every_stays(tmp_path, ctx):
 def test_info_names_every(lab):
     passes = lab.scene.info()["passes"]
     assert passes[0]["every"] == 2.0 and "every" not in passes[1]
+
+
+CAMERA_SCENE = """
+[camera]
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+
+[[camera.keyframes]]
+time = 0.0
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+interpolation = "linear"
+
+[[camera.keyframes]]
+time = 10.0
+position = [10.0, 0.0, 5.0]
+target = [10.0, 0.0, 0.0]
+
+[[targets]]
+name = "baked"
+size = [1, 1]
+format = "r32f"
+
+[[passes]]
+name = "stamp the camera"
+kind = "fullscreen"
+program = "stamp.glsl"
+writes = "baked"
+when = "once"
+camera_moved = 1.5
+
+[[passes]]
+kind = "fullscreen"
+program = "show.glsl"
+reads = ["baked"]
+writes = "screen"
+"""
+
+
+def test_the_bake_runs_again_once_the_camera_has_moved_so_far(tmp_path, ctx):
+    # the camera flies along x at 1 unit a second; the bake stamps its x
+    (tmp_path / "stamp.glsl").write_text("void main() { fragColor = vec4(uCameraPos.x); }\n")
+    (tmp_path / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    lab = shaderlab.open(shaderlab.Scene.from_toml(CAMERA_SCENE, base_dir=tmp_path), size=(2, 2), ctx=ctx)
+    stamps = []
+    for time in (0.0, 1.0, 1.4, 1.5, 2.5, 3.0, 2.0, 1.4):
+        lab.draw(shaderlab.FrameInputs(time=time, time_delta=1 / 30, frame=0))
+        stamps.append(round(float(lab.read("baked", "float32")[0, 0, 0]), 5))
+    # 1.5 from where it last ran, either way along the path
+    assert stamps == [0.0, 0.0, 0.0, 1.5, 1.5, 3.0, 3.0, 1.4]

@@ -65,6 +65,14 @@ CASES = {
         '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nwhen = "once"\nevery = 0\n',
         r"\[\[passes\]\] #1: every expected a positive number of seconds, found 0",
     ),
+    "camera_moved_without_once": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\ncamera_moved = 1\n',
+        r"\[\[passes\]\] #1: camera_moved = 1 needs when = \"once\"",
+    ),
+    "camera_moved_negative": (
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nwhen = "once"\ncamera_moved = -2.0\n',
+        r"\[\[passes\]\] #1: camera_moved expected a positive number of scene units, found -2\.0",
+    ),
     "every_not_a_number": (
         '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\nwhen = "once"\nevery = "8s"\n',
         r"\[\[passes\]\] #1: key 'every' expected",

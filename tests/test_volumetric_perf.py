@@ -125,26 +125,31 @@ def test_baked_light_stands_in_for_the_light_march(ctx, still_reference):
 
 
 def test_light_grid_baked_earlier_elsewhere_stands_in_for_one_baked_now(ctx):
-    """The grid is fixed in the clouds' wind-blown frame: baked at time 0, read at 5 s after the wind
-    has carried the clouds 1.25 km and the camera has flown 3 km (tests/scenes/volumetric/clouds_flying.toml),
-    it gives the frame a grid baked at 5 s gives; 8 s on (`every`) the bake runs again about where
-    the camera then is in that frame (the header: camera + wind * time)."""
+    """The grid is fixed in the clouds' wind-blown frame: baked at time 0, read at 3 s after the wind
+    has carried the clouds 0.75 km and the camera has flown 1.8 km west
+    (tests/scenes/volumetric/clouds_flying.toml), it gives the frame a grid baked at 3 s gives. The
+    bake runs again about where the camera then is in that frame (the header: camera + wind * time)
+    once the camera has moved 2 km (`camera_moved`) or 8 s have gone by (`every`)."""
     import shaderlab
 
     def at(lab, time):
         lab.draw(shaderlab.FrameInputs(time=time, time_delta=1 / 30, frame=0))
         return lab.read("radiance", "float32"), lab.read("sun_depth", "float32")[-1, 0, :2, 0]
 
+    def centre(camera_x, time):
+        return [camera_x + 0.25 * time, 0.05 * time]
+
     flying = shaderlab.open(str(HERE / "clouds_flying.toml"), size=FAST_SIZE, ctx=ctx)
-    first, centre = at(flying, 0.0)
-    stale, stale_centre = at(flying, 5.0)
-    fresh, fresh_centre = at(shaderlab.open(str(HERE / "clouds_flying.toml"), size=FAST_SIZE, ctx=ctx, time=5.0), 5.0)
-    np.testing.assert_array_equal(stale_centre, centre)  # not baked again within 8 s
-    np.testing.assert_allclose(fresh_centre, [-3.0 + 0.25 * 5.0, 0.05 * 5.0], atol=1e-6)
-    assert psnr(first, fresh) < 30.0  # the clouds and the camera did move (measured 23.7 dB)
-    assert psnr(stale, fresh) > 55.0  # measured 64.2 dB
-    _, later_centre = at(flying, 8.5)
-    np.testing.assert_allclose(later_centre, [-3.0 + 0.25 * 8.5, 0.05 * 8.5], atol=1e-6)
+    first, first_centre = at(flying, 0.0)
+    stale, stale_centre = at(flying, 3.0)
+    fresh, fresh_centre = at(shaderlab.open(str(HERE / "clouds_flying.toml"), size=FAST_SIZE, ctx=ctx, time=3.0), 3.0)
+    np.testing.assert_array_equal(stale_centre, first_centre)  # 1.8 km and 3 s: not baked again
+    np.testing.assert_allclose(fresh_centre, centre(-1.8, 3.0), atol=1e-5)
+    assert psnr(first, fresh) < 30.0  # the clouds and the camera did move
+    assert psnr(stale, fresh) > 55.0
+    np.testing.assert_allclose(at(flying, 5.0)[1], centre(-3.0, 5.0), atol=1e-5)  # moved 3 km: baked again
+    np.testing.assert_allclose(at(flying, 12.5)[1], centre(-3.0, 5.0), atol=1e-5)  # still, 7.5 s on: kept
+    np.testing.assert_allclose(at(flying, 13.0)[1], centre(-3.0, 13.0), atol=1e-5)  # 8 s on: baked again
 
 
 def test_temporal_converges_on_a_still_frame(ctx, still_reference):

@@ -329,10 +329,17 @@ MUTATIONS: list[Mutation] = [
         PERF + "::test_baked_light_stands_in_for_the_light_march",
     ),
     M(
+        "camera-moved-never-due",
+        "shaderlab/_executor.py",
+        "and math.dist(position, last) >= moved",
+        "and math.dist(position, last) >= moved * 1e9",
+        "tests/test_rebake_every.py",
+    ),
+    M(
         "every-never-due",
         "shaderlab/_executor.py",
-        "return every is not None and abs(time - self._once_time.get(once_key, time)) >= every",
-        "return False",
+        "if every is not None and abs(time - self._once_time.get(once_key, time)) >= every:",
+        "if False:",
         "tests/test_rebake_every.py",
     ),
     M(

@@ -207,11 +207,12 @@ float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
 // the density at `density` 1 (fastLightPath, no early stop; the density is linear in it), so
 // density, extinction and light_absorption change nothing in it.
 // The scene bakes it again when a parameter it reads changes and, `every` few seconds of scene
-// time, about where the wind has carried the camera to (SUN_DEPTH_MARGIN km of drift and camera
-// travel are allowed for; past them the edge nodes stand in for the clouds beyond the square).
+// time or once the camera has moved `camera_moved`, about where the wind has carried the camera to
+// (SUN_DEPTH_MARGIN km of drift and camera travel together are allowed for; past them the edge
+// nodes stand in for the clouds beyond the square).
 #if defined(SUN_DEPTH) || defined(SUN_DEPTH_BAKE)
 #ifndef SUN_DEPTH_MARGIN
-#define SUN_DEPTH_MARGIN 4.0
+#define SUN_DEPTH_MARGIN 6.0
 #endif
 // Half the side of the square, km: the march's reach and the margin.
 float sunDepthHalfSize() { return max_distance + SUN_DEPTH_MARGIN; }
