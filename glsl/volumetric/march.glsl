@@ -200,8 +200,8 @@ float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
 // a grid fixed in that frame, and the view march interpolates it (trilinear filtering).
 // The grid: a square of side 2 sunDepthHalfSize() about the camera (in the wind's frame at the time of
 // the bake), sunDepthLevels(size) heights from cloud_bottom to cloud_top. Texel (i, j, k) of a target
-// of size (W, H, L + 1), k < L, is the node x = centre.x + (2 (i + 0.5) / W - 1) half, z likewise with
-// j and H, at the height of level k (cloud_bottom at 0, cloud_top at L - 1); the last layer holds
+// of size (W, H, L + 1), k < L, is the node x = centre.x + sunDepthUnwarp(2 (i + 0.5) / W - 1) half,
+// z likewise with j and H, at the height of level k (cloud_bottom at 0, cloud_top at L - 1); the last layer holds
 // the square's centre, texel (0, 0, L) its x and (1, 0, L) its z (wind frame), so the march finds
 // the grid wherever the camera and the clock were when it was baked. The bake stores the integral of
 // the density at `density` 1 (fastLightPath, no early stop; the density is linear in it), so
@@ -240,8 +240,9 @@ vec2 sunDepthUnwarp(vec2 w) {
 #endif
 
 #ifdef SUN_DEPTH
-// Where the grid is at this frame: coordinates in sun_depth are scene position p (x, z, height)
-// times scale plus offset, the height's capped below the header layer (max_level).
+// Where the grid is at this frame: scene position p (x, z, height) times scale plus offset is its
+// offset from the square's centre in half sides (x, z; warped by sunDepthWarp into the texture's
+// coordinates) and its texture coordinate in height, capped below the header layer (max_level).
 struct SunDepthGrid { vec3 scale; vec3 offset; float max_level; };
 
 SunDepthGrid sunDepthGrid() {
