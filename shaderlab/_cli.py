@@ -875,8 +875,11 @@ def cmd_info(args) -> int:
         src = ", ".join(display_path(s) for s in p["sources"])
         reads = ", ".join(u if u == t else f"{u}={t}" for u, t in p["reads"]) or "-"
         only = "".join(f", only if {k} = {' or '.join(map(str, v))}" for k, v in p.get("only_if", {}).items())
+        again = (f", every {p['every']:g} s" if "every" in p else "") + (
+            f", when the camera moves {p['camera_moved']:g}" if "camera_moved" in p else ""
+        )
         print(
-            f"  {p['index'] + 1}. {p['kind']} {src}  reads {reads}  writes {', '.join(p['writes'])}  ({p['when']}{only})"
+            f"  {p['index'] + 1}. {p['kind']} {src}  reads {reads}  writes {', '.join(p['writes'])}  ({p['when']}{again}{only})"
         )
     print("parameters:" if info["params"] else "parameters: (none)")
     for q in info["params"]:

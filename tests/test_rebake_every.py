@@ -131,3 +131,19 @@ def test_the_bake_runs_again_once_the_camera_has_moved_so_far(tmp_path, ctx):
         stamps.append(round(float(lab.read("baked", "float32")[0, 0, 0]), 5))
     # 1.5 from where it last ran, either way along the path
     assert stamps == [0.0, 0.0, 0.0, 1.5, 1.5, 3.0, 3.0, 1.4]
+
+
+def test_shaderlab_info_shows_when_a_bake_runs_again(tmp_path):
+    import subprocess
+    import sys
+
+    (tmp_path / "stamp.glsl").write_text("void main() { fragColor = vec4(iTime); }\n")
+    (tmp_path / "plus.glsl").write_text("void main() { fragColor = texelFetch(baked, ivec2(0), 0) + 100.0; }\n")
+    (tmp_path / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE.replace("every = 2.0\n", "every = 2.0\ncamera_moved = 0.5\n"))
+    out = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "info", str(scene)], capture_output=True, text=True, check=True
+    ).stdout
+    assert "writes baked  (once, every 2 s, when the camera moves 0.5)" in out
+    assert "writes from_baked  (once)" in out
