@@ -521,6 +521,7 @@ class Executor:
         elif bakes == "all":
             chosen = {p.index for p in plan.passes if p.once}
         rebaked: set[str] = set()  # targets of `once` passes that ran again this frame
+        position = tuple(cam.position) if cam is not None else None  # for `camera_moved`
         for p in plan.passes:
             if bakes is not None and p.index not in chosen:
                 continue
@@ -529,7 +530,6 @@ class Executor:
             prog = self._programs.get(p.index)
             if p.once:
                 once_key = self._once_key(p, prog)
-                position = tuple(cam.position) if cam is not None else None
                 if once_key in self._once_done and not self._due(p, once_key, inputs.time, position, rebaked):
                     continue
                 rebaked.update(p.spec.writes)

@@ -249,8 +249,8 @@ class _PassBase:
     writes: tuple[str, ...] = ("screen",)
     when: str = "every-frame"
     # `every = 8.0` (a `once` pass): it runs again once the frame time is that many seconds from the
-    # time it last ran at (a bake that follows the clock or the camera, such as a cache of lighting
-    # in the clouds' wind-blown frame); None: only when its program, target or parameters change.
+    # time it last ran at (a bake that follows the clock, such as a cache of lighting in the clouds'
+    # wind-blown frame); None: only when its program, target or parameters change.
     every: float | None = None
     # `camera_moved = 2.0` (a `once` pass): it runs again once the camera is that far (scene units)
     # from where it was when the pass last ran; None: the camera does not re-run it.

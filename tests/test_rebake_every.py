@@ -9,12 +9,16 @@ import pytest
 
 import shaderlab
 
-SCENE = """
+BAKED = """
 [[targets]]
 name = "baked"
 size = [1, 1]
 format = "r32f"
+"""
 
+SCENE = (
+    BAKED
+    + """
 [[targets]]
 name = "from_baked"
 size = [1, 1]
@@ -42,13 +46,19 @@ program = "show.glsl"
 reads = ["baked", "from_baked"]
 writes = "screen"
 """
+)
+
+
+def _programs(folder, stamped="iTime"):
+    """The scenes' programs: the bake stamps `stamped` into its target."""
+    (folder / "stamp.glsl").write_text(f"void main() {{ fragColor = vec4({stamped}); }}\n")
+    (folder / "plus.glsl").write_text("void main() { fragColor = texelFetch(baked, ivec2(0), 0) + 100.0; }\n")
+    (folder / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
 
 
 @pytest.fixture
 def lab(tmp_path, ctx):
-    (tmp_path / "stamp.glsl").write_text("void main() { fragColor = vec4(iTime); }\n")
-    (tmp_path / "plus.glsl").write_text("void main() { fragColor = texelFetch(baked, ivec2(0), 0) + 100.0; }\n")
-    (tmp_path / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    _programs(tmp_path)
     return shaderlab.open(shaderlab.Scene.from_toml(SCENE, base_dir=tmp_path), size=(2, 2), ctx=ctx)
 
 
@@ -70,9 +80,7 @@ def test_a_clock_set_back_counts_too(lab):
 
 
 def test_a_bake_without_every_stays(tmp_path, ctx):
-    (tmp_path / "stamp.glsl").write_text("void main() { fragColor = vec4(iTime); }\n")
-    (tmp_path / "plus.glsl").write_text("void main() { fragColor = texelFetch(baked, ivec2(0), 0) + 100.0; }\n")
-    (tmp_path / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    _programs(tmp_path)
     scene = shaderlab.Scene.from_toml(SCENE.replace("every = 2.0\n", ""), base_dir=tmp_path)
     lab = shaderlab.open(scene, size=(2, 2), ctx=ctx)
     assert [_stamps(lab, t)[0] for t in (0.25, 5.0, 50.0)] == [0.25, 0.25, 0.25]
@@ -83,7 +91,8 @@ def test_info_names_every(lab):
     assert passes[0]["every"] == 2.0 and "every" not in passes[1]
 
 
-CAMERA_SCENE = """
+CAMERA_SCENE = (
+    """
 [camera]
 position = [0.0, 0.0, 5.0]
 target = [0.0, 0.0, 0.0]
@@ -98,12 +107,9 @@ interpolation = "linear"
 time = 10.0
 position = [10.0, 0.0, 5.0]
 target = [10.0, 0.0, 0.0]
-
-[[targets]]
-name = "baked"
-size = [1, 1]
-format = "r32f"
-
+"""
+    + BAKED
+    + """
 [[passes]]
 name = "stamp the camera"
 kind = "fullscreen"
@@ -118,12 +124,12 @@ program = "show.glsl"
 reads = ["baked"]
 writes = "screen"
 """
+)
 
 
 def test_the_bake_runs_again_once_the_camera_has_moved_so_far(tmp_path, ctx):
     # the camera flies along x at 1 unit a second; the bake stamps its x
-    (tmp_path / "stamp.glsl").write_text("void main() { fragColor = vec4(uCameraPos.x); }\n")
-    (tmp_path / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    _programs(tmp_path, stamped="uCameraPos.x")
     lab = shaderlab.open(shaderlab.Scene.from_toml(CAMERA_SCENE, base_dir=tmp_path), size=(2, 2), ctx=ctx)
     stamps = []
     for time in (0.0, 1.0, 1.4, 1.5, 2.5, 3.0, 2.0, 1.4):
@@ -137,9 +143,7 @@ def test_shaderlab_info_shows_when_a_bake_runs_again(tmp_path):
     import subprocess
     import sys
 
-    (tmp_path / "stamp.glsl").write_text("void main() { fragColor = vec4(iTime); }\n")
-    (tmp_path / "plus.glsl").write_text("void main() { fragColor = texelFetch(baked, ivec2(0), 0) + 100.0; }\n")
-    (tmp_path / "show.glsl").write_text("void main() { fragColor = vec4(0.0, 0.0, 0.0, 1.0); }\n")
+    _programs(tmp_path)
     scene = tmp_path / "scene.toml"
     scene.write_text(SCENE.replace("every = 2.0\n", "every = 2.0\ncamera_moved = 0.5\n"))
     out = subprocess.run(

@@ -226,15 +226,15 @@ int sunDepthLevels(ivec3 size) { return size.z - 1; }
 #ifndef SUN_DEPTH_WARP
 #define SUN_DEPTH_WARP 0.01
 #endif
+// The warp's scale: 1 / (sqrt(1 + c) - sqrt(c)), so that s = 1 lands on 1.
+float sunDepthWarpNorm() { return 1.0 / (sqrt(1.0 + SUN_DEPTH_WARP) - sqrt(SUN_DEPTH_WARP)); }
 vec2 sunDepthWarp(vec2 s) {
-    const float c = SUN_DEPTH_WARP, root_c = sqrt(c), norm = 1.0 / (sqrt(1.0 + c) - sqrt(c));
-    return sign(s) * (sqrt(abs(s) + c) - root_c) * norm;
+    return sign(s) * (sqrt(abs(s) + SUN_DEPTH_WARP) - sqrt(SUN_DEPTH_WARP)) * sunDepthWarpNorm();
 }
 // Its inverse: texture offset w in [-1, 1] to s.
 vec2 sunDepthUnwarp(vec2 w) {
-    const float c = SUN_DEPTH_WARP, root_c = sqrt(c), norm = 1.0 / (sqrt(1.0 + c) - sqrt(c));
-    vec2 r = abs(w) / norm + root_c;
-    return sign(w) * (r * r - c);
+    vec2 r = abs(w) / sunDepthWarpNorm() + sqrt(SUN_DEPTH_WARP);
+    return sign(w) * (r * r - SUN_DEPTH_WARP);
 }
 
 #endif
@@ -379,7 +379,7 @@ float fastStepLength(float t) {
 }
 
 // One fast-march sample (addSample for march_mode 1) with what depends only on the ray computed once
-// by marchFast: opaque_depth (fastLightOpaqueDepth) and the octaves' terms k.
+// by marchFast: `light` and the octaves' terms k.
 #ifdef SUN_DEPTH
 #define LIGHT_CONTEXT SunDepthGrid
 #else
