@@ -14,7 +14,7 @@ Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list
 `load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
-Names are imported on first use, so `import shaderlab` loads neither numpy nor GL. The API reference is docs/api.md.
+Names are imported on first use, so `import shaderlab` loads neither numpy nor GL. The API reference is the docs site's API page.
 """
 
 from __future__ import annotations
@@ -45,32 +45,33 @@ __all__ = [
 __version__ = "0.2.0"
 
 _HOME = {
-    "render": ("_lab", "render"),
-    "open": ("_lab", "open_lab"),
-    "Lab": ("_lab", "Lab"),
-    "headless": ("_lab", "headless"),
-    "Scene": ("_scene", "Scene"),
-    "list_scenes": ("_scene", "list_scenes"),
-    "load_scene": ("_scene", "load_scene"),
-    "plan": ("_plan", "plan"),
-    "compare": ("_compare", "compare"),
-    "Comparison": ("_compare", "Comparison"),
-    "FrameInputs": ("_uniforms", "FrameInputs"),
-    "ShaderlabError": ("_errors", "ShaderlabError"),
-    "SceneError": ("_errors", "SceneError"),
-    "UsageError": ("_errors", "UsageError"),
-    "CompileError": ("_errors", "CompileError"),
-    "RenderError": ("_errors", "RenderError"),
+    "render": ("lab.lab", "render"),
+    "open": ("lab.lab", "open_lab"),
+    "Lab": ("lab.lab", "Lab"),
+    "headless": ("lab.lab", "headless"),
+    "Scene": ("scene.model", "Scene"),
+    "list_scenes": ("scene.loaders", "list_scenes"),
+    "load_scene": ("scene.loaders", "load_scene"),
+    "plan": ("planning.plan", "plan"),
+    "compare": ("apps.compare", "compare"),
+    "Comparison": ("apps.compare", "Comparison"),
+    "FrameInputs": ("base.uniforms", "FrameInputs"),
+    "ShaderlabError": ("base.errors", "ShaderlabError"),
+    "SceneError": ("base.errors", "SceneError"),
+    "UsageError": ("base.errors", "UsageError"),
+    "CompileError": ("base.errors", "CompileError"),
+    "RenderError": ("base.errors", "RenderError"),
 }
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on first use
-    from ._compare import Comparison, compare
-    from ._errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
-    from ._lab import Lab, headless, render
-    from ._lab import open_lab as open
-    from ._plan import plan
-    from ._scene import Scene, list_scenes, load_scene
-    from ._uniforms import FrameInputs
+    from .apps.compare import Comparison, compare
+    from .base.errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
+    from .base.uniforms import FrameInputs
+    from .lab.lab import Lab, headless, render
+    from .lab.lab import open_lab as open
+    from .planning.plan import plan
+    from .scene.loaders import list_scenes, load_scene
+    from .scene.model import Scene
 
 
 def __getattr__(name: str) -> Any:
@@ -90,6 +91,6 @@ def __dir__() -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     """The `shaderlab` command line; returns its exit code."""
-    from ._cli import main as _main
+    from .cli.main import main as _main
 
     return _main(argv)

@@ -6,6 +6,6 @@ triangles (m, 3) uint32) and raises `SceneError` naming the file for anything it
 `vertex_normals(positions, triangles)` are area-weighted normals; `write_obj` writes OBJ.
 """
 
-from ._mesh import load_mesh, plane, read_obj, read_ply, vertex_normals, write_obj
+from .scene.mesh import load_mesh, plane, read_obj, read_ply, vertex_normals, write_obj
 
 __all__ = ["load_mesh", "plane", "read_obj", "read_ply", "vertex_normals", "write_obj"]

@@ -5,6 +5,6 @@
 lab, fps)` drives a `Lab` through it, yielding each output frame's index, as `render --replay` does.
 """
 
-from ._session import Recorder, Session, load_session, replay_frames
+from .lab.session import Recorder, Session, load_session, replay_frames
 
 __all__ = ["Recorder", "Session", "load_session", "replay_frames"]

@@ -122,7 +122,7 @@ def test_flac_decodes_like_the_wav(tmp_path, sine):
     ffmpeg = pytest.importorskip("imageio_ffmpeg").get_ffmpeg_exe()
     flac = tmp_path / "sine.flac"
     subprocess.run([ffmpeg, "-v", "error", "-i", str(sine), str(flac)], check=True)
-    from shaderlab._audio import load_track
+    from shaderlab.lab.audio import load_track
 
     a, b = load_track(sine), load_track(flac)
     assert a.rate == b.rate == RATE and len(a.samples) == len(b.samples)
@@ -173,7 +173,7 @@ class FakeStream:
 
 
 def test_playback_follows_the_frame_times(sine):
-    from shaderlab._audio import Player, load_track
+    from shaderlab.lab.audio import Player, load_track
 
     track = load_track(sine)
     now = [100.0]
@@ -199,7 +199,7 @@ def test_playback_follows_the_frame_times(sine):
 
 
 def test_the_input_device_feeds_the_texture(ctx):
-    from shaderlab._audio import LiveInput
+    from shaderlab.lab.audio import LiveInput
 
     source = LiveInput(stream_factory=FakeStream)
     block = tone(0.1, 440.0, 0.01).astype("f4")[:, None]

@@ -348,7 +348,7 @@ def _catmull_rom_reference(points: np.ndarray, times: np.ndarray, t: float) -> n
 
 def test_camera_path_passes_through_keyframes():
     from shaderlab import load_scene
-    from shaderlab._camera import camera_at
+    from shaderlab.planning.camera import camera_at
 
     path = SCENES / "cloud_sea_landscape.toml"
     keys = tomllib.loads(path.read_text())["camera"]["keyframes"]
@@ -371,7 +371,7 @@ def test_flythrough_stays_above_the_mountains(ctx):
     """The baked terrain height (world y = terrain_base + terrain_height * h) under the camera path,
     with a margin of 1.5 world units, so an edit of the terrain parameters cannot fly into a peak."""
     from shaderlab import load_scene
-    from shaderlab._camera import camera_at
+    from shaderlab.planning.camera import camera_at
 
     path = SCENES / "cloud_sea_landscape.toml"
     doc = tomllib.loads(path.read_text())

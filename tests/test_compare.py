@@ -13,7 +13,7 @@ import pytest
 from PIL import Image
 
 import shaderlab
-from shaderlab import _compare
+import shaderlab.apps.compare as _compare
 
 C1, C2 = (0.01 * 255) ** 2, (0.03 * 255) ** 2
 

@@ -36,7 +36,7 @@ def shaderlab(*args, timeout=120):
 
 
 def test_frame_count_covers_the_duration():
-    from shaderlab._video import frame_count
+    from shaderlab.outputs.video import frame_count
 
     assert frame_count(4, 30) == 120
     assert frame_count(0.5, 10) == 5
@@ -147,8 +147,8 @@ def test_stateful_scene_renders_in_order_even_with_jobs(tmp_path):
 def test_mp4_frames_are_fed_to_ffmpeg_off_the_render_thread(tmp_path, monkeypatch):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="needs the `video` extra")
     import shaderlab
-    from shaderlab._output import parse_output
-    from shaderlab._video import render_to
+    from shaderlab.jobs.render import render_to
+    from shaderlab.outputs.files import parse_output
 
     threads = []
     real = imageio_ffmpeg.write_frames

@@ -25,8 +25,8 @@ from PIL import Image
 
 def _png_sequence():
     """What a `-o frames/%04d.png` render hands the farm: the output and its (default) encoding."""
-    from shaderlab._output import parse_output
-    from shaderlab._video import Encoding
+    from shaderlab.outputs.files import parse_output
+    from shaderlab.outputs.video import Encoding
 
     return parse_output("frames/%04d.png"), Encoding()
 
@@ -135,8 +135,8 @@ def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
 
 EGL_CHECK = """
 import numpy as np, shaderlab
-from shaderlab._context import headless_context
-from shaderlab._farm import egl_device_for_cuda, egl_devices
+from shaderlab.gl.context import headless_context
+from shaderlab.jobs.farm import egl_device_for_cuda, egl_devices
 devices = egl_devices()
 assert devices, devices
 if "llvmpipe" in shaderlab.headless().info["GL_RENDERER"]:  # Mesa reports no CUDA ordinals
@@ -330,7 +330,7 @@ def test_compile_error_fails_before_any_farm_work(cluster, tmp_path):
 
 
 def farm(cluster, **kw):
-    from shaderlab._farm import Farm
+    from shaderlab.jobs.farm import Farm
 
     return Farm(cluster, **kw)
 
@@ -338,8 +338,8 @@ def farm(cluster, **kw):
 def test_scene_folder_deleted_after_submission_still_renders(cluster, tmp_path, capsys):
     """Everything the scene reads (TOML, GLSL, an #include in a sub-folder, a texture) travels with the job."""
     import shaderlab
-    from shaderlab._output import parse_output
-    from shaderlab._video import render_to
+    from shaderlab.jobs.render import render_to
+    from shaderlab.outputs.files import parse_output
 
     folder = tmp_path / "laptop"
     shutil.copytree(FARM / "bundle", folder)
@@ -367,7 +367,7 @@ def test_killed_worker_costs_only_its_task(cluster, scene, monkeypatch):
     task is rendered again elsewhere and every frame arrives exactly once, identical to local. For
     the stateful delay line (warm-up 2, tasks of 4 frames) the orphaned chain restarts with its warm-up."""
     import shaderlab
-    from shaderlab import _farm
+    import shaderlab.jobs.farm as _farm
 
     monkeypatch.setattr(_farm, "MAX_TASK_FRAMES", 4)
     path = FARM / scene
@@ -401,7 +401,7 @@ def test_stateful_scene_chunked_with_warm_up_or_on_one_worker(cluster, capsys):
     without = shaderlab.Scene.from_toml(
         (FARM / "delay.toml").read_text().replace("warmup = 2", "warmup = false"), base_dir=FARM, name="delay"
     )
-    from shaderlab._farm import FrameTask
+    from shaderlab.jobs.farm import FrameTask
 
     chunks = [FrameTask(0, 0, 6, 0), FrameTask(4, 6, 12, 1)]  # the second chunk re-runs frames 4 and 5
     for chosen, tasks in ((scene, chunks), (without, [FrameTask(0, 0, 12, 0)])):

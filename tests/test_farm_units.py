@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from shaderlab._errors import RenderError, UsageError
-from shaderlab._farm import (
+from shaderlab.base.errors import RenderError, UsageError
+from shaderlab.jobs.farm import (
     FrameTask,
     chunking,
     make_bundle,
@@ -201,7 +201,7 @@ def test_scene_warmup_key():
 
 
 def test_gpu_worker_picks_the_egl_device_of_its_cuda_id():
-    from shaderlab._farm import pick_egl_device
+    from shaderlab.jobs.farm import pick_egl_device
 
     # an NVIDIA node: EGL lists the GPUs (maybe not in CUDA order) plus a software device
     devices = [2, 0, 1, None]

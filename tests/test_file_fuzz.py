@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import shaderlab
-from shaderlab._scene import Target
-from shaderlab._textures import load_texture
+from shaderlab.scene.model import Target
+from shaderlab.scene.textures import load_texture
 
 FOLDER = Path(tempfile.mkdtemp(prefix="shaderlab-files-"))
 CORE = Path(__file__).resolve().parent / "scenes" / "core"

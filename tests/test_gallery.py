@@ -22,7 +22,7 @@ SCENE = HERE / "scenes" / "teaching" / "uniforms.toml"
 
 
 def test_gallery_size_keeps_small_scenes_and_shrinks_big_ones():
-    from shaderlab._gallery import gallery_size
+    from shaderlab.apps.gallery import gallery_size
 
     assert gallery_size((160, 120), None, 256) == (160, 120)
     assert gallery_size((640, 360), None, 256) == (256, 144)
@@ -31,7 +31,7 @@ def test_gallery_size_keeps_small_scenes_and_shrinks_big_ones():
 
 
 def test_every_scene_and_preset_gets_a_picture_and_an_entry(tmp_path, ctx):
-    from shaderlab._gallery import build_gallery
+    from shaderlab.apps.gallery import build_gallery
 
     entries = build_gallery(tmp_path, [str(SCENE), "feedback"], ctx=ctx)
     assert [(e.name, e.preset) for e in entries] == [("uniforms", None), ("uniforms", "bright"), ("feedback", None)]
@@ -111,7 +111,7 @@ def test_output_must_be_a_folder(tmp_path):
 
 
 def test_no_presets_renders_only_the_defaults(tmp_path):
-    from shaderlab._gallery import build_gallery
+    from shaderlab.apps.gallery import build_gallery
 
     entries = build_gallery(tmp_path, [str(SCENE)], presets=False, size=(8, 6))
     assert [(e.name, e.preset) for e in entries] == [("uniforms", None)]

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import shaderlab
-from shaderlab._executor import Executor
-from shaderlab._plan import plan
+from shaderlab.gl.executor import Executor
+from shaderlab.planning.plan import plan
 
 ROOT = Path(__file__).resolve().parent.parent
 

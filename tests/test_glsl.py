@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from shaderlab._errors import CompileError
-from shaderlab._glsl import LINE_STRIDE, assemble, diagnostics, expand, format_diagnostics
-from shaderlab._plan import glsl_version
+from shaderlab.base.errors import CompileError
+from shaderlab.planning.plan import glsl_version
+from shaderlab.source.assemble import LINE_STRIDE, assemble, diagnostics, expand, format_diagnostics
 
 
 def write(folder: Path, name: str, text: str) -> Path:

@@ -30,7 +30,7 @@ pytest.importorskip("imgui_bundle", reason="the panel needs the `panel` extra (i
 
 
 def live_app(scene, size, **kwargs):
-    from shaderlab._live import LiveApp
+    from shaderlab.live.window import LiveApp
 
     return LiveApp({"scene": str(scene), "size": size}, fixed_fps=60, **kwargs)
 

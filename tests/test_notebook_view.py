@@ -113,7 +113,7 @@ def _pil_sizes(image: np.ndarray, quality: int) -> tuple[int, int]:
 
 
 def test_format_is_the_smaller_encoding():
-    from shaderlab._view import FormatChooser
+    from shaderlab.notebook.view import FormatChooser
 
     rng = np.random.default_rng(1)
     flat = np.full((90, 160, 3), 100, np.uint8)
@@ -130,7 +130,7 @@ def test_format_is_the_smaller_encoding():
 
 
 def test_format_measured_again_every_n_frames():
-    from shaderlab._view import FormatChooser
+    from shaderlab.notebook.view import FormatChooser
 
     calls = []
 
@@ -386,12 +386,12 @@ def test_static_pages_get_the_frame_as_png(view, scene_file):
 
 def test_lab_view_uses_the_lab(ctx, scene_file):
     with shaderlab.open(scene_file, ctx=ctx, params={"k": 0.75}) as lab:
-        v = lab.view(playing=False)
+        v = shaderlab.notebook.view(lab, playing=False)
         assert v.lab is lab and v.controls["k"].parts[0].value == 0.75
         v.close()
         assert lab.read() is not None  # the view does not close a lab it did not open
         with pytest.raises(shaderlab.UsageError, match="need a scene"):
-            lab.view(size=(8, 8))
+            shaderlab.notebook.view(lab, size=(8, 8))
 
 
 def test_view_without_the_extra_names_it(monkeypatch, scene_file):
@@ -399,7 +399,7 @@ def test_view_without_the_extra_names_it(monkeypatch, scene_file):
 
     import shaderlab.notebook
 
-    monkeypatch.setitem(sys.modules, "shaderlab._view", None)
+    monkeypatch.setitem(sys.modules, "shaderlab.notebook.view", None)
     with pytest.raises(shaderlab.UsageError, match=r"shaderlab\[notebook\]"):
         shaderlab.notebook.view(scene_file)
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shaderlab._output import atomic_write, encode_png_fast
+from shaderlab.base.files import atomic_write
+from shaderlab.outputs.files import encode_png_fast
 
 
 @pytest.mark.parametrize("shape", [(1, 1, 4), (7, 13, 4), (64, 48, 4)])

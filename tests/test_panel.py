@@ -27,7 +27,7 @@ pytest.importorskip("imgui_bundle", reason="the panel needs the `panel` extra (i
 
 @pytest.fixture
 def app():
-    from shaderlab._live import LiveApp
+    from shaderlab.live.window import LiveApp
 
     live = LiveApp({"scene": str(SCENE), "size": (480, 360)}, fixed_fps=60, visible=True)
     yield live
@@ -130,7 +130,7 @@ def test_tab_toggles_and_input_over_the_panel_goes_to_imgui(app):
 
 
 def test_panel_values_survive_a_hot_reload(tmp_path):
-    from shaderlab._live import LiveApp
+    from shaderlab.live.window import LiveApp
 
     for name in ("uniforms.toml", "uniforms.frag.glsl"):
         shutil.copy(SCENE.parent / name, tmp_path / name)
@@ -164,7 +164,7 @@ def test_panel_values_survive_a_hot_reload(tmp_path):
 
 
 def test_a_parameter_of_a_once_pass_rebakes_it(tmp_path):
-    from shaderlab._live import LiveApp
+    from shaderlab.live.window import LiveApp
 
     app = LiveApp({"scene": str(SCENE.parent / "baked.toml"), "size": (64, 48)}, fixed_fps=60, visible=True)
     try:
@@ -178,7 +178,7 @@ def test_a_parameter_of_a_once_pass_rebakes_it(tmp_path):
 
 
 def test_panel_of_a_single_file_with_param_annotations(tmp_path):
-    from shaderlab._live import LiveApp
+    from shaderlab.live.window import LiveApp
 
     shader = tmp_path / "annotated.glsl"
     shader.write_text(

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 import shaderlab
-from shaderlab import _uniforms
-from shaderlab._plan import plan
+import shaderlab.base.uniforms as _uniforms
+from shaderlab.planning.plan import plan
 
 HERE = Path(__file__).resolve().parent
 SCENE = """[params.level]

@@ -10,10 +10,10 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 import pytest
 
 import shaderlab
-from shaderlab import _context
-from shaderlab._output import OutputSpec
-from shaderlab._paths import file_name, join_file, looks_like_path
-from shaderlab._plan import glsl_version, per_texel_problem, plan
+import shaderlab.gl.context as _context
+from shaderlab.base.paths import file_name, join_file, looks_like_path
+from shaderlab.outputs.files import OutputSpec
+from shaderlab.planning.plan import glsl_version, per_texel_problem, plan
 
 # ----------------------------------------------------------------------------- backends
 

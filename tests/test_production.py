@@ -34,7 +34,7 @@ void mainImage(out vec4 c, in vec2 p) {
 
 
 def test_sample_pattern_is_stratified_and_n_rooks():
-    from shaderlab._lab import sample_offsets
+    from shaderlab.lab.lab import sample_offsets
 
     for n in (2, 3, 4, 5):
         points = np.array(sample_offsets(n)) + 0.5
@@ -304,7 +304,7 @@ def test_keyed_parameters_follow_their_curves(ctx, tmp_path):
 
 
 def test_keys_in_numbers():
-    from shaderlab._keys import Key, evaluate, parse_keys_text
+    from shaderlab.scene.keys import Key, evaluate, parse_keys_text
 
     keys = (Key(0.0, (0.0, 10.0)), Key(1.0, (1.0, 20.0), "step"), Key(3.0, (5.0, 0.0)))
     ts = np.linspace(-1, 4, 41)
@@ -334,7 +334,7 @@ def test_bad_keys_in_a_scene_file_name_the_key(tmp_path):
 
 
 def test_camera_keyframes_take_an_interpolation(tmp_path):
-    from shaderlab._camera import camera_at
+    from shaderlab.planning.camera import camera_at
 
     text = """
 [camera]
@@ -366,7 +366,7 @@ def test_info_shows_curves_and_sweep_makes_a_filmstrip(ctx, tmp_path, capsys):
     assert shaderlab.main(["info", str(tmp_path / "keyed.toml")]) == 0
     out = capsys.readouterr().out
     assert "keys: 0:0.2 [linear] -> 2:0.8 [smooth] -> 3:0.4" in out and "keys: 0:1,0,0.5 -> 1.5:0,1,0.25 (step)" in out
-    from shaderlab._sweep import Vary, plan_sweep, render_cells
+    from shaderlab.apps.sweep import Vary, plan_sweep, render_cells
 
     options = {"scene": shaderlab.load_scene(tmp_path / "keyed.toml"), "size": (4, 4)}
     sweep = plan_sweep(options["scene"], [Vary("time", "0:3:4")])

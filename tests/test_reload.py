@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import shaderlab
-from shaderlab._watch import Watcher
+from shaderlab.base.watch import Watcher
 
 SCENE = """title = "reload"
 size = [8, 8]

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from shaderlab._errors import SceneError
-from shaderlab._scene import load_scene
+from shaderlab.base.errors import SceneError
+from shaderlab.scene.loaders import load_scene
 
 PROGRAM = "void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }\n"
 PASS = '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\n'

@@ -8,8 +8,10 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from shaderlab._errors import SceneError
-from shaderlab._scene import FORMATS, PASS_KINDS, Scene, _parse, load_scene
+from shaderlab.base.errors import SceneError
+from shaderlab.scene.loaders import load_scene
+from shaderlab.scene.model import FORMATS, PASS_KINDS, Scene
+from shaderlab.scene.toml import _parse
 
 FOLDER = Path(tempfile.mkdtemp(prefix="shaderlab-fuzz-"))
 (FOLDER / "p.glsl").write_text("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }\n")

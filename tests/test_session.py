@@ -11,7 +11,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def test_session_round_trip_and_time_between_frames(tmp_path):
-    from shaderlab._session import Recorder, load_session
+    from shaderlab.lab.session import Recorder, load_session
 
     rec = Recorder(scene="feedback", size=(40, 20), fps=60.0, date=(2026.0, 0.0, 1.0, 10.0))
     state = dict(keys=(), camera=(0.0, 0.0, 1.0), params={"increment": 0.125})
@@ -36,7 +36,7 @@ def test_session_round_trip_and_time_between_frames(tmp_path):
 
 def test_a_bad_session_file_is_a_scene_error(tmp_path):
     from shaderlab import SceneError
-    from shaderlab._session import load_session
+    from shaderlab.lab.session import load_session
 
     (tmp_path / "a.toml").write_text("clock = [0.0, 1.0]\ntime = [0.0]\nsize = [4, 4]\n")
     with pytest.raises(SceneError, match="same length"):
@@ -47,7 +47,7 @@ def test_a_bad_session_file_is_a_scene_error(tmp_path):
 
 
 def test_frame_limiter_spaces_frames_by_one_period():
-    from shaderlab._live import FrameLimiter
+    from shaderlab.live.window import FrameLimiter
 
     now = [0.0]
     sleeps = []
@@ -69,7 +69,7 @@ def test_frame_limiter_spaces_frames_by_one_period():
 
 
 def test_gif_delays_follow_the_clip_clock_in_centiseconds():
-    from shaderlab._output import gif_delays, gif_note
+    from shaderlab.outputs.files import gif_delays, gif_note
 
     assert gif_delays(3, 25.0) == [40, 40, 40]
     assert gif_delays(6, 30.0) == [30, 40, 30, 30, 40, 30]  # ends at 33.3, 66.7, 100, ... ms rounded to 10
@@ -79,7 +79,7 @@ def test_gif_delays_follow_the_clip_clock_in_centiseconds():
 
 def test_saved_presets_live_beside_the_scene(tmp_path):
     import shaderlab
-    from shaderlab._scene import save_preset
+    from shaderlab.scene.presets import save_preset
 
     for name in ("uniforms.toml", "uniforms.frag.glsl"):
         (tmp_path / name).write_text((HERE / "scenes" / "teaching" / name).read_text())
@@ -100,7 +100,7 @@ def test_saved_presets_live_beside_the_scene(tmp_path):
 
 def test_copy_as_set_names_only_the_changes():
     import shaderlab
-    from shaderlab._panel import set_args
+    from shaderlab.live.panel import set_args
 
     scene = shaderlab.load_scene(HERE / "scenes" / "teaching" / "uniforms.toml")
     values = scene.param_values()
@@ -135,7 +135,7 @@ class _FakeLab:
 
 
 def test_replay_scales_the_mouse_keeps_the_click_frame_and_resets(tmp_path):
-    from shaderlab._session import Recorder, load_session, replay_frames
+    from shaderlab.lab.session import Recorder, load_session, replay_frames
 
     rec = Recorder(scene="s", size=(40, 20), fps=10.0, date=(2026.0, 0.0, 1.0, 0.0))
     base = dict(keys=(), camera=(0.0, 0.0, 1.0))

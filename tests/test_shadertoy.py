@@ -36,7 +36,7 @@ def u8(x):
 
 
 def test_conditionals_follow_the_preprocessor():
-    from shaderlab._preprocess import Conditionals, evaluate
+    from shaderlab.source.preprocess import Conditionals, evaluate
 
     assert evaluate("defined(A) && B > 2", {"A": "", "B": "3"}) == 1
     assert evaluate("!defined A || 0", {"A": "1"}) == 0
@@ -73,7 +73,7 @@ def test_conditionals_follow_the_preprocessor():
 
 
 def test_safe_names_never_leave_the_folder():
-    from shaderlab._shadertoy import safe_name
+    from shaderlab.scene.shadertoy import safe_name
 
     for hostile in ("../../etc/passwd", "/abs/path", "..", ".", "", "a\\b:c", "con.glsl", "é\u202e/x", "\0"):
         name = safe_name(hostile, "pass")
@@ -328,7 +328,7 @@ def test_keyboard_texture_down_pressed_toggled(tmp_path):
 
 
 def test_keyboard_state_in_numpy():
-    from shaderlab._keyboard import KeyboardState
+    from shaderlab.scene.keyboard import KeyboardState
 
     k = KeyboardState()
     frames = [k.update(keys) for keys in ([65], [65], [], [65])]

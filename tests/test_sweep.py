@@ -20,13 +20,13 @@ SCENE = str(HERE / "scenes" / "teaching" / "uniforms.toml")
 
 
 def scene():
-    from shaderlab._scene import load_scene
+    from shaderlab.scene.loaders import load_scene
 
     return load_scene(SCENE)
 
 
 def values(text):
-    from shaderlab._sweep import parse_vary, resolve_vary
+    from shaderlab.apps.sweep import parse_vary, resolve_vary
 
     return resolve_vary(scene(), parse_vary(text))
 
@@ -58,7 +58,7 @@ def test_list_form_and_vectors():
     ],
 )
 def test_bad_vary_values_name_the_problem(text, message):
-    from shaderlab._errors import UsageError
+    from shaderlab.base.errors import UsageError
 
     with pytest.raises(UsageError) as info:
         values(text)
@@ -66,7 +66,7 @@ def test_bad_vary_values_name_the_problem(text, message):
 
 
 def test_grid_is_columns_by_row_combinations():
-    from shaderlab._sweep import parse_vary, plan_sweep
+    from shaderlab.apps.sweep import parse_vary, plan_sweep
 
     sweep = plan_sweep(scene(), [parse_vary("level=0:1:3"), parse_vary("count=0,5"), parse_vary("lit=true,false")])
     assert len(sweep.cells) == 4 and all(len(row) == 3 for row in sweep.cells)
@@ -76,7 +76,7 @@ def test_grid_is_columns_by_row_combinations():
 
 
 def test_sheet_cells_show_each_combination_and_labels(tmp_path):
-    from shaderlab._sweep import parse_vary, run_sweep
+    from shaderlab.apps.sweep import parse_vary, run_sweep
 
     out = tmp_path / "sheet.png"
     sweep, boxes = run_sweep(
@@ -103,8 +103,8 @@ def test_sheet_cells_show_each_combination_and_labels(tmp_path):
 
 
 def test_jobs_gives_the_same_sheet_as_one_process(tmp_path):
-    from shaderlab._scene import find_scene, load_scene
-    from shaderlab._sweep import parse_vary, run_sweep
+    from shaderlab.apps.sweep import parse_vary, run_sweep
+    from shaderlab.scene.loaders import find_scene, load_scene
 
     options = {"scene": "feedback", "size": (24, 24)}
     vary = [parse_vary("increment=0.05:0.2:4")]

@@ -8,7 +8,7 @@ against it.
 The reference is cached in out/cloud_reference/ by its settings (it takes a while at many samples).
 Its own noise is reported as the PSNR between two independent halves (seeds); a PSNR against the
 reference well below that floor measures the model, not the reference's noise. PSNR is of the
-tone-mapped, sRGB-encoded frame (tools/bench.py psnr, peak 1).
+tone-mapped, sRGB-encoded frame (tools/cloud_metrics.py psnr, peak 1).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from bench import psnr, shown_at  # noqa: E402
+from cloud_metrics import psnr, shown_at  # noqa: E402
 
 import shaderlab  # noqa: E402
 

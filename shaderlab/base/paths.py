@@ -1,0 +1,84 @@
+"""Where the shipped `glsl/` and `scenes/` folders are, for every kind of install.
+
+A wheel carries them inside the package (`shaderlab/glsl`, `shaderlab/scenes`);
+a source checkout or an editable install has them beside the package.
+"""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from pathlib import Path, PurePath, PurePosixPath, PureWindowsPath
+
+__all__ = [
+    "display_path",
+    "data_dir",
+    "glsl_dir",
+    "scenes_dir",
+    "search_path",
+    "file_name",
+    "join_file",
+    "looks_like_path",
+]
+
+_PACKAGE = Path(__file__).resolve().parent.parent  # shaderlab/
+
+
+@lru_cache(maxsize=None)
+def data_dir(name: str) -> Path:
+    for candidate in (_PACKAGE / name, _PACKAGE.parent / name):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError(f"shaderlab's '{name}' folder is missing from this install")
+
+
+def glsl_dir() -> Path:
+    return data_dir("glsl")
+
+
+def scenes_dir() -> Path:
+    return data_dir("scenes")
+
+
+def search_path(extra: list[str] | tuple[str, ...] = ()) -> list[Path]:
+    """The GLSL include search path: glsl/, then -I folders, then SHADERLAB_PATH."""
+    paths = [glsl_dir()] + [Path(p) for p in extra]
+    env = os.environ.get("SHADERLAB_PATH", "")
+    paths += [Path(p) for p in env.split(os.pathsep) if p]
+    return paths
+
+
+def file_name(name: str, windows: bool | None = None) -> PurePath:
+    """A file name written in a scene file, an `#include` or on the command line, as a path of this
+    platform (`windows`: default, the running one). Windows takes both separators and drive letters;
+    elsewhere a backslash in a relative name is taken for a Windows separator (a scene written on
+    Windows), while a Windows absolute name (`C:\\...`) is left alone: it names nothing here."""
+    windows = os.name == "nt" if windows is None else windows
+    if windows:
+        return PureWindowsPath(name)
+    if PureWindowsPath(name).drive:
+        return PurePosixPath(name)
+    return PurePosixPath(name.replace("\\", "/"))
+
+
+def join_file(base: PurePath, name: str) -> PurePath:
+    """`name` relative to the folder `base`, in `base`'s flavour (an absolute name or a drive wins)."""
+    return base / file_name(name, windows=isinstance(base, PureWindowsPath))
+
+
+def looks_like_path(arg: str, windows: bool | None = None) -> bool:
+    """Whether a scene argument is a file path rather than a scene name: it has a folder in it (either
+    separator), a drive letter, or a scene file's suffix."""
+    windows = os.name == "nt" if windows is None else windows
+    if "/" in arg or "\\" in arg or (windows and PureWindowsPath(arg).drive):
+        return True
+    return PurePosixPath(arg).suffix.lower() in (".toml", ".glsl", ".frag", ".fs", ".json")
+
+
+def display_path(path: Path | str) -> str:
+    """A path as the user would type it: relative to the working folder when inside it."""
+    path = Path(path)
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return str(path)

@@ -1,0 +1,5 @@
+"""The `shaderlab` command line."""
+
+from .main import main
+
+__all__ = ["main"]

@@ -1,0 +1,35 @@
+"""Units of work every runner shares: one cell of a sweep rendered on a context, and the files a
+lab read (what a worker must be sent)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..lab.lab import Lab
+
+__all__ = ["render_cell", "lab_files", "TIME"]
+
+TIME = "time"  # the sweep axis that varies the clock rather than a parameter
+
+
+def lab_files(lab) -> set[Path]:
+    """Every file a lab read: its plan's dependencies and the scene file with the files it extends."""
+    scene = lab.scene
+    files = set(lab.dependencies)
+    for p in (scene.path, *scene.bases):
+        if p not in scene.sources and Path(p).is_file():
+            files.add(Path(p).resolve())
+    return files
+
+
+def render_cell(ctx, options: dict[str, Any], values: dict[str, Any], time: float, frames: int | None) -> np.ndarray:
+    scene = options["scene"]
+    values = dict(values)
+    if TIME in values and not (hasattr(scene, "params") and TIME in scene.params):
+        time = values.pop(TIME)
+    params = {**options.get("params", {}), **values}  # exact values: the --set text of a vector would round them
+    with Lab(**{**options, "params": params, "time": time, "ctx": ctx}) as lab:
+        return lab.step(frames or lab.scene.frames).read("screen", "uint8")

@@ -1,0 +1,151 @@
+"""Channels of single-file shaders: textures on iChannel0..3 / u_tex0..N, and glslViewer buffers.
+
+Pure data: these functions turn a one-pass `Scene` for a .glsl file into one
+with more targets and reads. A scene file says all this itself; a single
+file gets it from the command line (`--texture iChannel0=noise.png`,
+positional images) and from glslViewer's conventions in its text:
+`#ifdef BUFFER_0` ... with `u_buffer0` (one pass per buffer, before the main
+pass; each buffer's previous frame is visible to itself) and
+`DOUBLE_BUFFER_0` / `u_doubleBuffer0` (a feedback pass reading its own last frame).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from pathlib import Path
+
+from ..source.preprocess import strip_comments
+from . import formats
+from .model import FullscreenPass, Pass, Scene, Target
+
+__all__ = [
+    "channel_slots",
+    "add_file_channels",
+    "image_textures",
+    "glslviewer_buffers",
+    "add_cube_channels",
+    "add_cube_channel",
+]
+
+_CHANNEL = re.compile(r"^iChannel([0-3])$")
+_TEX = re.compile(r"^u_tex(\d+)$")
+_BUFFER_DEFINE = re.compile(r"^\s*#\s*(?:if|ifdef|ifndef|elif)\b.*?\b(DOUBLE_BUFFER|BUFFER)_(\d+)\b", re.M)
+
+
+def channel_slots(p: Pass) -> list[str | None]:
+    """The target bound to each of iChannel0..3: a read named iChannelN takes slot N, others go in order."""
+    slots: list[str | None] = [None] * 4
+    explicit = set()
+    for uniform, target in p.reads:
+        m = _CHANNEL.match(uniform)
+        if m:
+            slots[int(m.group(1))] = target
+            explicit.add(int(m.group(1)))
+    for i, (uniform, target) in enumerate(p.reads[:4]):
+        if i not in explicit and not _CHANNEL.match(uniform) and slots[i] is None:
+            slots[i] = target
+    return slots
+
+
+def image_textures(images: list[str]) -> dict[str, Path]:
+    """Positional image arguments (glslViewer style): the i-th is u_tex{i}, and iChannel{i} for i < 4."""
+    return {f"u_tex{i}": Path(image) for i, image in enumerate(images)}
+
+
+def add_file_channels(scene: Scene, textures: dict[str, Path]) -> Scene:
+    """Give a single-file scene a target and a read for each texture named iChannelN or u_texN."""
+    targets = dict(scene.targets)
+    reads = list(scene.passes[-1].reads)
+    for name in textures:
+        if name in targets or not (_CHANNEL.match(name) or _TEX.match(name)):
+            continue
+        targets[name] = Target(name=name, kind="2d", filter="linear", wrap="repeat")
+        reads.append((name, name))
+        m = _TEX.match(name)
+        if m and int(m.group(1)) < 4 and f"iChannel{m.group(1)}" not in textures:
+            reads.append((f"iChannel{m.group(1)}", name))  # u_tex0 is also iChannel0
+    passes = tuple(replace(p, reads=tuple(reads)) if p.writes == ("screen",) else p for p in scene.passes)
+    return replace(scene, targets=targets, passes=passes)
+
+
+def glslviewer_buffers(scene: Scene, text: str) -> Scene:
+    """Split a glslViewer file with BUFFER_n / DOUBLE_BUFFER_n blocks into one pass per buffer."""
+    found = {(kind, int(n)) for kind, n in _BUFFER_DEFINE.findall(strip_comments(text))}
+    if not found:
+        return scene
+    program = scene.passes[0].program
+    targets = dict(scene.targets)
+    passes: list[Pass] = []
+    buffers = sorted(n for kind, n in found if kind == "BUFFER")
+    doubles = sorted(n for kind, n in found if kind == "DOUBLE_BUFFER")
+    names = [f"u_buffer{n}" for n in buffers] + [f"u_doubleBuffer{n}" for n in doubles]
+    for name in names:
+        # float buffers as in glslViewer; ping-pong so that a buffer sees its own previous frame
+        targets[name] = Target(name=name, format="rgba16f", ping_pong=True, wrap="clamp")
+    reads = tuple((n, n) for n in names)
+    for kind, numbers in (("BUFFER", buffers), ("DOUBLE_BUFFER", doubles)):
+        for n in numbers:
+            write = f"u_buffer{n}" if kind == "BUFFER" else f"u_doubleBuffer{n}"
+            passes.append(
+                FullscreenPass(
+                    index=len(passes),
+                    name=f"{kind}_{n}",
+                    program=program,
+                    reads=reads,
+                    writes=(write,),
+                    defines=((f"{kind}_{n}", "1"),),
+                    clear=False,
+                )
+            )
+    main = replace(scene.passes[0], index=len(passes), reads=reads + scene.passes[0].reads)
+    return replace(scene, targets=targets, passes=tuple(passes) + (main,))
+
+
+def add_cube_channels(scene: Scene, cubes: dict[str, list[Path]]) -> Scene:
+    """Cube maps by name: `NAME=CROSS` or `NAME=PX,NX,PY,NY,PZ,NZ` (a cube target's files, or a new
+    cube channel of a single file). A bad one is a SceneError naming it."""
+    from ..base.errors import SceneError
+
+    for name, files in cubes.items():
+        try:
+            scene = add_cube_channel(scene, name, files)
+        except SceneError as err:
+            raise SceneError(f"cubemap {name}: {err}") from None
+    return scene
+
+
+def add_cube_channel(scene: Scene, name: str, files: list[Path]) -> Scene:
+    """One cube map (see `add_cube_channels`); the message of a SceneError does not repeat the name."""
+    from ..base.errors import SceneError, closest
+
+    for f in files:
+        if not f.is_file():
+            raise SceneError(f"file {f} not found")
+    if len(files) not in (1, 6):
+        raise SceneError(f"give one cross-layout image or six faces (+x,-x,+y,-y,+z,-z), found {len(files)} files")
+    spec = (
+        dict(file=files[0].resolve(), files=None)
+        if len(files) == 1
+        else dict(file=None, files=tuple(f.resolve() for f in files))
+    )
+    targets = dict(scene.targets)
+    passes = scene.passes
+    if name in targets:
+        if targets[name].kind != "cube":
+            raise SceneError(f"target '{name}' is {targets[name].kind}, not a cube")
+        targets[name] = replace(targets[name], size=None, **spec)
+    elif scene.shadertoy and _CHANNEL.match(name):
+        targets[name] = Target(name=name, kind="cube", **spec)
+        passes = tuple(replace(p, reads=p.reads + ((name, name),)) if p.writes == ("screen",) else p for p in passes)
+    else:
+        cubes_there = [t for t, v in targets.items() if v.kind == "cube"]
+        raise SceneError(
+            f"scene '{scene.name}' has no cube target '{name}'"
+            f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
+            + ("; a single file takes iChannel0..3" if scene.shadertoy else "")
+        )
+    return replace(scene, targets=targets, passes=passes)
+
+
+formats.register("file-channels", add_file_channels)

@@ -1,0 +1,151 @@
+"""Shadertoy's keyboard texture: 256x3 texels, one column per JavaScript key code.
+
+Row 0 is 1 while the key is down, row 1 on the frame it went down, row 2
+toggles on each press. Read with `texelFetch(iChannelN, ivec2(code, row), 0).x`.
+No GL here: `KeyboardState.update()` returns the texels the renderer uploads.
+Offline renders hold the keys of `--keys` (or the scene's `keys`) down from
+the first frame: pressed on frame 0, toggled from then on.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+import numpy as np
+
+from ..base.errors import SceneError
+
+__all__ = ["KEY_NAMES", "key_codes", "KeyboardState", "glfw_to_js", "browser_to_js"]
+
+# JavaScript key codes (KeyboardEvent.keyCode), as Shadertoy's texture uses them
+KEY_NAMES = {
+    "BACKSPACE": 8,
+    "TAB": 9,
+    "ENTER": 13,
+    "SHIFT": 16,
+    "CTRL": 17,
+    "ALT": 18,
+    "PAUSE": 19,
+    "CAPSLOCK": 20,
+    "ESC": 27,
+    "SPACE": 32,
+    "PAGEUP": 33,
+    "PAGEDOWN": 34,
+    "END": 35,
+    "HOME": 36,
+    "LEFT": 37,
+    "UP": 38,
+    "RIGHT": 39,
+    "DOWN": 40,
+    "INSERT": 45,
+    "DELETE": 46,
+    **{chr(c): c for c in range(ord("0"), ord("9") + 1)},
+    **{chr(c): c for c in range(ord("A"), ord("Z") + 1)},
+    **{f"F{i}": 111 + i for i in range(1, 13)},
+}
+
+
+def key_codes(items: Iterable, where: str) -> tuple[int, ...]:
+    """Key names (A, SPACE, LEFT, ...) or codes 0-255 from a scene's `keys` or `--keys`."""
+    codes = []
+    for item in items:
+        if isinstance(item, bool):
+            item = str(item)
+        if isinstance(item, int) or (isinstance(item, str) and item.strip().isdigit()):
+            code = int(item)
+            if not 0 <= code <= 255:
+                raise SceneError(f"{where}: key code {code} is outside 0-255")
+        elif isinstance(item, str) and item.strip().upper() in KEY_NAMES:
+            code = KEY_NAMES[item.strip().upper()]
+        else:
+            from ..base.errors import closest
+
+            names = ", ".join(k for k in KEY_NAMES if len(k) > 1)
+            raise SceneError(
+                f"{where}: unknown key {item!r}{closest(str(item).upper(), KEY_NAMES)}; "
+                f"expected a code 0-255, a letter, a digit or one of: {names}"
+            )
+        codes.append(code)
+    return tuple(codes)
+
+
+class KeyboardState:
+    def __init__(self):
+        self.down = np.zeros(256, bool)
+        self.toggled = np.zeros(256, bool)
+
+    def update(self, down: Iterable[int]) -> np.ndarray:
+        """Advance one frame with these keys down; return the (3, 256) uint8 texels (row 0 first)."""
+        now = np.zeros(256, bool)
+        now[[c for c in down if 0 <= c < 256]] = True
+        pressed = now & ~self.down
+        self.toggled ^= pressed
+        self.down = now
+        return np.stack([now, pressed, self.toggled]).astype("u1") * 255
+
+    def reset(self) -> None:
+        self.down[:] = False
+        self.toggled[:] = False
+
+
+def glfw_to_js(key: int) -> int | None:
+    """A glfw key code as the JavaScript key code Shadertoy's texture uses, or None."""
+    if 32 <= key <= 90:  # space, digits and letters share their codes with ASCII
+        return key if key == 32 or key >= 48 else None
+    return {
+        256: 27,
+        257: 13,
+        258: 9,
+        259: 8,
+        260: 45,
+        261: 46,
+        262: 39,
+        263: 37,
+        264: 40,
+        265: 38,
+        266: 33,
+        267: 34,
+        268: 36,
+        269: 35,
+        280: 20,
+        284: 19,
+        340: 16,
+        344: 16,
+        341: 17,
+        345: 17,
+        342: 18,
+        346: 18,
+        **{290 + i: 112 + i for i in range(12)},
+    }.get(key)
+
+
+_BROWSER_KEYS = {
+    "Backspace": 8,
+    "Tab": 9,
+    "Enter": 13,
+    "Shift": 16,
+    "Control": 17,
+    "Alt": 18,
+    "Pause": 19,
+    "CapsLock": 20,
+    "Escape": 27,
+    " ": 32,
+    "PageUp": 33,
+    "PageDown": 34,
+    "End": 35,
+    "Home": 36,
+    "ArrowLeft": 37,
+    "ArrowUp": 38,
+    "ArrowRight": 39,
+    "ArrowDown": 40,
+    "Insert": 45,
+    "Delete": 46,
+    **{f"F{i}": 111 + i for i in range(1, 13)},
+}
+
+
+def browser_to_js(key: str) -> int | None:
+    """The JavaScript key code of a browser `KeyboardEvent.key` ("a", "A", "7", "ArrowLeft", " "), or None."""
+    if len(key) == 1 and key.isascii() and key.isalnum():
+        return ord(key.upper())
+    return _BROWSER_KEYS.get(key)

@@ -1,0 +1,47 @@
+"""Finding and loading scenes: a name from `shaderlab list`, a scene folder, or a file of any registered format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..base.errors import SceneError, closest
+from ..base.paths import file_name, looks_like_path, scenes_dir
+from . import formats
+from .model import Scene
+
+__all__ = ["find_scene", "list_scenes", "load_scene"]
+
+
+def find_scene(arg: str) -> Path:
+    """A scene name from `shaderlab list`, a path to a .toml or .glsl file, or a scene folder."""
+    path = Path(file_name(arg))
+    if path.is_dir():  # a scene folder (`shaderlab new`, `shaderlab import`): FOLDER/FOLDER.toml or scene.toml
+        inside = [path / f"{path.resolve().name}.toml", path / "scene.toml"]
+        found = next((c for c in inside if c.is_file()), None)
+        candidate = scenes_dir() / f"{arg}.toml"
+        if found is not None and not (candidate.is_file() and not looks_like_path(arg)):
+            return found
+    if looks_like_path(arg):
+        if not path.is_file():
+            raise SceneError(f"{arg}: file not found")
+        return path
+    candidate = scenes_dir() / f"{arg}.toml"
+    if candidate.is_file():
+        return candidate
+    if path.is_file():
+        return path
+    names = [p.stem for p in list_scenes()]
+    raise SceneError(f"no scene named '{arg}'{closest(arg, names)}; `shaderlab list` shows the scenes")
+
+
+def list_scenes() -> list[Path]:
+    return sorted(scenes_dir().glob("*.toml"))
+
+
+def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Scene:
+    """Read and validate a scene: a name from `shaderlab list`, a scene folder, or a file in any
+    registered format (a .toml scene, a Shadertoy export .json, a single GLSL file)."""
+    path = find_scene(str(path)) if not Path(path).is_file() else Path(path)
+    read = formats.suffix_reader(path.suffix) or formats.reader("glsl-file")
+    scene: Scene = read(path, tuple(include_dirs), media)
+    return scene

@@ -1,0 +1,69 @@
+"""Single GLSL files as scenes: Shadertoy's `mainImage`, glslViewer buffers, `// @param` lines."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Mapping
+
+from ..base.errors import SceneError
+from ..base.paths import display_path
+from . import formats
+from .annotations import annotated_params, program_files
+from .channels import glslviewer_buffers
+from .model import FullscreenPass, Param, Pass, Scene
+
+
+def shadertoy_scene(path: Path, include_dirs: tuple[str, ...] = ()) -> Scene:
+    """A one-pass scene for a single GLSL file with `mainImage` (or its own `main`)."""
+    shown = display_path(path)
+    if not path.is_file():
+        raise SceneError(f"{shown}: file not found")
+    return _single_file_scene(path.resolve(), shown, include_dirs=include_dirs)
+
+
+def program_params(
+    passes: tuple[Pass, ...], include_dirs: tuple[str, ...], memory: Mapping[Path, str]
+) -> dict[str, Param]:
+    """The `// @param` annotations of the passes' programs and the files they include."""
+    sources = [(path, p.defines) for p in passes for path in p.sources]
+    return annotated_params(program_files(sources, include_dirs, memory))
+
+
+def single_file_params(scene: Scene, include_dirs: tuple[str, ...] = ()) -> dict[str, Param]:
+    """The parameters a single-file scene's shader declares (`// @param`), read from its files now."""
+    return program_params(scene.passes[-1:], include_dirs, scene.sources)
+
+
+def _single_file_scene(path: Path, shown: str, text: str | None = None, include_dirs: tuple[str, ...] = ()) -> Scene:
+    scene = Scene(
+        path=path,
+        name=path.stem,
+        title=path.stem,
+        description=f"single-file shader {shown}",
+        passes=(FullscreenPass(index=0, program=path),),
+        shadertoy=True,
+        alpha=False,
+    )
+    memory = {path: text} if text is not None else {}
+    if text is None:
+        try:
+            text = path.read_text("utf-8-sig")
+        except (OSError, UnicodeDecodeError):
+            return scene  # the compile step reports it
+    scene = glslviewer_buffers(scene, text)
+    return replace(scene, params=program_params(scene.passes[-1:], include_dirs, memory))
+
+
+def load_glsl_file(path: Path, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Scene:
+    return shadertoy_scene(path, tuple(include_dirs))
+
+
+def scene_from_glsl_text(text: str, path: Path, include_dirs: tuple[str, ...] = ()) -> Scene:
+    """A one-pass scene from GLSL text standing for the file at `path` (which need not exist)."""
+    scene = _single_file_scene(path, f"<{path.name}>", text, tuple(include_dirs))
+    return replace(scene, sources={path: text})
+
+
+formats.register("glsl-text", scene_from_glsl_text)
+formats.register("glsl-file", load_glsl_file)
