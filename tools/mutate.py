@@ -568,7 +568,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "lab-frame-time",
-        "shaderlab/lab/lab.py",
+        "shaderlab/lab/inputs.py",
         "t = start + index / fps",
         "t = start + (index + 1) / fps",
         "tests/test_render.py::test_shadertoy_file_matches_numpy",
@@ -643,7 +643,7 @@ MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- outputs
     M(
         "output-not-atomic",
-        "shaderlab/outputs/files.py",
+        "shaderlab/base/files.py",
         "        write(Path(tmp))\n",
         "        write(path)\n",
         "tests/test_output.py",
@@ -703,7 +703,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "png16-scale",
-        "shaderlab/lab/offline.py",
+        "shaderlab/outputs/video.py",
         "top = 65535.0 if self.bit_depth == 16 else 255.0",
         "top = 65280.0 if self.bit_depth == 16 else 255.0",
         PROD + "::test_png_16_bit_keeps_what_8_bits_round_away",
@@ -756,7 +756,7 @@ MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- scene loader
     M(
         "scene-unknown-key",
-        "shaderlab/scene/model.py",
+        "shaderlab/scene/table.py",
         "                if key not in allowed:\n",
         "                if key not in allowed and False:\n",
         "tests/test_scene.py",
@@ -779,7 +779,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "annotation-toml-loses",
-        "shaderlab/scene/model.py",
+        "shaderlab/scene/toml.py",
         "        params.setdefault(name, param)\n",
         "        params[name] = param\n",
         "tests/test_annotations.py::test_a_scene_file_reads_its_programs_annotations_and_wins",
