@@ -64,8 +64,9 @@ def build_gallery(
 
     `warmup`: frames each entry runs before the scene's `frames`; `farm` (a `shaderlab._farm.Farm`):
     the entries render on Ray workers after every program compiled here."""
+    from ..jobs.progress import Progress
     from ..lab.lab import Lab, headless
-    from ..outputs.files import Progress, write_png
+    from ..outputs.files import write_png
     from ..scene.loaders import find_scene, list_scenes, load_scene
 
     paths = [find_scene(s) for s in scenes] if scenes else list_scenes()

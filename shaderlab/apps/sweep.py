@@ -168,7 +168,7 @@ def render_cells(
     """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1, on
     Ray workers with `farm` (a `shaderlab._farm.Farm`; the programs compile here first)."""
     from ..base.errors import RenderError
-    from ..outputs.files import Progress
+    from ..jobs.progress import Progress
 
     flat = [values for row in sweep.cells for values in row]
     bar = Progress(len(flat), "sweep", progress and farm is None)

@@ -36,6 +36,7 @@ from typing import Any, Callable, Iterable
 from ..base.errors import RenderError, ShaderlabError, UsageError
 from ..base.paths import data_dir as _ORIGINAL_DATA_DIR  # a worker points glsl/ and scenes/ at its bundle
 from .cells import lab_files, render_cell
+from .progress import Progress
 
 __all__ = [
     "FARM_EXTRA_MESSAGE",
@@ -507,34 +508,6 @@ class _Slot:
         return f"{self.info['node']} pid {self.info['pid']}"
 
 
-class _Bar:
-    """The job's one progress line on stderr: items done, items per second, time left."""
-
-    def __init__(self, total: int, unit: str, enabled: bool | None):
-        self.total, self.unit = total, unit
-        self.enabled = (sys.stderr.isatty() if enabled is None else enabled) and total > 1
-        self.start = _time.monotonic()
-        self.done = 0
-
-    def add(self, n: int) -> None:
-        self.done += n
-        if not self.enabled:
-            return
-        elapsed = max(_time.monotonic() - self.start, 1e-9)
-        rate = self.done / elapsed
-        left = (self.total - self.done) / rate if rate > 0 else float("inf")
-        eta = f"{left:.0f} s left" if math.isfinite(left) else "-"
-        width = 30
-        filled = int(width * self.done / self.total)
-        sys.stderr.write(
-            f"\rfarm [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {self.unit} "
-            f"{rate:.2f} {self.unit}/s {eta}   "
-        )
-        if self.done >= self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 class Farm:
     """Ray workers for one command. `address`: "ray" (RAY_ADDRESS, else a cluster running on this
     machine, else a new local runtime), "HOST:PORT" (a cluster's head, joined as a Ray driver) or
@@ -668,7 +641,7 @@ class Farm:
         self.slots, self._hellos, self.retries, self.tasks = [], {}, 0, list(payloads)
         self._start(self._worker_count(len(payloads)))
         spec_ref = ray.put({**spec, **late()} if late else spec)
-        bar = _Bar(sum(weights), unit, self.progress)
+        bar = Progress(sum(weights), "farm", self.progress, unit=unit)
         if self.hook:
             self.hook("submitted", self)
         queue = deque(range(len(payloads)))

@@ -17,14 +17,9 @@ import numpy as np
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
 from ..lab.lab import Lab
-from ..outputs.files import (
-    OutputSpec,
-    PngStream,
-    Progress,
-    gif_note,
-    require_openexr,
-)
+from ..outputs.files import OutputSpec, PngStream, gif_note, require_openexr
 from ..outputs.video import Encoding, Sink, frame_image, is_8bit, require_ffmpeg
+from .progress import Progress
 
 # ------------------------------------------------------------------ workers (one headless context each)
 

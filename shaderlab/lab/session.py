@@ -14,13 +14,13 @@ not recorded).
 from __future__ import annotations
 
 import bisect
-import json
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from ..base.errors import SceneError
+from ..base.tomlwrite import toml_value
 from ..planning.camera import camera_at, orbit
 
 __all__ = ["Recorder", "Session", "load_session", "live_camera", "replay_frames"]
@@ -37,18 +37,6 @@ def live_camera(camera, time: float, offset: tuple[float, float, float]):
     if (yaw, pitch, zoom) != (0.0, 0.0, 1.0):
         state = orbit(state, yaw, pitch, zoom)
     return state
-
-
-def _toml(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(float(value)) if isinstance(value, float) else str(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{json.dumps(str(k))} = {_toml(v)}" for k, v in value.items()) + " }"
-    return json.dumps(str(value))
 
 
 @dataclass
@@ -108,18 +96,18 @@ class Recorder:
             "# A shaderlab live session: replay it with",
             f"#   shaderlab render {self.scene} --replay THIS_FILE -o clip.mp4 --size 1920x1080",
             f"format = {_FORMAT}",
-            f"scene = {_toml(self.scene)}",
-            f"size = {_toml(list(self.size))}",
-            f"fps = {_toml(float(self.fps))}",
-            f"date = {_toml([float(v) for v in self.date])}",
+            f"scene = {toml_value(self.scene)}",
+            f"size = {toml_value(list(self.size))}",
+            f"fps = {toml_value(float(self.fps))}",
+            f"date = {toml_value([float(v) for v in self.date])}",
             f"frames = {len(self.clock)}",
             "# per drawn frame: seconds since the recording began, and the scene time it showed",
-            f"clock = {_toml([round(c, 9) for c in self.clock])}",
-            f"time = {_toml([round(t, 9) for t in self.time])}",
+            f"clock = {toml_value([round(c, 9) for c in self.clock])}",
+            f"time = {toml_value([round(t, 9) for t in self.time])}",
         ]
         for event in self.events:
             lines += ["", "[[events]]"]
-            lines += [f"{key} = {_toml(value)}" for key, value in event.items() if value is not None]
+            lines += [f"{key} = {toml_value(value)}" for key, value in event.items() if value is not None]
         return "\n".join(lines) + "\n"
 
     def save(self, path: Path) -> None:

@@ -16,7 +16,6 @@ import os
 import queue
 import re
 import struct
-import sys
 import tempfile
 import threading
 import zlib
@@ -37,7 +36,6 @@ __all__ = [
     "PngStream",
     "SequenceWriter",
     "write_animation",
-    "Progress",
     "ANIMATION_SUFFIXES",
     "gif_delays",
     "gif_note",
@@ -372,22 +370,3 @@ class SequenceWriter:
             t.join()
         if self.error is not None:
             raise self.error
-
-
-class Progress:
-    """A one-line progress bar on stderr (only when stderr is a terminal, or forced)."""
-
-    def __init__(self, total: int, label: str = "", enabled: bool | None = None):
-        self.total, self.label = total, label
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.enabled = self.enabled and total > 1
-
-    def update(self, done: int) -> None:
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * done / self.total)
-        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{self.total}")
-        if done == self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()

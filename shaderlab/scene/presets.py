@@ -11,6 +11,7 @@ from typing import Any, Mapping
 from ..base.errors import SceneError
 from ..base.files import atomic_write
 from ..base.paths import display_path
+from ..base.tomlwrite import toml_value
 from .model import Scene
 from .table import Table, parse_toml, read_scene_text
 
@@ -41,25 +42,13 @@ def save_preset(scene: Scene, name: str, values: Mapping[str, Any]) -> Path:
     lines = [f"# Presets of {scene.path.name} saved by `shaderlab live` (loaded beside the scene's own)."]
     for pname, table in existing.items():
         lines += ["", f"[presets.{pname}]"]
-        lines += [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+        lines += [f"{k} = {toml_value(v)}" for k, v in table.items()]
     text = "\n".join(lines) + "\n"
     try:
         atomic_write(path, lambda tmp: tmp.write_text(text))
     except OSError as err:
         raise SceneError(f"cannot write {display_path(path)}: {err.strerror or err}") from None
     return path
-
-
-def _toml_value(value: Any) -> str:
-    if hasattr(value, "item"):  # a numpy scalar
-        value = value.item()
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return '"' + str(value).replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def with_saved_presets(scene: Scene) -> Scene:

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..base.errors import SceneError, UsageError
+from ..base.tomlwrite import toml_value
 from . import formats
 from .toml import load_toml_file
 
@@ -156,16 +157,6 @@ def _buffer_of(inp: dict, outputs: dict[str, str]) -> str | None:
 def _flag(sampler: dict, key: str, default: bool) -> bool:
     value = sampler.get(key, default)
     return value if isinstance(value, bool) else str(value).lower() == "true"
-
-
-def _toml(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return json.dumps(str(value))  # a JSON string is a TOML basic string
 
 
 def import_json(shader: dict, out: Path, media: str | Path | None = None) -> ImportResult:
@@ -305,11 +296,13 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
                         f"{where}: sampler {settings} differs from another reader's "
                         f"{previous} of the same buffer; using the first"
                     )
-        pass_lines = ["[[passes]]", f"name = {_toml(pname)}", 'kind = "fullscreen"', f'program = "{stem}.glsl"']
+        pass_lines = ["[[passes]]", f"name = {toml_value(pname)}", 'kind = "fullscreen"', f'program = "{stem}.glsl"']
         if reads:
-            pass_lines.append("reads = { " + ", ".join(f"{k} = {_toml(v)}" for k, v in sorted(reads.items())) + " }")
+            pass_lines.append(
+                "reads = { " + ", ".join(f"{k} = {toml_value(v)}" for k, v in sorted(reads.items())) + " }"
+            )
         if kind != "image":
-            pass_lines += [f"writes = {_toml(target_of[pname])}", "clear = false"]
+            pass_lines += [f"writes = {toml_value(target_of[pname])}", "clear = false"]
         toml_passes.append("\n".join(pass_lines))
     for p in runnable:
         kind = str(p.get("type")).lower()
@@ -333,15 +326,15 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
     description = str(info.get("description", "") or "")
     by = f"Shadertoy {info.get('id', '')} by {info.get('username', '?')}".strip()
     lines = [
-        f"title = {_toml(title)}",
-        f"description = {_toml((description + chr(10) + by).strip())}",
+        f"title = {toml_value(title)}",
+        f"description = {toml_value((description + chr(10) + by).strip())}",
         "size = [640, 360]",
         "alpha = false",
         "",
     ]
     for spec in targets.values():
         lines.append("[[targets]]")
-        lines += [f"{k} = {_toml(v)}" for k, v in spec.items()]
+        lines += [f"{k} = {toml_value(v)}" for k, v in spec.items()]
         lines.append("")
     lines += [t + "\n" for t in toml_passes]
     result.scene_file.write_text(
