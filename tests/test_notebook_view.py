@@ -113,7 +113,7 @@ def _pil_sizes(image: np.ndarray, quality: int) -> tuple[int, int]:
 
 
 def test_format_is_the_smaller_encoding():
-    from shaderlab.notebook.view import FormatChooser
+    from shaderlab.notebook.widgets import FormatChooser
 
     rng = np.random.default_rng(1)
     flat = np.full((90, 160, 3), 100, np.uint8)
@@ -130,7 +130,7 @@ def test_format_is_the_smaller_encoding():
 
 
 def test_format_measured_again_every_n_frames():
-    from shaderlab.notebook.view import FormatChooser
+    from shaderlab.notebook.widgets import FormatChooser
 
     calls = []
 
@@ -399,7 +399,7 @@ def test_view_without_the_extra_names_it(monkeypatch, scene_file):
 
     import shaderlab.notebook
 
-    monkeypatch.setitem(sys.modules, "shaderlab.notebook.view", None)
+    monkeypatch.setitem(sys.modules, "shaderlab.notebook.viewer", None)
     with pytest.raises(shaderlab.UsageError, match=r"shaderlab\[notebook\]"):
         shaderlab.notebook.view(scene_file)
 

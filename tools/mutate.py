@@ -584,21 +584,21 @@ MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- notebook view (_view.py)
     M(
         "view-two-in-flight",
-        "shaderlab/notebook/view.py",
+        "shaderlab/notebook/viewer.py",
         "or not self.canvas._has_visible_views or self.in_flight() > 0:",
         "or not self.canvas._has_visible_views or self.in_flight() > 1:",
         "tests/test_notebook_view.py::test_one_frame_in_flight_drops_intermediate_changes",
     ),
     M(
         "view-gl-off-thread",
-        "shaderlab/notebook/view.py",
+        "shaderlab/notebook/viewer.py",
         "        if self._loop is None or threading.get_ident() == self._thread:",
         "        if True:",
         "tests/test_notebook_view.py::test_widget_messages_from_another_thread_run_on_the_view_thread",
     ),
     M(
         "view-release-drops-position",
-        "shaderlab/notebook/view.py",
+        "shaderlab/notebook/viewer.py",
         '            if self.pointer.pressed and "x" in event:',
         "            if False:",
         "tests/test_notebook_view.py::test_drag_sets_imouse_in_render_pixels",

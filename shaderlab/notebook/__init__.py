@@ -34,7 +34,7 @@ def view(scene: Any, *, playing: bool = True, scale: int | None = None, quality:
     Returns a `View` (an ipywidgets box): show it, and call `close()` when done.
     """
     try:
-        from .view import View
+        from .viewer import View
     except ImportError:
         from ..base.errors import UsageError
 
