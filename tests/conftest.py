@@ -14,22 +14,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
-# Test tiers. unit: no GL context at all (scenes, planning, uniforms, GLSL text, file readers), seconds;
-# gl: renders through EGL (or a window under Xvfb); slow: PSNR, soak and wheel-install tests.
+# Test tiers, by folder: tests/<layer>/ mirrors shaderlab/<layer>/. The layers below the GL layer
+# (base, source, scene, planning, outputs) are the unit tier: no GL context at all, seconds; a test
+# there that makes a context fails (see `_no_gl_in_unit_tests`). Every other folder is the gl tier:
+# it renders through EGL (or a window under Xvfb). slow: PSNR, soak and wheel-install tests.
 # `pytest -m "not gl"` runs the unit tier, `pytest -m "gl and not slow"` the GL tier, `pytest` all.
-UNIT_MODULES = {
-    "test_plan",
-    "test_scene",
-    "test_annotations",
-    "test_scene_fuzz",
-    "test_glsl",
-    "test_output",
-    "test_api",
-    "test_file_fuzz",
-    "test_platform",
-    "test_farm_units",
-    "test_session",
-}
+UNIT_FOLDERS = {"base", "source", "scene", "planning", "outputs"}
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}
 
@@ -43,9 +33,14 @@ def pytest_configure(config):
     )
 
 
+def _is_unit(item) -> bool:
+    folder = Path(str(item.fspath)).parent.name
+    return folder in UNIT_FOLDERS and "ctx" not in getattr(item, "fixturenames", ())
+
+
 def _tier(item) -> None:
     module = item.module.__name__.rsplit(".", 1)[-1]
-    if module not in UNIT_MODULES or "ctx" in getattr(item, "fixturenames", ()):
+    if not _is_unit(item):
         item.add_marker(pytest.mark.gl)
     if module in SLOW_MODULES or item.originalname in SLOW_TESTS:
         item.add_marker(pytest.mark.slow)
@@ -109,3 +104,20 @@ def pytest_sessionfinish(session, exitstatus):
     summary = imaging.write_regen_summary()
     if summary is not None:
         print(f"\nregenerated references: read {summary} before committing them")
+
+
+@pytest.fixture(autouse=True)
+def _no_gl_in_unit_tests(request, monkeypatch):
+    """A unit-tier test that opens a GL context fails here instead of passing in the wrong tier."""
+    if request.node.get_closest_marker("gl") is None:
+        import moderngl
+
+        def refuse(*args, **kwargs):
+            raise AssertionError(
+                f"{request.node.nodeid} makes a GL context but sits in a unit folder ({', '.join(sorted(UNIT_FOLDERS))}); "
+                "move it to the folder of the layer it renders through"
+            )
+
+        for name in ("create_context", "create_standalone_context"):
+            monkeypatch.setattr(moderngl, name, refuse)
+    yield

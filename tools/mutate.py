@@ -14,7 +14,7 @@ survivors that are equivalent mutations.
     python tools/mutate.py --match relief  # ids or files containing the text
     python tools/mutate.py --json out.json
 
-Not part of CI (too slow; tests/test_mutate_table.py checks only that the table is not stale).
+Not part of CI (too slow; tests/project/test_mutate_table.py checks only that the table is not stale).
 Tests run with this interpreter, or the project's .venv when this one lacks the test dependencies
 (so `python tools/mutate.py` works after tools/setup.sh), with the scratch copy first on
 PYTHONPATH so that its `shaderlab` is the one imported, under xvfb-run when there is no display.
@@ -49,14 +49,14 @@ def M(id, file, original, replacement, *tests):  # noqa: N802 - a table construc
     return Mutation(id, file, original, replacement, tuple(tests))
 
 
-SDF = "tests/test_sdf.py"
-VOL = "tests/test_volumetric.py"
-TERMS = "tests/test_march_terms.py"
-SEA = "tests/test_cloudsea.py"
-PERF = "tests/test_volumetric_perf.py"
-GAPS = "tests/test_mutation_gaps.py"
-PROD = "tests/test_production.py"
-AUDIO = "tests/test_audio.py"
+SDF = "tests/techniques/test_sdf.py"
+VOL = "tests/techniques/test_volumetric.py"
+TERMS = "tests/techniques/test_march_terms.py"
+SEA = "tests/techniques/test_cloudsea.py"
+PERF = "tests/techniques/test_volumetric_perf.py"
+GAPS = "tests/project/test_mutation_gaps.py"
+PROD = "tests/outputs/test_production.py"
+AUDIO = "tests/lab/test_audio.py"
 
 MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- glsl/lib/sdf.glsl
@@ -333,14 +333,14 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/gl/executor.py",
         "and math.dist(position, last) >= moved",
         "and math.dist(position, last) >= moved * 1e9",
-        "tests/test_rebake_every.py",
+        "tests/lab/test_rebake_every.py",
     ),
     M(
         "every-never-due",
         "shaderlab/gl/executor.py",
         "if every is not None and abs(time - self._once_time.get(once_key, time)) >= every:",
         "if False:",
-        "tests/test_rebake_every.py",
+        "tests/lab/test_rebake_every.py",
     ),
     M(
         "resolve-erases-sun-disc",
@@ -362,14 +362,14 @@ MUTATIONS: list[Mutation] = [
         "glsl/lib/relief.glsl",
         "return 1.0 - clamp(occlusion * softness, 0.0, 1.0);",
         "return 1.0;",
-        "tests/test_relief_shadow.py",
+        "tests/techniques/test_relief_shadow.py",
     ),
     M(
         "relief-shadow-direction",
         "glsl/lib/relief.glsl",
         "vec2 toward_light = light_ts.xy / light_ts.z * depth_uv;",
         "vec2 toward_light = -light_ts.xy / light_ts.z * depth_uv;",
-        "tests/test_relief_shadow.py",
+        "tests/techniques/test_relief_shadow.py",
     ),
     M(
         "relief-parallax-direction",
@@ -478,21 +478,21 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/gl/executor.py",
         "prog = self._programs.get(p.index)\n                    if prog is not None and prog.identity",
         "prog = None\n                    if prog is not None and prog.identity",
-        "tests/test_reload.py::test_watch_command_rewrites_image_on_save",
+        "tests/lab/test_reload.py::test_watch_command_rewrites_image_on_save",
     ),
     M(
         "executor-no-swap",
         "shaderlab/gl/executor.py",
         "            for w in p.spec.writes:\n                self._targets[w].swap()\n        if self.time_passes:",
         "        if self.time_passes:",
-        "tests/test_render.py::test_ping_pong_accumulates",
+        "tests/gl/test_render.py::test_ping_pong_accumulates",
     ),
     M(
         "executor-no-clear",
         "shaderlab/gl/executor.py",
         "clear = DEFAULT_CLEAR if key not in cleared else False",
         "clear = False",
-        "tests/test_render.py::test_mesh_pass_covers_analytic_footprint",
+        "tests/gl/test_render.py::test_mesh_pass_covers_analytic_footprint",
         GAPS + "::test_a_mesh_pass_clears_its_target_every_frame",
     ),
     M(
@@ -500,78 +500,78 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/gl/executor.py",
         'values["iResolution"] = (float(size[0]), float(size[1]),',
         'values["iResolution"] = (float(size[0]), float(size[0]),',
-        "tests/test_render.py::test_shadertoy_file_matches_numpy",
+        "tests/gl/test_render.py::test_shadertoy_file_matches_numpy",
     ),
     M(
         "executor-read-flip",
         "shaderlab/gl/executor.py",
         ".reshape(h, w, comps)[::-1]",
         ".reshape(h, w, comps)",
-        "tests/test_render.py::test_shadertoy_file_matches_numpy",
+        "tests/gl/test_render.py::test_shadertoy_file_matches_numpy",
     ),
     M(
         "executor-work-groups",
         "shaderlab/gl/executor.py",
         "                -(-int(n) // int(local))\n",
         "                (int(n) // int(local))\n",
-        "tests/test_render.py::test_compute_writes_3d_texture",
-        "tests/test_cloudsea.py::test_height_map_pass_equals_numpy",
+        "tests/gl/test_render.py::test_compute_writes_3d_texture",
+        "tests/techniques/test_cloudsea.py::test_height_map_pass_equals_numpy",
     ),
     M(
         "fragment-kernel-no-discard",
         "shaderlab/planning/plan.py",
         '            "    if (!shaderlab_stored) discard;",\n',
         '            "    if (!shaderlab_stored) { shaderlab_value = vec4(0.0); }",\n',
-        "tests/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
+        "tests/gl/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
     ),
     M(
         "fragment-kernel-slab-not-preserved",
         "shaderlab/gl/executor.py",
         "        back.read_into(slab.volume)\n",
         "        pass\n",
-        "tests/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
+        "tests/gl/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
     ),
     M(
         "fragment-kernel-slice-base",
         "shaderlab/gl/executor.py",
         "                base.value = first\n",
         "                base.value = 0\n",
-        "tests/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
+        "tests/gl/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
     ),
     M(
         "fragment-kernel-scattered-writes-allowed",
         "shaderlab/planning/plan.py",
         "        if not (coord in own or _OWN_TEXEL_EXPR.match(coord)):\n",
         "        if False:\n",
-        "tests/test_platform.py::test_which_kernels_can_run_as_fragment_shaders",
+        "tests/base/test_platform.py::test_which_kernels_can_run_as_fragment_shaders",
     ),
     M(
         "uniform-layouts-kept-below-430",
         "shaderlab/planning/plan.py",
         "        if version < needs:\n",
         "        if False:\n",
-        "tests/test_platform.py::test_explicit_uniform_locations_and_sampler_bindings_are_dropped_where_glsl_lacks_them",
+        "tests/base/test_platform.py::test_explicit_uniform_locations_and_sampler_bindings_are_dropped_where_glsl_lacks_them",
     ),
     M(
         "glsl-version-ignores-context",
         "shaderlab/planning/plan.py",
         "    return gl_version if gl_version >= 400 else 330\n",
         "    return 430\n",
-        "tests/test_platform.py::test_glsl_version_follows_the_context",
+        "tests/base/test_platform.py::test_glsl_version_follows_the_context",
     ),
     M(
         "planner-all-params",
         "shaderlab/planning/plan.py",
         "        if name in words:  # only what the program mentions",
         "        if True:  # only what the program mentions",
-        "tests/test_plan.py::test_a_program_gets_only_the_parameters_it_mentions",
+        "tests/planning/test_plan.py::test_a_program_gets_only_the_parameters_it_mentions",
     ),
     M(
         "lab-frame-time",
         "shaderlab/lab/inputs.py",
         "t = start + index / fps",
         "t = start + (index + 1) / fps",
-        "tests/test_render.py::test_shadertoy_file_matches_numpy",
+        "tests/gl/test_render.py::test_shadertoy_file_matches_numpy",
         GAPS + "::test_frame_i_is_at_time_start_plus_i_over_fps",
     ),
     M(
@@ -579,7 +579,7 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/lab/lab.py",
         "self._overrides[name] = self.scene.check_param(name, value)",
         "self._overrides[name] = value",
-        "tests/test_api.py::test_misspelt_parameter_fails_with_did_you_mean",
+        "tests/lab/test_api.py::test_misspelt_parameter_fails_with_did_you_mean",
     ),
     # ---------------------------------------------------------------- notebook view (_view.py)
     M(
@@ -587,21 +587,21 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/notebook/viewer.py",
         "or not self.canvas._has_visible_views or self.in_flight() > 0:",
         "or not self.canvas._has_visible_views or self.in_flight() > 1:",
-        "tests/test_notebook_view.py::test_one_frame_in_flight_drops_intermediate_changes",
+        "tests/notebook/test_notebook_view.py::test_one_frame_in_flight_drops_intermediate_changes",
     ),
     M(
         "view-gl-off-thread",
         "shaderlab/notebook/viewer.py",
         "        if self._loop is None or threading.get_ident() == self._thread:",
         "        if True:",
-        "tests/test_notebook_view.py::test_widget_messages_from_another_thread_run_on_the_view_thread",
+        "tests/notebook/test_notebook_view.py::test_widget_messages_from_another_thread_run_on_the_view_thread",
     ),
     M(
         "view-release-drops-position",
         "shaderlab/notebook/viewer.py",
         '            if self.pointer.pressed and "x" in event:',
         "            if False:",
-        "tests/test_notebook_view.py::test_drag_sets_imouse_in_render_pixels",
+        "tests/notebook/test_notebook_view.py::test_drag_sets_imouse_in_render_pixels",
     ),
     # ---------------------------------------------------------------- GLSL preprocessor
     M(
@@ -609,21 +609,21 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/source/assemble.py",
         'out.append(f"#line {sid * LINE_STRIDE + number + 1} {sid}")',
         'out.append(f"#line {sid * LINE_STRIDE + number} {sid}")',
-        "tests/test_glsl.py",
+        "tests/source/test_glsl.py",
     ),
     M(
         "glsl-include-twice",
         "shaderlab/source/assemble.py",
         "                if target not in files:\n                    visit(target)",
         "                visit(target)",
-        "tests/test_glsl.py::test_each_file_included_once",
+        "tests/source/test_glsl.py::test_each_file_included_once",
     ),
     M(
         "glsl-no-cycle-check",
         "shaderlab/source/assemble.py",
         "if target in stack:",
         "if False:",
-        "tests/test_glsl.py::test_cycle_is_an_error_with_the_chain",
+        "tests/source/test_glsl.py::test_cycle_is_an_error_with_the_chain",
     ),
     # ---------------------------------------------------------------- watcher
     M(
@@ -631,14 +631,14 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/base/watch.py",
         "            if new_digest != digest:\n                changed.add(path)",
         "            changed.add(path)",
-        "tests/test_reload.py::test_watcher_compares_content",
+        "tests/lab/test_reload.py::test_watcher_compares_content",
     ),
     M(
         "watch-truncated-file",
         "shaderlab/base/watch.py",
         "            if new_sig[1] == 0:\n                continue",
         "",
-        "tests/test_reload.py::test_watcher_waits_for_content_after_truncation",
+        "tests/lab/test_reload.py::test_watcher_waits_for_content_after_truncation",
     ),
     # ---------------------------------------------------------------- outputs
     M(
@@ -646,15 +646,15 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/base/files.py",
         "        write(Path(tmp))\n",
         "        write(path)\n",
-        "tests/test_output.py",
-        "tests/test_cli.py::test_failed_render_keeps_existing_output",
+        "tests/outputs/test_output.py",
+        "tests/cli/test_cli.py::test_failed_render_keeps_existing_output",
     ),
     M(
         "png-filter",
         "shaderlab/outputs/files.py",
         "np.subtract(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
         "np.add(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
-        "tests/test_output.py::test_fast_png_decodes_to_the_same_pixels",
+        "tests/outputs/test_output.py::test_fast_png_decodes_to_the_same_pixels",
     ),
     # ---------------------------------------------------------------- production renders (issue 15)
     M(
@@ -736,22 +736,22 @@ MUTATIONS: list[Mutation] = [
         "    faulthandler.dump_traceback_later(seconds, exit=True, file=_timeout_pipe)",
         '    __import__("threading").Timer(seconds, lambda: (_timeout_pipe.write("x"), _timeout_pipe.flush(), '
         "os._exit(1))).start()",
-        "tests/test_reliability.py::test_timeout_ends_a_render_blocked_in_the_driver",
+        "tests/gl/test_reliability.py::test_timeout_ends_a_render_blocked_in_the_driver",
     ),
     M(
         "cli-size-zero",
         "shaderlab/cli/main.py",
         "if w <= 0 or h <= 0:",
         "if w < 0 or h < 0:",
-        "tests/test_cli.py::test_usage_errors",
-        "tests/test_bad_inputs.py",
+        "tests/cli/test_cli.py::test_usage_errors",
+        "tests/cli/test_bad_inputs.py",
     ),
     M(
         "cli-exit-code",
         "shaderlab/cli/main.py",
         "        return err.exit_code\n",
         "        return 1\n",
-        "tests/test_cli.py::test_usage_errors",
+        "tests/cli/test_cli.py::test_usage_errors",
     ),
     # ---------------------------------------------------------------- scene loader
     M(
@@ -759,8 +759,8 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/scene/table.py",
         "                if key not in allowed:\n",
         "                if key not in allowed and False:\n",
-        "tests/test_scene.py",
-        "tests/test_bad_inputs.py",
+        "tests/scene/test_scene.py",
+        "tests/cli/test_bad_inputs.py",
     ),
     # ---------------------------------------------------------------- teaching: annotations, compare
     M(
@@ -768,49 +768,49 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/scene/annotations.py",
         "        if rng[0] > rng[1]:\n",
         "        if rng[0] > rng[1] and False:\n",
-        "tests/test_annotations.py::test_a_malformed_annotation_names_file_and_line",
+        "tests/scene/test_annotations.py::test_a_malformed_annotation_names_file_and_line",
     ),
     M(
         "annotation-no-broadcast",
         "shaderlab/scene/annotations.py",
         "        numbers = numbers * n  # vec3(0.5)\n",
         "        numbers = numbers + [0.0] * (n - 1)\n",
-        "tests/test_annotations.py::test_what_else_a_user_writes",
+        "tests/scene/test_annotations.py::test_what_else_a_user_writes",
     ),
     M(
         "annotation-toml-loses",
         "shaderlab/scene/toml.py",
         "        params.setdefault(name, param)\n",
         "        params[name] = param\n",
-        "tests/test_annotations.py::test_a_scene_file_reads_its_programs_annotations_and_wins",
+        "tests/scene/test_annotations.py::test_a_scene_file_reads_its_programs_annotations_and_wins",
     ),
     M(
         "ssim-k2",
         "shaderlab/apps/compare.py",
         "(0.03 * data_range) ** 2",
         "(0.3 * data_range) ** 2",
-        "tests/test_compare.py::test_against_scikit_image",
+        "tests/apps/test_compare.py::test_against_scikit_image",
     ),
     M(
         "ssim-sample-covariance",
         "shaderlab/apps/compare.py",
         "    sxy = _filter_valid(x * y, g) - mx * my\n",
         "    sxy = (_filter_valid(x * y, g) - mx * my) * 121.0 / 120.0\n",
-        "tests/test_compare.py::test_against_scikit_image",
+        "tests/apps/test_compare.py::test_against_scikit_image",
     ),
     M(
         "psnr-amplitude",
         "shaderlab/apps/compare.py",
         "10.0 * math.log10(data_range**2 / mse)",
         "20.0 * math.log10(data_range**2 / mse)",
-        "tests/test_compare.py::test_psnr_of_a_constant_offset_is_20_log10_of_peak_over_offset",
+        "tests/apps/test_compare.py::test_psnr_of_a_constant_offset_is_20_log10_of_peak_over_offset",
     ),
     M(
         "compare-size-of-b",
         "shaderlab/apps/compare.py",
         "            size, fps = lab.size, lab.fps\n",
         "            fps = lab.fps\n",
-        "tests/test_compare.py::test_compare_renders_both_with_the_same_options",
+        "tests/apps/test_compare.py::test_compare_renders_both_with_the_same_options",
     ),
     # ---------------------------------------------------------------- issue 17: the live window as an instrument
     M(
@@ -818,59 +818,59 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/outputs/files.py",
         "step = max(1000.0 / fps, GIF_MIN_DELAY_MS)",
         "step = 1000.0 / fps",
-        "tests/test_session.py::test_gif_delays_follow_the_clip_clock_in_centiseconds",
-        "tests/test_rough_edges.py::test_gif_delays_are_at_least_20_ms_and_say_so",
+        "tests/lab/test_session.py::test_gif_delays_follow_the_clip_clock_in_centiseconds",
+        "tests/cli/test_rough_edges.py::test_gif_delays_are_at_least_20_ms_and_say_so",
     ),
     M(
         "half-float-texture-bytes",
         "shaderlab/scene/textures.py",
         '        data = data.astype("f2")',
         "        pass",
-        "tests/test_rough_edges.py::test_a_png_loads_into_a_half_float_ping_pong_target",
+        "tests/cli/test_rough_edges.py::test_a_png_loads_into_a_half_float_ping_pong_target",
     ),
     M(
         "reset-keeps-buffers",
         "shaderlab/gl/executor.py",
         "written = {w for p in self.plan.passes if not p.once for w in p.spec.writes}",
         "written: set[str] = set()",
-        "tests/test_live_tools.py::test_b_resets_the_feedback_buffers_and_r_the_time",
-        "tests/test_rough_edges.py::test_watch_restarts_feedback_on_every_render",
+        "tests/live/test_live_tools.py::test_b_resets_the_feedback_buffers_and_r_the_time",
+        "tests/cli/test_rough_edges.py::test_watch_restarts_feedback_on_every_render",
     ),
     M(
         "replay-mouse-unscaled",
         "shaderlab/lab/session.py",
         "mouse = (mx * w, my * h, cx * w, cy * h)",
         "mouse = (mx * 48, my * 32, cx * 48, cy * 32)",
-        "tests/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
-        "tests/test_live_tools.py::test_a_recorded_session_replays_to_the_same_frames",
+        "tests/lab/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
+        "tests/live/test_live_tools.py::test_a_recorded_session_replays_to_the_same_frames",
     ),
     M(
         "replay-click-every-frame",
         "shaderlab/lab/session.py",
         "(abs(cw) if click and mouse[2] > 0 else -abs(cw))",
         "abs(cw)",
-        "tests/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
+        "tests/lab/test_session.py::test_replay_scales_the_mouse_keeps_the_click_frame_and_resets",
     ),
     M(
         "view-nan-not-highlighted",
         "shaderlab/live/window.py",
         "if (any(isnan(v))) color = vec4(0.0, 1.0, 1.0, 1.0);",
         "if (false) color = vec4(0.0, 1.0, 1.0, 1.0);",
-        "tests/test_live_tools.py::test_nan_and_inf_are_highlighted_in_the_target_view",
+        "tests/live/test_live_tools.py::test_nan_and_inf_are_highlighted_in_the_target_view",
     ),
     M(
         "window-size-ignored",
         "shaderlab/live/window.py",
         "        self.lab.resize((fb[0], fb[1]))",
         "        pass",
-        "tests/test_live_tools.py::test_resizing_the_window_renders_at_the_new_size",
+        "tests/live/test_live_tools.py::test_resizing_the_window_renders_at_the_new_size",
     ),
     M(
         "copy-as-set-everything",
         "shaderlab/live/panel.py",
         "if name in params and p.format(params[name]) != p.format(base[name]):",
         "if name in params:",
-        "tests/test_session.py::test_copy_as_set_names_only_the_changes",
+        "tests/lab/test_session.py::test_copy_as_set_names_only_the_changes",
     ),
     # ---------------------------------------------------------------- multiple scattering bakes
     M(
@@ -878,42 +878,42 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/gl/executor.py",
         "            if changed & set(prog.uniforms) or stale_targets & {t for _, t in p.spec.reads}:\n",
         "            if changed & set(prog.uniforms):\n",
-        "tests/test_multiple_scattering.py::test_a_bake_that_reads_another_bake_follows_a_new_sun",
+        "tests/techniques/test_multiple_scattering.py::test_a_bake_that_reads_another_bake_follows_a_new_sun",
     ),
     M(
         "light-field-tail-clamp",
         "glsl/volumetric/ms_combine.comp.glsl",
         "clamp(o10.r / o9.r, 0.0, ms_tail)",
         "clamp(o10.r / o9.r, 0.0, 0.99)",
-        "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
+        "tests/techniques/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
     ),
     M(
         "light-field-first-order-hg-remainder",
         "glsl/volumetric/ms_scatter.comp.glsl",
         "min(phaseHG(dot(d, normalize(sun_dir)), g), lobe) / max(1.0 - msPeak(), 1e-6)",
         "phaseHG(dot(d, normalize(sun_dir)), msReducedG())",
-        "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
+        "tests/techniques/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
     ),
     M(
         "light-field-cut-bisection-reversed",
         "glsl/volumetric/ms_grid.glsl",
         "if (mass > f) low = mu; else high = mu;",
         "if (mass > f) high = mu; else low = mu;",
-        "tests/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
+        "tests/techniques/test_multiple_scattering.py::test_light_field_bakes_match_numpy",
     ),
     M(
         "light-field-one-lobe",
         "glsl/volumetric/physical.frag.glsl",
         "fieldLobe(texture(ms_order1, uvw), rd) + fieldLobe(texture(ms_field, uvw), rd)",
         "fieldLobe(texture(ms_order1, uvw) + texture(ms_field, uvw), rd)",
-        "tests/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
+        "tests/techniques/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
     ),
     M(
         "light-field-flux-lobe",
         "glsl/volumetric/physical.frag.glsl",
         "field.r * phaseHG(cos_field, g * mean_cos)",
         "field.r * phaseIsotropic()",
-        "tests/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
+        "tests/techniques/test_multiple_scattering.py::test_light_field_is_within_the_target_of_full_multiple_scattering",
     ),
     # ---------------------------------------------------------------- the farm's shipped bakes
     M(
@@ -921,14 +921,14 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/gl/executor.py",
         "            for texture in tgl.textures:\n                texture.write(raw)",
         "            for texture in tgl.textures:\n                pass",
-        "tests/test_bake_shipping.py",
+        "tests/lab/test_bake_shipping.py",
     ),
     M(
         "bake-ships-time-dependent",
         "shaderlab/gl/executor.py",
         "or per_frame & set(prog.uniforms)",
         "or False",
-        "tests/test_bake_shipping.py",
+        "tests/lab/test_bake_shipping.py",
     ),
     # ---------------------------------------------------------------- light shafts
     M(
@@ -936,14 +936,14 @@ MUTATIONS: list[Mutation] = [
         "glsl/volumetric/march.glsl",
         "return mix(1.0, transmittance, saturate(light_shafts));",
         "return 1.0;",
-        "tests/test_light_shafts.py",
+        "tests/techniques/test_light_shafts.py",
     ),
     M(
         "shafts-samples-not-crowded",
         "glsl/sky/render.glsl",
         "p = ro + rd * (u * u * length_km);",
         "p = ro + rd * (u * length_km);",
-        "tests/test_light_shafts.py",
+        "tests/techniques/test_light_shafts.py",
     ),
     # ---------------------------------------------------------------- only_if (passes switched by a parameter)
     M(
@@ -951,21 +951,21 @@ MUTATIONS: list[Mutation] = [
         "shaderlab/gl/executor.py",
         "if p.spec.only_if and not p.spec.enabled(self.params):",
         "if False:",
-        "tests/test_only_if.py",
+        "tests/scene/test_only_if.py",
     ),
     M(
         "only-if-any-value",
         "shaderlab/scene/model.py",
         "return all(values.get(name) in allowed for name, allowed in self.only_if)",
         "return all(values.get(name) in allowed or True for name, allowed in self.only_if)",
-        "tests/test_only_if.py",
+        "tests/scene/test_only_if.py",
     ),
     M(
         "fresh-range-not-clamped-high",
         "glsl/volumetric/fresh_range.frag.glsl",
         "range = max(range, c);",
         "range = min(range, c);",
-        "tests/test_volumetric_perf.py",
+        "tests/techniques/test_volumetric_perf.py",
     ),
 ]
 
