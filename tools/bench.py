@@ -140,22 +140,46 @@ def bench_sequence(quick: bool) -> None:
 # ----------------------------------------------------------------------------- 5. start-up
 
 
+def _process_stats(argv: list[str]) -> tuple[float, float, float]:
+    """(wall seconds, CPU seconds, peak resident MiB) of one whole process, from its own rusage."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(argv)} failed with exit code {proc.returncode}")
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0
+
+
 def bench_startup(quick: bool) -> None:
-    print("startup: `shaderlab render FILE.glsl -o a.png` at 512x512, whole process")
+    """A whole `shaderlab render FILE.glsl -o a.png` process beside the naive Python floor
+    (tools/raw_moderngl_png.py: moderngl, numpy, Pillow, the same shader and size), alternating
+    round by round; medians of wall time, CPU time and peak memory, and their ratios."""
+    print("startup: `shaderlab render FILE.glsl -o a.png` at 512x512 vs a raw moderngl script, whole processes")
     with tempfile.TemporaryDirectory() as tmp:
+        ours = [sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "512x512", "-o", f"{tmp}/a.png"]
+        raw = [sys.executable, str(ROOT / "tools" / "raw_moderngl_png.py"), str(TRIVIAL), "512x512", f"{tmp}/b.png"]
+        bare = [sys.executable, "-c", "pass"]
+        for argv in (ours, raw):  # warm the file cache
+            _process_stats(argv)
+        rounds: dict[str, list[tuple[float, float, float]]] = {"ours": [], "raw": [], "bare": []}
+        for _ in range(5 if quick else 11):
+            for name, argv in (("ours", ours), ("raw", raw), ("bare", bare)):
+                rounds[name].append(_process_stats(argv))
 
-        def once() -> float:
-            return _render_seconds(str(TRIVIAL), "--size", "512x512", "-o", os.path.join(tmp, "a.png"))
+    def med(name: str, i: int) -> float:
+        return statistics.median(r[i] for r in rounds[name])
 
-        def python_only() -> float:
-            t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-c", "pass"], check=True)
-            return time.perf_counter() - t0
-
-        once()
-        runs = 5 if quick else 11
-        record("startup", "bare python interpreter", median_of(python_only, runs), "s")
-        record("startup", "shaderlab render, whole process", median_of(once, runs), "s", "< 0.3")
+    record("startup", "bare python interpreter", med("bare", 0), "s")
+    record("startup", "raw moderngl script, whole process", med("raw", 0), "s")
+    record("startup", "shaderlab render, whole process", med("ours", 0), "s", "< 0.3")
+    ratios = [o[0] / r[0] for o, r in zip(rounds["ours"], rounds["raw"], strict=True)]
+    record("startup", "ratio shaderlab / raw script (wall)", statistics.median(ratios), "x")
+    record("startup", "CPU time, shaderlab", med("ours", 1), "s")
+    record("startup", "CPU time, raw script", med("raw", 1), "s")
+    record("startup", "peak memory, shaderlab", med("ours", 2), "MiB")
+    record("startup", "peak memory, raw script", med("raw", 2), "MiB")
 
 
 # ----------------------------------------------------------------------------- 6. hot reload
