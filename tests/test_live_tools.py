@@ -26,7 +26,7 @@ pytestmark = [
     pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)"),
     pytest.mark.window_in_process,
 ]
-pytest.importorskip("imgui_bundle", reason="the panel needs the `panel` extra (imgui-bundle)")
+pytest.importorskip("imgui_bundle", reason="the panel needs the `live` extra (imgui-bundle)")
 
 
 def live_app(scene, size, **kwargs):

@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# Set up, then run the guardrails (ruff lint and format check, mypy on the GL-free modules) and the test suite
+# Set up, then run the guardrails (ruff lint and format check, mypy on the GL-free modules, a strict build of
+# the docs site, so a broken link or API reference fails) and the test suite
 # headless (window tests under Xvfb). Extra arguments go to pytest, e.g. -m "not gl" for the unit tier.
 # A run without a -m/-k selection then runs the GL tier again with Mesa limited to OpenGL 4.1 (what a
 # Mac offers): fragment, mesh and compute-fallback paths against the same references; compute-only
 # tests skip with the reason. SHADERLAB_GL41=0 leaves that pass out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash tools/setup.sh
+bash tools/setup.sh test
 .venv/bin/ruff check shaderlab tests tools
 .venv/bin/ruff format --check shaderlab tests tools
 .venv/bin/mypy
+.venv/bin/mkdocs build --strict --quiet --site-dir site
 # -noreset: Xvfb otherwise resets when its last client disconnects, and a window test that opens its
 # display during that reset fails with "X11: Failed to open display" (the window tests open and close many)
 xvfb() { xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" "$@"; }

@@ -25,7 +25,7 @@ from .probe import CHANNELS, format_probe
 __all__ = ["Panel", "ImGuiRenderer", "require_imgui", "set_args", "control_kind", "control_value"]
 
 PANEL_EXTRA_MESSAGE = (
-    "the live parameter panel needs imgui-bundle: pip install 'shaderlab[panel]' "
+    "the live parameter panel needs imgui-bundle: pip install 'shaderlab[live]' "
     "(the window runs without the panel meanwhile)"
 )
 
@@ -53,7 +53,7 @@ void main() { frag_color = color * texture(atlas, uv); }
 
 
 def require_imgui():
-    """Return the imgui module, or raise UsageError naming the `panel` extra."""
+    """Return the imgui module, or raise UsageError naming the `live` extra."""
     try:
         from imgui_bundle import imgui
     except ImportError:

@@ -197,7 +197,7 @@ class LiveApp:
         self.panel = self._attach_panel(show_panel) if panel else None
 
     def _attach_panel(self, show: bool):
-        """The ImGui parameter panel (Tab toggles it); None, with a note, without the `panel` extra."""
+        """The ImGui parameter panel (Tab toggles it); None, with a note, without the `live` extra."""
         from ..base.errors import UsageError
         from .panel import Panel
 
