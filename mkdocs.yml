@@ -1,0 +1,74 @@
+site_name: shaderlab
+site_description: A hot-reloading GLSL shader lab in Python
+docs_dir: docs
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+
+hooks:
+  - tools/docs_hooks.py
+
+# The gallery's index.html is the gallery command's own page; the site shows its index.md instead.
+exclude_docs: |
+  gallery/index.html
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            show_source: false
+            show_root_heading: true
+            heading_level: 3
+            members_order: source
+            docstring_style: google
+            show_signature_annotations: true
+            separate_signature: true
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Using shaderlab: usage.md
+  - Command line reference: cli.md
+  - Scenes:
+      - Scene format: scene-format.md
+      - Uniforms: uniforms.md
+      - The scenes: scenes.md
+      - Techniques: techniques.md
+      - Shadertoy and glslViewer: shadertoy.md
+      - Gallery: gallery/index.md
+  - Output:
+      - Production output: production.md
+      - Notebooks: notebooks.md
+      - Render farm: farm.md
+  - Measurements:
+      - Performance: performance.md
+      - Validation results: validation.md
+  - Development:
+      - Testing: testing.md
+      - Development: development.md
+      - Python API: api.md
