@@ -440,7 +440,7 @@ void clipToCloudSpan(inout float t_enter, inout float t_exit) {
 // SIMD groups run every side of a branch that any lane takes, and llvmpipe runs them even when no
 // lane does (a loop at least once): with the long step, the fine step and the lighting in one loop
 // body, every step paid for all three. The same samples in the same order as that loop: the same
-// image, bit for bit; the march costs 0.6x (README, "Clouds against ground truth").
+// image, bit for bit; the march costs 0.6x the single loop's.
 void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit, float jitter, vec3 sun,
                float cos_theta, float phase) {
 #ifdef FAST_SPAN

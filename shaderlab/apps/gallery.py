@@ -3,7 +3,7 @@
 Each entry shows the image, the scene's title, description and parameters (the
 preset's values where they differ from the defaults). Images are written at
 `--size`, or at the scene's own size scaled down to at most `max_width` pixels
-wide, so the committed README pictures stay small. A scene that fails is listed
+wide, so the committed docs pictures stay small. A scene that fails is listed
 with its error and the others still render; the command then exits 1.
 """
 
