@@ -19,7 +19,7 @@ exclude_docs: |
   gallery/index.html
 
 validation:
-  omitted_files: warn
+  omitted_files: info   # a page not yet in the nav still builds; links and anchors must resolve
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn

@@ -110,7 +110,7 @@ def test_raw_frames_on_stdout(tmp_path):
 
 
 def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
-    """The README's pipe: `shaderlab render ... -o - | ffmpeg -f rawvideo -pixel_format rgba ...`."""
+    """The pipe in docs/farm.md: `shaderlab render ... -o - | ffmpeg -f rawvideo -pixel_format rgba ...`."""
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
     ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
     out = tmp_path / "clip.mp4"

@@ -43,7 +43,7 @@ def test_a_mesh_pass_clears_its_target_every_frame(ctx):
 
 
 def test_frame_i_is_at_time_start_plus_i_over_fps(ctx):
-    """README: frame i is at T + i/F; a single image gets the last frame. gradient.glsl's blue is
+    """docs/usage.md: frame i is at T + i/F; a single image gets the last frame. gradient.glsl's blue is
     fract(iTime / 4)."""
     for frames, fps, start in ((3, 4.0, 0.0), (5, 2.0, 0.3)):
         image = render(ctx, CORE / "gradient.glsl", size=(8, 8), frames=frames, fps=fps, time=start).read()

@@ -348,7 +348,7 @@ def test_path_traced_clouds_without_density_are_the_marched_sky(ctx):
 
 def test_path_traced_clouds_are_closer_to_the_octaves_than_to_single_scattering(ctx):
     """Ground truth has every order of scattering: the 4-octave march (the default) is far closer to it
-    than single scattering, which is too dark (README: 28.9 vs 19.9 dB at 320x180). The reference's
+    than single scattering, which is too dark (28.9 vs 19.9 dB at 320x180, tools/cloud_reference.py). The reference's
     own noise (two seeds of 32 paths) is well above both."""
     a, b = _path_traced(ctx, 32, 0), _path_traced(ctx, 32, 1)
     reference = 0.5 * (a + b)

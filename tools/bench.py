@@ -226,8 +226,8 @@ def _clouds_frame(renderer: "shaderlab.Lab", frame: int, fps: float = 30.0) -> f
 
 
 # The paper's march (sec. 3.1.6, eqs. 15-17): fixed view and light step counts, full density at every
-# sample, no early exit; as the scene ships it (48 view / 6 light steps: `--set march_mode=0`). The
-# 6.6x of an earlier README was measured against 64 view steps.
+# sample, no early exit; as the scene ships it (48 view / 6 light steps: `--set march_mode=0`), not
+# 64 view steps, which is slower and would flatter the fast march.
 PAPER_MARCH = {"march_mode": 0}
 REFERENCE_MARCH = {"march_mode": 0, "view_steps": 512, "light_steps": 24}
 

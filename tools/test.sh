@@ -11,7 +11,7 @@ bash tools/setup.sh test
 .venv/bin/ruff check shaderlab tests tools
 .venv/bin/ruff format --check shaderlab tests tools
 .venv/bin/mypy
-.venv/bin/mkdocs build --strict --quiet --site-dir site
+NO_MKDOCS_2_WARNING=1 .venv/bin/mkdocs build --strict --quiet --site-dir site
 # -noreset: Xvfb otherwise resets when its last client disconnects, and a window test that opens its
 # display during that reset fails with "X11: Failed to open display" (the window tests open and close many)
 xvfb() { xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" "$@"; }
