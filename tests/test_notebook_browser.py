@@ -71,7 +71,7 @@ def _chromium() -> str | None:
 def _requirements() -> str | None:
     """Why the test cannot run here, or None."""
     if _chromium() is None:
-        return "needs Chromium (Debian: apt-get install chromium; tools/setup.sh installs it as root)"
+        return "needs Chromium (Debian: apt-get install chromium; bash tools/setup.sh test installs it as root)"
     for module, extra in (("playwright", "test"), ("voila", "test"), ("jupyter_rfb", "notebook")):
         try:
             __import__(module)

@@ -16,7 +16,7 @@ survivors that are equivalent mutations.
 
 Not part of CI (too slow; tests/test_mutate_table.py checks only that the table is not stale).
 Tests run with this interpreter, or the project's .venv when this one lacks the test dependencies
-(so `python tools/mutate.py` works after tools/setup.sh), with the scratch copy first on
+(so `python tools/mutate.py` works after bash tools/setup.sh test), with the scratch copy first on
 PYTHONPATH so that its `shaderlab` is the one imported, under xvfb-run when there is no display.
 """
 
@@ -1008,7 +1008,7 @@ def scratch_copy(destination: Path) -> Path:
 
 
 def test_python() -> str:
-    """This interpreter when it has the test dependencies, else the project's .venv (tools/setup.sh)."""
+    """This interpreter when it has the test dependencies, else the project's .venv (bash tools/setup.sh test)."""
     import importlib.util
 
     venv = ROOT / ".venv" / "bin" / "python"
