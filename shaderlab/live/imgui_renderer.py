@@ -11,13 +11,13 @@ from ..base.errors import UsageError
 __all__ = ["ImGuiRenderer", "require_imgui", "PANEL_EXTRA_MESSAGE"]
 
 PANEL_EXTRA_MESSAGE = (
-    "the live parameter panel needs imgui-bundle: pip install 'shaderlab[panel]' "
+    "the live parameter panel needs imgui-bundle: pip install 'shaderlab[live]' "
     "(the window runs without the panel meanwhile)"
 )
 
 
 def require_imgui():
-    """Return the imgui module, or raise UsageError naming the `panel` extra."""
+    """Return the imgui module, or raise UsageError naming the `live` extra."""
     try:
         from imgui_bundle import imgui
     except ImportError:
