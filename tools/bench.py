@@ -15,7 +15,8 @@ instruments (per-pass timer queries on vs off, session replay vs plain frames),
 compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image),
 production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster),
 farm (volumetric_clouds on a local Ray cluster, 1 and 2 workers, against local --jobs 1 and 2),
-cloudref (PSNR of the march modes against the path-traced clouds, tools/cloud_reference.py).
+cloudref (PSNR of the march modes against the path-traced clouds, tools/cloud_reference.py),
+png (encode time and file size by PNG encoder, filter and level).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -1045,6 +1046,46 @@ def bench_compare(ctx, quick: bool) -> None:
     record("compare", "SSIM, scikit-image (same settings)", theirs * 1e3, "ms", f"numpy {ours / theirs:.2f}x")
 
 
+def bench_png(ctx, quick: bool) -> None:
+    """PNG encoders and levels on two kinds of frame: time to encode (median) and bytes written.
+
+    shaderlab's encoder (shaderlab.outputs.png: filters `sub` and `up`, deflate by zlib, zlib-ng or
+    isal where installed) beside Pillow's (adaptive filters, zlib), same pixels."""
+    import io
+
+    from PIL import Image
+
+    from shaderlab.outputs.png import available_encoders, encode_png
+
+    frames = {
+        "gradient 512x512": shaderlab.render(str(TRIVIAL), size=(512, 512), ctx=ctx),
+        "sdf_primitives 512x288": shaderlab.render("sdf_primitives", size=(512, 288), ctx=ctx),
+    }
+    runs = 3 if quick else 9
+    print("png: encode time (median) and size of one frame, by encoder, filter and level")
+    for name, image in frames.items():
+        h, w, _ = image.shape
+        raw = image[::-1].tobytes()
+        for encoder in available_encoders():
+            for filt in ("sub", "up"):
+                for level in (1, 3, 6, 9):
+                    settings = dict(bottom_up=True, level=level, filter=filt, encoder=encoder)
+                    size = len(encode_png(raw, w, h, **settings))
+                    ms = median_of(lambda raw=raw, w=w, h=h, settings=settings: encode_png(raw, w, h, **settings), runs)
+                    record("png", f"{name}: {encoder} {filt} level {level}", ms * 1e3, "ms", f"{size / 1024:.1f} KiB")
+        for level in (1, 6, 9):
+
+            def pillow(image=image, level=level) -> bytes:
+                out = io.BytesIO()
+                Image.fromarray(image, "RGBA").save(out, format="PNG", compress_level=level)
+                return out.getvalue()
+
+            size = len(pillow())
+            record(
+                "png", f"{name}: Pillow level {level}", median_of(pillow, runs) * 1e3, "ms", f"{size / 1024:.1f} KiB"
+            )
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -1060,6 +1101,7 @@ SECTIONS = {
     "instruments": bench_instruments,
     "compare": bench_compare,
     "production": bench_production,
+    "png": bench_png,
 }
 
 
