@@ -19,10 +19,12 @@ xvfb .venv/bin/python -m pytest "$@"
 case " $* " in *" -m "* | *" -k "* | *" -m="* | *" -k="* | *"::"* | *.py* ) exit 0 ;; esac
 [ "${SHADERLAB_GL41:-1}" = 0 ] && exit 0
 echo "--- the GL tier again on OpenGL 4.1 (MESA_GL_VERSION_OVERRIDE=4.1)" >&2
-# The render farm, the notebooks and the browser test drive the same Lab as the first pass and say
-# nothing new about the GL version; nor do the Mitsuba comparisons of tests/techniques/test_multiple_scattering.py
-# (53 s here): tests/gl/test_gl_versions.py shows, texel for texel, that the fragment-kernel bakes an
-# OpenGL 4.1 context runs equal the compute bakes. They run once, which keeps the suite near 10 minutes.
+# Only the folders whose results depend on the GL version run again: the GL layer, the frame loop and
+# the shipped scenes (fragment-kernel bakes, GLSL 410 programs, the references). The command line,
+# the apps, the live window, the notebooks, the farm and the project's own checks drive the same Lab
+# through Python that the first pass already checked, so running them twice would only repeat it.
+# The Mitsuba comparisons of tests/techniques/test_multiple_scattering.py run once too:
+# tests/gl/test_gl_versions.py shows, texel for texel, that the fragment-kernel bakes an OpenGL 4.1
+# context runs equal the compute bakes.
 MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 xvfb .venv/bin/python -m pytest -q -m "gl and not slow" \
-  -p no:cacheprovider --ignore=tests/jobs/test_farm.py --ignore=tests/notebook/test_notebooks.py --ignore=tests/notebook/test_notebook_browser.py \
-  --ignore=tests/techniques/test_multiple_scattering.py
+  -p no:cacheprovider tests/gl tests/lab tests/techniques --ignore=tests/techniques/test_multiple_scattering.py
