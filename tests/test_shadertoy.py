@@ -304,7 +304,8 @@ def test_vec3_lookup_on_a_2d_channel_is_one_line_with_a_hint(tmp_path):
     (tmp_path / "c.glsl").write_text(
         "void mainImage(out vec4 c, in vec2 f) {\n    c = texture(iChannel2, vec3(f, 1.0));\n}\n"
     )
-    proc = run("check", tmp_path / "c.glsl")
+    Image.new("RGB", (2, 2)).save(tmp_path / "flat.png")  # a 2D texture where the lookup wants a cube
+    proc = run("check", tmp_path / "c.glsl", "--texture", f"iChannel2={tmp_path / 'flat.png'}")
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     lines = [line for line in proc.stderr.splitlines() if "error" in line]
     assert len(lines) == 1 and "c.glsl:2:" in lines[0] and "cube" in lines[0], proc.stderr

@@ -26,7 +26,7 @@ _FEATURES = (
 def unsupported_features(scene) -> list[str]:
     """What a scene's programs use that shaderlab does not do, one line each, for `shaderlab check`."""
     from ..base.paths import display_path
-    from ..scene.channels import channel_slots
+    from ..scene.channels import channel_slots, is_inferred_cube
     from ..source.preprocess import strip_comments
 
     found = []
@@ -43,10 +43,17 @@ def unsupported_features(scene) -> list[str]:
             if p.kind == "fullscreen":
                 slots = channel_slots(p)
                 for i in range(4):
-                    if slots[i] is None and re.search(rf"\biChannel{i}\b", code):
+                    if not re.search(rf"\biChannel{i}\b", code):
+                        continue
+                    if slots[i] is None:
                         found.append(
                             f"{shown}: iChannel{i} is used but nothing is bound to it (it samples black); "
                             f"give --texture iChannel{i}=FILE"
+                        )
+                    elif scene.shadertoy and is_inferred_cube(scene.targets[slots[i]]):
+                        found.append(
+                            f"{shown}: iChannel{i} is sampled with a vec3, so it is a cube map, black until "
+                            f"given one: --cubemap iChannel{i}=CROSS.png or six faces"
                         )
     return found
 

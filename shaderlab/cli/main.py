@@ -909,9 +909,9 @@ def cmd_check(args) -> int:
     options = _lab_options(args)
     from ..apps.export import unsupported_features
 
-    for line in unsupported_features(options["scene"]):
-        print(f"unsupported: {line}", file=sys.stderr)
     with _open(options, strict=False) as lab:
+        for line in unsupported_features(lab.scene):  # with the textures and cube maps given
+            print(f"unsupported: {line}", file=sys.stderr)
         if lab.errors:
             for text in lab.errors:
                 print(text, file=sys.stderr)

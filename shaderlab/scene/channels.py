@@ -26,10 +26,20 @@ __all__ = [
     "glslviewer_buffers",
     "add_cube_channels",
     "add_cube_channel",
+    "cube_lookups",
+    "add_inferred_cubes",
+    "is_inferred_cube",
 ]
 
 _CHANNEL = re.compile(r"^iChannel([0-3])$")
 _TEX = re.compile(r"^u_tex(\d+)$")
+_LOOKUP = re.compile(r"\btexture\w*\s*\(\s*iChannel([0-3])\s*,")
+_DECLARATION = re.compile(r"\b(float|int|bool|[biu]?vec[234]|mat[234])\s+(\w+)\b(\s*\()?")
+_CONSTRUCTOR = re.compile(r"\s*[biu]?vec([234])\s*\(")
+_SWIZZLE = re.compile(r"\s*\.\s*([xyzwrgbastpq]{1,4})\b")
+_OPERAND = re.compile(r"[A-Za-z_]\w*|\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?")
+_WIDTHS = {"float": 1, "int": 1, "bool": 1}
+_BUILT_INS = {"iResolution": 3, "iTime": 1, "iTimeDelta": 1, "iFrame": 1, "iMouse": 4, "iDate": 4, "gl_FragCoord": 4}
 _BUFFER_DEFINE = re.compile(r"^\s*#\s*(?:if|ifdef|ifndef|elif)\b.*?\b(DOUBLE_BUFFER|BUFFER)_(\d+)\b", re.M)
 
 
@@ -58,13 +68,21 @@ def add_file_channels(scene: Scene, textures: dict[str, Path]) -> Scene:
     targets = dict(scene.targets)
     reads = list(scene.passes[-1].reads)
     for name in textures:
-        if name in targets or not (_CHANNEL.match(name) or _TEX.match(name)):
+        if not (_CHANNEL.match(name) or _TEX.match(name)):
             continue
+        if name in targets and not is_inferred_cube(targets[name]):
+            continue
+        inferred = name in targets
         targets[name] = Target(name=name, kind="2d", filter="linear", wrap="repeat")
-        reads.append((name, name))
+        if not inferred:
+            reads.append((name, name))
         m = _TEX.match(name)
-        if m and int(m.group(1)) < 4 and f"iChannel{m.group(1)}" not in textures:
-            reads.append((f"iChannel{m.group(1)}", name))  # u_tex0 is also iChannel0
+        channel = f"iChannel{m.group(1)}" if m else ""
+        if m and int(m.group(1)) < 4 and channel not in textures:
+            if channel in targets and is_inferred_cube(targets[channel]):
+                del targets[channel]
+                reads = [r for r in reads if r != (channel, channel)]
+            reads.append((channel, name))  # u_tex0 is also iChannel0
     passes = tuple(replace(p, reads=tuple(reads)) if p.writes == ("screen",) else p for p in scene.passes)
     return replace(scene, targets=targets, passes=passes)
 
@@ -145,6 +163,117 @@ def add_cube_channel(scene: Scene, name: str, files: list[Path]) -> Scene:
             f"{closest(name, cubes_there)}; its cube targets are: {', '.join(cubes_there) or '(none)'}"
             + ("; a single file takes iChannel0..3" if scene.shadertoy else "")
         )
+    return replace(scene, targets=targets, passes=passes)
+
+
+def _width_of_type(gl_type: str) -> int:
+    return _WIDTHS.get(gl_type) or int(gl_type[-1])
+
+
+def _argument(code: str, start: int) -> tuple[str, int]:
+    """The text of the call argument starting at `start`, up to its comma or closing parenthesis."""
+    depth = 0
+    for i in range(start, len(code)):
+        c = code[i]
+        if c in "([":
+            depth += 1
+        elif c in ")]":
+            if depth == 0:
+                return code[start:i], i
+            depth -= 1
+        elif c == "," and depth == 0:
+            return code[start:i], i
+    return code[start:], len(code)
+
+
+class _Widths:
+    """How many components a GLSL expression has, from the declarations before it (nearest wins).
+
+    Enough to tell a cube lookup (vec3) from a 2D one (vec2): an operand is a constructor, a swizzle,
+    a declared name or a call (a user function's return type; a built-in takes its first argument's)."""
+
+    def __init__(self, code: str):
+        self.code = code
+        self.names: dict[str, list[tuple[int, int]]] = {name: [(-1, w)] for name, w in _BUILT_INS.items()}
+        self.functions: dict[str, int] = {}
+        for m in _DECLARATION.finditer(code):
+            width = _width_of_type(m.group(1))
+            if m.group(3):
+                self.functions[m.group(2)] = width
+            else:
+                self.names.setdefault(m.group(2), []).append((m.start(), width))
+
+    def of(self, text: str, at: int) -> int | None:
+        widths: list[int] = []
+        i = 0
+        while i < len(text):
+            constructor = _CONSTRUCTOR.match(text, i)
+            if constructor:
+                widths.append(int(constructor.group(1)))
+                _, i = _argument(text, constructor.end())
+                i += 1
+                continue
+            m = _OPERAND.match(text, i)
+            if not m:
+                if text[i] == "(":  # a parenthesised sub-expression
+                    inner, end = _argument(text, i + 1)
+                    widths.append(self.of(inner, at) or 0)
+                    i = end + 1
+                else:
+                    i += 1
+                continue
+            word, i = m.group(0), m.end()
+            swizzle = _SWIZZLE.match(text, i)
+            call = re.match(r"\s*\(", text[i:])
+            if word[0].isdigit() or word[0] == ".":
+                widths.append(1)
+            elif call:
+                first, end = _argument(text, i + call.end())
+                width = self.functions.get(word) or self.of(first, at)
+                widths.append(width or 0)
+                i = end + 1
+                swizzle = _SWIZZLE.match(text, i)
+            elif word in self.names:
+                before = [w for pos, w in self.names[word] if pos < at] or [self.names[word][0][1]]
+                widths.append(before[-1])
+            if swizzle and widths:
+                widths[-1] = len(swizzle.group(1))
+                i = swizzle.end()
+        return max(widths) if widths and all(widths) else None
+
+
+def cube_lookups(text: str) -> set[int]:
+    """The iChannels a shader samples with a three-component coordinate (`texture(iChannel2, dir)`)."""
+    code = strip_comments(text)
+    widths = _Widths(code)
+    found = set()
+    for m in _LOOKUP.finditer(code):
+        argument, _ = _argument(code, m.end())
+        if widths.of(argument, m.start()) == 3:
+            found.add(int(m.group(1)))
+    return found
+
+
+def is_inferred_cube(target: Target) -> bool:
+    """A black cube channel a single file got from its lookups (no file given yet)."""
+    return target.kind == "cube" and target.file is None and target.files is None and bool(_CHANNEL.match(target.name))
+
+
+def add_inferred_cubes(scene: Scene, text: str) -> Scene:
+    """A black cube map on each free iChannel the main pass samples with a vec3, so that it compiles
+    (`--cubemap iChannelN=FILE` gives it a picture), as a Shadertoy import does for missing media."""
+    main = scene.passes[-1]
+    slots = channel_slots(main)
+    cubes = [n for n in sorted(cube_lookups(text)) if slots[n] is None]
+    if not cubes:
+        return scene
+    targets = dict(scene.targets)
+    reads = list(main.reads)
+    for n in cubes:
+        name = f"iChannel{n}"
+        targets[name] = Target(name=name, kind="cube", size=(1,))
+        reads.append((name, name))
+    passes = scene.passes[:-1] + (replace(main, reads=tuple(reads)),)
     return replace(scene, targets=targets, passes=passes)
 
 

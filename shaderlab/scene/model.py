@@ -51,6 +51,7 @@ CHANNEL_NAME = re.compile(r"^iChannel[0-3]$")
 PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color", "color4")
 MESH_GENERATORS = ("plane",)
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_CONSTRUCTOR = re.compile(r"(float|int|vec[234])\s*\(\s*(.*?)\s*\)")  # --set tint=vec3(1, 0.5, 0)
 
 
 # --------------------------------------------------------------------------- data
@@ -102,6 +103,8 @@ class Param:
                 raise SceneError(f"{where}: expected a whole number for int parameter '{self.name}', found {value!r}")
             values = [value]
         else:
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                value = [value] * n  # one number for every component, as vec3(0.5) is
             if (
                 not isinstance(value, (list, tuple))
                 or len(value) != n
@@ -135,11 +138,18 @@ class Param:
             if lowered in ("0", "false", "no", "off"):
                 return False
             raise UsageError(f"{where}: expected true or false for '{self.name}', found '{text}'")
-        parts = [p for p in text.split(",")]
+        constructor = _CONSTRUCTOR.fullmatch(text)
+        body = constructor.group(2) if constructor else text
+        if constructor and constructor.group(1) != self.glsl_type:
+            raise UsageError(
+                f"{where}: '{self.name}' is a {self.glsl_type}, found a {constructor.group(1)} constructor '{text}'"
+            )
         try:
-            numbers = [float(p) for p in parts]
+            numbers = [float(p) for p in body.split(",")]
         except ValueError:
             raise UsageError(f"{where}: expected {self._expected_form()} for '{self.name}', found '{text}'") from None
+        if len(numbers) == 1 and self.components > 1:
+            numbers = numbers * self.components  # one number for every component, as vec3(0.5) is
         if len(numbers) != self.components:
             raise UsageError(
                 f"{where}: '{self.name}' is a {self.type} and takes {self._expected_form()}, "
@@ -155,7 +165,9 @@ class Param:
 
     def _expected_form(self) -> str:
         n = self.components
-        return "a number" if n == 1 else f"{n} comma-separated numbers"
+        if n == 1:
+            return "a number"
+        return f"one number, {n} comma-separated numbers or {self.glsl_type}(...)"
 
     def format(self, value: Any) -> str:
         if self.type == "bool":

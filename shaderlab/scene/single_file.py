@@ -10,7 +10,7 @@ from ..base.errors import SceneError
 from ..base.paths import display_path
 from . import formats
 from .annotations import annotated_params, program_files
-from .channels import glslviewer_buffers
+from .channels import add_inferred_cubes, glslviewer_buffers
 from .model import FullscreenPass, Param, Pass, Scene
 
 
@@ -52,7 +52,9 @@ def _single_file_scene(path: Path, shown: str, text: str | None = None, include_
         except (OSError, UnicodeDecodeError):
             return scene  # the compile step reports it
     scene = glslviewer_buffers(scene, text)
-    return replace(scene, params=program_params(scene.passes[-1:], include_dirs, memory))
+    files = program_files([(p, ()) for p in scene.passes[-1].sources], include_dirs, memory)
+    scene = add_inferred_cubes(scene, "\n".join(code for _, code in files))
+    return replace(scene, params=annotated_params(files))
 
 
 def load_glsl_file(path: Path, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Scene:

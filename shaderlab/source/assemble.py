@@ -57,6 +57,7 @@ class Expanded:
     version: int = 430
     lines: dict[Path, list[str]] = field(default_factory=dict)
     active: str | None = None  # comment-free text of the lines compiled with the known defines
+    macros: frozenset[str] = frozenset()  # names #defined once the compiled lines are read
 
     @property
     def dependencies(self) -> frozenset[Path]:
@@ -81,7 +82,9 @@ class Expanded:
 
     @property
     def has_main_image(self) -> bool:
-        return bool(_MAIN_IMAGE.search(self.code))
+        """A `mainImage` function, or a `mainImage(O, u)` macro that the generated `main()` expands
+        in place, as Shadertoy's does (code-golf entries)."""
+        return bool(_MAIN_IMAGE.search(self.code)) or "mainImage" in self.macros
 
 
 @dataclass(frozen=True)
@@ -187,6 +190,7 @@ def expand(
         version=version,
         lines=texts,
         active="\n".join(active) + "\n",
+        macros=frozenset(conditionals.defines),
     )
 
 
