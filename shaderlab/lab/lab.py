@@ -182,6 +182,7 @@ class Lab:
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
         self.reloads = 0  # how many times reload() ran
+        self.log = log if log is not None else _stderr
         self.scene = self._load()
         for name, value in (params or {}).items():  # checked before any GL work
             self._overrides[name] = self.scene.check_param(name, value)
@@ -212,7 +213,6 @@ class Lab:
         # The files as they are now, so the first poll() sees an edit made after open().
         self._watcher: Watcher | None = Watcher(self.dependencies) if watch else None
         self._missing: set[Path] = set()
-        self.log = log if log is not None else _stderr
         self._reported = "\n".join(self.errors)
 
     # ---------------------------------------------------------------- loading
@@ -245,7 +245,14 @@ class Lab:
 
             scene, self._music_name = with_audio(scene, self._audio_channel)
         changes = {k: v for k, v in self._inputs.items() if v is not None}
-        return replace(scene, **changes) if changes else scene
+        scene = replace(scene, **changes) if changes else scene
+        if self._inputs["keys"]:
+            from ..scene.keyboard import with_keyboard
+
+            scene, warning = with_keyboard(scene, self.include_dirs)
+            if warning and not again:
+                self.log(f"warning: {warning}")
+        return scene
 
     def _values(self, scene: Scene) -> dict[str, Any]:
         values = scene.param_values(self._preset)

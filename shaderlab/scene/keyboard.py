@@ -9,13 +9,20 @@ the first frame: pressed on frame 0, toggled from then on.
 
 from __future__ import annotations
 
+import re
+from dataclasses import replace
 from typing import Iterable
 
 import numpy as np
 
 from ..base.errors import SceneError
+from ..source.preprocess import strip_comments
+from .model import Scene, Target
 
-__all__ = ["KEY_NAMES", "key_codes", "KeyboardState", "glfw_to_js", "browser_to_js"]
+__all__ = ["KEY_NAMES", "key_codes", "KeyboardState", "glfw_to_js", "browser_to_js", "with_keyboard"]
+
+_SAMPLED = re.compile(r"\biChannel([0-3])\b")
+_FETCHED = re.compile(r"\btexelFetch\s*\(\s*iChannel([0-3])\b")
 
 # JavaScript key codes (KeyboardEvent.keyCode), as Shadertoy's texture uses them
 KEY_NAMES = {
@@ -149,3 +156,40 @@ def browser_to_js(key: str) -> int | None:
     if len(key) == 1 and key.isascii() and key.isalnum():
         return ord(key.upper())
     return _BROWSER_KEYS.get(key)
+
+
+def with_keyboard(scene: Scene, include_dirs: tuple[str, ...] = ()) -> tuple[Scene, str | None]:
+    """The scene with held keys (`--keys`) and a keyboard texture to see them, and a warning when
+    nothing will see them. A scene names its keyboard target itself; a single file gets one on a
+    free iChannel its main pass samples, the ones read with texelFetch (Shadertoy's keyboard
+    idiom) first, the lowest number first."""
+    if not scene.keys or any(t.kind == "keyboard" for t in scene.targets.values()):
+        return scene, None
+    if not scene.shadertoy:
+        return scene, (
+            f"scene '{scene.name}' has no keyboard target, so the held keys are not seen; "
+            'add one ([targets.keys] kind = "keyboard") and read it in a pass'
+        )
+    from .annotations import program_files
+    from .channels import channel_slots
+
+    main = scene.passes[-1]
+    files = program_files([(p, ()) for p in main.sources], include_dirs, scene.sources)
+    code = strip_comments("\n".join(text for _, text in files))
+    slots = channel_slots(main)
+    free = sorted({int(n) for n in _SAMPLED.findall(code)} - {i for i, t in enumerate(slots) if t is not None})
+    fetched = [n for n in free if str(n) in _FETCHED.findall(code)]
+    if not free:
+        bound = ", ".join(f"iChannel{i}" for i, t in enumerate(slots) if t is not None) or "none"
+        return scene, (
+            f"{scene.name}: the held keys are not seen: the shader samples no free iChannel for the keyboard "
+            f"texture (bound: {bound}); read it with texelFetch(iChannelN, ivec2(KEY, 0), 0) on a free channel"
+        )
+    channel = f"iChannel{(fetched or free)[0]}"
+    targets = {**scene.targets, "keyboard": Target(name="keyboard", kind="keyboard")}
+    passes = scene.passes[:-1] + (replace(main, reads=main.reads + ((channel, "keyboard"),)),)
+    note = None
+    if len(fetched or free) > 1:
+        others = ", ".join(f"iChannel{n}" for n in (fetched or free)[1:])
+        note = f"{scene.name}: the keyboard texture is on {channel} (also free and sampled: {others})"
+    return replace(scene, targets=targets, passes=passes), note
