@@ -19,7 +19,11 @@ __all__ = [
     "file_name",
     "join_file",
     "looks_like_path",
+    "lygia_candidates",
+    "LYGIA_URL",
 ]
+
+LYGIA_URL = "https://github.com/patriciogonzalezvivo/lygia"
 
 _PACKAGE = Path(__file__).resolve().parent.parent  # shaderlab/
 
@@ -46,6 +50,24 @@ def search_path(extra: list[str] | tuple[str, ...] = ()) -> list[Path]:
     env = os.environ.get("SHADERLAB_PATH", "")
     paths += [Path(p) for p in env.split(os.pathsep) if p]
     return paths
+
+
+def lygia_candidates(name: str, including: Path, search: list[Path] | tuple[Path, ...] = ()) -> list[Path]:
+    """Where `#include "lygia/..."` may be, as glslViewer looks: a `lygia` folder next to the including
+    file or in any folder above it, then the checkout named by the LYGIA environment variable (the
+    `lygia` folder itself or the folder holding it), then an -I folder that is the checkout itself.
+    Empty for a name that does not start with `lygia/`."""
+    parts = file_name(name).parts
+    if not parts or parts[0] != "lygia":
+        return []
+    inside = PurePosixPath(*parts[1:]) if len(parts) > 1 else PurePosixPath()
+    folder = Path(including).parent
+    out = [Path(join_file(f, name)) for f in (folder, *folder.parents)]
+    env = os.environ.get("LYGIA", "")
+    if env:
+        out += [Path(env) / inside, Path(env) / "lygia" / inside]
+    out += [Path(d) / inside for d in search if Path(d).name == "lygia"]
+    return out
 
 
 def file_name(name: str, windows: bool | None = None) -> PurePath:

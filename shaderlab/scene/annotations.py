@@ -194,7 +194,7 @@ def program_files(
 
     Includes resolve as the compiler's do (next to the including file, then the search path), but
     without evaluating `#if`: a file that cannot be read is skipped here, compiling reports it."""
-    from ..base.paths import display_path, search_path
+    from ..base.paths import display_path, lygia_candidates, search_path
 
     search: list[Path] | None = None
     seen: set[Path] = set()
@@ -217,8 +217,9 @@ def program_files(
         for name in _INCLUDE.findall(text):
             if search is None:
                 search = search_path(include_dirs)
-            for folder in (path.parent, *search):
-                candidate = Path(os.path.normpath(folder / name))
+            places = [Path(os.path.normpath(folder / name)) for folder in (path.parent, *search)]
+            places += [Path(os.path.normpath(c)) for c in lygia_candidates(name, path, search)]
+            for candidate in places:
                 if candidate in memory or candidate.is_file():
                     pending.append(candidate)
                     break

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from ..base.errors import CompileError
-from ..base.paths import display_path, join_file
+from ..base.paths import LYGIA_URL, display_path, join_file, lygia_candidates
 from .preprocess import Conditionals, strip_comments
 
 __all__ = ["Expanded", "Diagnostic", "expand", "assemble", "diagnostics", "format_diagnostics", "LINE_STRIDE"]
@@ -196,11 +196,26 @@ def expand(
 
 def _resolve_include(name: str, including: Path, search_path: Sequence[Path], line: int) -> Path:
     candidates = [Path(join_file(including.parent, name))] + [Path(join_file(Path(d), name)) for d in search_path]
-    for c in candidates:
+    lygia = lygia_candidates(name, including, tuple(search_path))
+    for c in candidates + lygia:
         if c.is_file():
             return c.resolve()
+    where = f"{display_path(including)}:{line}"
+    if lygia:
+        depth = len(Path(name).parts) - 1  # from a candidate file up to its checkout's folder
+        checkouts = [c.parents[depth - 1] for c in lygia if depth >= 1 and c.parents[depth - 1].is_dir()]
+        if checkouts:
+            raise CompileError(
+                f'{where}: cannot find include "{name}": the lygia checkout {display_path(checkouts[0])} '
+                "has no such file"
+            )
+        raise CompileError(
+            f'{where}: cannot find include "{name}": no lygia checkout next to the shader or in a folder above it, '
+            f"and no LYGIA environment variable; get it with `git clone {LYGIA_URL}` in "
+            f"{display_path(including.parent)} (or set LYGIA to a checkout, or give -I FOLDER_WITH_LYGIA)"
+        )
     looked = ", ".join(dict.fromkeys(display_path(c.parent) for c in candidates))
-    raise CompileError(f'{display_path(including)}:{line}: cannot find include "{name}" (looked in {looked})')
+    raise CompileError(f'{where}: cannot find include "{name}" (looked in {looked})')
 
 
 def assemble(
