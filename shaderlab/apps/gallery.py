@@ -18,7 +18,7 @@ from typing import Any
 from ..base.errors import ShaderlabError
 from ..jobs.cells import lab_files
 
-__all__ = ["Entry", "gallery_size", "build_gallery", "write_index"]
+__all__ = ["Entry", "gallery_size", "build_gallery", "write_index", "table_cell"]
 
 
 @dataclass
@@ -158,6 +158,12 @@ def _description(entry: Entry) -> str:
     return " ".join(entry.scene.description.split()) if entry.scene is not None else ""
 
 
+def table_cell(text: str) -> str:
+    """Text as one cell of a Markdown table: a pipe escaped (`|x|` stays `|x|` when rendered, code
+    spans included), line breaks as spaces."""
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
 def write_index(out_dir: Path, entries: list[Entry]) -> None:
     from ..base.files import atomic_write
 
@@ -182,7 +188,7 @@ def write_index(out_dir: Path, entries: list[Entry]) -> None:
         rows = _param_rows(e)
         if rows:
             md += ["| parameter | type | value | range | what it changes |", "|---|---|---|---|---|"]
-            md += [f"| `{n}` | {t} | {v} | {r} | {d.replace('|', '/')} |" for n, t, v, r, d in rows]
+            md += ["| " + " | ".join(map(table_cell, (f"`{n}`", t, v, r, d))) + " |" for n, t, v, r, d in rows]
             md.append("")
     text = "\n".join(md)
     atomic_write(out_dir / "index.md", lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -652,7 +652,10 @@ def cmd_render(args) -> int:
     )
     if args.exposure != 1.0 and args.tonemap is None:
         raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")
-    with _open(options, time=args.time, fps=args.fps) as lab:
+    from ..outputs.files import animation_fps
+
+    fps = args.fps if args.fps is not None else animation_fps(spec, options["scene"])
+    with _open(options, time=args.time, fps=fps) as lab:
         _check_target(lab, args.target)
         from ..base.color import is_8bit
 

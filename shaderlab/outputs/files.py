@@ -21,6 +21,7 @@ import tempfile
 import threading
 import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -41,6 +42,7 @@ __all__ = [
     "ANIMATION_SUFFIXES",
     "gif_delays",
     "gif_note",
+    "animation_fps",
     "describe",
 ]
 
@@ -226,6 +228,16 @@ def gif_delays(count: int, fps: float) -> list[int]:
     ends = [round((i + 1) * step / 10.0) * 10 for i in range(count)]
     # each delay is a multiple of 10 more than step - 10 >= 10 ms, so at least 20 ms
     return [b - a for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+
+
+def animation_fps(spec: "OutputSpec", scene: Any) -> float | None:
+    """The frame rate for an animation when none is asked for: a GIF of a single file or a Shadertoy
+    import (which play at the display's rate, so their 60 fps is no choice of theirs) at the fastest
+    rate a GIF plays in real time; None (the scene's) otherwise."""
+    fastest = 1000.0 / GIF_MIN_DELAY_MS
+    if spec.suffix == ".gif" and getattr(scene, "shadertoy", False) and scene.fps > fastest:
+        return fastest
+    return None
 
 
 def gif_note(fps: float) -> str | None:
