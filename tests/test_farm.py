@@ -37,7 +37,8 @@ HERE = Path(__file__).resolve().parent
 FARM = HERE / "scenes" / "farm"
 GRADIENT = HERE / "scenes" / "core" / "gradient.glsl"
 UNIFORMS = HERE / "scenes" / "teaching" / "uniforms.toml"
-RAY_ENV = {"RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}  # a throw-away cluster, this machine only
+# a throw-away cluster, this machine only: on loopback (Ray's switch for it; see farm.use_loopback)
+RAY_ENV = {"RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0", "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
 
 
 def shaderlab(*args, env=None, timeout=180, **kw):
@@ -185,6 +186,7 @@ def head():
             "start",
             "--head",
             "--block",
+            "--node-ip-address=127.0.0.1",  # a Ray head runs any code sent to it: not on the network
             f"--port={gcs}",
             f"--ray-client-server-port={client}",
             f"--dashboard-agent-listen-port={free_port()}",

@@ -49,11 +49,12 @@ def test_template_checks_and_renders_something(ctx, tmp_path, template, main):
 
 
 def test_templates_follow_their_parameters(ctx, tmp_path, main):
-    for template in TEMPLATES:
-        assert main("new", template, "--template", template, cwd=tmp_path)[0] == 0
+    for template in TEMPLATES:  # my_NAME: `feedback` is also a shipped scene's name
+        assert main("new", f"my_{template}", "--template", template, cwd=tmp_path)[0] == 0
 
     def render(name, **params):
-        return shaderlab.render(tmp_path / name / f"{name}.toml", size=(64, 36), params=params, ctx=ctx).astype(int)
+        folder = tmp_path / f"my_{name}"
+        return shaderlab.render(folder / f"my_{name}.toml", size=(64, 36), params=params, ctx=ctx).astype(int)
 
     # fullscreen (// @param annotations): the tint colours the rings
     red, blue = render("fullscreen", tint=(1, 0, 0)), render("fullscreen", tint=(0, 0, 1))

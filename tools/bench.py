@@ -609,6 +609,7 @@ def _ray_cluster(cpus: int):
     import signal
 
     env = {**os.environ, "RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0"}
+    env["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # with --node-ip-address=127.0.0.1: loopback only
     temp = tempfile.mkdtemp(prefix="slray")
     client, gcs = _free_port(), _free_port()
     ports = [f"--port={gcs}"]
@@ -616,6 +617,7 @@ def _ray_cluster(cpus: int):
     ports += [f"--{flag}={_free_port()}" for flag in ("runtime-env-agent-port", "dashboard-port")]
     head = subprocess.Popen(
         [str(Path(sys.executable).with_name("ray")), "start", "--head", "--block", f"--ray-client-server-port={client}"]
+        + ["--node-ip-address=127.0.0.1"]  # a Ray head runs any code sent to it: not on the network
         + ports
         + [f"--num-cpus={cpus}", "--object-store-memory=200000000", "--include-dashboard=false", f"--temp-dir={temp}"],
         env=env,

@@ -331,6 +331,13 @@ def new_scene(folder: str | Path, template: str = "fullscreen") -> Path:
     name = folder.name
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", name):
         raise UsageError(f"'{name}': a scene name is letters, digits, '_' and '-', starting with a letter or '_'")
+    from ..base.paths import scenes_dir
+
+    if (scenes_dir() / f"{name}.toml").is_file():
+        raise UsageError(
+            f"'{name}' is the name of a shipped scene (`shaderlab render {name}` opens that one, not a folder "
+            f"of that name); nothing was written: choose another name, such as 'my_{name}'"
+        )
     if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
         raise UsageError(f"{folder} already exists; nothing was written (choose another name or remove it)")
     from ..base.files import atomic_write

@@ -59,6 +59,7 @@ TASKS_PER_WORKER = 4  # stateless work: small enough tasks to balance the load a
 MAX_ATTEMPTS = 3  # a task whose worker died this many times fails the job
 CLIENT_ADDRESS = re.compile(r"ray://[^\s/:]+:\d+")  # Ray Client: the head's client server port
 CLUSTER_ADDRESS = re.compile(r"[^\s/:]+:\d+")  # a head's address (its GCS port, 6379 by default)
+LOOPBACK = "127.0.0.1"  # where a Ray runtime the farm starts itself listens, unless told otherwise
 CONNECT_PROBE_S = 5.0  # how long a HOST:PORT head may take to accept a TCP connection
 CLIENT_CONNECT_TRIES = 3  # attempts at a ray:// address before giving up (see Farm.connect)
 MAX_TASK_FRAMES = 32  # frames a task returns at most: results stay small, Ctrl-C and crashes lose little
@@ -535,10 +536,40 @@ class _Bar:
         sys.stderr.flush()
 
 
+def local_runtime_options(address: str | None, node_ip_address: str) -> dict[str, Any]:
+    """What `ray.init` takes besides the address: a runtime this command starts itself (no address,
+    no cluster running on this machine) listens on `node_ip_address` only, loopback by default, since
+    a Ray node runs whatever code reaches it; joining a running cluster keeps that cluster's address."""
+    if address is not None:
+        return {}
+    try:
+        from ray._private.services import canonicalize_bootstrap_address
+
+        running = canonicalize_bootstrap_address(None)  # RAY_ADDRESS, or the cluster `ray start` left
+    except Exception:  # a Ray without this helper: start nothing on the network either way
+        running = None
+    return {} if running is not None else {"_node_ip_address": node_ip_address}
+
+
+def is_loopback(host: str) -> bool:
+    return host == "localhost" or host.startswith("127.") or host == "::1"
+
+
+def use_loopback(ray: Any) -> None:
+    """Make this process's Ray take 127.0.0.1 for its own address. Ray otherwise swaps a loopback
+    address for the machine's network one, so a head started on 127.0.0.1 could not be joined and
+    a runtime of its own would listen on the network; `RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0` is
+    Ray's switch for that (read when Ray is imported: the processes Ray starts see it)."""
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+    constants = getattr(getattr(ray, "_private", None), "ray_constants", None)
+    if constants is not None and hasattr(constants, "ENABLE_RAY_CLUSTER"):
+        constants.ENABLE_RAY_CLUSTER = False  # this process imported Ray already
+
+
 class Farm:
     """Ray workers for one command. `address`: "ray" (RAY_ADDRESS, else a cluster running on this
-    machine, else a new local runtime), "HOST:PORT" (a cluster's head, joined as a Ray driver) or
-    "ray://HOST:PORT" (Ray Client)."""
+    machine, else a new local runtime on `node_ip_address`, loopback unless named), "HOST:PORT" (a
+    cluster's head, joined as a Ray driver) or "ray://HOST:PORT" (Ray Client)."""
 
     def __init__(
         self,
@@ -551,10 +582,12 @@ class Farm:
         pattern: str | None = None,
         progress: bool | None = None,
         hook: Callable[[str, "Farm"], None] | None = None,
+        node_ip_address: str = LOOPBACK,
     ):
         if address != "ray" and not (CLIENT_ADDRESS.fullmatch(address) or CLUSTER_ADDRESS.fullmatch(address)):
             raise UsageError(f"farm: expected 'ray', 'HOST:PORT' or 'ray://HOST:PORT', found '{address}'")
         self.address = address
+        self.node_ip_address = node_ip_address
         self.workers = workers
         self.cpus = max(1, int(cpus_per_worker))
         self.gpus = float(gpus_per_worker)
@@ -585,6 +618,10 @@ class Farm:
             kwargs: dict[str, Any] = dict(logging_level="WARNING", log_to_driver=False)
             if address is None or not address.startswith("ray://"):
                 kwargs.update(include_dashboard=False, configure_logging=True)
+            kwargs.update(local_runtime_options(address, self.node_ip_address))
+            host = address.removeprefix("ray://").rsplit(":", 1)[0] if address else kwargs.get("_node_ip_address", "")
+            if host and is_loopback(host):
+                use_loopback(ray)
             # A Ray Client head starts a server per client; on a busy head that start can miss its own
             # timeout ("Initialization failure from server"), and a second try usually finds it up.
             tries = CLIENT_CONNECT_TRIES if address is not None and address.startswith("ray://") else 1

@@ -15,12 +15,12 @@ __all__ = ["find_scene", "list_scenes", "load_scene"]
 def find_scene(arg: str) -> Path:
     """A scene name from `shaderlab list`, a path to a .toml or .glsl file, or a scene folder."""
     path = Path(file_name(arg))
-    if path.is_dir():  # a scene folder (`shaderlab new`, `shaderlab import`): FOLDER/FOLDER.toml or scene.toml
-        inside = [path / f"{path.resolve().name}.toml", path / "scene.toml"]
-        found = next((c for c in inside if c.is_file()), None)
+    if path.is_dir():
         candidate = scenes_dir() / f"{arg}.toml"
-        if found is not None and not (candidate.is_file() and not looks_like_path(arg)):
-            return found
+        if not (candidate.is_file() and not looks_like_path(arg)):
+            found = _scene_in_folder(path, arg)
+            if found is not None:
+                return found
     if looks_like_path(arg):
         if not path.is_file():
             raise SceneError(f"{arg}: file not found")
@@ -32,6 +32,21 @@ def find_scene(arg: str) -> Path:
         return path
     names = [p.stem for p in list_scenes()]
     raise SceneError(f"no scene named '{arg}'{closest(arg, names)}; `shaderlab list` shows the scenes")
+
+
+def _scene_in_folder(folder: Path, arg: str) -> Path | None:
+    """The scene file of a scene folder: FOLDER/FOLDER.toml, scene.toml (`shaderlab new`, `import`),
+    else its one .toml (a copied folder renamed); several other .toml files are a SceneError listing them."""
+    for candidate in (folder / f"{folder.resolve().name}.toml", folder / "scene.toml"):
+        if candidate.is_file():
+            return candidate
+    tomls = sorted(p for p in folder.glob("*.toml") if p.is_file() and not p.name.endswith(".presets.toml"))
+    if len(tomls) == 1:
+        return tomls[0]
+    if tomls:
+        names = ", ".join(p.name for p in tomls)
+        raise SceneError(f"{arg}: a folder with {len(tomls)} scene files ({names}); give the one to open")
+    return None
 
 
 def list_scenes() -> list[Path]:
