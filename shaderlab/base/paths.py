@@ -21,6 +21,8 @@ __all__ = [
     "looks_like_path",
     "lygia_candidates",
     "LYGIA_URL",
+    "show_as",
+    "display_line",
 ]
 
 LYGIA_URL = "https://github.com/patriciogonzalezvivo/lygia"
@@ -97,10 +99,35 @@ def looks_like_path(arg: str, windows: bool | None = None) -> bool:
     return PurePosixPath(arg).suffix.lower() in (".toml", ".glsl", ".frag", ".fs", ".json")
 
 
+_SHOWN: dict[Path, tuple[str, int]] = {}  # files made for the user's own (see show_as)
+
+
+def show_as(path: Path | str, shown: str, line_offset: int = 0) -> None:
+    """Call a file this process wrote for one of the user's by the user's name in every message:
+    a Shadertoy JSON's pass `x.json [Buffer A]` for its temporary .glsl file, whose first
+    `line_offset` lines the JSON does not have (an #include of the Common pass)."""
+    _SHOWN[Path(path).resolve()] = (shown, line_offset)
+
+
 def display_path(path: Path | str) -> str:
-    """A path as the user would type it: relative to the working folder when inside it."""
+    """A path as the user would type it: relative to the working folder when inside it (a file
+    made for one of the user's: that one's name, see `show_as`)."""
     path = Path(path)
     try:
-        return str(path.resolve().relative_to(Path.cwd().resolve()))
+        resolved = path.resolve()
+    except OSError:
+        return str(path)
+    if resolved in _SHOWN:
+        return _SHOWN[resolved][0]
+    try:
+        return str(resolved.relative_to(Path.cwd().resolve()))
     except (ValueError, OSError):
         return str(path)
+
+
+def display_line(path: Path | str, line: int) -> str:
+    """`FILE:LINE` as the user would find it (see `display_path`, `show_as`)."""
+    shown, offset = _SHOWN.get(Path(path).resolve(), (None, 0))
+    if shown is None:
+        return f"{display_path(path)}:{line}"
+    return f"{shown}:{line - offset}" if line > offset else shown

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..base.errors import SceneError, UsageError
+from ..base.paths import display_path, show_as
 from . import formats
 from .toml import load_toml_file
 
@@ -77,6 +78,7 @@ class ImportResult:
     missing_media: list[str] = field(default_factory=list)
     unsupported: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    programs: dict[str, Path] = field(default_factory=dict)  # pass name (and "Common") -> the file written
 
     def report(self) -> str:
         lines = [f"{self.title}: {len(self.passes)} pass(es) ({', '.join(self.passes)}) -> {self.scene_file}"]
@@ -190,6 +192,7 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
     common = "\n".join(str(p.get("code", "")) for p in passes if str(p.get("type", "")).lower() == "common")
     if common:
         (out / "common.glsl").write_text(common + "\n", "utf-8")
+        result.programs["Common"] = out / "common.glsl"
     if "sound" in kinds:
         result.unsupported.append("the Sound pass (mainSound): audio output is not rendered")
 
@@ -217,6 +220,7 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
         code = str(p.get("code", ""))
         header = '#include "common.glsl"\n' if common else ""
         (out / f"{stem}.glsl").write_text(header + code + "\n", "utf-8")
+        result.programs[pname] = out / f"{stem}.glsl"
         result.passes.append(pname)
         reads: dict[str, str] = {}
         for inp in p.get("inputs", []) or []:
@@ -365,6 +369,11 @@ def scene_from_json(path: Path, media: str | None = None):
     folder = Path(tempfile.mkdtemp(prefix="shaderlab-import-"))
     atexit.register(shutil.rmtree, folder, True)
     result = import_json(shader, folder, media)
+    shown = display_path(path)
+    show_as(result.scene_file, shown)  # messages name the JSON and its pass, not the temporary files
+    for pass_name, program in result.programs.items():
+        header = 1 if "Common" in result.programs and pass_name != "Common" else 0  # the #include line
+        show_as(program, f"{shown} [{pass_name}]", header)
     for line in result.report().splitlines()[1:]:
         print(line, file=sys.stderr)
     scene = load_toml_file(result.scene_file)

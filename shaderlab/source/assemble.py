@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from ..base.errors import CompileError
-from ..base.paths import LYGIA_URL, display_path, join_file, lygia_candidates
+from ..base.paths import LYGIA_URL, display_line, display_path, join_file, lygia_candidates
 from .preprocess import Conditionals, strip_comments
 
 __all__ = ["Expanded", "Diagnostic", "expand", "assemble", "diagnostics", "format_diagnostics", "LINE_STRIDE"]
@@ -97,7 +97,7 @@ class Diagnostic:
     candidates: list = field(default_factory=list, compare=False)
 
     def format(self) -> str:
-        where = f"{display_path(self.path)}:{self.line}" if self.path else f"<generated>:{self.line}"
+        where = display_line(self.path, self.line) if self.path else f"<generated>:{self.line}"
         head = f"{where}: {self.severity}: {self.message}"
         return f"{head}\n    {self.source_line.strip()}" if self.source_line.strip() else head
 
@@ -165,7 +165,7 @@ def expand(
                 target = _resolve_include(m.group(1), path, search_path, number)
                 if target in stack:
                     chain = " -> ".join(display_path(p) for p in stack + [target])
-                    raise CompileError(f"{display_path(path)}:{number}: include cycle: {chain}")
+                    raise CompileError(f"{display_line(path, number)}: include cycle: {chain}")
                 out.append("")
                 if target not in files:
                     visit(target)
@@ -200,7 +200,7 @@ def _resolve_include(name: str, including: Path, search_path: Sequence[Path], li
     for c in candidates + lygia:
         if c.is_file():
             return c.resolve()
-    where = f"{display_path(including)}:{line}"
+    where = display_line(including, line)
     if lygia:
         depth = len(Path(name).parts) - 1  # from a candidate file up to its checkout's folder
         checkouts = [c.parents[depth - 1] for c in lygia if depth >= 1 and c.parents[depth - 1].is_dir()]
