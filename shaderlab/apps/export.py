@@ -9,6 +9,7 @@ from pathlib import Path
 from ..scene.shadertoy import _BUFFER_NAMES, safe_name
 
 _OUT_IDS = ("4dXGR8", "XsXGR8", "4sXGR8", "XdfGR8")
+IMAGE_ID = "4dfGRr"  # Shadertoy's output id of the Image pass
 _FEATURES = (
     (r"\bmainSound\s*\(", "mainSound (Shadertoy sound output) is not supported: no sound is rendered"),
     (r"\bmainVR\s*\(", "mainVR (Shadertoy VR rendering) is not supported: mainImage is used"),
@@ -40,6 +41,12 @@ def unsupported_features(scene) -> list[str]:
             for pattern, text in _FEATURES:
                 if re.search(pattern, code) and f"{shown}: {text}" not in found:
                     found.append(f"{shown}: {text}")
+            camera = [n for n in _CAMERA_NAMES if re.search(rf"\b{n}\b", code)]
+            if camera and scene.camera is None:
+                found.append(
+                    f"{shown}: {', '.join(camera)}: shaderlab's camera uniforms, but this scene has no camera, so "
+                    "they read 0 (Shadertoy does not have them at all; `shaderlab export` bakes a scene's camera)"
+                )
             if p.kind == "fullscreen":
                 slots = channel_slots(p)
                 for i in range(4):
@@ -56,6 +63,93 @@ def unsupported_features(scene) -> list[str]:
                             f"given one: --cubemap iChannel{i}=CROSS.png or six faces"
                         )
     return found
+
+
+_CAMERA_NAMES = ("uCameraPos", "uCameraFov", "uView", "uProjection", "uInvViewProjection")
+# what shaderlab gives a program that Shadertoy does not, in Shadertoy's terms
+_SHADERTOY_TERMS = {
+    "vUV": "(gl_FragCoord.xy / iResolution.xy)",
+    "uFragCoordOffset": "vec2(0.0)",
+    "iGlobalTime": "iTime",
+    "u_resolution": "iResolution.xy",
+    "u_time": "iTime",
+    "u_delta": "iTimeDelta",
+    "u_frame": "iFrame",
+    "u_date": "iDate",
+    "u_mouse": "iMouse.xy",
+}
+_CAMERA_GLSL = """// the scene's camera at time 0, as constants: Shadertoy has no camera uniforms
+const vec3 shaderlab_eye = {eye};
+const vec3 shaderlab_target = {target};
+const vec3 shaderlab_up = {up};
+const float shaderlab_fov = {fov};  // vertical, degrees
+const float shaderlab_near = {near};
+const float shaderlab_far = {far};
+vec3 shaderlab_forward() {{ return normalize(shaderlab_target - shaderlab_eye); }}
+vec3 shaderlab_side() {{ return normalize(cross(shaderlab_forward(), shaderlab_up)); }}
+mat4 shaderlab_view() {{
+    vec3 f = shaderlab_forward(), s = shaderlab_side(), u = cross(s, f);
+    return mat4(s.x, u.x, -f.x, 0.0, s.y, u.y, -f.y, 0.0, s.z, u.z, -f.z, 0.0,
+                -dot(s, shaderlab_eye), -dot(u, shaderlab_eye), dot(f, shaderlab_eye), 1.0);
+}}
+vec4 shaderlab_lens() {{  // the projection's x and y scales and its depth terms, for this canvas
+    float y = 1.0 / tan(radians(shaderlab_fov) * 0.5);
+    float n = shaderlab_near, r = shaderlab_far;
+    return vec4(y * iResolution.y / iResolution.x, y, (r + n) / (n - r), 2.0 * r * n / (n - r));
+}}
+mat4 shaderlab_projection() {{
+    vec4 l = shaderlab_lens();
+    return mat4(l.x, 0.0, 0.0, 0.0, 0.0, l.y, 0.0, 0.0, 0.0, 0.0, l.z, -1.0, 0.0, 0.0, l.w, 0.0);
+}}
+mat4 shaderlab_inverse_view_projection() {{  // both inverses in closed form: exact in float
+    vec4 l = shaderlab_lens();
+    vec3 f = shaderlab_forward(), s = shaderlab_side(), u = cross(s, f);
+    mat4 inverse_view = mat4(vec4(s, 0.0), vec4(u, 0.0), vec4(-f, 0.0), vec4(shaderlab_eye, 1.0));
+    mat4 inverse_projection = mat4(1.0 / l.x, 0.0, 0.0, 0.0, 0.0, 1.0 / l.y, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0 / l.w,
+                                   0.0, 0.0, -1.0, l.z / l.w);
+    return inverse_view * inverse_projection;
+}}
+#define uCameraPos shaderlab_eye
+#define uCameraFov shaderlab_fov
+#define uView shaderlab_view()
+#define uProjection shaderlab_projection()
+#define uInvViewProjection shaderlab_inverse_view_projection()
+"""
+
+
+def _vec3(v) -> str:
+    return f"vec3({', '.join(repr(float(x)) for x in v)})"
+
+
+def shadertoy_prelude(scene, code: str) -> tuple[str, list[str]]:
+    """GLSL for the Common pass that gives `code` what shaderlab has and Shadertoy lacks (the
+    camera baked at time 0, vUV, glslViewer's names), and what that changes, one line each."""
+    from ..planning.camera import camera_at
+
+    words = set(re.findall(r"\b\w+\b", code))
+    lines, notes = [], []
+    camera = [n for n in _CAMERA_NAMES if n in words]
+    if camera and scene.camera is not None:
+        state = camera_at(scene.camera, 0.0)
+        lines.append(
+            _CAMERA_GLSL.format(
+                eye=_vec3(state.position),
+                target=_vec3(state.target),
+                up=_vec3(state.up),
+                fov=repr(float(state.fov)),
+                near=repr(float(state.near)),
+                far=repr(float(state.far)),
+            )
+        )
+        moving = " (its keyframes are not exported)" if scene.camera.keyframes else ""
+        notes.append(f"the camera ({', '.join(camera)}) becomes constants: its place at time 0{moving}")
+    elif camera:
+        notes.append(f"{', '.join(camera)}: shaderlab's camera uniforms, but the scene has no camera to bake")
+    terms = [n for n in _SHADERTOY_TERMS if n in words]
+    lines += [f"#define {n} {_SHADERTOY_TERMS[n]}" for n in terms]
+    if terms:
+        notes.append("in Shadertoy's terms: " + ", ".join(f"{n} = {_SHADERTOY_TERMS[n]}" for n in terms))
+    return ("\n".join(lines) + "\n" if lines else ""), notes
 
 
 def _inline(path: Path, skip: set[Path], search: list[Path], seen: set[Path]) -> str:
@@ -147,10 +241,11 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
     )
     for p in ordered:
         code = _inline(p.program, skip, search, set())
-        if scene.params:  # a parameter a file declares (// @param) becomes the constant added below
-            from ..scene.annotations import drop_declarations
+        from ..scene.annotations import drop_declarations
 
-            code = drop_declarations(code, scene.params)
+        # a parameter a file declares (// @param) becomes the constant added below; a glslViewer
+        # name it declares becomes Shadertoy's
+        code = drop_declarations(code, [*scene.params, *_SHADERTOY_TERMS, *_CAMERA_NAMES])
         from ..source.preprocess import strip_comments
 
         if re.search(r"\bvoid\s+main\s*\(", strip_comments(code)):
@@ -220,7 +315,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
             else:
                 problems.append(f"{p.label}: channel {channel} reads '{target}', which no exported pass writes")
         if p.writes[0] == "screen":
-            name, kind, outputs = "Image", "image", [{"id": "4sf3Rr", "channel": 0}]
+            name, kind, outputs = "Image", "image", [{"id": IMAGE_ID, "channel": 0}]
         else:
             name, ident = buffers[p.writes[0]]
             kind = "cubemap" if name == "Cubemap A" else "buffer"
@@ -231,6 +326,21 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         passes.append(
             {"inputs": inputs, "outputs": outputs, "code": body, "name": name, "description": "", "type": kind}
         )
+    prelude, notes = shadertoy_prelude(scene, "\n".join(p["code"] for p in passes))
+    problems += notes
+    if prelude:
+        if passes and passes[0]["type"] == "common":
+            passes[0]["code"] = prelude + passes[0]["code"]
+        else:
+            common = {
+                "inputs": [],
+                "outputs": [],
+                "code": prelude,
+                "name": "Common",
+                "description": "",
+                "type": "common",
+            }
+            passes.insert(0, common)
     doc = {
         "Shader": {
             "ver": "0.1",
