@@ -635,7 +635,8 @@ class Lab:
     def errors(self) -> list[str]:
         """Current problems: a scene file that does not load, programs that do not compile, bad files."""
         out = [self.scene_error] if self.scene_error else []
-        return out + [text for _, text in sorted(self.executor.errors.items(), key=lambda kv: (kv[0] < 0, kv[0]))]
+        passes = [text for _, text in sorted(self.executor.errors.items(), key=lambda kv: (kv[0] < 0, kv[0]))]
+        return out + _without_repeats(passes)
 
     @property
     def dependencies(self) -> set[Path]:
@@ -803,11 +804,34 @@ def with_keyframes(scene: Scene, keyframes: Mapping[str, Any]) -> Scene:
     return replace(scene, params=params)
 
 
+def _without_repeats(texts: list[str]) -> list[str]:
+    """Error texts with each message (a line and its indented source line) kept the first time
+    only: passes that compile one file (glslViewer buffers, a shared include) share its errors."""
+    seen: set[str] = set()
+    out = []
+    for text in texts:
+        blocks: list[str] = []
+        for line in text.splitlines():
+            if line.startswith("    ") and blocks:
+                blocks[-1] += "\n" + line
+            else:
+                blocks.append(line)
+        fresh = [b for b in blocks if b not in seen]
+        seen.update(blocks)
+        if fresh:
+            out.append("\n".join(fresh))
+    return out
+
+
 def _stderr(message: str) -> None:
     print(message, file=sys.stderr)
 
 
 def _fits(param: Param, value: Any) -> bool:
+    """Whether a value set before a reload is still one of this parameter's (a float set for what is
+    now a vec3 is not: coerce would spread it, but the parameter changed type and takes its default)."""
+    if isinstance(value, (list, tuple)) != (param.components > 1):
+        return False
     try:
         param.coerce(value, "")
         return True

@@ -134,3 +134,22 @@ def test_check_sees_the_textures_given(tmp_path):
     assert given.returncode == 0 and "iChannel0" not in given.stderr, given.stderr
     positional = run("check", tmp_path / "t.glsl", tmp_path / "tex.png")
     assert positional.returncode == 0 and "iChannel0" not in positional.stderr, positional.stderr
+
+
+def test_an_error_shared_by_buffer_passes_is_printed_once(tmp_path):
+    (tmp_path / "b.frag").write_text(
+        "uniform sampler2D u_buffer0;\n"
+        "uniform vec2 u_resolution;\n"
+        "void main() {\n"
+        "#ifdef BUFFER_0\n"
+        "    gl_FragColor = vec4(1.0);\n"
+        "#else\n"
+        "    gl_FragColor = texture2D(u_buffer0, gl_FragCoord.xy / u_resolution) + only_main;\n"
+        "#endif\n"
+        "    float x = everywhere;\n"  # line 9: compiled in both passes
+        "}\n"
+    )
+    proc = run("check", tmp_path / "b.frag")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.count("b.frag:9: error: `everywhere' undeclared") == 1, proc.stderr
+    assert "b.frag:7: error: `only_main' undeclared" in proc.stderr, proc.stderr
