@@ -195,16 +195,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
             problems.append(f"target '{w}': Shadertoy has four 2D buffers and one cube buffer; this one is left out")
     passes = []
     if skip:
-        passes.append(
-            {
-                "inputs": [],
-                "outputs": [],
-                "code": common_file.read_text("utf-8"),
-                "name": "Common",
-                "description": "",
-                "type": "common",
-            }
-        )
+        passes.append(_common_pass(common_file.read_text("utf-8")))
     params = [
         f"const {prm.glsl_type} {name} = {_glsl_value(prm, value)};"
         for name, value in scene.param_values().items()
@@ -215,16 +206,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         if passes:
             passes[0]["code"] = "\n".join(params) + "\n" + passes[0]["code"]
         else:
-            passes.append(
-                {
-                    "inputs": [],
-                    "outputs": [],
-                    "code": "\n".join(params) + "\n",
-                    "name": "Common",
-                    "description": "",
-                    "type": "common",
-                }
-            )
+            passes.append(_common_pass("\n".join(params) + "\n"))
     screens = [p for p in scene.passes if p.kind == "fullscreen" and p.writes[0] == "screen"]
     if len(screens) != 1:
         problems.append(f"Shadertoy has one Image pass; this scene has {len(screens)} passes that write the screen")
@@ -260,60 +242,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         for uniform, target in p.reads:
             if target not in slots:
                 problems.append(f"{p.label}: read '{uniform}' does not fit in iChannel0..3")
-        for channel, target in enumerate(slots):
-            if target is None:
-                continue
-            t = scene.targets[target]
-            sampler = {
-                "filter": t.filter,
-                "wrap": t.wrap,
-                "vflip": "true" if t.vflip else "false",
-                "srgb": "false",
-                "internal": "byte",
-            }
-            if target in buffers:
-                name, ident = buffers[target]
-                src = (
-                    "/media/previz/cubemap00.png"
-                    if name == "Cubemap A"
-                    else f"/media/previz/buffer0{_BUFFER_NAMES.index(name)}.png"
-                )
-                inputs.append(
-                    {
-                        "id": ident,
-                        "filepath": src,
-                        "type": "cubemap" if name == "Cubemap A" else "buffer",
-                        "channel": channel,
-                        "sampler": sampler,
-                        "published": 1,
-                    }
-                )
-            elif t.kind == "keyboard":
-                inputs.append(
-                    {
-                        "id": "4dXGRr",
-                        "filepath": "/presets/tex00.jpg",
-                        "type": "keyboard",
-                        "channel": channel,
-                        "sampler": sampler,
-                        "published": 1,
-                    }
-                )
-            elif t.file is not None or t.files is not None:
-                first = (t.files or (t.file,))[0]
-                problems.append(f"target '{target}' is the local file {first.name}; Shadertoy only has its own media")
-                inputs.append(
-                    {
-                        "id": safe_name(target, "tex"),
-                        "filepath": f"/media/a/{first.name}",
-                        "type": "cubemap" if t.kind == "cube" else "texture",
-                        "channel": channel,
-                        "sampler": sampler,
-                        "published": 1,
-                    }
-                )
-            else:
-                problems.append(f"{p.label}: channel {channel} reads '{target}', which no exported pass writes")
+        inputs += _channel_inputs(scene, slots, buffers, problems, p.label)
         if p.writes[0] == "screen":
             name, kind, outputs = "Image", "image", [{"id": IMAGE_ID, "channel": 0}]
         else:
@@ -332,15 +261,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         if passes and passes[0]["type"] == "common":
             passes[0]["code"] = prelude + passes[0]["code"]
         else:
-            common = {
-                "inputs": [],
-                "outputs": [],
-                "code": prelude,
-                "name": "Common",
-                "description": "",
-                "type": "common",
-            }
-            passes.insert(0, common)
+            passes.insert(0, _common_pass(prelude))
     doc = {
         "Shader": {
             "ver": "0.1",
@@ -352,6 +273,71 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
     tmp.write_text(json.dumps(doc, indent=1) + "\n", "utf-8")
     tmp.replace(out)
     return problems
+
+
+def _channel_inputs(scene, slots: list, buffers: dict[str, tuple[str, str]], problems: list[str], label: str):
+    """The Shadertoy `inputs` of a pass: each iChannel's buffer, keyboard or texture (a local file
+    goes in `problems` too: Shadertoy only has its own media)."""
+    inputs: list[dict] = []
+    for channel, target in enumerate(slots):
+        if target is None:
+            continue
+        t = scene.targets[target]
+        sampler = {
+            "filter": t.filter,
+            "wrap": t.wrap,
+            "vflip": "true" if t.vflip else "false",
+            "srgb": "false",
+            "internal": "byte",
+        }
+        if target in buffers:
+            name, ident = buffers[target]
+            src = (
+                "/media/previz/cubemap00.png"
+                if name == "Cubemap A"
+                else f"/media/previz/buffer0{_BUFFER_NAMES.index(name)}.png"
+            )
+            inputs.append(
+                {
+                    "id": ident,
+                    "filepath": src,
+                    "type": "cubemap" if name == "Cubemap A" else "buffer",
+                    "channel": channel,
+                    "sampler": sampler,
+                    "published": 1,
+                }
+            )
+        elif t.kind == "keyboard":
+            inputs.append(
+                {
+                    "id": "4dXGRr",
+                    "filepath": "/presets/tex00.jpg",
+                    "type": "keyboard",
+                    "channel": channel,
+                    "sampler": sampler,
+                    "published": 1,
+                }
+            )
+        elif t.file is not None or t.files is not None:
+            first = (t.files or (t.file,))[0]
+            problems.append(f"target '{target}' is the local file {first.name}; Shadertoy only has its own media")
+            inputs.append(
+                {
+                    "id": safe_name(target, "tex"),
+                    "filepath": f"/media/a/{first.name}",
+                    "type": "cubemap" if t.kind == "cube" else "texture",
+                    "channel": channel,
+                    "sampler": sampler,
+                    "published": 1,
+                }
+            )
+        else:
+            problems.append(f"{label}: channel {channel} reads '{target}', which no exported pass writes")
+    return inputs
+
+
+def _common_pass(code: str) -> dict:
+    return {"inputs": [], "outputs": [], "code": code, "name": "Common", "description": "", "type": "common"}
 
 
 def _glsl_value(param, value) -> str:
