@@ -29,6 +29,8 @@ UNIT_MODULES = {
     "test_platform",
     "test_farm_units",
     "test_session",
+    "test_gallery_tables",
+    "test_farm_binding",
 }
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}

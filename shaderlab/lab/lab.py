@@ -224,10 +224,10 @@ class Lab:
             # A Scene read from a file is read again on reload; one made from text stays as it is.
             from_file = not source.sources and source.path.suffix == ".toml" and source.path.is_file()
             scene = load_scene(source.path, self.include_dirs) if from_file and again else source
-            if again and source.shadertoy and not source.sources:  # a single file: its // @param lines anew
-                from ..scene.single_file import single_file_params
+            if again and source.shadertoy and not source.sources:  # a single file: its @param lines, cubes anew
+                from ..scene.single_file import reread_single_file
 
-                scene = replace(scene, params=single_file_params(scene, self.include_dirs))
+                scene = reread_single_file(scene, self.include_dirs)
         else:
             scene = load_scene(str(source), self.include_dirs)
         if self._textures:

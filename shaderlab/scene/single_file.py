@@ -10,7 +10,7 @@ from ..base.errors import SceneError
 from ..base.paths import display_path
 from . import formats
 from .annotations import annotated_params, program_files
-from .channels import add_inferred_cubes, glslviewer_buffers
+from .channels import add_inferred_cubes, glslviewer_buffers, is_inferred_cube
 from .model import FullscreenPass, Param, Pass, Scene
 
 
@@ -30,9 +30,17 @@ def program_params(
     return annotated_params(program_files(sources, include_dirs, memory))
 
 
-def single_file_params(scene: Scene, include_dirs: tuple[str, ...] = ()) -> dict[str, Param]:
-    """The parameters a single-file scene's shader declares (`// @param`), read from its files now."""
-    return program_params(scene.passes[-1:], include_dirs, scene.sources)
+def reread_single_file(scene: Scene, include_dirs: tuple[str, ...] = ()) -> Scene:
+    """A single-file scene with what its text says worked out again from its files now (after an
+    edit): the `// @param` parameters and the cube channels its vec3 lookups ask for."""
+    stale = {name for name, t in scene.targets.items() if is_inferred_cube(t)}
+    main = scene.passes[-1]
+    main = replace(main, reads=tuple(r for r in main.reads if r[1] not in stale))
+    targets = {name: t for name, t in scene.targets.items() if name not in stale}
+    scene = replace(scene, targets=targets, passes=scene.passes[:-1] + (main,))
+    files = program_files([(p, ()) for p in main.sources], include_dirs, scene.sources)
+    scene = add_inferred_cubes(scene, "\n".join(code for _, code in files))
+    return replace(scene, params=annotated_params(files))
 
 
 def _single_file_scene(path: Path, shown: str, text: str | None = None, include_dirs: tuple[str, ...] = ()) -> Scene:

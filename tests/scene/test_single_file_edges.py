@@ -153,3 +153,21 @@ def test_an_error_shared_by_buffer_passes_is_printed_once(tmp_path):
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.count("b.frag:9: error: `everywhere' undeclared") == 1, proc.stderr
     assert "b.frag:7: error: `only_main' undeclared" in proc.stderr, proc.stderr
+
+
+def test_a_cube_lookup_added_in_an_edit_gets_its_cube(ctx, tmp_path):
+    import shaderlab
+
+    path = tmp_path / "edit.glsl"
+    path.write_text("void mainImage(out vec4 c, in vec2 f) { c = vec4(f / iResolution.xy, 0.25, 1.0); }\n")
+    lab = shaderlab.open(str(path), size=(8, 4), ctx=ctx, strict=False)
+    assert "iChannel1" not in lab.scene.targets
+    path.write_text(CUBE_LOOKUP.replace("iChannel2", "iChannel1"))
+    assert lab.reload() == []
+    assert lab.scene.targets["iChannel1"].kind == "cube" and "iChannel2" not in lab.scene.targets
+    # 1/255 for rounding: the black cube adds nothing to the uv gradient
+    assert np.abs(lab.read().astype(int)[..., :3] - uv_picture(8, 4, 0.25)).max() <= 1
+    path.write_text(CUBE_LOOKUP.replace("iChannel2", "iChannel3"))
+    assert lab.reload() == []
+    assert "iChannel1" not in lab.scene.targets and lab.scene.targets["iChannel3"].kind == "cube"
+    lab.close()
