@@ -626,7 +626,7 @@ _timeout_pipe = None
 
 def cmd_render(args) -> int:
     from ..jobs.render import render_to
-    from ..outputs.files import describe, parse_output
+    from ..outputs.files import animation_fps, describe, parse_output
     from ..outputs.video import frame_count
 
     spec = parse_output(args.output)
@@ -652,8 +652,6 @@ def cmd_render(args) -> int:
     )
     if args.exposure != 1.0 and args.tonemap is None:
         raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")
-    from ..outputs.files import animation_fps
-
     fps = args.fps if args.fps is not None else animation_fps(spec, options["scene"])
     with _open(options, time=args.time, fps=fps) as lab:
         _check_target(lab, args.target)
@@ -728,13 +726,15 @@ def cmd_watch(args) -> int:
     import time
 
     from ..jobs.render import render_to
-    from ..outputs.files import describe, parse_output
+    from ..outputs.files import animation_fps, describe, parse_output
     from ..outputs.video import require_ffmpeg
 
     spec = parse_output(args.output)
     if spec.is_video:
         require_ffmpeg()
-    lab = _open(_lab_options(args), time=args.time, fps=args.fps, strict=False)
+    options = _lab_options(args)
+    fps = args.fps if args.fps is not None else animation_fps(spec, options["scene"])
+    lab = _open(options, time=args.time, fps=fps, strict=False)
     frames = args.frames or lab.scene.frames
     print(
         f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr
