@@ -626,7 +626,7 @@ _timeout_pipe = None
 
 def cmd_render(args) -> int:
     from ..jobs.render import render_to
-    from ..outputs.files import describe, parse_output
+    from ..outputs.files import animation_fps, describe, parse_output
     from ..outputs.video import frame_count
 
     spec = parse_output(args.output)
@@ -652,7 +652,8 @@ def cmd_render(args) -> int:
     )
     if args.exposure != 1.0 and args.tonemap is None:
         raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")
-    with _open(options, time=args.time, fps=args.fps) as lab:
+    fps = args.fps if args.fps is not None else animation_fps(spec, options["scene"])
+    with _open(options, time=args.time, fps=fps) as lab:
         _check_target(lab, args.target)
         from ..base.color import is_8bit
 
@@ -725,13 +726,15 @@ def cmd_watch(args) -> int:
     import time
 
     from ..jobs.render import render_to
-    from ..outputs.files import describe, parse_output
+    from ..outputs.files import animation_fps, describe, parse_output
     from ..outputs.video import require_ffmpeg
 
     spec = parse_output(args.output)
     if spec.is_video:
         require_ffmpeg()
-    lab = _open(_lab_options(args), time=args.time, fps=args.fps, strict=False)
+    options = _lab_options(args)
+    fps = args.fps if args.fps is not None else animation_fps(spec, options["scene"])
+    lab = _open(options, time=args.time, fps=fps, strict=False)
     frames = args.frames or lab.scene.frames
     print(
         f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr
@@ -909,9 +912,9 @@ def cmd_check(args) -> int:
     options = _lab_options(args)
     from ..apps.export import unsupported_features
 
-    for line in unsupported_features(options["scene"]):
-        print(f"unsupported: {line}", file=sys.stderr)
     with _open(options, strict=False) as lab:
+        for line in unsupported_features(lab.scene):  # with the textures and cube maps given
+            print(f"unsupported: {line}", file=sys.stderr)
         if lab.errors:
             for text in lab.errors:
                 print(text, file=sys.stderr)

@@ -182,6 +182,7 @@ class Lab:
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
         self.reloads = 0  # how many times reload() ran
+        self.log = log if log is not None else _stderr
         self.scene = self._load()
         for name, value in (params or {}).items():  # checked before any GL work
             self._overrides[name] = self.scene.check_param(name, value)
@@ -212,7 +213,6 @@ class Lab:
         # The files as they are now, so the first poll() sees an edit made after open().
         self._watcher: Watcher | None = Watcher(self.dependencies) if watch else None
         self._missing: set[Path] = set()
-        self.log = log if log is not None else _stderr
         self._reported = "\n".join(self.errors)
 
     # ---------------------------------------------------------------- loading
@@ -224,10 +224,10 @@ class Lab:
             # A Scene read from a file is read again on reload; one made from text stays as it is.
             from_file = not source.sources and source.path.suffix == ".toml" and source.path.is_file()
             scene = load_scene(source.path, self.include_dirs) if from_file and again else source
-            if again and source.shadertoy and not source.sources:  # a single file: its // @param lines anew
-                from ..scene.single_file import single_file_params
+            if again and source.shadertoy and not source.sources:  # a single file: its @param lines, cubes anew
+                from ..scene.single_file import reread_single_file
 
-                scene = replace(scene, params=single_file_params(scene, self.include_dirs))
+                scene = reread_single_file(scene, self.include_dirs)
         else:
             scene = load_scene(str(source), self.include_dirs)
         if self._textures:
@@ -245,7 +245,14 @@ class Lab:
 
             scene, self._music_name = with_audio(scene, self._audio_channel)
         changes = {k: v for k, v in self._inputs.items() if v is not None}
-        return replace(scene, **changes) if changes else scene
+        scene = replace(scene, **changes) if changes else scene
+        if self._inputs["keys"]:
+            from ..scene.keyboard import with_keyboard
+
+            scene, warning = with_keyboard(scene, self.include_dirs)
+            if warning and not again:
+                self.log(f"warning: {warning}")
+        return scene
 
     def _values(self, scene: Scene) -> dict[str, Any]:
         values = scene.param_values(self._preset)
@@ -628,7 +635,8 @@ class Lab:
     def errors(self) -> list[str]:
         """Current problems: a scene file that does not load, programs that do not compile, bad files."""
         out = [self.scene_error] if self.scene_error else []
-        return out + [text for _, text in sorted(self.executor.errors.items(), key=lambda kv: (kv[0] < 0, kv[0]))]
+        passes = [text for _, text in sorted(self.executor.errors.items(), key=lambda kv: (kv[0] < 0, kv[0]))]
+        return out + _without_repeats(passes)
 
     @property
     def dependencies(self) -> set[Path]:
@@ -796,11 +804,34 @@ def with_keyframes(scene: Scene, keyframes: Mapping[str, Any]) -> Scene:
     return replace(scene, params=params)
 
 
+def _without_repeats(texts: list[str]) -> list[str]:
+    """Error texts with each message (a line and its indented source line) kept the first time
+    only: passes that compile one file (glslViewer buffers, a shared include) share its errors."""
+    seen: set[str] = set()
+    out = []
+    for text in texts:
+        blocks: list[str] = []
+        for line in text.splitlines():
+            if line.startswith("    ") and blocks:
+                blocks[-1] += "\n" + line
+            else:
+                blocks.append(line)
+        fresh = [b for b in blocks if b not in seen]
+        seen.update(blocks)
+        if fresh:
+            out.append("\n".join(fresh))
+    return out
+
+
 def _stderr(message: str) -> None:
     print(message, file=sys.stderr)
 
 
 def _fits(param: Param, value: Any) -> bool:
+    """Whether a value set before a reload is still one of this parameter's (a float set for what is
+    now a vec3 is not: coerce would spread it, but the parameter changed type and takes its default)."""
+    if isinstance(value, (list, tuple)) != (param.components > 1):
+        return False
     try:
         param.coerce(value, "")
         return True

@@ -149,7 +149,9 @@ def encode_png(
     tag = bytes([_FILTER_BYTE[filter]])
     rows = b"".join(tag + image[i * stride : (i + 1) * stride] for i in range(height))
     color_type = {1: 0, 2: 4, 3: 2, 4: 6}[channels]
-    head = b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, bit_depth, color_type, 0, 0, 0))
+    head = b"\x89PNG\r\n\x1a\n" + _chunk(
+        b"IHDR", struct.pack(">IIBBBBB", width, height, bit_depth, color_type, 0, 0, 0)
+    )
     if srgb:  # sRGB, rendering intent perceptual; gAMA as the PNG spec recommends beside it
         head += _chunk(b"sRGB", b"\x00") + _chunk(b"gAMA", struct.pack(">I", 45455))
     return head + _chunk(b"IDAT", _compressor(encoder)(rows, level)) + _chunk(b"IEND", b"")

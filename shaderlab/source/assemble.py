@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from ..base.errors import CompileError
-from ..base.paths import display_path, join_file
+from ..base.paths import LYGIA_URL, display_line, display_path, join_file, lygia_candidates
 from .preprocess import Conditionals, strip_comments
 
 __all__ = ["Expanded", "Diagnostic", "expand", "assemble", "diagnostics", "format_diagnostics", "LINE_STRIDE"]
@@ -57,6 +57,7 @@ class Expanded:
     version: int = 430
     lines: dict[Path, list[str]] = field(default_factory=dict)
     active: str | None = None  # comment-free text of the lines compiled with the known defines
+    macros: frozenset[str] = frozenset()  # names #defined once the compiled lines are read
 
     @property
     def dependencies(self) -> frozenset[Path]:
@@ -81,7 +82,9 @@ class Expanded:
 
     @property
     def has_main_image(self) -> bool:
-        return bool(_MAIN_IMAGE.search(self.code))
+        """A `mainImage` function, or a `mainImage(O, u)` macro that the generated `main()` expands
+        in place, as Shadertoy's does (code-golf entries)."""
+        return bool(_MAIN_IMAGE.search(self.code)) or "mainImage" in self.macros
 
 
 @dataclass(frozen=True)
@@ -94,7 +97,7 @@ class Diagnostic:
     candidates: list = field(default_factory=list, compare=False)
 
     def format(self) -> str:
-        where = f"{display_path(self.path)}:{self.line}" if self.path else f"<generated>:{self.line}"
+        where = display_line(self.path, self.line) if self.path else f"<generated>:{self.line}"
         head = f"{where}: {self.severity}: {self.message}"
         return f"{head}\n    {self.source_line.strip()}" if self.source_line.strip() else head
 
@@ -162,7 +165,7 @@ def expand(
                 target = _resolve_include(m.group(1), path, search_path, number)
                 if target in stack:
                     chain = " -> ".join(display_path(p) for p in stack + [target])
-                    raise CompileError(f"{display_path(path)}:{number}: include cycle: {chain}")
+                    raise CompileError(f"{display_line(path, number)}: include cycle: {chain}")
                 out.append("")
                 if target not in files:
                     visit(target)
@@ -187,16 +190,32 @@ def expand(
         version=version,
         lines=texts,
         active="\n".join(active) + "\n",
+        macros=frozenset(conditionals.defines),
     )
 
 
 def _resolve_include(name: str, including: Path, search_path: Sequence[Path], line: int) -> Path:
     candidates = [Path(join_file(including.parent, name))] + [Path(join_file(Path(d), name)) for d in search_path]
-    for c in candidates:
+    lygia = lygia_candidates(name, including, tuple(search_path))
+    for c in candidates + lygia:
         if c.is_file():
             return c.resolve()
+    where = display_line(including, line)
+    if lygia:
+        depth = len(Path(name).parts) - 1  # from a candidate file up to its checkout's folder
+        checkouts = [c.parents[depth - 1] for c in lygia if depth >= 1 and c.parents[depth - 1].is_dir()]
+        if checkouts:
+            raise CompileError(
+                f'{where}: cannot find include "{name}": the lygia checkout {display_path(checkouts[0])} '
+                "has no such file"
+            )
+        raise CompileError(
+            f'{where}: cannot find include "{name}": no lygia checkout next to the shader or in a folder above it, '
+            f"and no LYGIA environment variable; get it with `git clone {LYGIA_URL}` in "
+            f"{display_path(including.parent)} (or set LYGIA to a checkout, or give -I FOLDER_WITH_LYGIA)"
+        )
     looked = ", ".join(dict.fromkeys(display_path(c.parent) for c in candidates))
-    raise CompileError(f'{display_path(including)}:{line}: cannot find include "{name}" (looked in {looked})')
+    raise CompileError(f'{where}: cannot find include "{name}" (looked in {looked})')
 
 
 def assemble(
