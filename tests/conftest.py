@@ -5,13 +5,24 @@ images to tests/_failures/; the tolerance depends on the renderer, see tests/ima
 
 from __future__ import annotations
 
+import os
 import sys
+from importlib.metadata import entry_points
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+# The shader-test plugin (fixtures shaderlab_ctx, shaderlab_lab, shaderlab_render; assert_image).
+# An installed shaderlab registers it through its pytest11 entry point; registering the module a
+# second time under its own name would be an error, so it is named here only when that did not happen.
+if os.environ.get("PYTEST_DISABLE_PLUGIN_AUTOLOAD") or not any(
+    ep.value == "shaderlab.testing" for ep in entry_points(group="pytest11")
+):
+    pytest_plugins = ["shaderlab.testing"]
+GL_FIXTURES = {"ctx", "shaderlab_ctx"}
 
 
 # Test tiers. unit: no GL context at all (scenes, planning, uniforms, GLSL text, file readers), seconds;
@@ -35,6 +46,8 @@ SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density
 
 
 def pytest_configure(config):
+    if config.getoption("--regen-references"):
+        config.option.shaderlab_update = True
     config.addinivalue_line("markers", "window_in_process: opens a glfw window in the test process")
     config.addinivalue_line("markers", "gl: needs an OpenGL context (EGL headless, or a window under Xvfb)")
     config.addinivalue_line("markers", "slow: PSNR, soak and install tests (part of the default run)")
@@ -45,7 +58,7 @@ def pytest_configure(config):
 
 def _tier(item) -> None:
     module = item.module.__name__.rsplit(".", 1)[-1]
-    if module not in UNIT_MODULES or "ctx" in getattr(item, "fixturenames", ()):
+    if module not in UNIT_MODULES or GL_FIXTURES & set(getattr(item, "fixturenames", ())):
         item.add_marker(pytest.mark.gl)
     if module in SLOW_MODULES or item.originalname in SLOW_TESTS:
         item.add_marker(pytest.mark.slow)
@@ -65,7 +78,7 @@ def pytest_addoption(parser):
         "--regen-references",
         action="store_true",
         default=False,
-        help="rewrite tests/references/*.png from the current renders",
+        help="rewrite tests/references/*.png from the current renders (also those of assert_image)",
     )
 
 
@@ -84,10 +97,10 @@ def ctx():
 @pytest.fixture(autouse=True)
 def gl_hygiene(request):
     """GL tests start and end with no GL error pending (moderngl/pyglet style)."""
-    if "ctx" not in request.fixturenames:
+    if not GL_FIXTURES & set(request.fixturenames):
         yield
         return
-    context = request.getfixturevalue("ctx")
+    context = request.getfixturevalue("shaderlab_ctx")
     if request.node.get_closest_marker("compute") and context.version_code < 430:
         version = f"{context.version_code // 100}.{context.version_code // 10 % 10}"
         pytest.skip(f"compute shaders need OpenGL 4.3; this context is OpenGL {version}")

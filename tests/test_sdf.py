@@ -9,7 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from imaging import assert_image_reasonable, assert_matches_reference, render
+from imaging import assert_image_reasonable, reference_tolerance, render
+
+from shaderlab.testing import assert_image
 
 SCENES = Path(__file__).resolve().parent / "scenes" / "sdf"
 VALUES = SCENES / "sdf_values.toml"
@@ -331,11 +333,12 @@ def test_smin_blend_halves_agree_at_strength_zero_and_differ_otherwise(ctx):
         ("phantom_cloud", (160, 90), "exponential"),
     ],
 )
-def test_reference_images(ctx, regen, scene, size, preset):
-    r = render(ctx, scene, size=size, preset=preset)
-    image = r.read("screen")
-    r.close()
+def test_reference_images(shaderlab_ctx, shaderlab_lab, scene, size, preset):
+    lab = shaderlab_lab(scene, size=size, preset=preset)
+    lab.step(lab.scene.frames)
+    image = lab.read("screen")
     assert_image_reasonable(image)
     name = scene if preset is None else f"{scene}-{preset}"
     # Same driver: identical; other drivers may move silhouette pixels and round differently.
-    assert_matches_reference(image, name, regen, mean_tol=1.5, max_tol=96)
+    mean_tol, max_tol, _ = reference_tolerance(1.5, 96, shaderlab_ctx.info["GL_RENDERER"])
+    assert_image(image, name, mean_diff=mean_tol, max_diff=max_tol)
