@@ -357,6 +357,23 @@ def _parser() -> argparse.ArgumentParser:
         help="give up (exit 1) when the command runs longer than this",
     )
     _farm_options(p, "frames each entry runs before the scene's frames (default 0)")
+
+    p = sub.add_parser("grade", help="render a folder of submissions against a reference scene; grades.csv, index.html")
+    p.add_argument("submissions", metavar="SUBMISSIONS", help="a folder of .glsl files and scene folders")
+    p.add_argument("--reference", required=True, metavar="SCENE", help="the reference scene or shader")
+    p.add_argument("--rubric", metavar="FILE.toml", help="the checks (default: one at the reference's size, 30 dB)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder for grades.csv and index.html")
+    p.add_argument(
+        "--timeout",
+        dest="per_submission",
+        type=_positive(float),
+        default=30.0,
+        metavar="SECONDS",
+        help="kill a submission that renders longer than this (default 30)",
+    )
+    p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="grade N submissions at a time")
+    p.add_argument("--farm", metavar="ADDRESS", help="not supported: grading runs in local processes (--jobs)")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print a line per submission")
     return parser
 
 
@@ -1112,6 +1129,29 @@ COMMANDS = {
     "compare": cmd_compare,
     "new": cmd_new,
 }
+
+
+def cmd_grade(args) -> int:
+    from ..apps.grade import grade
+    from ..base.paths import display_path
+
+    if args.farm:
+        raise UsageError("grade --farm: not supported; submissions render in local processes, --jobs N at a time")
+    grades = grade(
+        args.submissions,
+        args.reference,
+        args.output,
+        rubric=args.rubric,
+        timeout=args.per_submission,
+        jobs=args.jobs,
+        log=(lambda line: None) if args.quiet else None,
+    )
+    if not args.quiet:
+        print(f"wrote {display_path(Path(args.output) / 'grades.csv')} and index.html ({len(grades)} submissions)")
+    return 0
+
+
+COMMANDS["grade"] = cmd_grade
 
 
 def main(argv: list[str] | None = None) -> int:
