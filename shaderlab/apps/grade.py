@@ -236,7 +236,10 @@ def find_submissions(folder: Path) -> list[Path]:
     if not folder.is_dir():
         raise UsageError(f"grade: {folder} is not a folder of submissions (.glsl files or scene folders)")
     found = [p for p in sorted(folder.iterdir()) if not p.name.startswith(".")]
-    return [p for p in found if p.is_dir() or p.suffix.lower() == ".glsl"]
+    submissions = [p for p in found if p.is_dir() or p.suffix.lower() == ".glsl"]
+    if not submissions:
+        raise UsageError(f"grade: no submissions in {folder}: expected .glsl files or scene folders")
+    return submissions
 
 
 def _scene_of(path: Path) -> tuple[str | None, str, str]:

@@ -76,6 +76,7 @@ points = 1
 name = "strict"
 size = [32, 32]
 time = 1.0
+frames = 2
 params = { blue = 0.25 }
 min_psnr = 45
 points = 2
@@ -266,7 +267,7 @@ def test_a_rubric_reads_into_checks(tmp_path, reference_scene):
     checks = load_rubric(_rubric(tmp_path, RUBRIC), reference_scene)
     assert checks == [
         Check("loose", (32, 32), 0.0, None, {}, None, 0.9, 1.0),
-        Check("strict", (32, 32), 1.0, None, {"blue": 0.25}, 45.0, None, 2.0),
+        Check("strict", (32, 32), 1.0, 2, {"blue": 0.25}, 45.0, None, 2.0),
     ]
 
 
@@ -306,4 +307,7 @@ def test_the_command_line_refuses_a_bad_rubric_and_the_farm_without_a_traceback(
     assert bad.returncode == 2 and bad.stderr.startswith("error: rubric.toml: checks[0] (a): unknown key 'point'")
     farm = _grade_cli(tmp_path, str(submissions), "--reference", "reference.glsl", "-o", "o", "--farm", "auto")
     assert farm.returncode == 2 and farm.stderr.startswith("error: grade --farm: not supported")
-    assert "Traceback" not in bad.stderr + farm.stderr and not (tmp_path / "o").exists()
+    (tmp_path / "nobody").mkdir()
+    nobody = _grade_cli(tmp_path, "nobody", "--reference", "reference.glsl", "-o", "o")
+    assert nobody.returncode == 2 and nobody.stderr.startswith("error: grade: no submissions in nobody")
+    assert "Traceback" not in bad.stderr + farm.stderr + nobody.stderr and not (tmp_path / "o").exists()
