@@ -91,6 +91,26 @@ def test_setup_cfg_registers_the_plugin_entry_point():
     assert "shaderlab = shaderlab.testing" in lines
 
 
+def test_the_entry_point_loads_the_plugin_without_naming_it(tmp_path):
+    """setup.cfg's pytest11 lines in a distribution's metadata on the path, as an install writes
+    them (nothing is installed): pytest then finds the fixtures and the option by itself."""
+    config = configparser.ConfigParser()
+    config.read(ROOT / "setup.cfg")
+    dist = tmp_path / "site" / "shaderlab_entry_point_probe-0.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: shaderlab-entry-point-probe\nVersion: 0\n")
+    (dist / "entry_points.txt").write_text(f"[pytest11]\n{config['options.entry_points']['pytest11'].strip()}\n")
+    project = tmp_path / "project"
+    project.mkdir()
+    _project(project, blue=0.5)
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_DISABLE_PLUGIN_AUTOLOAD"}
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(tmp_path / "site")])
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--shaderlab-update"]
+    run = subprocess.run(command, cwd=project, env=env, capture_output=True, text=True, timeout=240)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "3 passed" in run.stdout and (project / "references" / "gradient.png").is_file()
+
+
 def test_importing_the_plugin_loads_no_numpy_gl_or_pillow():
     code = "import sys, shaderlab.testing; print(' '.join(sorted(sys.modules)))"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
