@@ -177,7 +177,14 @@ def default_checks(reference: Any) -> list[Check]:
 
 
 def _render_checks(source: str, checks: list[Check], folder: str, result: Any) -> None:
-    """In a spawned process: render each check of `source` to FOLDER/CHECK.png; send (status, error)."""
+    """In a spawned process: render each check of `source` to FOLDER/CHECK.png; send (status, error).
+    What the scene and the driver print goes to FOLDER/render.log, not among the grader's lines."""
+    import os
+
+    log = os.open(Path(folder) / "render.log", os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+        os.dup2(log, stream.fileno())
     try:
         from ..lab.lab import Lab, headless
         from ..outputs.files import write_png
@@ -204,6 +211,9 @@ def render_isolated(source: str, checks: list[Check], folder: Path, timeout: flo
     killed after `timeout` seconds (a shader that loops forever holds the driver, not Python)."""
     spawn = multiprocessing.get_context("spawn")  # an EGL context does not survive fork
     folder.mkdir(parents=True, exist_ok=True)
+    for check in checks:  # an earlier run's images would stand in for renders that fail now
+        for stale in (folder / f"{check.name}.png", folder / f"{check.name}-diff.png"):
+            stale.unlink(missing_ok=True)
     receive, send = spawn.Pipe(duplex=False)
     worker = spawn.Process(target=_render_checks, args=(source, checks, str(folder), send), daemon=True)
     worker.start()

@@ -207,6 +207,10 @@ def test_the_page_names_every_submission_and_shows_its_images(graded):
     ]:
         assert f'src="{source}"' in page and (folder / "out" / source).is_file()
     assert "wrote out/grades.csv" in run.stdout
+    # one line per submission; what a render prints is in its render.log
+    lines = {f"{name}: {status}, {points}/3 points" for name, (status, points) in EXPECTED.items()}
+    assert set(run.stderr.splitlines()) == lines
+    assert (folder / "out" / "submissions" / "correct.glsl" / "render.log").is_file()
 
 
 def test_without_a_rubric_one_check_at_the_reference_s_size_at_30_db(tmp_path):
