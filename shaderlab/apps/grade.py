@@ -30,6 +30,7 @@ STATUSES = ("ok", "failed", "compile_error", "timeout", "empty")
 DEFAULT_TIMEOUT = 30.0
 DEFAULT_MIN_PSNR = 30.0
 CHECK_KEYS = ("name", "size", "time", "frames", "params", "min_psnr", "min_ssim", "points")
+STARTUP_GUARD_S = 120.0  # a render process that has not made its context by then is stuck, not slow
 SSIM_WINDOW = 11  # SSIM's Gaussian window: images must be at least this wide and tall
 NAME_PATTERN = r"[A-Za-z0-9_-]+"
 
@@ -190,8 +191,9 @@ def _render_checks(source: str, checks: list[Check], folder: str, result: Any) -
         from ..outputs.files import write_png
         from ..scene.loaders import load_scene
 
-        scene = load_scene(source)
         context = headless()
+        result.send(("started", ""))  # the timeout counts from here: the render, not the start
+        scene = load_scene(source)
         for check in checks:
             own = {k: v for k, v in check.params.items() if k in scene.params}  # a knob it lacks: left out
             with Lab(scene, size=check.size, time=check.time, params=own, ctx=context) as lab:
@@ -204,6 +206,18 @@ def _render_checks(source: str, checks: list[Check], folder: str, result: Any) -
         result.send(("failed", str(err)))
     except Exception as err:  # a submission must never end the grading: any failure is its row
         result.send(("failed", f"{type(err).__name__}: {err}"))
+
+
+def _receive(pipe: Any, timeout: float) -> tuple[str | None, str]:
+    """The next (status, error) from a worker; (None, "") when none came in `timeout` seconds, ("", "")
+    when the worker ended without one."""
+    if not pipe.poll(timeout):
+        return None, ""
+    try:
+        status, error = pipe.recv()
+        return status, error
+    except EOFError:
+        return "", ""
 
 
 def render_isolated(source: str, checks: list[Check], folder: Path, timeout: float) -> tuple[str, str]:
@@ -219,17 +233,17 @@ def render_isolated(source: str, checks: list[Check], folder: Path, timeout: flo
     worker.start()
     send.close()
     try:
-        if receive.poll(timeout):
-            try:
-                status, error = receive.recv()
-            except EOFError:
-                status, error = "", ""
+        status, error = _receive(receive, STARTUP_GUARD_S)
+        if status == "started":
+            status, error = _receive(receive, timeout)
+            if status is None and worker.is_alive():
+                return "timeout", f"still running after {timeout:g} s (--timeout); killed (a loop that never ends?)"
+        elif status is None and worker.is_alive():
+            return "failed", f"the renderer did not start in {STARTUP_GUARD_S:g} s"
+        if status:
             worker.join(timeout)
-            if status:
-                return status, error
-            return "failed", f"the renderer ended without a result (exit code {worker.exitcode})"
-        if worker.is_alive():
-            return "timeout", f"still running after {timeout:g} s (--timeout); killed (a loop that never ends?)"
+            return status, error
+        worker.join(1.0)
         return "failed", f"the renderer ended without a result (exit code {worker.exitcode})"
     finally:
         if worker.is_alive():
@@ -305,14 +319,14 @@ def _below(measure: Measure) -> str:
     return f"{check.name}: {', '.join(parts)}"
 
 
-def _grade_one(path: Path, slug: str, checks: list[Check], out_dir: Path, timeout: float) -> Grade:
+def _grade_one(path: Path, slug: str, checks: list[Check], out_dir: Path, timeout: float, render: Any) -> Grade:
     max_points = sum(c.points for c in checks)
     source, status, error = _scene_of(path)
     grade = Grade(path.name, status, 0.0, max_points, error, images=f"submissions/{slug}")
     if source is None:
         return grade
     folder = out_dir / grade.images
-    grade.status, grade.error = render_isolated(source, checks, folder, timeout)
+    grade.status, grade.error = render(source, checks, folder, timeout)
     if grade.status != "ok":
         return grade
     for check in checks:
@@ -335,10 +349,15 @@ def grade(
     rubric: str | Path | None = None,
     timeout: float = DEFAULT_TIMEOUT,
     jobs: int = 1,
+    farm: str | None = None,
     log: Any = None,
 ) -> list[Grade]:
     """Grade every submission in a folder against `reference` (a scene name or path), writing the
-    renders, diffs, `grades.csv` and `index.html` into `out_dir`; returns the grades by name."""
+    renders, diffs, `grades.csv` and `index.html` into `out_dir`; returns the grades by name.
+
+    `jobs`: submissions graded at a time; `farm`: a Ray farm address ("ray", "HOST:PORT",
+    "ray://HOST:PORT") whose workers render instead of local processes (at least one submission
+    per CPU of the cluster at a time)."""
     from ..scene.loaders import load_scene
     from .grade_report import write_csv, write_html
 
@@ -348,22 +367,33 @@ def grade(
     paths = find_submissions(Path(submissions))
     reference_scene = load_scene(reference)
     checks = load_rubric(rubric, reference_scene) if rubric is not None else default_checks(reference_scene)
+    renderer = None
+    render: Any = render_isolated
+    if farm is not None:
+        from .grade_farm import FarmRenderer
+
+        renderer = FarmRenderer(farm)
+        render, jobs = renderer.render, max(jobs, renderer.workers)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    # the reference is the teacher's own: a slow machine, not a runaway shader, is why it would be late
-    status, error = render_isolated(reference, checks, out / "reference", max(timeout, DEFAULT_TIMEOUT))
-    if status != "ok":
-        raise RenderError(f"the reference {reference} did not render ({status}): {error}")
-    taken = {"reference"}
-    slugs = [_slug(p.name, taken) for p in paths]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        # the reference is the teacher's own: a slow machine, not a runaway shader, is why it would be late
+        status, error = render(reference, checks, out / "reference", max(timeout, DEFAULT_TIMEOUT))
+        if status != "ok":
+            raise RenderError(f"the reference {reference} did not render ({status}): {error}")
+        taken: set[str] = set()
+        slugs = [_slug(p.name, taken) for p in paths]
 
-    def one(pair: tuple[Path, str]) -> Grade:
-        result = _grade_one(pair[0], pair[1], checks, out, timeout)
-        log(f"{result.submission}: {result.status}, {result.points:g}/{result.max_points:g} points")
-        return result
+        def one(pair: tuple[Path, str]) -> Grade:
+            result = _grade_one(pair[0], pair[1], checks, out, timeout, render)
+            log(f"{result.submission}: {result.status}, {result.points:g}/{result.max_points:g} points")
+            return result
 
-    with ThreadPoolExecutor(max_workers=jobs) as pool:  # each thread waits on one render process
-        grades = list(pool.map(one, zip(paths, slugs, strict=True)))
+        with ThreadPoolExecutor(max_workers=jobs) as pool:  # each thread waits on one render
+            grades = list(pool.map(one, zip(paths, slugs, strict=True)))
+    finally:
+        if renderer is not None:
+            renderer.close()
     write_csv(out / "grades.csv", grades, checks)
     write_html(out / "index.html", grades, checks, reference)
     return grades

@@ -372,7 +372,9 @@ def _parser() -> argparse.ArgumentParser:
         help="kill a submission that renders longer than this (default 30)",
     )
     p.add_argument("--jobs", type=_positive(int), default=1, metavar="N", help="grade N submissions at a time")
-    p.add_argument("--farm", metavar="ADDRESS", help="not supported: grading runs in local processes (--jobs)")
+    p.add_argument(
+        "--farm", metavar="ADDRESS", help="render on the Ray farm: 'ray', HOST:PORT or ray://HOST:PORT (docs/farm.md)"
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="do not print a line per submission")
     return parser
 
@@ -1135,8 +1137,6 @@ def cmd_grade(args) -> int:
     from ..apps.grade import grade
     from ..base.paths import display_path
 
-    if args.farm:
-        raise UsageError("grade --farm: not supported; submissions render in local processes, --jobs N at a time")
     grades = grade(
         args.submissions,
         args.reference,
@@ -1144,6 +1144,7 @@ def cmd_grade(args) -> int:
         rubric=args.rubric,
         timeout=args.per_submission,
         jobs=args.jobs,
+        farm=args.farm,
         log=(lambda line: None) if args.quiet else None,
     )
     if not args.quiet:

@@ -304,13 +304,13 @@ def test_a_bad_rubric_is_one_message_naming_the_file_and_key(tmp_path, reference
     assert "rubric.toml" in str(caught.value)
 
 
-def test_the_command_line_refuses_a_bad_rubric_and_the_farm_without_a_traceback(tmp_path):
+def test_the_command_line_refuses_a_bad_rubric_or_farm_address_without_a_traceback(tmp_path):
     submissions = _class(tmp_path)
     _rubric(tmp_path, '[[checks]]\nname = "a"\nmin_psnr = 30\npoint = 1\n')
     bad = _grade_cli(tmp_path, str(submissions), "--reference", "reference.glsl", "--rubric", "rubric.toml", "-o", "o")
     assert bad.returncode == 2 and bad.stderr.startswith("error: rubric.toml: checks[0] (a): unknown key 'point'")
     farm = _grade_cli(tmp_path, str(submissions), "--reference", "reference.glsl", "-o", "o", "--farm", "auto")
-    assert farm.returncode == 2 and farm.stderr.startswith("error: grade --farm: not supported")
+    assert farm.returncode == 2 and farm.stderr.startswith("error: farm: expected 'ray', 'HOST:PORT' or 'ray://")
     (tmp_path / "nobody").mkdir()
     nobody = _grade_cli(tmp_path, "nobody", "--reference", "reference.glsl", "-o", "o")
     assert nobody.returncode == 2 and nobody.stderr.startswith("error: grade: no submissions in nobody")
