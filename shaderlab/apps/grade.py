@@ -14,7 +14,6 @@ error other than a compile error), `compile_error`, `timeout`, `empty` (an empty
 from __future__ import annotations
 
 import math
-import multiprocessing
 import re
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -22,7 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..base.errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
+from ..base.errors import RenderError, SceneError, UsageError
+from .grade_render import render_isolated
 
 __all__ = ["Check", "Measure", "Grade", "load_rubric", "default_checks", "find_submissions", "grade", "STATUSES"]
 
@@ -30,7 +30,6 @@ STATUSES = ("ok", "failed", "compile_error", "timeout", "empty")
 DEFAULT_TIMEOUT = 30.0
 DEFAULT_MIN_PSNR = 30.0
 CHECK_KEYS = ("name", "size", "time", "frames", "params", "min_psnr", "min_ssim", "points")
-STARTUP_GUARD_S = 120.0  # a render process that has not made its context by then is stuck, not slow
 SSIM_WINDOW = 11  # SSIM's Gaussian window: images must be at least this wide and tall
 NAME_PATTERN = r"[A-Za-z0-9_-]+"
 
@@ -172,84 +171,6 @@ def default_checks(reference: Any) -> list[Check]:
     """Without a rubric: the reference's size at time 0, at least 30 dB, one point."""
     size = (int(reference.size[0]), int(reference.size[1]))
     return [Check(name="image", size=size, min_psnr=DEFAULT_MIN_PSNR)]
-
-
-# ------------------------------------------------------------------ rendering, one process per scene
-
-
-def _render_checks(source: str, checks: list[Check], folder: str, result: Any) -> None:
-    """In a spawned process: render each check of `source` to FOLDER/CHECK.png; send (status, error).
-    What the scene and the driver print goes to FOLDER/render.log, not among the grader's lines."""
-    import os
-
-    log = os.open(Path(folder) / "render.log", os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-    for stream in (sys.stdout, sys.stderr):
-        stream.flush()
-        os.dup2(log, stream.fileno())
-    try:
-        from ..lab.lab import Lab, headless
-        from ..outputs.files import write_png
-        from ..scene.loaders import load_scene
-
-        context = headless()
-        result.send(("started", ""))  # the timeout counts from here: the render, not the start
-        scene = load_scene(source)
-        for check in checks:
-            own = {k: v for k, v in check.params.items() if k in scene.params}  # a knob it lacks: left out
-            with Lab(scene, size=check.size, time=check.time, params=own, ctx=context) as lab:
-                lab.step(check.frames if check.frames is not None else lab.scene.frames)
-                write_png(Path(folder) / f"{check.name}.png", lab.read("screen"))
-        result.send(("ok", ""))
-    except CompileError as err:
-        result.send(("compile_error", str(err)))
-    except ShaderlabError as err:
-        result.send(("failed", str(err)))
-    except Exception as err:  # a submission must never end the grading: any failure is its row
-        result.send(("failed", f"{type(err).__name__}: {err}"))
-
-
-def _receive(pipe: Any, timeout: float) -> tuple[str | None, str]:
-    """The next (status, error) from a worker; (None, "") when none came in `timeout` seconds, ("", "")
-    when the worker ended without one."""
-    if not pipe.poll(timeout):
-        return None, ""
-    try:
-        status, error = pipe.recv()
-        return status, error
-    except EOFError:
-        return "", ""
-
-
-def render_isolated(source: str, checks: list[Check], folder: Path, timeout: float) -> tuple[str, str]:
-    """(status, error) of rendering `checks` of `source` into `folder` in a process of its own,
-    killed after `timeout` seconds (a shader that loops forever holds the driver, not Python)."""
-    spawn = multiprocessing.get_context("spawn")  # an EGL context does not survive fork
-    folder.mkdir(parents=True, exist_ok=True)
-    for check in checks:  # an earlier run's images would stand in for renders that fail now
-        for stale in (folder / f"{check.name}.png", folder / f"{check.name}-diff.png"):
-            stale.unlink(missing_ok=True)
-    receive, send = spawn.Pipe(duplex=False)
-    worker = spawn.Process(target=_render_checks, args=(source, checks, str(folder), send), daemon=True)
-    worker.start()
-    send.close()
-    try:
-        status, error = _receive(receive, STARTUP_GUARD_S)
-        if status == "started":
-            status, error = _receive(receive, timeout)
-            if status is None and worker.is_alive():
-                return "timeout", f"still running after {timeout:g} s (--timeout); killed (a loop that never ends?)"
-        elif status is None and worker.is_alive():
-            return "failed", f"the renderer did not start in {STARTUP_GUARD_S:g} s"
-        if status:
-            worker.join(timeout)
-            return status, error
-        worker.join(1.0)
-        return "failed", f"the renderer ended without a result (exit code {worker.exitcode})"
-    finally:
-        if worker.is_alive():
-            worker.kill()
-        worker.join()
-        receive.close()
 
 
 # ------------------------------------------------------------------ submissions

@@ -10,6 +10,7 @@ renderer. A reference given by scene name is the workers' own installed scene.
 from __future__ import annotations
 
 import tempfile
+from functools import partial
 from pathlib import Path
 
 __all__ = ["FarmRenderer"]
@@ -35,9 +36,13 @@ def _files_of(source: str) -> tuple[dict[str, bytes], str]:
     return {}, source
 
 
+def _write_bytes(path: Path, data: bytes) -> None:
+    path.write_bytes(data)
+
+
 def _render_remote(files: dict[str, bytes], source: str, checks: list, timeout: float) -> tuple:
     """On a worker: (status, error, {check: png bytes}, log bytes) of rendering the shipped scene."""
-    from .grade import render_isolated
+    from .grade_render import render_isolated
 
     with tempfile.TemporaryDirectory(prefix="shaderlab-grade-") as tmp:
         shipped = Path(tmp) / SHIPPED
@@ -83,8 +88,10 @@ class FarmRenderer:
         for check in checks:
             for stale in (folder / f"{check.name}.png", folder / f"{check.name}-diff.png"):
                 stale.unlink(missing_ok=True)
-        for name, data in [*((f"{n}.png", d) for n, d in images.items()), ("render.log", log)]:
-            atomic_write(folder / name, lambda tmp, data=data: tmp.write_bytes(data))
+        received: dict[str, bytes] = {f"{n}.png": d for n, d in images.items()}
+        received["render.log"] = log
+        for name, data in received.items():
+            atomic_write(folder / name, partial(_write_bytes, data=data))
         return status, error
 
     def close(self) -> None:
