@@ -58,7 +58,7 @@ def pytest_configure(config):
 
 def _tier(item) -> None:
     module = item.module.__name__.rsplit(".", 1)[-1]
-    if module not in UNIT_MODULES or GL_FIXTURES & set(getattr(item, "fixturenames", ())):
+    if module not in UNIT_MODULES or "ctx" in getattr(item, "fixturenames", ()):
         item.add_marker(pytest.mark.gl)
     if module in SLOW_MODULES or item.originalname in SLOW_TESTS:
         item.add_marker(pytest.mark.slow)

@@ -17,7 +17,7 @@ from PIL import Image
 import shaderlab.testing
 from shaderlab.testing import FAILURES_DIR, assert_image
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SIZE = 32
 
 # fragColor = (uv.x, uv.y, BLUE, 1) with uv = gl_FragCoord.xy / iResolution.xy (pixel centres)
