@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from imaging import assert_image_reasonable, reference_tolerance, render
+from imaging import REFERENCES, assert_image_reasonable, reference_tolerance, render
 
 from shaderlab.testing import assert_image
 
@@ -341,4 +341,4 @@ def test_reference_images(shaderlab_ctx, shaderlab_lab, scene, size, preset):
     name = scene if preset is None else f"{scene}-{preset}"
     # Same driver: identical; other drivers may move silhouette pixels and round differently.
     mean_tol, max_tol, _ = reference_tolerance(1.5, 96, shaderlab_ctx.info["GL_RENDERER"])
-    assert_image(image, name, mean_diff=mean_tol, max_diff=max_tol)
+    assert_image(image, name, mean_diff=mean_tol, max_diff=max_tol, references=REFERENCES)  # the shared folder
