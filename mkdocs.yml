@@ -60,6 +60,7 @@ nav:
       - The scenes: scenes.md
       - Techniques: techniques.md
       - Shadertoy and glslViewer: shadertoy.md
+      - Single files: single-files.md
       - Gallery: gallery/index.md
   - Output:
       - Production output: production.md
@@ -70,5 +71,7 @@ nav:
       - Validation results: validation.md
   - Development:
       - Testing: testing.md
+      - Testing your shaders: testing-your-shaders.md
+      - Grading a class: grading.md
       - Development: development.md
       - Python API: api.md
