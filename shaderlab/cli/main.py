@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..base.errors import CompileError, SceneError, ShaderlabError, UsageError
 from ..scene.model import Scene
+from . import debug_options
 
 __all__ = ["main"]
 
@@ -247,6 +248,7 @@ def _parser() -> argparse.ArgumentParser:
         metavar="SESSION.toml",
         help="render a session recorded by `live --record` (at --fps, default the session's)",
     )
+    debug_options.add_options(p)
 
     p = sub.add_parser("live", help="run a scene in a window with hot reload")
     scene_options(p, headless=False)
@@ -284,6 +286,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--key", dest="keyframes", action="append", default=[], metavar="NAME=T:V,T:V")
     p = sub.add_parser("check", help="compile every program of a scene and report all errors")
     scene_options(p)
+    debug_options.add_options(p, render=False)
 
     p = sub.add_parser("sweep", help="render a grid of parameter values into a labelled contact sheet")
     scene_options(p)
@@ -652,8 +655,11 @@ def cmd_render(args) -> int:
     )
     if args.exposure != 1.0 and args.tonemap is None:
         raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")
+    if (farm is not None or args.jobs > 1) and debug_options.in_process_only(args):
+        raise UsageError(f"{debug_options.in_process_only(args)}: renders in this process; leave out --jobs and --farm")
     with _open(options, time=args.time, fps=args.fps) as lab:
         _check_target(lab, args.target)
+        debug_options.before(args, lab)
         from ..base.color import is_8bit
 
         if args.tonemap is not None and is_8bit(lab.plan.targets[args.target].target.format):
@@ -682,12 +688,14 @@ def cmd_render(args) -> int:
             first=first,
             warmup=args.warmup,
             farm=farm,
+            draw=(lambda i: lab.step()) if args.resume else None,  # go on from the state, not from frame 0
         )
         size = lab.size if args.target == "screen" else lab.target_size(args.target)
+        code = debug_options.after(args, lab)
     if farm is not None and farm.output is not None:  # the workers wrote the frames there
         spec = parse_output(str(Path(farm.output) / spec.path.name))
     _wrote(args, describe(spec, size, frames - first, first))
-    return 0
+    return code
 
 
 def _replay(args, options: dict, spec) -> int:
@@ -920,6 +928,10 @@ def cmd_check(args) -> int:
         version = lab.ctx.version_code
         note = f" ({fallback} compute pass(es) as fragment shaders on OpenGL {version // 100}.{version // 10 % 10})"
         print(f"ok: {len(lab.scene.passes)} program(s) compiled and linked{note if fallback else ''}")
+        if args.printf is not None or args.printf_id is not None:
+            debug_options.before(args, lab)
+            lab.step()
+            debug_options.after(args, lab)
     return 0
 
 

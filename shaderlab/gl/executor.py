@@ -26,6 +26,7 @@ from ..scene.mesh import mesh_for
 from ..scene.model import FORMATS, Target
 from ..scene.textures import load_texture
 from ..source.assemble import Expanded, diagnostics, format_diagnostics
+from .debug_buffer import DebugBuffers
 
 __all__ = ["Executor"]
 
@@ -236,6 +237,7 @@ class Executor:
         self.time_passes = False
         self.pass_ms: dict[int, float] = {}
         self._queries: dict[int, Any] = {}
+        self.debug = DebugBuffers(ctx)  # printf and assert records of the passes that have such calls
 
     @property
     def scene(self):
@@ -748,6 +750,7 @@ class Executor:
         for unit in black_units:
             self._black.use(location=unit)
         _set_uniforms(prog, common, values)
+        self.debug.bind(p, prog.program)
 
         if p.fallback:
             self._run_fragment_kernel(prog, first)
@@ -1054,6 +1057,7 @@ class Executor:
         for slab in self._slabs.values():
             slab.release()
         self._slabs = {}
+        self.debug.release()
         self._black.release()
         self._release_accumulators()
         if self._accumulate is not None:

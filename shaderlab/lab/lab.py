@@ -29,7 +29,9 @@ from ..gl.executor import Executor
 from ..planning.plan import Plan, plan
 from ..scene.loaders import load_scene
 from ..scene.model import Camera, Param, Scene, stateful_reason
+from .debugging import Debugging
 from .inputs import offline_inputs
+from .snapshot import Snapshots
 
 __all__ = [
     "Lab",
@@ -104,7 +106,7 @@ def _check_size(size: Any) -> tuple[int, int] | None:
     return (w, h)
 
 
-class Lab:
+class Lab(Debugging, Snapshots):
     """A scene running on a GL context, one frame at a time. Use `shaderlab.open()` to make one.
 
     `strict=True`: a program that does not compile when the lab opens raises CompileError.
@@ -542,6 +544,7 @@ class Lab:
             self._apply_keys(inputs.time)
             self.executor.frame(inputs)
         self.frame = inputs.frame + 1
+        self._collect_debug()
 
     def _bake(self, frame: int | None = None, everything: bool = False) -> dict[str, bytes]:
         """Run the `once` bakes not yet run with the inputs of `frame` (default: the next), nothing

@@ -26,6 +26,7 @@ from ..base.uniforms import declarations_for
 from ..scene.channels import channel_slots
 from ..scene.model import FORMATS, ComputePass, FullscreenPass, MeshPass, MeshSpec, Pass, Scene, Target, is_stateful
 from ..source.assemble import Expanded, assemble, expand
+from .debug import DebugCall, instrument
 
 __all__ = [
     "Plan",
@@ -147,6 +148,7 @@ class Stage:
     name: str  # vertex | fragment | compute
     text: str  # the complete source handed to the driver
     expanded: Expanded | None  # None for the built-in full-screen vertex stage
+    debug: tuple[DebugCall, ...] = ()  # its printf and assert calls (a program that includes shaderlab/debug.glsl)
 
 
 @dataclass(frozen=True)
@@ -176,6 +178,7 @@ class PassPlan:
     error: str | None = None
     dependencies: frozenset[Path] = frozenset()
     fallback: bool = False  # a compute kernel run as a fragment shader over its target (OpenGL < 4.3)
+    debug: tuple[DebugCall, ...] = ()  # the printf and assert calls of its stages
 
     @property
     def index(self) -> int:
@@ -299,6 +302,7 @@ def _stage(
     code = expanded.code
     _check_version(scene, p, path, expanded, gl_version)
     expanded.body = _drop_uniform_layouts(expanded.body, glsl_version(gl_version))
+    expanded.body, debug_calls = instrument(expanded, stage, gl_version, _shown(scene, path))
     if stage == "compute" and gl_version < COMPUTE_GL:
         return fragment_kernel(scene, p, path, expanded, defines, gl_version)
     decls = _declarations(scene, p, stage, expanded.text)  # a parameter may be used through a macro
@@ -332,7 +336,7 @@ def _stage(
             defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:
         raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")
-    return Stage(stage, assemble(expanded, stage, defines, decls, epilog), expanded)
+    return Stage(stage, assemble(expanded, stage, defines, decls, epilog), expanded, debug_calls)
 
 
 def _shown(scene: Scene, path: Path) -> str:
@@ -392,6 +396,7 @@ def _plan_pass(
         params=frozenset(words & set(scene.params)),
         dependencies=frozenset(deps),
         fallback=fallback,
+        debug=tuple(call for s in stages for call in s.debug),
         **common,
     )
 

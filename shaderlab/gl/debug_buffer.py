@@ -1,0 +1,87 @@
+"""The storage buffers that printf and assert write into, one per pass that has such calls.
+
+Before such a pass runs, its buffer's counters are zeroed, it is bound at the library's binding
+point and the program is told which invocation prints (`shaderlab_debug_at`); `collect()` reads
+back the buffers of the passes that ran since the last call: the counters first, then only the
+records they say were written. Passes without printf or assert have no buffer and cost nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..planning.debug import ASSERT_CAPACITY, ASSERTS, BINDING, PRINT_CAPACITY, PRINTS, SLOT, TOTAL_WORDS
+from ..planning.plan import PassPlan
+
+__all__ = ["DebugBuffers", "PassWords", "EVERY", "NOBODY"]
+
+EVERY = (-1, -1, -1)  # shaderlab_debug_at: every invocation prints
+NOBODY = (-2, -2, -2)  # no invocation prints
+_ZEROS = bytes(4 * ASSERTS)  # the counters and the per-call failure counts
+
+
+@dataclass
+class PassWords:
+    """What one pass's buffer held after it ran."""
+
+    plan: PassPlan
+    prints: int  # printf records written (some may not have fit)
+    print_records: np.ndarray  # (n, SLOT) uint32
+    counters: np.ndarray  # failures per call id (index = call id)
+    asserts: int  # failed asserts recorded (some may not have fit)
+    assert_records: np.ndarray  # (m, 4) uint32: call, x, y, z
+
+
+class DebugBuffers:
+    def __init__(self, ctx: Any):
+        self.ctx = ctx
+        self.pixel: tuple[int, int] | None = None  # the fragment that prints; None: no fragment prints
+        self.invocation: tuple[int, int, int] | None = None  # the compute invocation; None: every one
+        self._buffers: dict[int, Any] = {}
+        self._ran: dict[int, PassPlan] = {}
+
+    def bind(self, p: PassPlan, program: Any) -> None:
+        """Ready the debug buffer of pass `p` (if it has printf or assert calls) for a run of `program`."""
+        if not p.debug:
+            return
+        buffer = self._buffers.get(p.index)
+        if buffer is None:
+            buffer = self._buffers[p.index] = self.ctx.buffer(reserve=4 * TOTAL_WORDS)
+        buffer.write(_ZEROS)
+        buffer.bind_to_storage_buffer(BINDING)
+        if "shaderlab_debug_at" in program:
+            program["shaderlab_debug_at"].value = self._chosen(p)
+        self._ran[p.index] = p
+
+    def _chosen(self, p: PassPlan) -> tuple[int, int, int]:
+        if p.spec.kind == "compute" and not p.fallback:
+            return self.invocation if self.invocation is not None else EVERY
+        return (self.pixel[0], self.pixel[1], 0) if self.pixel is not None else NOBODY
+
+    def collect(self) -> list[PassWords]:
+        """The buffers of the passes that ran since the last call, in pass order."""
+        if not self._ran:
+            return []
+        self.ctx.memory_barrier()
+        out = []
+        for index, p in sorted(self._ran.items()):
+            buffer = self._buffers[index]
+            head = np.frombuffer(buffer.read(size=4 * ASSERTS), np.uint32)
+            prints, asserts = int(head[0]), int(head[1])
+            kept = min(prints, PRINT_CAPACITY)
+            raw = buffer.read(size=4 * SLOT * kept, offset=4 * PRINTS) if kept else b""
+            print_records = np.frombuffer(raw, np.uint32).reshape(kept, SLOT)
+            failed = min(asserts, ASSERT_CAPACITY)
+            raw = buffer.read(size=16 * failed, offset=4 * ASSERTS) if failed else b""
+            assert_records = np.frombuffer(raw, np.uint32).reshape(failed, 4)
+            out.append(PassWords(p, prints, print_records, head[4:].copy(), asserts, assert_records))
+        self._ran = {}
+        return out
+
+    def release(self) -> None:
+        for buffer in self._buffers.values():
+            buffer.release()
+        self._buffers, self._ran = {}, {}
