@@ -11,7 +11,8 @@ programs and how they connect. From Python::
         lab.image().save("clouds.png")
 
 Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list_scenes`,
-`load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), the errors (`ShaderlabError` and its subclasses `SceneError`,
+`load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), `save_snapshot` and
+`load_snapshot` (a `Lab.snapshot()` in an .npz file), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
 Names are imported on first use, so `import shaderlab` loads neither numpy nor GL. The API reference is the docs site's API page.
@@ -34,6 +35,8 @@ __all__ = [
     "plan",
     "compare",
     "Comparison",
+    "save_snapshot",
+    "load_snapshot",
     "ShaderlabError",
     "SceneError",
     "UsageError",
@@ -55,6 +58,8 @@ _HOME = {
     "plan": ("planning.plan", "plan"),
     "compare": ("apps.compare", "compare"),
     "Comparison": ("apps.compare", "Comparison"),
+    "save_snapshot": ("lab.snapshot", "save_snapshot"),
+    "load_snapshot": ("lab.snapshot", "load_snapshot"),
     "FrameInputs": ("base.uniforms", "FrameInputs"),
     "ShaderlabError": ("base.errors", "ShaderlabError"),
     "SceneError": ("base.errors", "SceneError"),
@@ -69,6 +74,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on f
     from .base.uniforms import FrameInputs
     from .lab.lab import Lab, headless, render
     from .lab.lab import open_lab as open
+    from .lab.snapshot import load_snapshot, save_snapshot
     from .planning.plan import plan
     from .scene.loaders import list_scenes, load_scene
     from .scene.model import Scene

@@ -1,0 +1,109 @@
+"""State snapshots: ten frames, a snapshot and ten more are the twenty frames of one run, bit for bit;
+a snapshot of another scene or size is refused naming what differs; --save-state / --resume."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import shaderlab
+from shaderlab.base.errors import SceneError
+
+
+def _targets(lab):
+    return {name: lab.read(name) for name, spec in lab.plan.targets.items() if spec.target.kind == "2d"}
+
+
+@pytest.mark.parametrize(
+    "scene, size",
+    [("feedback", (16, 16)), ("phantom_cloud", (48, 27))],
+)
+def test_ten_frames_a_snapshot_and_ten_more_equal_twenty(ctx, tmp_path, scene, size):
+    with shaderlab.open(scene, size=size, ctx=ctx, watch=False) as lab:
+        lab.step(20)
+        straight = _targets(lab)
+        straight_time, straight_frame = lab.time, lab.frame
+    with shaderlab.open(scene, size=size, ctx=ctx, watch=False) as lab:
+        lab.step(10)
+        shaderlab.save_snapshot(lab.snapshot(), tmp_path / "s.npz")
+    with shaderlab.open(scene, size=size, ctx=ctx, watch=False) as lab:  # a fresh lab: nothing carried over
+        lab.restore(shaderlab.load_snapshot(tmp_path / "s.npz"))
+        assert lab.frame == 10
+        lab.step(10)
+        resumed = _targets(lab)
+        assert (lab.time, lab.frame) == (straight_time, straight_frame)
+    with shaderlab.open(scene, size=size, ctx=ctx, watch=False) as lab:  # frames 10-19 without the state
+        jumped = _targets(lab.goto(10).step(10))
+    assert straight.keys() == resumed.keys()
+    for name in straight:
+        assert np.array_equal(straight[name], resumed[name]), name
+    assert any(not np.array_equal(straight[name], jumped[name]) for name in straight)  # the state matters
+
+
+def test_feedback_snapshot_holds_both_halves_and_the_values_numpy_expects(ctx):
+    increment = 0.125
+    with shaderlab.open("feedback", size=(8, 8), ctx=ctx, watch=False) as lab:
+        lab.step(3)
+        snap = lab.snapshot()
+    front, back = (np.frombuffer(half.tobytes(), "f4").reshape(8, 8, 4) for half in snap["textures"]["accum"])
+    assert np.all(front == np.float32(3 * increment)) and np.all(back == np.float32(2 * increment))
+    assert snap["frame"] == 3 and snap["scene"] == "feedback" and snap["size"] == [8, 8]
+    assert snap["layout"]["accum"] == dict(kind="2d", format="rgba32f", size=[8, 8], ping_pong=True)
+
+
+def test_a_snapshot_of_another_scene_or_size_is_refused(ctx):
+    with shaderlab.open("feedback", size=(8, 8), ctx=ctx, watch=False) as lab:
+        lab.step()
+        snap = lab.snapshot()
+    with shaderlab.open("feedback", size=(16, 8), ctx=ctx, watch=False) as lab:
+        with pytest.raises(SceneError, match=r"a snapshot at 8x8; this render is 16x8 \(give --size 8x8\)"):
+            lab.restore(snap)
+    with shaderlab.open("phantom_cloud", size=(8, 8), ctx=ctx, watch=False) as lab:
+        with pytest.raises(SceneError, match="a snapshot of scene 'feedback'; this is scene 'phantom_cloud'"):
+            lab.restore(snap)
+
+
+def _run(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "shaderlab", *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd
+    )
+
+
+def test_save_state_and_resume_on_the_command_line(tmp_path):
+    common = ("feedback", "--size", "8x8", "--target", "accum")
+    proc = _run("render", *common, "--frames", "6", "-o", "six.npy", "--save-state", "s.npz", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    proc = _run("render", *common, "--frames", "4", "-o", "ten.npy", "--resume", "s.npz", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    straight = _run("render", *common, "--frames", "10", "-o", "straight.npy", cwd=tmp_path)
+    assert straight.returncode == 0, straight.stderr
+    ten, reference = np.load(tmp_path / "ten.npy"), np.load(tmp_path / "straight.npy")
+    assert np.array_equal(ten, reference)
+    assert np.allclose(reference[..., :3], 10 * 0.125)  # the scene adds `increment` each frame
+    proc = _run("render", "feedback", "--size", "4x4", "-o", "x.png", "--resume", "s.npz", cwd=tmp_path)
+    assert proc.returncode != 0 and "--resume s.npz: a snapshot at 8x8; this render is 4x4" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    (tmp_path / "junk.npz").write_bytes(b"not a zip")
+    proc = _run("render", *common, "-o", "y.npy", "--resume", "junk.npz", cwd=tmp_path)
+    assert proc.returncode == 2 and "junk.npz: not a shaderlab snapshot" in proc.stderr
+
+
+def test_a_once_bake_is_restored_and_not_run_again(ctx, tmp_path):
+    (tmp_path / "bake.frag.glsl").write_text("void main() { fragColor = vec4(iTime + 0.25); }\n")
+    (tmp_path / "show.frag.glsl").write_text("void main() { fragColor = texelFetch(baked, ivec2(0), 0); }\n")
+    toml = (
+        'size = [4, 4]\nfps = 8.0\n[[targets]]\nname = "baked"\nformat = "r32f"\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "bake.frag.glsl"\nwrites = "baked"\nwhen = "once"\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "show.frag.glsl"\nreads = ["baked"]\n'
+    )
+    scene = shaderlab.Scene.from_toml(toml, base_dir=tmp_path)
+    with shaderlab.open(scene, ctx=ctx, watch=False) as lab:
+        lab.step(3)
+        snap = lab.snapshot()
+    with shaderlab.open(scene, ctx=ctx, watch=False) as lab:
+        lab.restore(snap).step()
+        baked = lab.read("baked")
+    assert np.all(baked[..., 0] == np.float32(0.25))  # baked at frame 0 (iTime 0), not at frame 3
