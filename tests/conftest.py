@@ -29,6 +29,7 @@ UNIT_MODULES = {
     "test_platform",
     "test_farm_units",
     "test_session",
+    "test_debug_planning",
 }
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}

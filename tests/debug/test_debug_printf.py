@@ -198,3 +198,40 @@ def test_check_finite_reports_nan_and_inf_of_a_float_target(tmp_path):
         f"target 'field': {nan} NaN and {inf} Inf value(s); first at (6, 0), (7, 0), (6, 1), (7, 1), (0, 7)"
         in proc.stderr
     )
+
+
+def test_mesh_stages_print_every_vertex_and_the_chosen_fragment(ctx, tmp_path):
+    (tmp_path / "plane.vert.glsl").write_text(
+        '#include "shaderlab/debug.glsl"\n'
+        "out vec3 vNormal;\n"
+        "void main() {\n"
+        "    vNormal = in_normal;\n"
+        '    printf("v=%v3f", in_position);\n'
+        "    gl_Position = uProjection * uView * uModel * vec4(in_position, 1.0);\n"
+        "}\n"
+    )
+    (tmp_path / "plane.frag.glsl").write_text(
+        '#include "shaderlab/debug.glsl"\n'
+        "in vec3 vNormal;\n"
+        "void main() {\n"
+        '    printf("n=%v3f", vNormal);\n'
+        "    assert(vNormal.y > 0.5);\n"
+        "    fragColor = vec4(vNormal * 0.5 + 0.5, 1.0);\n"
+        "}\n"
+    )
+    toml = (
+        "size = [32, 32]\n[camera]\nposition = [0.0, 4.0, 0.001]\ntarget = [0.0, 0.0, 0.0]\nfov = 60.0\n"
+        '[[passes]]\nkind = "mesh"\nvertex = "plane.vert.glsl"\nfragment = "plane.frag.glsl"\n'
+        'mesh = { generator = "plane", size = [2.0, 2.0], segments = [3, 3] }\n'
+    )
+    with shaderlab.open(Scene.from_toml(toml, base_dir=tmp_path), ctx=ctx) as lab:
+        lab.printf_at(16, 16)
+        records = lab.printf_records()
+        assert lab.assert_failures() == []  # the plane's normal is +y everywhere
+    vertices = {r.coord[0]: r.values[0] for r in records if r.call.file == "plane.vert.glsl"}
+    grid = np.linspace(-1.0, 1.0, 4)  # a 2 x 2 plane in 3 x 3 segments: 4 x 4 vertices at y = 0
+    expected = sorted((float(x), 0.0, float(z)) for x in grid for z in grid)
+    assert sorted(vertices) == list(range(16))
+    assert np.allclose(sorted(vertices.values()), expected, atol=1e-6)
+    (fragment,) = [r for r in records if r.call.file == "plane.frag.glsl"]
+    assert fragment.coord == (16, 16, 0) and fragment.values[0] == pytest.approx((0.0, 1.0, 0.0), abs=1e-6)
