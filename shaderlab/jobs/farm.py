@@ -128,7 +128,8 @@ def chunking(stateful: bool, warmup: int | None, workers: int) -> tuple[int | No
     if warmup is None:
         return None, (
             "the scene keeps state between frames and declares no warm-up (scene key 'warmup'), "
-            "so every frame depends on all before it: one worker renders them in order"
+            "so every frame depends on all before it: one worker renders them in order (a later chunk "
+            "could start from a saved state only once the frames before it were rendered)"
         )
     if workers <= 1:
         return None, "one worker: the frames render in order"

@@ -126,7 +126,8 @@ def render_to(
     if farm is None and jobs > 1 and stateful:
         print(
             f"note: '{lab.scene.name}' keeps state between frames (ping-pong); rendering its frames in order "
-            "in one process",
+            "in one process (each frame starts from the state the frame before left; a state saved with "
+            "--save-state lets a later render --resume from it, but making it takes those frames)",
             file=sys.stderr,
         )
         jobs = 1

@@ -3,6 +3,7 @@ numpy's prediction, programs without the library untouched, and the command line
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -235,3 +236,26 @@ def test_mesh_stages_print_every_vertex_and_the_chosen_fragment(ctx, tmp_path):
     assert np.allclose(sorted(vertices.values()), expected, atol=1e-6)
     (fragment,) = [r for r in records if r.call.file == "plane.frag.glsl"]
     assert fragment.coord == (16, 16, 0) and fragment.values[0] == pytest.approx((0.0, 1.0, 0.0), abs=1e-6)
+
+
+def test_on_mesa_limited_to_4_1_render_refuses_printf_with_one_message(ctx, tmp_path):
+    if "Mesa" not in ctx.info["GL_VERSION"]:
+        pytest.skip("MESA_GL_VERSION_OVERRIDE needs Mesa")
+    (tmp_path / "probe.glsl").write_text(SHADER)
+    env = {**os.environ, "MESA_GL_VERSION_OVERRIDE": "4.1", "MESA_GLSL_VERSION_OVERRIDE": "410"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "render", "probe.glsl", "-o", "x.png", "--printf", "1,1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        env=env,
+    )
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1, proc.stderr
+    assert proc.stderr.startswith("probe.glsl: ")
+    assert (
+        "printf and assert (shaderlab/debug.glsl) need storage buffers, OpenGL 4.3; this context offers OpenGL 4.1"
+        in proc.stderr
+    )
+    assert not (tmp_path / "x.png").exists()
