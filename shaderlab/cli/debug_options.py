@@ -78,6 +78,12 @@ def before(args: Any, lab: Any) -> None:
     if getattr(args, "resume", None):
         from ..lab.snapshot import load_snapshot
 
+        if isinstance(args.frames, tuple) or args.replay:
+            flag = "--replay" if args.replay else f"--frames {args.frames[0]}:{args.frames[1] or ''}"
+            raise UsageError(
+                f"--resume: the saved state sets the first frame; leave out {flag} (--frames N adds N frames)"
+            )
+
         lab.restore(load_snapshot(args.resume), source=f"--resume {args.resume}")
 
 

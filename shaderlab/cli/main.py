@@ -673,6 +673,8 @@ def cmd_render(args) -> int:
             frames = end
         if first >= frames:
             raise UsageError(f"--frames {first}:{end or ''}: the render has {frames} frame(s) (0 to {frames - 1})")
+        if args.resume:  # the frames after the saved ones, numbered on from them
+            first, frames = lab.frame, lab.frame + frames
         worker_options = {**_for_workers(options), "time": args.time, "fps": fps}
         if farm is not None:
             worker_options = {**options, "time": args.time, "fps": fps}
@@ -716,11 +718,13 @@ def _replay(args, options: dict, spec) -> int:
     with _open(options, fps=fps) as lab:
         _check_target(lab, args.target)
         frames = session.frame_count(fps)
+        debug_options.before(args, lab)
         driver = replay_frames(session, lab, fps)
         render_to(lab, spec, frames=frames, target=args.target, progress=args.progress, draw=lambda i: next(driver))
         size = lab.size if args.target == "screen" else lab.target_size(args.target)
+        code = debug_options.after(args, lab)
     _wrote(args, describe(spec, size, frames))
-    return 0
+    return code
 
 
 def _wrote(args, text: str) -> None:

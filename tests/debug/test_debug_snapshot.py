@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import shaderlab
 from shaderlab.base.errors import SceneError
@@ -83,6 +84,17 @@ def test_save_state_and_resume_on_the_command_line(tmp_path):
     ten, reference = np.load(tmp_path / "ten.npy"), np.load(tmp_path / "straight.npy")
     assert np.array_equal(ten, reference)
     assert np.allclose(reference[..., :3], 10 * 0.125)  # the scene adds `increment` each frame
+    proc = _run(
+        "render", "feedback", "--size", "8x8", "--frames", "2", "-o", "f_%02d.png", "--resume", "s.npz", cwd=tmp_path
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(f.name for f in tmp_path.glob("f_*.png")) == ["f_06.png", "f_07.png"]  # numbered on from frame 6
+    shown = np.asarray(Image.open(tmp_path / "f_06.png"))[..., :3].astype(float)
+    assert np.allclose(shown, 7 * 0.125 * 255, atol=1)  # frame 6 is the seventh: 7 increments, as 8-bit
+    proc = _run("render", *common, "--frames", "2:4", "-o", "z.npy", "--resume", "s.npz", cwd=tmp_path)
+    assert (
+        proc.returncode == 2 and "--resume: the saved state sets the first frame; leave out --frames 2:4" in proc.stderr
+    )
     proc = _run("render", "feedback", "--size", "4x4", "-o", "x.png", "--resume", "s.npz", cwd=tmp_path)
     assert proc.returncode != 0 and "--resume s.npz: a snapshot at 8x8; this render is 4x4" in proc.stderr
     assert "Traceback" not in proc.stderr
