@@ -185,46 +185,52 @@ def instrument(expanded: Expanded, stage: str, gl_version: int, shown: str) -> t
     body = expanded.body
     masked = _mask(body, strings=True)
     code = _mask(body, strings=False)  # the arguments without comments, so a call fits on one line
+    marker = _MARKER.search(masked)
+    if marker is None:
+        raise CompileError(f"{shown}: {LIBRARY} is not the shipped library (its SHADERLAB_DEBUG_CALLS line is missing)")
     places = _line_table(body, expanded)
     calls: list[DebugCall] = []
-    functions: list[str] = []
     out: list[str] = []
     done = 0
-    base = _STAGE_BASE[stage]
     for m in _CALL.finditer(masked):
         if m.start() < done:
             continue
-        line_no = body.count("\n", 0, m.start())
         if masked[masked.rfind("\n", 0, m.start()) + 1 : m.start()].lstrip().startswith("#"):
             continue  # a preprocessor line (a macro's body): left to the driver
-        file, line = places[line_no] if line_no < len(places) else (shown, 0)
+        file, line = places[body.count("\n", 0, m.start())]
+        if m.start() < marker.start():
+            raise CompileError(f'{file}:{line}: {m.group(1)} before #include "{LIBRARY}": include it first')
+        if len(calls) >= MAX_CALLS // 2:
+            raise CompileError(f"{file}:{line}: more than {MAX_CALLS // 2} printf and assert calls in one stage")
         end, args = _arguments(code, m.end())
         if end < 0:
             raise CompileError(f"{file}:{line}: {m.group(1)}: no closing parenthesis")
-        call_id = base + len(calls)
-        if len(calls) >= MAX_CALLS // 2:
-            raise CompileError(f"{file}:{line}: more than {MAX_CALLS // 2} printf and assert calls in one stage")
-        original = body[m.start() : end]
-        if m.group(1) == "assert":
-            if len(args) != 1 or not args[0]:
-                raise CompileError(f"{file}:{line}: assert takes one condition, found {len(args)} argument(s)")
-            calls.append(DebugCall(call_id, "assert", file, line, condition=" ".join(args[0].split())))
-            replacement = f"shaderlab_assert(bool({args[0]}), {call_id}u)"
-        else:
-            call = _printf_call(call_id, file, line, args)
-            calls.append(call)
-            functions.append(_printf_function(call))
-            replacement = f"shaderlab_printf_{call_id}({', '.join(args[1:])})"
+        call, replacement = _rewrite(m.group(1), _STAGE_BASE[stage] + len(calls), file, line, args)
+        calls.append(call)
         out.append(body[done : m.start()])
-        out.append(" ".join(replacement.split("\n")) + "\n" * original.count("\n"))
+        out.append(replacement + "\n" * body[m.start() : end].count("\n"))  # the call's lines stay
         done = end
     out.append(body[done:])
     text = "".join(out)
-    marker = _MARKER.search(text)
-    if marker is None:
-        raise CompileError(f"{shown}: {LIBRARY} is not the shipped library (its SHADERLAB_DEBUG_CALLS line is missing)")
+    functions = [_printf_function(call) for call in calls if call.kind == "printf"]
+    marker = _MARKER.search(text)  # the text before it is unchanged: the same place
+    assert marker is not None
     text = text[: marker.start()] + " ".join(functions) + text[marker.end() :]
     return text, tuple(calls)
+
+
+def _rewrite(name: str, call_id: int, file: str, line: int, args: list[str]) -> tuple[DebugCall, str]:
+    """The table entry of a printf or assert call and the GLSL that replaces it (one line)."""
+    if name == "assert":
+        if len(args) != 1 or not args[0]:
+            raise CompileError(f"{file}:{line}: assert takes one condition, found {len(args)} argument(s)")
+        condition = " ".join(args[0].split())
+        return DebugCall(
+            call_id, "assert", file, line, condition=condition
+        ), f"shaderlab_assert(bool({condition}), {call_id}u)"
+    call = _printf_call(call_id, file, line, args)
+    values = " ".join(", ".join(args[1:]).split())
+    return call, f"shaderlab_printf_{call_id}({values})"
 
 
 def _mask(body: str, strings: bool) -> str:
@@ -293,7 +299,7 @@ def _printf_call(call_id: int, file: str, line: int, args: list[str]) -> DebugCa
     where = f"{file}:{line}"
     if not args or not (args[0].startswith('"') and args[0].endswith('"') and len(args[0]) >= 2):
         raise CompileError(f"{where}: printf: the first argument is the format, a string in double quotes")
-    fmt = args[0][1:-1].encode().decode("unicode_escape")
+    fmt = re.sub(r"\\(.)", lambda e: {"n": "\n", "t": "\t"}.get(e.group(1), e.group(1)), args[0][1:-1])
     pieces: list[str] = []
     conversions: list[Conversion] = []
     literal: list[str] = []

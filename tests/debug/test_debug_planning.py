@@ -125,3 +125,12 @@ def test_bad_calls_name_the_file_and_line(call, message):
     )
     with pytest.raises(CompileError, match=re.escape("shader.glsl:4: " + message)):
         _fragment(text)
+
+
+def test_a_call_before_the_include_says_so():
+    text = (
+        'float f(float x) {\n    printf("x=%f", x);\n    return x;\n}\n#include "shaderlab/debug.glsl"\n'
+        "void mainImage(out vec4 c, in vec2 fc) { c = vec4(f(fc.x)); }\n"
+    )
+    with pytest.raises(CompileError, match=re.escape('shader.glsl:2: printf before #include "shaderlab/debug.glsl"')):
+        _fragment(text)
