@@ -1,9 +1,11 @@
 """The storage buffers that printf and assert write into, one per pass that has such calls.
 
-Before such a pass runs, its buffer's counters are zeroed, it is bound at the library's binding
-point and the program is told which invocation prints (`shaderlab_debug_at`); `collect()` reads
-back the buffers of the passes that ran since the last call: the counters first, then only the
-records they say were written. Passes without printf or assert have no buffer and cost nothing.
+Before such a pass runs, its printf record count is zeroed (a frame's records replace the last
+frame's), it is bound at the library's binding point and the program is told which invocation
+prints (`shaderlab_debug_at`). The assert counters and failure records add up over the frames on
+the GPU; they start at zero with the buffer and whenever the pass's calls change (a reload).
+Nothing is read back while frames render: `read()` reads the counters, then only the records they
+say were written, when asked. Passes without printf or assert have no buffer and cost nothing.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ __all__ = ["DebugBuffers", "PassWords", "EVERY", "NOBODY"]
 EVERY = (-1, -1, -1)  # shaderlab_debug_at: every invocation prints
 NOBODY = (-2, -2, -2)  # no invocation prints
 _ZEROS = bytes(4 * ASSERTS)  # the counters and the per-call failure counts
+_ZERO_PRINTS = bytes(4)  # the printf record count
 
 
 @dataclass
@@ -41,7 +44,7 @@ class DebugBuffers:
         self.pixel: tuple[int, int] | None = None  # the fragment that prints; None: no fragment prints
         self.invocation: tuple[int, int, int] | None = None  # the compute invocation; None: every one
         self._buffers: dict[int, Any] = {}
-        self._ran: dict[int, PassPlan] = {}
+        self._plans: dict[int, PassPlan] = {}  # the pass each buffer last ran for
 
     def bind(self, p: PassPlan, program: Any) -> None:
         """Ready the debug buffer of pass `p` (if it has printf or assert calls) for a run of `program`."""
@@ -50,24 +53,29 @@ class DebugBuffers:
         buffer = self._buffers.get(p.index)
         if buffer is None:
             buffer = self._buffers[p.index] = self.ctx.buffer(reserve=4 * TOTAL_WORDS)
-        buffer.write(_ZEROS)
+        last = self._plans.get(p.index)
+        if last is None or last.debug != p.debug:  # new calls: counts of the old ones would mislead
+            buffer.write(_ZEROS)
+        else:
+            buffer.write(_ZERO_PRINTS)
         buffer.bind_to_storage_buffer(BINDING)
         if "shaderlab_debug_at" in program:
             program["shaderlab_debug_at"].value = self._chosen(p)
-        self._ran[p.index] = p
+        self._plans[p.index] = p
 
     def _chosen(self, p: PassPlan) -> tuple[int, int, int]:
         if p.spec.kind == "compute" and not p.fallback:
             return self.invocation if self.invocation is not None else EVERY
         return (self.pixel[0], self.pixel[1], 0) if self.pixel is not None else NOBODY
 
-    def collect(self) -> list[PassWords]:
-        """The buffers of the passes that ran since the last call, in pass order."""
-        if not self._ran:
+    def read(self) -> list[PassWords]:
+        """What every pass's buffer holds now, in pass order: the printf records of its last run, the
+        assert counts and failures of all its runs."""
+        if not self._plans:
             return []
         self.ctx.memory_barrier()
         out = []
-        for index, p in sorted(self._ran.items()):
+        for index, p in sorted(self._plans.items()):
             buffer = self._buffers[index]
             head = np.frombuffer(buffer.read(size=4 * ASSERTS), np.uint32)
             prints, asserts = int(head[0]), int(head[1])
@@ -78,10 +86,14 @@ class DebugBuffers:
             raw = buffer.read(size=16 * failed, offset=4 * ASSERTS) if failed else b""
             assert_records = np.frombuffer(raw, np.uint32).reshape(failed, 4)
             out.append(PassWords(p, prints, print_records, head[4:].copy(), asserts, assert_records))
-        self._ran = {}
         return out
+
+    def clear_asserts(self) -> None:
+        """Start the assert counts again from zero (the printf records stay)."""
+        for buffer in self._buffers.values():
+            buffer.write(_ZEROS[4:], offset=4)
 
     def release(self) -> None:
         for buffer in self._buffers.values():
             buffer.release()
-        self._buffers, self._ran = {}, {}
+        self._buffers, self._plans = {}, {}

@@ -1,15 +1,15 @@
 """What a Lab shows of the values inside its shaders: printf lines, failed asserts, NaN and Inf.
 
-`Debugging` is a part of `Lab`: after each frame it reads the debug buffers of the passes that ran
-(only passes whose program includes `shaderlab/debug.glsl` have one) and keeps the printf records
-of the last run of each pass and the assert failures summed over every frame. `check_finite()` is a
-numpy read of every float target after the frame. Coordinates are those of gl_FragCoord (row 0 at
+`Debugging` is a part of `Lab`. Only passes whose program includes `shaderlab/debug.glsl` have a
+debug buffer; it holds the printf records of the pass's last run and the assert failures summed
+over its runs, and is read when asked (`printf_lines()`, `assert_failures()`), never while frames
+render, so frames keep their pace. `check_finite()` is a numpy read of every float target. Coordinates are those of gl_FragCoord (row 0 at
 the bottom) and gl_GlobalInvocationID.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -53,29 +53,15 @@ class Debugging:
     executor: Any
     plan: Any
 
-    def _debug_state(self) -> dict[str, Any]:
-        state = self.__dict__.get("_debug")
-        if state is None:
-            state = self.__dict__["_debug"] = {"printed": {}, "failed": {}}
-        return state
-
-    def _collect_debug(self) -> None:
-        """Read the debug buffers of the passes that ran in the frame just rendered."""
-        state = self._debug_state()
-        for words in self.executor.debug.collect():
+    def _debug_words(self) -> list[tuple[Any, list[PrintRecord], int, list[AssertFailure]]]:
+        """Per pass with printf or assert calls: (pass, printf records, records not kept, failures)."""
+        out = []
+        for words in self.executor.debug.read():
             p = words.plan
-            records = decode(p.debug, words.prints, words.print_records)
-            state["printed"][p.index] = (p, sort_records(records), max(words.prints - PRINT_CAPACITY, 0))
-            for failure in failures(p.debug, words.counters, words.asserts, words.assert_records):
-                key = (p.index, failure.call.id)
-                seen = state["failed"].get(key)
-                if seen is None:
-                    state["failed"][key] = (p, failure)
-                else:
-                    state["failed"][key] = (
-                        p,
-                        replace(seen[1], count=seen[1].count + failure.count, frames=seen[1].frames + 1),
-                    )
+            records = sort_records(decode(p.debug, words.prints, words.print_records))
+            failed = failures(p.debug, words.counters, words.asserts, words.assert_records)
+            out.append((p, records, max(words.prints - PRINT_CAPACITY, 0), failed))
+        return out
 
     def printf_choose(
         self, pixel: tuple[int, int] | None = None, invocation: tuple[int, int, int] | None = None
@@ -97,15 +83,12 @@ class Debugging:
 
     def printf_records(self) -> list[PrintRecord]:
         """The printf records of the last run of every pass, in pass order, then invocation order."""
-        out: list[PrintRecord] = []
-        for _, (_, records, _) in sorted(self._debug_state()["printed"].items()):
-            out += records
-        return out
+        return [record for _, records, _, _ in self._debug_words() for record in records]
 
     def printf_lines(self) -> list[str]:
         """The printf records as text, `file:line: (x, y) ...`, and a count of those not kept."""
         lines = []
-        for _, (p, records, dropped) in sorted(self._debug_state()["printed"].items()):
+        for p, records, dropped, _ in self._debug_words():
             lines += [r.text(_stage(p, r.call.id)) for r in records]
             if dropped:
                 lines.append(
@@ -114,15 +97,21 @@ class Debugging:
         return lines
 
     def assert_failures(self) -> list[AssertFailure]:
-        """Every assert call that failed in any frame rendered so far: invocations failed (summed over
-        frames), the frames it failed in, the first coordinates of the first such frame."""
-        return [failure for _, (_, failure) in sorted(self._debug_state()["failed"].items())]
+        """Every assert call that failed in the frames rendered so far (or since `clear_asserts()`): the
+        invocations that failed, summed over the frames, and the first coordinates recorded."""
+        return [failure for _, _, _, failed in self._debug_words() for failure in failed]
 
     def assert_lines(self) -> list[str]:
         return [
             failure.text(p.spec.label, _stage(p, failure.call.id))
-            for _, (p, failure) in sorted(self._debug_state()["failed"].items())
+            for p, _, _, failed in self._debug_words()
+            for failure in failed
         ]
+
+    def clear_asserts(self) -> Any:
+        """Count assert failures from zero again from the next frame on."""
+        self.executor.debug.clear_asserts()
+        return self
 
     def check_finite(self, first: int = 8) -> list[FiniteProblem]:
         """NaN and Inf in every float target now (front textures; 8-bit targets cannot hold them)."""

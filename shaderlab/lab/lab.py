@@ -544,7 +544,6 @@ class Lab(Debugging, Snapshots):
             self._apply_keys(inputs.time)
             self.executor.frame(inputs)
         self.frame = inputs.frame + 1
-        self._collect_debug()
 
     def _bake(self, frame: int | None = None, everything: bool = False) -> dict[str, bytes]:
         """Run the `once` bakes not yet run with the inputs of `frame` (default: the next), nothing

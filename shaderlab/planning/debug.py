@@ -135,12 +135,11 @@ class PrintRecord:
 
 @dataclass(frozen=True)
 class AssertFailure:
-    """The invocations that failed one assert call in a frame (or summed over frames)."""
+    """The invocations that failed one assert call (summed over the frames)."""
 
     call: DebugCall
     count: int
-    first: tuple[tuple[int, int, int], ...]  # the first coordinates, in raster order (z, y, x)
-    frames: int = 1
+    first: tuple[tuple[int, int, int], ...]  # the first coordinates recorded, in raster order (z, y, x)
 
     def text(self, label: str = "", stage: str = "fragment") -> str:
         coords = ", ".join(f"({x}, {y})" if stage == "fragment" else f"({x}, {y}, {z})" for x, y, z in self.first)
@@ -393,7 +392,7 @@ def failures(
     calls: tuple[DebugCall, ...], counters: np.ndarray, count: int, records: np.ndarray, first: int = 8
 ) -> list[AssertFailure]:
     """Each assert call that failed: its count (from `counters`, one word per call id from COUNTERS)
-    and its `first` failing coordinates in raster order among the `count` recorded ones."""
+    and its `first` distinct failing coordinates in raster order among the `count` recorded ones."""
     rows = np.asarray(records, dtype=np.uint32)[: min(count, ASSERT_CAPACITY)]
     out = []
     for call in calls:
@@ -403,7 +402,8 @@ def failures(
         if not failed:
             continue
         mine = rows[rows[:, 0] == call.id][:, 1:].astype(np.int64) if len(rows) else np.zeros((0, 3), np.int64)
-        order = np.lexsort((mine[:, 0], mine[:, 1], mine[:, 2])) if len(mine) else []
-        coords = tuple(tuple(int(v) for v in mine[i]) for i in list(order)[:first])
+        mine = np.unique(mine, axis=0)  # an invocation that failed in several frames, once
+        order = np.lexsort((mine[:, 0], mine[:, 1], mine[:, 2]))
+        coords = tuple(tuple(int(v) for v in mine[i]) for i in order[:first])
         out.append(AssertFailure(call, failed, coords))  # type: ignore[arg-type]
     return out

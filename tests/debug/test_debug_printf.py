@@ -73,6 +73,17 @@ def test_assert_fires_on_exactly_the_pixels_numpy_predicts(ctx):
     assert lines[0].startswith("shader.glsl:8: assert(fc.x < 10.0) failed in 704 invocation(s)")
 
 
+def test_assert_counts_add_up_over_frames_until_cleared(ctx):
+    with shaderlab.open(Scene.from_glsl(SHADER, size=SIZE), ctx=ctx) as lab:
+        lab.step(3)
+        (failure,) = lab.assert_failures()
+        assert failure.count == 3 * 22 * 32
+        assert failure.first[:3] == ((10, 0, 0), (11, 0, 0), (12, 0, 0))  # each invocation once
+        lab.clear_asserts().step()
+        (failure,) = lab.assert_failures()
+        assert failure.count == 22 * 32
+
+
 def test_no_fragment_prints_until_a_pixel_is_chosen(ctx):
     with shaderlab.open(Scene.from_glsl(SHADER, size=SIZE), ctx=ctx) as lab:
         lab.step()
