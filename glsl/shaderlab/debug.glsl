@@ -19,6 +19,9 @@
 // failure counter per call id; from word 516 the failed asserts, [call, x, y, z] each; from word
 // 4612 the printf records, 36 words each: [call, value words, x, y, z, values...].
 
+const uint SHADERLAB_DEBUG_NONE = 0xFFFFFFFFu;
+
+#if __VERSION__ >= 430
 #ifdef buffer  // a Shadertoy file's `buffer` is a plain name, renamed by a define: not here
 #undef buffer
 #define SHADERLAB_DEBUG_RENAMED_BUFFER
@@ -37,7 +40,6 @@ const uint SHADERLAB_DEBUG_ASSERT_CAPACITY = 1024u;
 const uint SHADERLAB_DEBUG_PRINTS = 4612u;
 const uint SHADERLAB_DEBUG_PRINT_CAPACITY = 256u;
 const uint SHADERLAB_DEBUG_SLOT = 36u;
-const uint SHADERLAB_DEBUG_NONE = 0xFFFFFFFFu;
 
 ivec3 shaderlab_debug_coord() {
 #if defined(SHADERLAB_COMPUTE)
@@ -85,6 +87,47 @@ void shaderlab_assert(bool ok, uint call) {
     shaderlab_debug_words[base + 2u] = uint(c.y);
     shaderlab_debug_words[base + 3u] = uint(c.z);
 }
+#else
+// Without storage buffers (OpenGL < 4.3), a full-screen pass prints at the chosen pixel through an
+// extra draw into a small float target: with shaderlab_probe set, every fragment of that draw runs
+// as the chosen pixel, keeps the records in the array below and writes two of its words, 16 bits
+// per channel, into its texel. Records are [call, value words, values...].
+uniform bool shaderlab_probe;
+uniform ivec3 shaderlab_debug_at;
+const uint SHADERLAB_DEBUG_PROBE_WORDS = 254u;
+uint shaderlab_debug_words[SHADERLAB_DEBUG_PROBE_WORDS];
+uint shaderlab_debug_used = 0u;  // words of the array written
+uint shaderlab_debug_records = 0u;
+uint shaderlab_debug_dropped = 0u;
+
+uint shaderlab_printf_begin(uint call, uint words) {
+    if (!shaderlab_probe) return SHADERLAB_DEBUG_NONE;
+    if (shaderlab_debug_used + 2u + words > SHADERLAB_DEBUG_PROBE_WORDS) {
+        shaderlab_debug_dropped += 1u;
+        return SHADERLAB_DEBUG_NONE;
+    }
+    uint base = shaderlab_debug_used;
+    shaderlab_debug_words[base] = call;
+    shaderlab_debug_words[base + 1u] = words;
+    shaderlab_debug_used += 2u + words;
+    shaderlab_debug_records += 1u;
+    return base + 2u;
+}
+
+// Word i of the probe's output: the record count, the records dropped, then the array.
+uint shaderlab_probe_word(int i) {
+    if (i == 0) return shaderlab_debug_records;
+    if (i == 1) return shaderlab_debug_dropped;
+    return uint(i - 2) < shaderlab_debug_used ? shaderlab_debug_words[i - 2] : 0u;
+}
+
+// The probe target's texel `texel` (the draw's own pixel column): words 2 * texel and 2 * texel + 1.
+vec4 shaderlab_probe_texel(int texel) {
+    int t = 2 * texel;
+    uint a = shaderlab_probe_word(t), b = shaderlab_probe_word(t + 1);
+    return vec4(float(a & 0xFFFFu), float(a >> 16), float(b & 0xFFFFu), float(b >> 16));
+}
+#endif
 
 // The planner puts the generated function of each printf call on the next line.
 SHADERLAB_DEBUG_CALLS

@@ -796,6 +796,7 @@ class Executor:
             ctx.enable_only(0)  # fullscreen passes rely on depth test and culling being off
         else:
             prog.vao.render(4, vertices=3)  # 4 = GL_TRIANGLES
+            self.debug.probe(p, prog, size)  # below OpenGL 4.3: printf through one more draw
         tgl.after_write()
 
     def _run_fragment_kernel(self, prog: _Program, tgl: _TargetGL) -> None:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..base.errors import UsageError
-from ..planning.debug import PRINT_CAPACITY, AssertFailure, PrintRecord, decode, failures, sort_records
+from ..planning.debug import AssertFailure, PrintRecord, decode, failures, sort_records
 
 __all__ = ["Debugging", "FiniteProblem"]
 
@@ -60,7 +60,7 @@ class Debugging:
             p = words.plan
             records = sort_records(decode(p.debug, words.prints, words.print_records))
             failed = failures(p.debug, words.counters, words.asserts, words.assert_records)
-            out.append((p, records, max(words.prints - PRINT_CAPACITY, 0), failed))
+            out.append((p, records, words.dropped, failed))
         return out
 
     def printf_choose(
@@ -91,9 +91,7 @@ class Debugging:
         for p, records, dropped, _ in self._debug_words():
             lines += [r.text(_stage(p, r.call.id)) for r in records]
             if dropped:
-                lines.append(
-                    f"{p.spec.label}: {dropped} more printf record(s) not kept (the first {PRINT_CAPACITY} are)"
-                )
+                lines.append(f"{p.spec.label}: {dropped} more printf record(s) did not fit and were not kept")
         return lines
 
     def assert_failures(self) -> list[AssertFailure]:

@@ -41,6 +41,9 @@ __all__ = [
     "SLOT",
     "TOTAL_WORDS",
     "DEBUG_GL",
+    "probe_stage",
+    "PROBE_TEXELS",
+    "probe_rows",
 ]
 
 LIBRARY = "shaderlab/debug.glsl"
@@ -170,16 +173,23 @@ def includes_library(expanded: Expanded) -> bool:
     return any(Path(f).resolve() == library for f in expanded.files)
 
 
-def instrument(expanded: Expanded, stage: str, gl_version: int, shown: str) -> tuple[str, tuple[DebugCall, ...]]:
+def _gl_text(code: int) -> str:
+    return f"{code // 100}.{code // 10 % 10}"
+
+
+def instrument(
+    expanded: Expanded, stage: str, gl_version: int, shown: str, kind: str = "fullscreen"
+) -> tuple[str, tuple[DebugCall, ...]]:
     """The body of `expanded` with its printf and assert calls rewritten, and the calls; the body as it
-    is and no calls when the program does not include the library. `shown` names the program in errors."""
+    is and no calls when the program does not include the library. `shown` names the program in errors,
+    `kind` is the pass's kind: below OpenGL 4.3 only a full-screen pass's printf works (`probe_stage`)."""
     if not includes_library(expanded):
         return expanded.body, ()
-    if gl_version < DEBUG_GL:
+    if gl_version < DEBUG_GL and (kind != "fullscreen" or stage != "fragment"):
         raise CompileError(
-            f"{shown}: printf and assert ({LIBRARY}) need storage buffers, OpenGL "
-            f"{DEBUG_GL // 100}.{DEBUG_GL // 10 % 10}; this context offers OpenGL "
-            f"{gl_version // 100}.{gl_version // 10 % 10}"
+            f"{shown}: printf and assert ({LIBRARY}) in a {kind} pass need storage buffers, OpenGL "
+            f"{_gl_text(DEBUG_GL)}; this context offers OpenGL {_gl_text(gl_version)} (there, printf works "
+            f"in full-screen passes only)"
         )
     body = expanded.body
     masked = _mask(body, strings=True)
@@ -204,6 +214,11 @@ def instrument(expanded: Expanded, stage: str, gl_version: int, shown: str) -> t
         end, args = _arguments(code, m.end())
         if end < 0:
             raise CompileError(f"{file}:{line}: {m.group(1)}: no closing parenthesis")
+        if m.group(1) == "assert" and gl_version < DEBUG_GL:
+            raise CompileError(
+                f"{file}:{line}: assert needs storage buffers, OpenGL {_gl_text(DEBUG_GL)}; this context "
+                f"offers OpenGL {_gl_text(gl_version)} (printf at a chosen pixel works there)"
+            )
         call, replacement = _rewrite(m.group(1), _STAGE_BASE[stage] + len(calls), file, line, args)
         calls.append(call)
         out.append(body[done : m.start()])
@@ -216,6 +231,42 @@ def instrument(expanded: Expanded, stage: str, gl_version: int, shown: str) -> t
     assert marker is not None
     text = text[: marker.start()] + " ".join(functions) + text[marker.end() :]
     return text, tuple(calls)
+
+
+_FRAGCOORD_DEFINE = re.compile(r"^#define shaderlab_FragCoord \((.*)\)$", re.M)
+_MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void\s*)?\)")
+_OUTPUT = re.compile(r"^\s*(?:layout\s*\([^)]*\)\s*)?out\s+vec4\s+(\w+)\s*;", re.M)
+PROBE_TEXELS = 128  # the probe target's width: two words a texel, 16 bits a channel
+
+
+def probe_stage(text: str, expanded: Expanded, gl_version: int, shown: str) -> str:
+    """A full-screen fragment stage below OpenGL 4.3 that includes the library, made ready for the
+    probe draw: its `main` is called from one that, with `shaderlab_probe` set, writes the printf
+    words into the output; `shaderlab_FragCoord` is the chosen pixel in that draw (and vUV follows
+    from the view transform the probe sets). Any other text is returned as it is."""
+    if gl_version >= DEBUG_GL or not includes_library(expanded):
+        return text
+    text = _FRAGCOORD_DEFINE.sub(
+        lambda m: (
+            "#define shaderlab_FragCoord (shaderlab_probe ? vec4(vec2(shaderlab_debug_at.xy) + 0.5, "
+            f"gl_FragCoord.zw) : {m.group(1)})"
+        ),
+        text,
+    )
+    masked = _mask(text, strings=True)
+    outputs = _OUTPUT.findall(masked)
+    mains = list(_MAIN.finditer(masked))
+    if len(outputs) != 1 or not mains:
+        raise CompileError(
+            f"{shown}: printf on OpenGL {_gl_text(gl_version)} draws the pass once more at the chosen pixel "
+            f"and needs one vec4 output; the program has {len(outputs)}"
+        )
+    last = mains[-1]
+    epilog = (
+        "void main() {\n    shaderlab_debug_main();\n"
+        f"    if (shaderlab_probe) {outputs[0]} = shaderlab_probe_texel(int(gl_FragCoord.x));\n}}\n"
+    )
+    return text[: last.start()] + "void shaderlab_debug_main()" + text[last.end() :] + epilog
 
 
 def _rewrite(name: str, call_id: int, file: str, line: int, args: list[str]) -> tuple[DebugCall, str]:
@@ -407,3 +458,17 @@ def failures(
         coords = tuple(tuple(int(v) for v in mine[i]) for i in order[:first])
         out.append(AssertFailure(call, failed, coords))  # type: ignore[arg-type]
     return out
+
+
+def probe_rows(words: np.ndarray, pixel: tuple[int, int]) -> tuple[np.ndarray, int]:
+    """The probe draw's words ([records, dropped, then records of [call, value words, values...]]) as
+    printf slots (n, SLOT) at `pixel`, and the number of records that did not fit."""
+    count, dropped = int(words[0]), int(words[1])
+    rows = np.zeros((count, SLOT), np.uint32)
+    at = 2
+    for k in range(count):
+        call, n = int(words[at]), int(words[at + 1])
+        rows[k, :5] = (call, n, pixel[0], pixel[1], 0)
+        rows[k, 5 : 5 + n] = words[at + 2 : at + 2 + n]
+        at += 2 + n
+    return rows, dropped

@@ -26,7 +26,7 @@ from ..base.uniforms import declarations_for
 from ..scene.channels import channel_slots
 from ..scene.model import FORMATS, ComputePass, FullscreenPass, MeshPass, MeshSpec, Pass, Scene, Target, is_stateful
 from ..source.assemble import Expanded, assemble, expand
-from .debug import DebugCall, instrument
+from .debug import DebugCall, instrument, probe_stage
 
 __all__ = [
     "Plan",
@@ -302,7 +302,7 @@ def _stage(
     code = expanded.code
     _check_version(scene, p, path, expanded, gl_version)
     expanded.body = _drop_uniform_layouts(expanded.body, glsl_version(gl_version))
-    expanded.body, debug_calls = instrument(expanded, stage, gl_version, _shown(scene, path))
+    expanded.body, debug_calls = instrument(expanded, stage, gl_version, _shown(scene, path), p.kind)
     if stage == "compute" and gl_version < COMPUTE_GL:
         return fragment_kernel(scene, p, path, expanded, defines, gl_version)
     decls = _declarations(scene, p, stage, expanded.text)  # a parameter may be used through a macro
@@ -336,7 +336,8 @@ def _stage(
             defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:
         raise CompileError(f"{_shown(scene, path)}: a {stage} shader needs a main() function")
-    return Stage(stage, assemble(expanded, stage, defines, decls, epilog), expanded, debug_calls)
+    text = probe_stage(assemble(expanded, stage, defines, decls, epilog), expanded, gl_version, _shown(scene, path))
+    return Stage(stage, text, expanded, debug_calls)
 
 
 def _shown(scene: Scene, path: Path) -> str:

@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import shaderlab
 from shaderlab import Scene
@@ -133,7 +134,7 @@ def test_compute_invocations_print_up_to_a_limit_or_the_one_chosen(ctx, tmp_path
         records = lab.printf_records()
         lines = lab.printf_lines()
         assert len(records) == 256  # the buffer keeps 256 of the 400 invocations' records
-        assert lines[-1].endswith("144 more printf record(s) not kept (the first 256 are)")
+        assert lines[-1].endswith("144 more printf record(s) did not fit and were not kept")
         for r in records:
             x, y, _ = r.coord
             assert r.values == (x * 3 + y, (2 * x, 2 * y))
@@ -155,13 +156,24 @@ def test_format_errors_name_the_file_and_line():
         shaderlab.open(Scene.from_glsl(bad, size=SIZE), watch=False)
 
 
-def test_opengl_4_1_refuses_with_the_feature_and_the_version():
+def test_below_opengl_4_3_assert_and_non_fullscreen_passes_are_refused_naming_feature_and_version(tmp_path):
     from shaderlab.planning.plan import plan
 
     p = plan(Scene.from_glsl(SHADER, size=SIZE), gl_version=410).passes[0]
-    assert p.error is not None
-    assert "printf and assert (shaderlab/debug.glsl) need storage buffers, OpenGL 4.3" in p.error
-    assert "this context offers OpenGL 4.1" in p.error
+    assert p.error == (
+        "shader.glsl:8: assert needs storage buffers, OpenGL 4.3; this context offers OpenGL 4.1 "
+        "(printf at a chosen pixel works there)"
+    )
+    (tmp_path / "k.comp.glsl").write_text(
+        '#include "shaderlab/debug.glsl"\nlayout(local_size_x = 1) in;\n'
+        'void main() {\n    printf("%d", 1);\n    imageStore(t, ivec2(gl_GlobalInvocationID.xy), vec4(1.0));\n}\n'
+    )
+    toml = (
+        '[[targets]]\nname = "t"\nsize = [4, 4]\n[[passes]]\nkind = "compute"\nprogram = "k.comp.glsl"\nwrites = "t"\n'
+    )
+    p = plan(Scene.from_toml(toml, base_dir=tmp_path), gl_version=410).passes[0]
+    assert "printf and assert (shaderlab/debug.glsl) in a compute pass need storage buffers, OpenGL 4.3" in p.error
+    assert "this context offers OpenGL 4.1 (there, printf works in full-screen passes only)" in p.error
 
 
 def _run(*args, cwd):
@@ -249,24 +261,38 @@ def test_mesh_stages_print_every_vertex_and_the_chosen_fragment(ctx, tmp_path):
     assert fragment.coord == (16, 16, 0) and fragment.values[0] == pytest.approx((0.0, 1.0, 0.0), abs=1e-6)
 
 
-def test_on_mesa_limited_to_4_1_render_refuses_printf_with_one_message(ctx, tmp_path):
-    if "Mesa" not in ctx.info["GL_VERSION"]:
-        pytest.skip("MESA_GL_VERSION_OVERRIDE needs Mesa")
-    (tmp_path / "probe.glsl").write_text(SHADER)
+def _render_41(tmp_path, *args):
     env = {**os.environ, "MESA_GL_VERSION_OVERRIDE": "4.1", "MESA_GLSL_VERSION_OVERRIDE": "410"}
-    proc = subprocess.run(
-        [sys.executable, "-m", "shaderlab", "render", "probe.glsl", "-o", "x.png", "--printf", "1,1"],
+    return subprocess.run(
+        [sys.executable, "-m", "shaderlab", "render", *args],
         capture_output=True,
         text=True,
         timeout=120,
         cwd=tmp_path,
         env=env,
     )
+
+
+def test_on_mesa_limited_to_4_1_printf_prints_through_an_extra_draw(ctx, tmp_path):
+    if "Mesa" not in ctx.info["GL_VERSION"]:
+        pytest.skip("MESA_GL_VERSION_OVERRIDE needs Mesa")
+    printing = SHADER.replace("    assert(fc.x < 10.0);\n", "")
+    (tmp_path / "probe.glsl").write_text(printing)
+    (tmp_path / "plain.glsl").write_text(PLAIN)
+    proc = _render_41(tmp_path, "probe.glsl", "--size", "32x32", "-o", "probe.png", "--printf", "12,7")
+    assert proc.returncode == 0, proc.stderr
+    with shaderlab.open(Scene.from_glsl(printing, name="probe", size=SIZE), ctx=ctx) as lab:  # storage buffers
+        expected = lab.printf_at(12, 7)
+    assert proc.stderr.splitlines()[:-1] == expected  # the same line as OpenGL 4.5 prints, then "wrote ..."
+    proc = _render_41(tmp_path, "plain.glsl", "--size", "32x32", "-o", "plain.png")
+    assert proc.returncode == 0, proc.stderr
+    probed = np.asarray(Image.open(tmp_path / "probe.png"))
+    assert np.array_equal(probed, np.asarray(Image.open(tmp_path / "plain.png")))  # the extra draw leaves it as it is
+    (tmp_path / "check.glsl").write_text(SHADER)
+    proc = _render_41(tmp_path, "check.glsl", "-o", "x.png", "--printf", "1,1")
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1, proc.stderr
-    assert proc.stderr.startswith("probe.glsl: ")
-    assert (
-        "printf and assert (shaderlab/debug.glsl) need storage buffers, OpenGL 4.3; this context offers OpenGL 4.1"
-        in proc.stderr
+    assert proc.stderr.startswith(
+        "check.glsl:8: assert needs storage buffers, OpenGL 4.3; this context offers OpenGL 4.1"
     )
     assert not (tmp_path / "x.png").exists()
