@@ -18,6 +18,8 @@
 // The buffer, in 32-bit words: [0] printf records, [1] failed asserts recorded; from word 4 one
 // failure counter per call id; from word 516 the failed asserts, [call, x, y, z] each; from word
 // 4612 the printf records, 36 words each: [call, value words, x, y, z, values...].
+// Without storage buffers (below OpenGL 4.3) only full-screen passes print, through an extra draw
+// (the #else branch); include this file before any code that reads gl_FragCoord.
 
 const uint SHADERLAB_DEBUG_NONE = 0xFFFFFFFFu;
 

@@ -7,7 +7,9 @@ becomes a call of a generated GLSL function that writes the arguments' bits into
 storage buffer (`floatBitsToUint`, `uint`). After a frame, `decode` turns the buffer's words back
 into lines such as `clouds.frag.glsl:212: (12, 7) t=3.1 steps=48`, and `failures` into assert counts.
 Programs without the include are left exactly as they are. The buffer layout is the one written in
-the library file; the constants below mirror it.
+the library file; the constants below mirror it. Below OpenGL 4.3 there are no storage buffers:
+a full-screen pass's stage is made ready for a probe draw (`probe_stage`) whose words `probe_rows`
+reads, and assert is refused.
 """
 
 from __future__ import annotations
