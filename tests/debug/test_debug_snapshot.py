@@ -119,3 +119,30 @@ def test_a_once_bake_is_restored_and_not_run_again(ctx, tmp_path):
         lab.restore(snap).step()
         baked = lab.read("baked")
     assert np.all(baked[..., 0] == np.float32(0.25))  # baked at frame 0 (iTime 0), not at frame 3
+
+
+def test_a_ping_pong_cube_target_goes_on_from_its_snapshot(ctx, tmp_path):
+    (tmp_path / "cube.frag.glsl").write_text(
+        "void mainCubemap(out vec4 c, in vec2 fc, in vec3 ro, in vec3 rd) {\n"
+        "    c = vec4(rd * 0.5 + 0.5, 1.0) + texture(sky, rd) * 0.1;\n}\n"
+    )
+    (tmp_path / "show.glsl").write_text(
+        "void mainImage(out vec4 c, in vec2 p) {\n    vec2 a = p / iResolution.xy * 6.2831;\n"
+        "    c = texture(iChannel0, vec3(cos(a.x), sin(a.y), sin(a.x)));\n}\n"
+    )
+    (tmp_path / "c.toml").write_text(
+        'size = [32, 16]\n[[targets]]\nname = "sky"\nkind = "cube"\nsize = [8, 8]\nformat = "rgba16f"\nping_pong = true\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "cube.frag.glsl"\nreads = ["sky"]\nwrites = "sky"\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "show.glsl"\nreads = { iChannel0 = "sky" }\n'
+    )
+    scene = str(tmp_path / "c.toml")
+    with shaderlab.open(scene, ctx=ctx, watch=False) as lab:
+        straight = lab.step(6).read()
+    with shaderlab.open(scene, ctx=ctx, watch=False) as lab:
+        snap = lab.step(3).snapshot()
+    assert [len(half) for half in snap["textures"]["sky"]] == [6 * 8 * 8 * 8] * 2  # six faces of 8x8 rgba16f, twice
+    with shaderlab.open(scene, ctx=ctx, watch=False) as lab:
+        resumed = lab.restore(snap).step(3).read()
+    with shaderlab.open(scene, ctx=ctx, watch=False) as lab:
+        jumped = lab.goto(3).step(3).read()
+    assert np.array_equal(straight, resumed) and not np.array_equal(straight, jumped)
