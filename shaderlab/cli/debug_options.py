@@ -68,6 +68,10 @@ def in_process_only(args: Any) -> str | None:
     return None
 
 
+def _given(args: Any, flag: str) -> bool:
+    return bool(getattr(args, {"--assert": "check_asserts"}.get(flag, flag[2:].replace("-", "_")), None))
+
+
 def before(args: Any, lab: Any) -> None:
     if args.printf is not None:
         x, y = args.printf
@@ -75,6 +79,12 @@ def before(args: Any, lab: Any) -> None:
         if x >= w or y >= h:
             raise UsageError(f"--printf {x},{y}: outside the {w}x{h} picture (0,0 to {w - 1},{h - 1})")
     lab.printf_choose(pixel=args.printf, invocation=args.printf_id)
+    asked = [flag for flag in ("--printf", "--printf-id", "--assert") if _given(args, flag)]
+    if asked and not any(p.debug for p in lab.plan.passes):
+        print(
+            f'note: {", ".join(asked)}: no program of this scene calls printf or assert with #include "shaderlab/debug.glsl"',
+            file=sys.stderr,
+        )
     if getattr(args, "resume", None):
         from ..lab.snapshot import load_snapshot
 

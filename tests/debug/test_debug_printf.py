@@ -197,6 +197,10 @@ def test_render_assert_and_printf_on_the_command_line(tmp_path):
     assert proc.returncode == 2 and "--printf 40,2: outside the 32x32 picture" in proc.stderr
     proc = _run("check", shader, "--size", "32x32", "--printf", "1,2", cwd=tmp_path)
     assert proc.returncode == 0 and "probe.glsl:6: (1, 2) t=" in proc.stderr
+    (tmp_path / "plain.glsl").write_text(PLAIN)
+    proc = _run("render", "plain.glsl", "--size", "8x8", "-o", "d.png", "--printf", "1,1", "--assert", cwd=tmp_path)
+    assert proc.returncode == 0
+    assert "note: --printf, --assert: no program of this scene calls printf or assert" in proc.stderr
 
 
 def test_check_finite_reports_nan_and_inf_of_a_float_target(tmp_path):
