@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+from pathlib import Path
 from typing import Any
 
 from ..base.errors import UsageError
@@ -73,6 +74,9 @@ def _given(args: Any, flag: str) -> bool:
 
 
 def before(args: Any, lab: Any) -> None:
+    state = getattr(args, "save_state", None)
+    if state and not Path(state).parent.is_dir():  # found out before the frames, not after them
+        raise UsageError(f"--save-state {state}: folder '{Path(state).parent}' does not exist")
     if args.printf is not None:
         x, y = args.printf
         w, h = lab.size

@@ -98,6 +98,9 @@ def test_save_state_and_resume_on_the_command_line(tmp_path):
     proc = _run("render", "feedback", "--size", "4x4", "-o", "x.png", "--resume", "s.npz", cwd=tmp_path)
     assert proc.returncode != 0 and "--resume s.npz: a snapshot at 8x8; this render is 4x4" in proc.stderr
     assert "Traceback" not in proc.stderr
+    proc = _run("render", *common, "-o", "w.npy", "--save-state", "missing/s.npz", cwd=tmp_path)
+    assert proc.returncode == 2 and "--save-state missing/s.npz: folder 'missing' does not exist" in proc.stderr
+    assert not (tmp_path / "w.npy").exists()  # refused before any frame
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     proc = _run("render", *common, "-o", "y.npy", "--resume", "junk.npz", cwd=tmp_path)
     assert proc.returncode == 2 and "junk.npz: not a shaderlab snapshot" in proc.stderr
