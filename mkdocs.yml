@@ -71,6 +71,7 @@ nav:
       - Validation results: validation.md
   - Development:
       - Testing: testing.md
+      - Debugging shaders: debugging.md
       - Testing your shaders: testing-your-shaders.md
       - Grading a class: grading.md
       - Development: development.md
