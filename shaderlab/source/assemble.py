@@ -301,7 +301,8 @@ def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
                 if m.group(1).startswith("texture") and args and args[0] == "sampler2D" and "vec3" in args[1:2]:
                     message += (
                         "; hint: a vec3 lookup needs a cube map: bind a cube target to this channel "
-                        '(kind = "cube", or a Cubemap pass); a 2D channel takes vec2'
+                        '(kind = "cube", or a Cubemap pass; a single file: --cubemap iChannelN=FILE); '
+                        "a 2D channel takes vec2"
                     )
                 elif m.group(1).startswith("texture") and args and args[0] == "samplerCube" and "vec2" in args[1:2]:
                     message += "; hint: this channel is a cube map and takes a vec3 direction"
