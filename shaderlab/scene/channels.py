@@ -186,6 +186,14 @@ def _argument(code: str, start: int) -> tuple[str, int]:
     return code[start:], len(code)
 
 
+def _closing(code: str, start: int) -> int:
+    """The index of the parenthesis that closes a call whose arguments start at `start`."""
+    end = start - 1
+    while end < len(code) and (end < start or code[end] == ","):
+        end = _argument(code, end + 1)[1]
+    return end
+
+
 class _Widths:
     """How many components a GLSL expression has, from the declarations before it (nearest wins).
 
@@ -204,41 +212,43 @@ class _Widths:
                 self.names.setdefault(m.group(2), []).append((m.start(), width))
 
     def of(self, text: str, at: int) -> int | None:
+        """The widest operand's component count in `text` (at offset `at` of the code), or None
+        when an operand's is unknown."""
         widths: list[int] = []
         i = 0
         while i < len(text):
+            width: int | None = None
             constructor = _CONSTRUCTOR.match(text, i)
+            m = None if constructor else _OPERAND.match(text, i)
             if constructor:
-                widths.append(int(constructor.group(1)))
-                _, i = _argument(text, constructor.end())
-                i += 1
-                continue
-            m = _OPERAND.match(text, i)
-            if not m:
+                width = int(constructor.group(1))
+                i = _closing(text, constructor.end()) + 1
+            elif m is None:
                 if text[i] == "(":  # a parenthesised sub-expression
                     inner, end = _argument(text, i + 1)
-                    widths.append(self.of(inner, at) or 0)
-                    i = end + 1
+                    width, i = self.of(inner, at) or 0, end + 1
                 else:
                     i += 1
+                    continue
+            elif m.group(0)[0].isdigit() or m.group(0)[0] == ".":
+                width, i = 1, m.end()
+                widths.append(width)
                 continue
-            word, i = m.group(0), m.end()
+            else:
+                word, i = m.group(0), m.end()
+                call = re.match(r"\s*\(", text[i:])
+                if call:
+                    first, _ = _argument(text, i + call.end())
+                    end = _closing(text, i + call.end())
+                    width, i = self.functions.get(word) or self.of(first, at) or 0, end + 1
+                elif word in self.names:
+                    before = [w for pos, w in self.names[word] if pos < at] or [self.names[word][0][1]]
+                    width = before[-1]
             swizzle = _SWIZZLE.match(text, i)
-            call = re.match(r"\s*\(", text[i:])
-            if word[0].isdigit() or word[0] == ".":
-                widths.append(1)
-            elif call:
-                first, end = _argument(text, i + call.end())
-                width = self.functions.get(word) or self.of(first, at)
-                widths.append(width or 0)
-                i = end + 1
-                swizzle = _SWIZZLE.match(text, i)
-            elif word in self.names:
-                before = [w for pos, w in self.names[word] if pos < at] or [self.names[word][0][1]]
-                widths.append(before[-1])
-            if swizzle and widths:
-                widths[-1] = len(swizzle.group(1))
-                i = swizzle.end()
+            if swizzle:  # .xy of anything, a name of unknown type included
+                width, i = len(swizzle.group(1)), swizzle.end()
+            if width is not None:
+                widths.append(width)
         return max(widths) if widths and all(widths) else None
 
 

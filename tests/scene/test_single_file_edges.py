@@ -55,6 +55,12 @@ def test_three_component_lookups_are_cube_channels():
     # the nearest declaration before the lookup wins: `p` is a vec2 here, a vec3 elsewhere
     assert cube_lookups("void a(vec3 p) { p; }\nvoid b(vec2 p) { texture(iChannel0, p); }") == set()
     assert cube_lookups("// texture(iChannel0, vec3(1.0))\nvoid f() {}") == set()
+    # a swizzle sets its operand's width, even on a name of unknown type (a macro); a constructor's
+    # commas are its own
+    assert cube_lookups("#define R iResolution\nvoid f(vec3 d) { texture(iChannel0, d * R.x); }") == {0}
+    assert cube_lookups("void f(vec3 a, vec3 b) { texture(iChannel1, (a + b).xy); }") == set()
+    assert cube_lookups("void f(vec3 a) { texture(iChannel3, vec4(a, 1.0).xyz); }") == {3}
+    assert cube_lookups("void f(vec2 p) { texture(iChannel2, mix(vec2(0.0), p, 0.5)); }") == set()
 
 
 def test_a_vec3_lookup_compiles_on_a_black_cube(ctx, tmp_path):
