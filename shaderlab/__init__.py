@@ -10,7 +10,7 @@ programs and how they connect. From Python::
         lab.step(4)
         lab.image().save("clouds.png")
 
-Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list_scenes`,
+Public names: `render`, `open`, `Lab`, `RenderOptions` (every option of a render, checked once), `Scene`, `headless`, `FrameInputs`, `list_scenes`,
 `load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
@@ -27,6 +27,7 @@ __all__ = [
     "open",
     "Lab",
     "Scene",
+    "RenderOptions",
     "headless",
     "FrameInputs",
     "list_scenes",
@@ -49,6 +50,7 @@ _HOME = {
     "open": ("lab.lab", "open_lab"),
     "Lab": ("lab.lab", "Lab"),
     "headless": ("lab.lab", "headless"),
+    "RenderOptions": ("lab.options", "RenderOptions"),
     "Scene": ("scene.model", "Scene"),
     "list_scenes": ("scene.loaders", "list_scenes"),
     "load_scene": ("scene.loaders", "load_scene"),
@@ -69,6 +71,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on f
     from .base.uniforms import FrameInputs
     from .lab.lab import Lab, headless, render
     from .lab.lab import open_lab as open
+    from .lab.options import RenderOptions
     from .planning.plan import plan
     from .scene.loaders import list_scenes, load_scene
     from .scene.model import Scene

@@ -112,27 +112,27 @@ def _farm_gallery(farm, out_dir, jobs, size, time, max_width, include_dirs, ctx,
     """Compile every entry here (a failing one is listed with its error, as locally), render the rest
     on the farm, write each image as it arrives (in order)."""
     from ..lab.lab import Lab
+    from ..lab.options import RenderOptions
     from ..outputs.files import write_png
 
     todo, files = [], set()
     for entry in jobs:
         if entry.error is not None:
             continue
-        options = dict(
-            scene=entry.scene,
+        options = RenderOptions(
             size=gallery_size(entry.scene.size, size, max_width),
             time=time,
             preset=entry.preset,
             include_dirs=include_dirs,
         )
         try:
-            with Lab(**options, ctx=ctx, watch=False) as lab:
+            with Lab(entry.scene, options, ctx=ctx, watch=False) as lab:
                 files |= lab_files(lab)
         except ShaderlabError as err:
             entry.error = str(err)
             print(f"error: {entry.name}: {entry.error.splitlines()[0]}", file=sys.stderr)
             continue
-        todo.append((entry, dict(options=options, frames=entry.scene.frames + warmup)))
+        todo.append((entry, dict(scene=entry.scene, options=options, frames=entry.scene.frames + warmup)))
     for k, result in farm.entries([item for _, item in todo], files):
         entry = todo[k][0]
         if isinstance(result, str):

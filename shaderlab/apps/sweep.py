@@ -21,6 +21,7 @@ import numpy as np
 
 from ..base.errors import ShaderlabError, UsageError, closest
 from ..jobs.cells import lab_files, render_cell
+from ..lab.options import portable_scene, scene_and_options
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "Sweep", "plan_sweep", "render_cells", "contact_sheet", "run_sweep"]
 
@@ -147,9 +148,9 @@ def _worker_init() -> None:
 
 
 def _worker_cell(job):
-    index, options, values, time, frames = job
+    index, scene, options, values, time, frames = job
     try:
-        return index, render_cell(_worker["ctx"], options, values, time, frames), None
+        return index, render_cell(_worker["ctx"], scene, options, values, time, frames), None
     except ShaderlabError as err:
         return index, None, str(err)
 
@@ -158,6 +159,7 @@ def render_cells(
     options,
     sweep: Sweep,
     *,
+    scene=None,
     time: float = 0.0,
     frames: int | None = None,
     jobs: int = 1,
@@ -166,26 +168,28 @@ def render_cells(
     farm=None,
 ) -> list[list[np.ndarray]]:
     """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1, on
-    Ray workers with `farm` (a `shaderlab._farm.Farm`; the programs compile here first)."""
+    Ray workers with `farm` (a `shaderlab._farm.Farm`; the programs compile here first).
+    `options`: a RenderOptions (with `scene`), or `shaderlab.open`'s keywords holding "scene"."""
     from ..base.errors import RenderError
     from ..outputs.files import Progress
 
+    scene, options = scene_and_options(options, scene)
     flat = [values for row in sweep.cells for values in row]
     bar = Progress(len(flat), "sweep", progress and farm is None)
-    cell_options = [dict(options) for _ in flat]
     images: list[np.ndarray | None] = [None] * len(flat)
     if farm is not None:
         from ..lab.lab import Lab, headless
 
-        with Lab(**{**options, "time": time, "ctx": ctx or headless(), "watch": False}) as lab:  # compile errors here
+        with Lab(scene, options.replace(time=time), ctx=ctx or headless(), watch=False) as lab:  # compile errors here
             files = lab_files(lab)
-        for i, image in farm.cells(options, flat, files, time, frames):
+        for i, image in farm.cells(scene, options, flat, files, time, frames):
             images[i] = image
     elif jobs > 1 and len(flat) > 1:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        work = [(i, cell_options[i], flat[i], time, frames) for i in range(len(flat))]
+        portable = portable_scene(scene)
+        work = [(i, portable, options, flat[i], time, frames) for i in range(len(flat))]
         with ProcessPoolExecutor(
             max_workers=min(jobs, len(flat)), mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init
         ) as pool:
@@ -199,7 +203,7 @@ def render_cells(
 
         ctx = ctx or headless()
         for i, values in enumerate(flat):
-            images[i] = render_cell(ctx, cell_options[i], values, time, frames)
+            images[i] = render_cell(ctx, scene, options, values, time, frames)
             bar.update(i + 1)
     width = len(sweep.cells[0])
     return [images[r * width : (r + 1) * width] for r in range(len(sweep.cells))]
@@ -270,6 +274,7 @@ def run_sweep(
     varies: list[Vary],
     output,
     *,
+    scene=None,
     time: float = 0.0,
     frames: int | None = None,
     jobs: int = 1,
@@ -284,16 +289,19 @@ def run_sweep(
     from ..base.files import atomic_write
     from ..scene.loaders import load_scene
 
-    scene = options["scene"]
+    source, options = scene_and_options(options, scene)
+    scene = source
     if not hasattr(scene, "params"):
-        scene = load_scene(scene, tuple(options.get("include_dirs", ())))
+        scene = load_scene(scene, options.include_dirs)
     sweep = plan_sweep(scene, varies)
     n = sum(len(r) for r in sweep.cells)
     if n > 400:
         raise UsageError(f"sweep: {n} cells is too many for one sheet (at most 400)")
     if warmup:
         frames = (frames or scene.frames) + warmup
-    images = render_cells(options, sweep, time=time, frames=frames, jobs=jobs, progress=progress, farm=farm)
+    images = render_cells(
+        options, sweep, scene=source, time=time, frames=frames, jobs=jobs, progress=progress, farm=farm
+    )
     sheet, boxes = contact_sheet(sweep, images)
     fmt = "JPEG" if output.suffix.lower() in (".jpg", ".jpeg") else "PNG"
     try:

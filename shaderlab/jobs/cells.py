@@ -3,12 +3,14 @@ lab read (what a worker must be sent)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..lab.lab import Lab
+from ..lab.options import RenderOptions
 
 __all__ = ["render_cell", "lab_files", "TIME"]
 
@@ -25,11 +27,14 @@ def lab_files(lab) -> set[Path]:
     return files
 
 
-def render_cell(ctx, options: dict[str, Any], values: dict[str, Any], time: float, frames: int | None) -> np.ndarray:
-    scene = options["scene"]
+def render_cell(
+    ctx: Any, scene: Any, options: RenderOptions, values: dict[str, Any], time: float, frames: int | None
+) -> np.ndarray:
+    """One sweep cell: the scene with `values` over the options' parameters (the axis "time" sets
+    the clock unless the scene has a parameter of that name), rendered on `ctx`."""
     values = dict(values)
     if TIME in values and not (hasattr(scene, "params") and TIME in scene.params):
         time = values.pop(TIME)
-    params = {**options.get("params", {}), **values}  # exact values: the --set text of a vector would round them
-    with Lab(**{**options, "params": params, "time": time, "ctx": ctx}) as lab:
+    params = {**options.params, **values}  # exact values: the --set text of a vector would round them
+    with Lab(scene, replace(options, params=params, time=time), ctx=ctx, watch=False) as lab:
         return lab.step(frames or lab.scene.frames).read("screen", "uint8")

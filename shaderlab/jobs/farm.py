@@ -35,6 +35,7 @@ from typing import Any, Callable, Iterable
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
 from ..base.paths import data_dir as _ORIGINAL_DATA_DIR  # a worker points glsl/ and scenes/ at its bundle
+from ..lab.options import RenderOptions
 from .cells import lab_files, render_cell
 
 __all__ = [
@@ -250,44 +251,40 @@ def remap_paths(value: Any, fn: Callable[[Path], Path]) -> Any:
     return value
 
 
-def _portable(options: dict[str, Any]) -> dict[str, Any]:
-    """Lab options whose paths are absolute (the worker mirrors them) and whose scene is a path when
-    it came from a TOML file (the worker loads it from its copy) or else the Scene itself."""
+def _portable(scene: Any, options: RenderOptions) -> tuple[Any, RenderOptions]:
+    """The scene and options with absolute paths (the worker mirrors them); the scene a path when
+    it came from a TOML file (the worker loads it from its copy), or else the Scene itself."""
     from ..base.paths import search_path
     from ..scene.model import Scene
 
-    out = dict(options)
-    scene = out.get("scene")
     if isinstance(scene, Scene) and not scene.sources and scene.path.suffix == ".toml":
-        out["scene"] = str(scene.path.resolve())
+        scene = str(scene.path.resolve())
     elif isinstance(scene, (str, Path)) and Path(scene).is_file():
-        out["scene"] = str(Path(scene).resolve())
-    if out.get("textures"):
-        out["textures"] = {k: str(Path(v).resolve()) for k, v in out["textures"].items()}
-    if out.get("cubemaps"):
-        out["cubemaps"] = {
-            k: [str(Path(f).resolve()) for f in ([v] if isinstance(v, (str, Path)) else v)]
-            for k, v in out["cubemaps"].items()
-        }
+        scene = str(Path(scene).resolve())
     # The include search path as the caller has it (-I folders, then SHADERLAB_PATH); glsl/ is the worker's copy.
-    out["include_dirs"] = [str(p.resolve()) for p in search_path(tuple(out.get("include_dirs", ())))[1:]]
-    return out
+    options = replace(
+        options,
+        textures={k: str(Path(v).resolve()) for k, v in options.textures.items()},
+        cubemaps={k: [str(Path(f).resolve()) for f in v] for k, v in options.cubemaps.items()},
+        include_dirs=tuple(str(p.resolve()) for p in search_path(options.include_dirs)[1:]),
+    )
+    return scene, options
 
 
-def _localise(options: dict[str, Any], root: Path) -> dict[str, Any]:
-    """A worker's copy of `_portable` options: every caller path moved under the bundle folder."""
-    out = dict(options)
-    scene = out.get("scene")
+def _localise(job: tuple[Any, RenderOptions], root: Path) -> tuple[Any, RenderOptions]:
+    """A worker's copy of `_portable`'s scene and options: every caller path moved under the bundle folder."""
+    scene, options = job
     if isinstance(scene, str):
-        out["scene"] = str(mirror(root, scene))
+        scene = str(mirror(root, scene))
     elif scene is not None:
-        out["scene"] = remap_paths(scene, lambda p: mirror(root, p))
-    if out.get("textures"):
-        out["textures"] = {k: str(mirror(root, v)) for k, v in out["textures"].items()}
-    if out.get("cubemaps"):
-        out["cubemaps"] = {k: [str(mirror(root, f)) for f in v] for k, v in out["cubemaps"].items()}
-    out["include_dirs"] = [str(mirror(root, d)) for d in out.get("include_dirs", ())]
-    return out
+        scene = remap_paths(scene, lambda p: mirror(root, p))
+    options = replace(
+        options,
+        textures={k: str(mirror(root, v)) for k, v in options.textures.items()},
+        cubemaps={k: [str(mirror(root, f)) for f in v] for k, v in options.cubemaps.items()},
+        include_dirs=tuple(str(mirror(root, d)) for d in options.include_dirs),
+    )
+    return scene, options
 
 
 # ------------------------------------------------------------------ GPU selection
@@ -421,7 +418,7 @@ class _Worker:
 
                 if lab is not None:
                     lab.close()
-                lab = Lab(**_localise(spec["options"], root), ctx=self.ctx, watch=False)
+                lab = Lab(*_localise(spec["job"], root), ctx=self.ctx, watch=False)
                 lab._preload(spec.get("baked") or {})  # the caller's bakes: this worker skips them
                 # the other bakes (they read the time or the frame) at the frame a local render makes them
                 lab._bake(spec.get("bake_frame", task.start), everything=True)
@@ -445,11 +442,11 @@ class _Worker:
     def cells(self, job: str, bundle_id: str, refs: list, spec: dict[str, Any], cells: list) -> list:
 
         root = self._bundle(bundle_id, refs)
-        options = _localise(spec["options"], root)
+        scene, options = _localise(spec["job"], root)
         out: list = []
         for values in cells:
             try:
-                out.append(render_cell(self.ctx, options, values, spec["time"], spec["frames"]))
+                out.append(render_cell(self.ctx, scene, options, values, spec["time"], spec["frames"]))
             except ShaderlabError as err:
                 out.append(_failed(err))
         return out
@@ -459,7 +456,7 @@ class _Worker:
 
         root = self._bundle(bundle_id, refs)
         try:
-            with Lab(**_localise(item["options"], root), ctx=self.ctx, watch=False) as lab:
+            with Lab(*_localise(item["job"], root), ctx=self.ctx, watch=False) as lab:
                 return [lab.step(item["frames"]).read("screen", "uint8")]
         except ShaderlabError as err:
             return [_failed(err)]
@@ -788,7 +785,18 @@ class Farm:
 
     # ---------------------------------------------------------------- renders, sweeps, galleries
 
-    def frames(self, options: dict, lab, target: str, output, encoding, first: int, end: int, warmup: int | None):
+    def frames(
+        self,
+        scene: Any,
+        options: RenderOptions,
+        lab: Any,
+        target: str,
+        output: Any,
+        encoding: Any,
+        first: int,
+        end: int,
+        warmup: int | None,
+    ) -> Iterable[tuple[int, Any]]:
         """(frame number, image or None) for frames first..end-1, in order, like a local render."""
         workers = self._worker_count(end - first)
         chunk, reason = chunking(lab.plan.stateful, warmup, workers)
@@ -803,7 +811,7 @@ class Farm:
             first, end, workers, chunk, max_frames=max(1, min(MAX_TASK_FRAMES, MAX_TASK_BYTES // frame_bytes))
         )
         spec = dict(
-            options=_portable(options),
+            job=_portable(scene, options),
             target=target,
             output=str(output.path),
             encoding=encoding,
@@ -827,17 +835,20 @@ class Farm:
         for k, images in self._run("frames", tasks, [t.kept for t in tasks], files, spec, "frames", bake):
             yield from zip(range(tasks[k].first, tasks[k].end), images, strict=True)
 
-    def cells(self, options: dict, cells: list[dict], files: set[Path], time: float, frames: int | None):
+    def cells(
+        self, scene: Any, options: RenderOptions, cells: list[dict], files: set[Path], time: float, frames: int | None
+    ) -> Iterable[tuple[int, Any]]:
         """(cell index, image) for a sweep's cells, in order."""
         groups = split_even(len(cells), self._worker_count(len(cells)) * TASKS_PER_WORKER)
         payloads = [cells[a:b] for a, b in groups]
-        spec = dict(options=_portable(options), time=time, frames=frames)
+        spec = dict(job=_portable(scene, options), time=time, frames=frames)
         for k, images in self._run("cells", payloads, [b - a for a, b in groups], files, spec, "cells"):
             yield from zip(range(groups[k][0], groups[k][1]), images, strict=True)
 
     def entries(self, entries: list[dict], files: set[Path]):
-        """(entry index, image or an error text) for a gallery's entries, in order."""
-        payloads = [dict(options=_portable(e["options"]), frames=e["frames"]) for e in entries]
+        """(entry index, image or an error text) for a gallery's entries, in order; each entry a
+        dict of its scene, its RenderOptions and its frames."""
+        payloads = [dict(job=_portable(e["scene"], e["options"]), frames=e["frames"]) for e in entries]
         for k, result in self._run("entry", payloads, [1] * len(payloads), files, {}, "images"):
             item = result[0]
             yield k, item["error"] if isinstance(item, dict) else item

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
 from ..lab.lab import Lab
+from ..lab.options import RenderOptions, portable_scene, scene_and_options
 from ..outputs.files import (
     OutputSpec,
     PngStream,
@@ -31,9 +32,9 @@ from ..outputs.video import Encoding, Sink, frame_image, is_8bit, require_ffmpeg
 _worker: dict[str, Any] = {}
 
 
-def _worker_init(options: dict[str, Any], target: str, spec_path: str, encoding: Encoding) -> None:
+def _worker_init(scene: Any, options: RenderOptions, target: str, spec_path: str, encoding: Encoding) -> None:
     try:
-        _worker["lab"] = Lab(**options)
+        _worker["lab"] = Lab(scene, options, watch=False)
         _worker["lab"].averaged = {target}
     except ShaderlabError as err:
         _worker["error"] = str(err)
@@ -51,7 +52,9 @@ def _worker_frame(index: int):
         return index, None, str(err)
 
 
-def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> Iterator[tuple[int, np.ndarray]]:
+def _parallel_frames(
+    scene: Any, options: RenderOptions, target: str, spec: OutputSpec, encoding: Encoding, frames: range, jobs: int
+) -> Iterator[tuple[int, np.ndarray]]:
     """The frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -61,7 +64,7 @@ def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> It
         max_workers=jobs,
         mp_context=spawn,
         initializer=_worker_init,
-        initargs=(options, target, str(spec.path), encoding),
+        initargs=(scene, options, target, str(spec.path), encoding),
     ) as pool:
         pending = []
         todo = iter(frames)
@@ -87,7 +90,7 @@ def render_to(
     frames: int = 1,
     target: str = "screen",
     jobs: int = 1,
-    options: dict[str, Any] | None = None,
+    options: RenderOptions | Mapping[str, Any] | None = None,
     progress: bool | None = None,
     encoding: Encoding | None = None,
     first: int = 0,
@@ -99,7 +102,8 @@ def render_to(
     sequence, animation, MP4, .npy, raw frames on stdout); every frame keeps its number and time.
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
-    `options`) they come from `jobs` worker processes, each running a Lab of its own, and with
+    `options`: a RenderOptions, or `shaderlab.open`'s keywords with "scene") they come from `jobs`
+    worker processes, each running a Lab of its own with those options, and with
     `farm` (a `shaderlab._farm.Farm`) from Ray workers; the output is the same. A stateful scene
     starts `warmup` frames before `first` (the scene's `warmup` key unless given), or at frame 0.
     `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
@@ -131,6 +135,8 @@ def render_to(
         )
         jobs = 1
     jobs = min(jobs, frames - first) if options is not None and draw is None else 1
+    if options is not None:
+        scene, options = scene_and_options(options, lab._source)
     note = gif_note(lab.fps) if spec.suffix == ".gif" and frames - first > 1 else None
     if note:
         print(note, file=sys.stderr)
@@ -140,14 +146,17 @@ def render_to(
     ok = False
     try:
         if farm is not None:
-            assert options is not None
-            for i, image in farm.frames(options, lab, target, spec, encoding, first, frames, warmup):
+            assert isinstance(options, RenderOptions)
+            for i, image in farm.frames(scene, options, lab, target, spec, encoding, first, frames, warmup):
                 if image is not None:  # None: the worker wrote the frame itself (farm output folder)
                     sink.put(i, image)
             jobs = farm.used
         elif jobs > 1:
-            assert options is not None
-            for i, image in _parallel_frames(options, target, spec, encoding, range(first, frames), jobs):
+            assert isinstance(options, RenderOptions)
+            parallel = _parallel_frames(
+                portable_scene(scene), options, target, spec, encoding, range(first, frames), jobs
+            )
+            for i, image in parallel:
                 sink.put(i, image)
                 bar.update(i + 1 - first)
         else:

@@ -28,8 +28,11 @@ from ..base.watch import Watcher
 from ..gl.executor import Executor
 from ..planning.plan import Plan, plan
 from ..scene.loaders import load_scene
-from ..scene.model import Camera, Param, Scene, stateful_reason
+from ..scene.model import Param, Scene, stateful_reason
 from .inputs import offline_inputs
+from .options import CAMERA_KEYS, LAB_KEYWORDS, RenderOptions, camera_override, camera_value, check_size, split_keywords
+
+_camera_value = camera_value  # the command line checks --camera with it
 
 __all__ = [
     "Lab",
@@ -38,9 +41,9 @@ __all__ = [
     "headless",
     "camera_override",
     "CAMERA_KEYS",
+    "RenderOptions",
 ]
 
-CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far")
 _shared_context: Any = None
 
 
@@ -54,56 +57,6 @@ def headless() -> Any:
     return _shared_context
 
 
-def _camera_value(key: str, value: Any) -> Any:
-    """One camera override checked; the message names no flag (callers add `camera:` or `--camera ...:`)."""
-    if key not in CAMERA_KEYS:
-        raise SceneError(f"unknown key '{key}'{closest(key, CAMERA_KEYS)}; expected one of: {', '.join(CAMERA_KEYS)}")
-    if isinstance(value, str):
-        try:
-            value = [float(v) for v in value.split(",")]
-        except ValueError:
-            raise SceneError(f"expected numbers, found '{value}'") from None
-    numbers = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
-    try:
-        numbers = [float(v) for v in numbers]
-    except (TypeError, ValueError):
-        raise SceneError(f"'{key}' expected numbers, found {value!r}") from None
-    want = 1 if key in ("fov", "near", "far") else 3
-    if len(numbers) != want:
-        raise SceneError(f"'{key}' takes {want} number(s), found {len(numbers)}")
-    if key == "fov" and not 0 < numbers[0] < 180:
-        raise SceneError("expected a value between 0 and 180 degrees")
-    return numbers[0] if want == 1 else tuple(numbers)
-
-
-def camera_override(camera: Camera | None, values: Mapping[str, Any]) -> Camera | None:
-    """The scene's camera with some keys replaced; setting position or target drops the keyframes."""
-    if not values:
-        return camera
-    camera = camera or Camera()
-    changes: dict[str, Any] = {}
-    for key, value in values.items():
-        try:
-            changes[key] = _camera_value(key, value)
-        except SceneError as err:
-            raise SceneError(f"camera {key}: {err}") from None
-    keyframes = () if {"position", "target"} & set(changes) else camera.keyframes
-    return replace(camera, keyframes=keyframes, **changes)
-
-
-def _check_size(size: Any) -> tuple[int, int] | None:
-    if size is None:
-        return None
-    try:
-        w, h = (int(v) for v in size)
-        ok = w >= 1 and h >= 1 and (w, h) == tuple(size)
-    except (TypeError, ValueError):
-        ok = False
-    if not ok:
-        raise UsageError(f"size: expected (width, height), both whole numbers of at least 1, found {size!r}")
-    return (w, h)
-
-
 class Lab:
     """A scene running on a GL context, one frame at a time. Use `shaderlab.open()` to make one.
 
@@ -115,80 +68,61 @@ class Lab:
     def __init__(
         self,
         scene: str | Path | Scene,
+        options: RenderOptions | None = None,
         *,
-        size: tuple[int, int] | None = None,
-        time: float = 0.0,
-        fps: float | None = None,
-        params: Mapping[str, Any] | None = None,
-        preset: str | None = None,
-        defines: Mapping[str, Any] | list[tuple[str, str]] | None = None,
-        textures: Mapping[str, str | Path] | None = None,
-        camera: Mapping[str, Any] | None = None,
-        mouse: tuple[float, ...] | None = None,
-        keys: Any = None,
-        alpha: bool | None = None,
-        cubemaps: Mapping[str, Any] | None = None,
-        include_dirs: list[str] | tuple[str, ...] = (),
         ctx: Any = None,
         strict: bool = True,
         log: Callable[[str], None] | None = None,
         watch: bool = True,
-        ssaa: int = 1,
-        shutter: float = 0.0,
-        motion_samples: int | None = None,
-        tile: tuple[int, int] | None = None,
-        keyframes: Mapping[str, Any] | None = None,
-        audio: Any = None,
-        audio_channel: int | str = 0,
         play_audio: bool = False,
+        **keywords: Any,
     ):
+        """`options` (a RenderOptions), or its fields as keywords (keywords given with `options`
+        replace those fields); `ctx` the GL context (default: the shared headless one)."""
+        audio = keywords.get("audio")
+        self._live_audio: Any = None  # a live source (the input device): anything with music_texture()
+        if audio is not None and callable(getattr(audio, "music_texture", None)):
+            self._live_audio = keywords.pop("audio")
+        self.options = _options(options, keywords)
+        options = self.options
         self._source = scene
         self.audio = None  # the decoded track (a file)
-        self._live_audio: Any = None  # a live source (the input device): anything with music_texture()
-        self._audio_channel: int | str = audio_channel
+        self._audio_channel: int | str = options.audio_channel
         self._play_audio = play_audio
         self._player: Any = None
         self._music_name = ""  # the target that holds the music texture (set when the scene loads)
-        if isinstance(audio, str) and audio == "mic":
+        if options.audio == "mic":
             from .audio import LiveInput
 
             self._live_audio = LiveInput()
-        elif audio is not None and callable(getattr(audio, "music_texture", None)):
-            self._live_audio = audio
-        elif audio is not None:
+        elif options.audio is not None:
             from .audio import load_track
 
-            self.audio = load_track(audio)
-        self._size = _check_size(size)
-        self.ssaa = _whole(ssaa, "ssaa", 1, 16)
-        self.shutter = _shutter(shutter)
-        self.motion_samples = _whole(
-            motion_samples if motion_samples is not None else (8 if self.shutter > 0 else 1), "motion_samples", 1, 256
-        )
-        if self.motion_samples > 1 and self.shutter == 0:
-            raise UsageError("motion_samples: motion blur needs a shutter greater than 0 (a fraction of a frame)")
-        self._keyframes = dict(keyframes or {})
-        self.include_dirs = tuple(str(d) for d in include_dirs)
-        self.defines = _defines(defines)
-        self._textures = dict(textures or {})
-        self._camera = dict(camera or {})
-        self._preset = preset
+            self.audio = load_track(options.audio)
+        self._size = options.size
+        self.ssaa = options.ssaa
+        self.shutter = options.shutter
+        self.motion_samples = options.renders_per_frame
+        self._keyframes = dict(options.keyframes)
+        self.include_dirs = options.include_dirs
+        self.defines = options.defines
+        self._textures = dict(options.textures)
+        self._camera = dict(options.camera)
+        self._preset = options.preset
         self._overrides: dict[str, Any] = {}
-        self._inputs = dict(mouse=None if mouse is None else _mouse(mouse), keys=_keys(keys), alpha=alpha)
-        self._cubemaps = {
-            k: [Path(f) for f in ([v] if isinstance(v, (str, Path)) else v)] for k, v in (cubemaps or {}).items()
-        }
-        self.start = float(time)
+        self._inputs = dict(mouse=options.mouse, keys=options.keys, alpha=options.alpha)
+        self._cubemaps = {k: [Path(f) for f in v] for k, v in options.cubemaps.items()}
+        self.start = options.time
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
         self.reloads = 0  # how many times reload() ran
         self.scene = self._load()
-        for name, value in (params or {}).items():  # checked before any GL work
+        for name, value in options.params.items():  # checked before any GL work
             self._overrides[name] = self.scene.check_param(name, value)
         self.params = self._values(self.scene)
-        self.fps = float(fps) if fps is not None else self.scene.fps
+        self.fps = options.fps if options.fps is not None else self.scene.fps
         if not self.fps > 0:
-            raise UsageError(f"fps: expected a number greater than 0, found {fps!r}")
+            raise UsageError(f"fps: expected a number greater than 0, found {self.fps!r}")
         self.ctx = ctx if ctx is not None else headless()
         self._samples = _sample_pattern(self.ssaa, self.shutter / self.fps, self.motion_samples)
         self.averaged: set[str] = {"screen"}  # the targets a multi-sample frame averages (more on first read)
@@ -196,7 +130,7 @@ class Lab:
         self._last_inputs: FrameInputs | None = None
         requested = self._size or self.scene.size
         self._full = (int(requested[0]), int(requested[1]))
-        self.tile = self._tiling(tile)
+        self.tile = self._tiling(options.tile)
         if self.tile is not None:
             self._size = self.tile
         self.executor = Executor(self.ctx)
@@ -271,7 +205,7 @@ class Lab:
         driver's largest texture or POSTER_PIXELS (stateless scenes only; others render whole)."""
         w, h = self._full
         if tile is not None:
-            tw, th = _check_size(tile) or (w, h)
+            tw, th = check_size(tile) or (w, h)
             return (min(tw, w), min(th, h)) if tw < w or th < h else None
         limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
         if (max(w, h) > limit or w * h > POSTER_PIXELS) and stateful_reason(self.scene) is None:
@@ -484,7 +418,7 @@ class Lab:
 
     def resize(self, size: tuple[int, int]) -> "Lab":
         """Render at a new size from the next frame on (the targets that follow the size are made anew)."""
-        size = _check_size(size)
+        size = check_size(size)
         if size != self.size:
             self._size = size
             new_plan = self._plan(self.scene)
@@ -726,29 +660,6 @@ POSTER_PIXELS = 4096 * 4096
 POSTER_TILE = 1024
 
 
-def _whole(value: Any, name: str, low: int, high: int) -> int:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        or value != int(value)
-        or not low <= value <= high
-    ):
-        raise UsageError(f"{name}: expected a whole number from {low} to {high}, found {value!r}")
-    return int(value)
-
-
-def _shutter(value: Any) -> float:
-    try:
-        shutter = float(value)
-    except (TypeError, ValueError):
-        shutter = -1.0
-    if not (0.0 <= shutter < float("inf")):
-        raise UsageError(
-            f"shutter: expected a fraction of a frame of 0 or more (0.5 = a 180 degree shutter), found {value!r}"
-        )
-    return shutter
-
-
 def sample_offsets(n: int) -> list[tuple[float, float]]:
     """The n x n sub-pixel sample positions, relative to the pixel centre, in [-0.5, 0.5).
 
@@ -808,107 +719,44 @@ def _fits(param: Param, value: Any) -> bool:
         return False
 
 
-def _mouse(mouse: Any) -> tuple[float, float, float, float]:
-    if mouse is None:
-        return (0.0, 0.0, 0.0, 0.0)
-    try:
-        values = [float(v) for v in mouse]
-    except (TypeError, ValueError):
-        values = []
-    if len(values) not in (2, 4):
-        raise UsageError(f"mouse: expected (x, y) or (x, y, click_x, click_y) in pixels, found {mouse!r}")
-    if len(values) == 2:
-        values += values
-    return (values[0], values[1], values[2], values[3])
+def _options(options: RenderOptions | None, keywords: Mapping[str, Any]) -> RenderOptions:
+    """`options` with `keywords` (RenderOptions fields) replacing its fields; an unknown keyword is a UsageError."""
+    fields, unknown = split_keywords(keywords)
+    if unknown:
+        name = next(iter(unknown))
+        valid = (*RenderOptions.names(), *LAB_KEYWORDS)
+        raise UsageError(f"unknown option '{name}'{closest(name, valid)}; options: {', '.join(valid)}")
+    if options is None:
+        return RenderOptions(**fields)
+    if not isinstance(options, RenderOptions):
+        raise UsageError(f"options: expected a shaderlab.RenderOptions, found {type(options).__name__}")
+    return options.replace(**fields) if fields else options
 
 
-def _keys(keys: Any) -> tuple[int, ...] | None:
-    if keys is None:
-        return None
-    from ..scene.keyboard import key_codes
+def open_lab(scene: str | Path | Scene, options: RenderOptions | None = None, **keywords: Any) -> Lab:
+    """`shaderlab.open`: a `Lab` for the scene (use it in a `with` block, or call `close()`).
 
-    return key_codes([keys] if isinstance(keys, (str, int)) else list(keys), "keys")
-
-
-def _defines(defines: Any) -> tuple[tuple[str, str], ...]:
-    if not defines:
-        return ()
-    items = defines.items() if isinstance(defines, Mapping) else defines
-    out = []
-    for item in items:
-        name, value = (item, "") if isinstance(item, str) else item
-        if isinstance(value, bool):
-            value = "1" if value else "0"
-        out.append((str(name), str(value)))
-    return tuple(out)
-
-
-def open_lab(scene: str | Path | Scene, **options: Any) -> Lab:
-    """`shaderlab.open`: a `Lab` for the scene (use it in a `with` block, or call `close()`)."""
-    return Lab(scene, **options)
+    `options` a RenderOptions, or its fields as keywords; also `ctx`, `strict`, `log`, `watch`."""
+    return Lab(scene, options, **keywords)
 
 
 def render(
     scene: str | Path | Scene,
+    options: RenderOptions | None = None,
     *,
-    size: tuple[int, int] | None = None,
-    time: float = 0.0,
-    frames: int | None = None,
-    fps: float | None = None,
-    params: Mapping[str, Any] | None = None,
-    preset: str | None = None,
-    defines: Any = None,
-    textures: Mapping[str, str | Path] | None = None,
-    camera: Mapping[str, Any] | None = None,
     target: str = "screen",
-    mouse: tuple[float, ...] | None = None,
-    keys: Any = None,
-    alpha: bool | None = None,
-    cubemaps: Mapping[str, Any] | None = None,
     dtype: Any = None,
-    include_dirs: list[str] | tuple[str, ...] = (),
     ctx: Any = None,
-    ssaa: int = 1,
-    shutter: float = 0.0,
-    motion_samples: int | None = None,
-    tile: tuple[int, int] | None = None,
-    keyframes: Mapping[str, Any] | None = None,
-    audio: str | Path | None = None,
-    audio_channel: int | str = 0,
+    **keywords: Any,
 ) -> np.ndarray:
-    """Render `frames` fixed-step frames (default: the scene's own count) and return `target`.
+    """Render `options.frames` fixed-step frames (default: the scene's own count) and return `target`.
 
+    `options` a RenderOptions, or its fields as keywords (`size`, `time`, `frames`, `params`, ...).
     The same pixels, bit for bit, as `shaderlab render` with the same options.
     """
-    with Lab(
-        scene,
-        size=size,
-        time=time,
-        fps=fps,
-        params=params,
-        preset=preset,
-        defines=defines,
-        textures=textures,
-        camera=camera,
-        mouse=mouse,
-        keys=keys,
-        alpha=alpha,
-        cubemaps=cubemaps,
-        include_dirs=include_dirs,
-        ctx=ctx,
-        watch=False,
-        ssaa=ssaa,
-        shutter=shutter,
-        motion_samples=motion_samples,
-        tile=tile,
-        keyframes=keyframes,
-        audio=audio,
-        audio_channel=audio_channel,
-    ) as lab:
+    with Lab(scene, options, ctx=ctx, watch=False, **keywords) as lab:
         lab.read_check(target)
-        count = lab.scene.frames if frames is None else frames
-        if int(count) != count or count < 1:
-            raise UsageError(f"frames: expected a whole number of at least 1, found {frames!r}")
+        count = lab.scene.frames if lab.options.frames is None else lab.options.frames
         lab.averaged = {target}
         lab.step(int(count))
         return lab.read(target, dtype)
