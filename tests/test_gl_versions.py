@@ -170,7 +170,7 @@ def test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were(ctx, tmp_p
         assert the_plan.passes[0].fallback and the_plan.passes[1].fallback
         if size[1] * size[2] > int(ctx.info["GL_MAX_TEXTURE_SIZE"]):
             assert executor._slab(executor._targets["grid"]).depth < size[2]  # really drawn in several slabs
-        np.testing.assert_allclose(executor.read("grid"), _expected_grid(size), atol=1e-6)
+        np.testing.assert_allclose(executor.read("grid", as_float=True), _expected_grid(size), atol=1e-6)
     finally:
         executor.release()
 
@@ -180,7 +180,7 @@ def test_the_same_scene_on_compute_gives_the_same_grid(ctx, tmp_path):
     size = (6, 5, 7)
     executor, _ = _run(ctx, _grid_scene(tmp_path, size), ctx.version_code)
     try:
-        np.testing.assert_allclose(executor.read("grid"), _expected_grid(size), atol=1e-6)
+        np.testing.assert_allclose(executor.read("grid", as_float=True), _expected_grid(size), atol=1e-6)
     finally:
         executor.release()
 

@@ -980,7 +980,7 @@ class Executor:
             raise SceneError(f"no target '{name}'{closest(name, self._targets)}; targets: {names}")
         tgl = self._targets[name]
         if tgl.target.kind == "3d":
-            return self.read_3d(name)
+            return self.read_3d(name, as_float=as_float)
         if tgl.target.kind in ("cube", "keyboard"):
             raise SceneError(
                 f"target '{name}': a {tgl.target.kind} target cannot be read as an image; "
@@ -1033,14 +1033,18 @@ class Executor:
             tgl.read_buffer = bytearray(len(self._read_front(tgl)))
         return self._read_front(tgl, tgl.read_buffer)
 
-    def read_3d(self, name: str) -> np.ndarray:
-        """A 3D target as float32 (nz, ny, nx, c)."""
+    def read_3d(self, name: str, *, as_float: bool = False) -> np.ndarray:
+        """A 3D target (nz, ny, nx, c): uint8 for 8-bit formats (as 2D targets), float32 for float
+        ones or with `as_float` (8-bit values in [0, 1])."""
         tgl = self._targets[name]
         comps, dtype, _, _ = FORMATS[tgl.target.format]
         nx, ny, nz = tgl.size
         self.ctx.finish()  # glGetTexImage may not wait for the compute writes on every driver
         data = np.frombuffer(tgl.front.read(), {"f1": "u1", "f2": "f2", "f4": "f4"}[dtype])
-        data = data.reshape(nz, ny, nx, comps).astype("f4")
+        data = data.reshape(nz, ny, nx, comps)
+        if dtype == "f1" and not as_float:
+            return np.array(data)  # a writable copy of the readback
+        data = data.astype("f4")
         return data / 255.0 if dtype == "f1" else data
 
     def release(self) -> None:

@@ -9,13 +9,17 @@ context ('spawn' start method: an EGL context does not survive fork).
 
 from __future__ import annotations
 
+import math
 import sys
+import time
 from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 import numpy as np
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
+from ..base.memory import out_of_memory, require_memory
+from ..base.paths import display_path
 from ..lab.lab import Lab
 from ..lab.options import RenderOptions, portable_scene, scene_and_options
 from ..outputs.files import (
@@ -124,6 +128,7 @@ def render_to(
     if lab.tile is not None and spec.suffix == ".png" and not spec.is_sequence:
         _stream_poster(lab, spec, frames, target, encoding, srgb, progress)
         return 1
+    what = _require_output_memory(lab, spec, target, encoding, frames - first)
     stateful = lab.plan.stateful
     if warmup is None:
         warmup = lab.scene.warmup
@@ -173,9 +178,26 @@ def render_to(
                     sink.put(i, frame_image(lab, target, spec, encoding))
                 bar.update(i + 1 - first)
         ok = True
+    except MemoryError:
+        raise out_of_memory(what) from None
     finally:
         sink.close(ok)
     return jobs
+
+
+def _require_output_memory(lab: Lab, spec: OutputSpec, target: str, encoding: Encoding, count: int) -> str:
+    """Refuse (RenderError, with the estimate) an output whose frames cannot fit in memory: the
+    frame being read, and for an animation every frame it holds until it is written (the RGBA
+    arrays and the images made of them). Returns the output in words."""
+    size = lab.size if target == "screen" else lab.target_size(target)
+    wide = spec.is_npy or spec.is_exr or encoding.bit_depth == 16 or not is_8bit(lab, target)
+    frame_bytes = math.prod(size) * 4 * (4 if wide else 1)
+    held = 2 * count * math.prod(size) * 4 if spec.is_animation else 0
+    shown = "x".join(str(n) for n in size)
+    frames = f", {count} frames held until it is written" if spec.is_animation else ""
+    what = f"{display_path(spec.path)} at {shown}{frames}"
+    require_memory(frame_bytes + held, what)
+    return what
 
 
 def _stream_poster(lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress) -> None:
@@ -188,10 +210,34 @@ def _stream_poster(lab, spec: OutputSpec, frames: int, target: str, encoding: En
     bands = -(-h // lab.tile[1])
     bar = Progress(bands, "tiles", progress)
     ok = False
+    began = _clock()
     try:
         for done, (_, band) in enumerate(lab.bands(None if eight and encoding.bit_depth == 8 else "float32"), 1):
             stream.write(encoding.display(band, eight)[0])
             bar.update(done)
+            if done == 1 and bands > 1:
+                _warn_if_long(lab, band.shape[0] * w, _clock() - began)
         ok = True
+    except MemoryError:
+        raise out_of_memory(f"{display_path(spec.path)} at {w}x{h}") from None
     finally:
         stream.close(keep=ok)
+
+
+_clock = time.monotonic
+LONG_POSTER_S = 3600.0
+"""A tiled poster estimated to take longer than this gets a note on stderr after its first band."""
+
+
+def _warn_if_long(lab: Lab, pixels_done: int, seconds: float) -> None:
+    """A note when the whole picture, at the first band's seconds per pixel, will take hours."""
+    w, h = lab.size
+    estimate = seconds / max(pixels_done, 1) * w * h
+    if estimate > LONG_POSTER_S:
+        tiles = -(-w // lab.tile[0]) * -(-h // lab.tile[1])
+        print(
+            f"note: the {w}x{h} poster ({w * h / 1e6:.0f} megapixels in {tiles} tiles) will take about "
+            f"{estimate / 3600:.1f} hours at the first band's rate ({seconds:.1f} s for "
+            f"{pixels_done / 1e6:.1f} megapixels); Ctrl-C stops it",
+            file=sys.stderr,
+        )

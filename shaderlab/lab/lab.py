@@ -14,6 +14,7 @@ files on disk; whatever did not change is reused, and a broken save keeps the la
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -22,6 +23,7 @@ from typing import Any, Callable, Iterator, Mapping
 import numpy as np
 
 from ..base.errors import CompileError, SceneError, ShaderlabError, UsageError, closest
+from ..base.memory import out_of_memory, require_memory
 from ..base.paths import display_path
 from ..base.uniforms import FrameInputs
 from ..base.watch import Watcher
@@ -113,6 +115,7 @@ class Lab:
         self._inputs = dict(mouse=options.mouse, keys=options.keys, alpha=options.alpha)
         self._cubemaps = {k: [Path(f) for f in v] for k, v in options.cubemaps.items()}
         self.start = options.time
+        self._sought: float | None = None  # the time seek() gave, until the next frame renders
         self.frame = 0  # frames rendered so far; the next one is frame `frame`
         self.scene_error: str | None = None
         self.reloads = 0  # how many times reload() ran
@@ -344,14 +347,18 @@ class Lab:
         from ..base.color import decode_8bit
 
         self.read_check(target)
-        if self.tile is not None:
-            self._only_screen(target)
-            return np.concatenate([band for _, band in self.bands(linear=True)])
-        if self.multisample and self._is_2d(target):
-            self._ensure(target)
-            return np.array(self._resolved[target])
-        image = self.read(target)
-        return decode_8bit(image) if image.dtype == np.uint8 else image
+        what = self._require_memory(target, 4)
+        try:
+            if self.tile is not None:
+                self._only_screen(target)
+                return self._picture(self.bands(linear=True))
+            if self.multisample and self._is_2d(target):
+                self._ensure(target)
+                return np.array(self._resolved[target])
+            image = self.read(target)
+            return decode_8bit(image) if image.dtype == np.uint8 else image
+        except MemoryError:
+            raise out_of_memory(what) from None
 
     def _only_screen(self, target: str) -> None:
         if target != "screen":
@@ -399,7 +406,10 @@ class Lab:
 
     @property
     def time(self) -> float:
-        """Time of the frame `read()` shows (the last one rendered), or of the first frame before any."""
+        """Time of the frame `read()` shows (the last one rendered), or of the first frame before any;
+        right after `seek(t)`, t (the next frame's time)."""
+        if self._sought is not None:
+            return self._sought
         return self.start + max(self.frame - 1, 0) / self.fps
 
     def goto(self, frame: int) -> "Lab":
@@ -407,13 +417,17 @@ class Lab:
         if int(frame) != frame or frame < 0:
             raise UsageError(f"goto: expected a frame number of 0 or more, found {frame!r}")
         self.frame = int(frame)
+        self._sought = None
         return self
 
     def reset(self) -> "Lab":
         """Start over: the next frame is frame 0 and the feedback buffers (every target a per-frame pass
-        writes) are as before the first frame: zero, or their file's contents. `once` bakes are kept."""
+        writes) are as before the first frame: zero, or their file's contents. `once` bakes are kept.
+        Frame 0 is at the lab's start time (`options.time`) again, whatever `seek()` moved."""
         self.executor.reset_state()
         self.frame = 0
+        self.start = self.options.time
+        self._sought = None
         return self
 
     def resize(self, size: tuple[int, int]) -> "Lab":
@@ -432,8 +446,15 @@ class Lab:
         return self.executor.target_size(target)
 
     def seek(self, time: float) -> "Lab":
-        """Render the next frame at `time` (the frame counter goes on)."""
-        self.start = float(time) - self.frame / self.fps
+        """Render the next frame at `time` (the frame counter goes on); `reset()` goes back to the start."""
+        try:
+            sought = float(time)
+        except (TypeError, ValueError):
+            sought = math.nan
+        if isinstance(time, (bool, str)) or not math.isfinite(sought):
+            raise UsageError(f"seek: expected a finite number of seconds, found {time!r}")
+        self.start = sought - self.frame / self.fps
+        self._sought = sought
         return self
 
     def step(self, n: int = 1) -> "Lab":
@@ -467,6 +488,7 @@ class Lab:
 
     def _frame(self, inputs: FrameInputs) -> None:
         self._last_inputs = inputs
+        self._sought = None
         self._resolved = {}
         if self.tile is not None:
             pass  # a tiled (stateless) frame renders tile by tile when it is read
@@ -516,14 +538,41 @@ class Lab:
         frame if none was rendered yet.
         """
         self.read_check(target)
-        if self._last_inputs is None and self.executor.frame_count == 0:
-            self.step()
         kind = None if dtype is None else np.dtype(dtype)
         if kind is not None and kind not in (np.dtype("uint8"), np.dtype("float32")):
             raise UsageError(f"read: dtype must be uint8 or float32, found {dtype!r}")
+        wide = kind == np.dtype("float32") or (kind is None and not self._is_8bit(target))
+        what = self._require_memory(target, 4 if wide else 1)
+        if self._last_inputs is None and self.executor.frame_count == 0:
+            self.step()
+        try:
+            return self._read(target, kind)
+        except MemoryError:
+            raise out_of_memory(what) from None
+
+    def _require_memory(self, target: str, channel_bytes: int) -> str:
+        """Refuse (RenderError) a read whose array cannot fit in memory; returns what it reads, in words."""
+        size = self._full if self.tile is not None and target == "screen" else self.executor.target_size(target)
+        shown = "x".join(str(n) for n in size)
+        what = f"target '{target}' at {shown}"
+        require_memory(math.prod(size) * 4 * channel_bytes, what)
+        return what
+
+    def _picture(self, bands: Iterator[tuple[int, np.ndarray]]) -> np.ndarray:
+        """A tiled frame made whole from its bands (one array, filled band by band)."""
+        w, h = self._full
+        picture: np.ndarray | None = None
+        for top, band in bands:
+            if picture is None:
+                picture = np.empty((h, w, 4), band.dtype)
+            picture[top : top + band.shape[0]] = band
+        assert picture is not None
+        return picture
+
+    def _read(self, target: str, kind: Any) -> np.ndarray:
         if self.tile is not None:
             self._only_screen(target)
-            return np.concatenate([band for _, band in self.bands(dtype)])
+            return self._picture(self.bands(kind))
         if self.multisample and self._is_2d(target):
             self._ensure(target)
             return self._finish(target, self._resolved[target], kind)
@@ -647,12 +696,32 @@ class Lab:
                 stream.close()
         self._player = None
         self.executor.release()
+        self.__class__ = ClosedLab  # every public member now says the lab is closed
 
     def __enter__(self) -> "Lab":
         return self
 
     def __exit__(self, *exc: Any) -> None:
         self.close()
+
+
+class ClosedLab(Lab):
+    """What a Lab becomes on `close()`: its GL objects are gone, so every public member raises one
+    UsageError saying so (closing again does nothing)."""
+
+    def __getattribute__(self, name: str) -> Any:
+        if name.startswith("_") or name == "close":
+            return object.__getattribute__(self, name)
+        scene = object.__getattribute__(self, "__dict__").get("scene")
+        which = f" of scene '{scene.name}'" if scene is not None else ""
+        raise UsageError(f"the lab{which} is closed (close() released it); open a new one: shaderlab.open(...)")
+
+    def close(self) -> None:
+        """Nothing: the lab is closed already."""
+
+    def __repr__(self) -> str:
+        scene = object.__getattribute__(self, "__dict__").get("scene")
+        return f"<shaderlab.Lab '{scene.name if scene is not None else '?'}' closed>"
 
 
 POSTER_PIXELS = 4096 * 4096

@@ -23,7 +23,8 @@ class Animation:
     """An encoded clip that shows itself inline in Jupyter: an MP4 `<video>` (with imageio-ffmpeg) or a
     GIF `<img>`, both as data URIs, so the notebook keeps it without any file beside it.
 
-    `data` is the file's bytes, `format` "mp4" or "gif", `frames`, `fps` and `size` what it holds.
+    `data` is the file's bytes, `format` "mp4" or "gif", `frames`, `fps` and `size` what it holds
+    (an MP4 of an odd size holds one more edge row or column: H.264 needs even sizes).
     `save(path)` writes it (atomically); the suffix must match the format.
     """
 
@@ -106,4 +107,4 @@ def animate(lab, seconds: float = 4.0, fps: float | None = None, format: str | N
             write_animation(path, images, fps)
         data = path.read_bytes()
     lab.seek(t0 + count / fps)
-    return Animation(data, format, count, fps, lab.size)
+    return Animation(data, format, count, fps, writer.padded if writer is not None else lab.size)

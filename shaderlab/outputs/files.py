@@ -238,10 +238,19 @@ def gif_note(fps: float) -> str | None:
     )
 
 
+def even_size(size: tuple[int, int]) -> tuple[int, int]:
+    """The size an MP4 holds: yuv420p needs even sizes, so an odd side gains one edge row or column."""
+    return (size[0] + size[0] % 2, size[1] + size[1] % 2)
+
+
 def describe(spec: "OutputSpec", size: tuple[int, ...], frames: int = 1, first: int = 0) -> str:
     """`wrote PATH (WxH, N frames, 12.5 KiB)`: what a writing command prints (a sequence names its
-    first and last file; `first`: the number of the first frame of a slice)."""
+    first and last file; `first`: the number of the first frame of a slice). An MP4 says the size it
+    holds, and the rendered size when it was padded to even."""
     shown = "x".join(str(n) for n in size)
+    if spec.is_video and len(size) == 2 and even_size((size[0], size[1])) != tuple(size):
+        padded = even_size((size[0], size[1]))
+        shown = f"{padded[0]}x{padded[1]}, padded from {shown}: H.264 needs even sizes"
     count = f"{frames} frame{'s' if frames != 1 else ''}"
     if spec.is_stdout:
         return f"wrote {count} of raw RGBA8 ({shown}) to standard output"

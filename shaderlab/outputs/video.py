@@ -22,6 +22,7 @@ from ..base.files import atomic_write
 from ..outputs.files import (
     OutputSpec,
     SequenceWriter,
+    even_size,
     write_animation,
     write_exr,
     write_npy,
@@ -123,7 +124,7 @@ class VideoWriter:
         self.frames = 0
         self.audio = audio  # (track, time of the first frame): muxed in as AAC when the video is done
         self.size = size
-        self.padded = (size[0] + size[0] % 2, size[1] + size[1] % 2)
+        self.padded = even_size(size)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
         self.error: BaseException | None = None
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
