@@ -339,5 +339,9 @@ def new_scene(folder: str | Path, template: str = "fullscreen") -> Path:
     scene_file = folder / f"{name}.toml"
     for file_name, text in TEMPLATES[template].items():
         content = text.replace("@NAME@", name)
-        atomic_write(folder / file_name.replace("@NAME@", name), lambda tmp, c=content: Path(tmp).write_text(c))
+
+        def write(tmp: Path, text: str = content) -> None:
+            Path(tmp).write_text(text)
+
+        atomic_write(folder / file_name.replace("@NAME@", name), write)
     return scene_file

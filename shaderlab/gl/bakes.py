@@ -22,15 +22,17 @@ class OnceBakes:
     the targets it writes), so that a new program or a target made anew runs the bake again."""
 
     def __init__(self) -> None:
-        self.done: set[tuple] = set()
-        self.time: dict[tuple, float] = {}  # the frame time each `once` pass last ran at
-        self.camera: dict[tuple, tuple[float, ...]] = {}  # and the camera's position then
+        self.done: set[tuple[Any, ...]] = set()
+        self.time: dict[tuple[Any, ...], float] = {}  # the frame time each `once` pass last ran at
+        self.camera: dict[tuple[Any, ...], tuple[float, ...]] = {}  # and the camera's position then
 
     @staticmethod
-    def key(p: PassPlan, prog: Program | None, targets: dict[str, TargetGL]) -> tuple:
+    def key(p: PassPlan, prog: Program | None, targets: dict[str, TargetGL]) -> tuple[Any, ...]:
         return (prog.key if prog else None, tuple(id(targets[w]) for w in p.spec.writes))
 
-    def due(self, p: PassPlan, key: tuple, time: float, position: tuple[float, ...] | None, rebaked: set[str]) -> bool:
+    def due(
+        self, p: PassPlan, key: tuple[Any, ...], time: float, position: tuple[float, ...] | None, rebaked: set[str]
+    ) -> bool:
         """Whether a `once` pass that ran already runs again at frame time `time` with the camera at
         `position`: its `every` seconds have gone by (either way: a clock set back counts too), the
         camera has moved `camera_moved` from where it was, or the pass reads a target that a `once`
@@ -43,13 +45,13 @@ class OnceBakes:
         last = self.camera.get(key)
         return moved is not None and position is not None and last is not None and math.dist(position, last) >= moved
 
-    def starting(self, key: tuple, time: float, position: tuple[float, ...] | None) -> None:
+    def starting(self, key: tuple[Any, ...], time: float, position: tuple[float, ...] | None) -> None:
         """A bake runs now: remember when and where the camera was."""
         self.time[key] = time
         if position is not None:
             self.camera[key] = position
 
-    def forget(self, program_keys: set) -> None:
+    def forget(self, program_keys: set[Any]) -> None:
         """The bakes of these programs run again on the next frame."""
         if program_keys:
             self.done = {done for done in self.done if done[0] not in program_keys}

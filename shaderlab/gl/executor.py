@@ -21,7 +21,7 @@ from ..base.errors import CompileError, RenderError, SceneError, ShaderlabError,
 from ..base.uniforms import FrameInputs, frame_values
 from ..planning.camera import camera_at
 from ..planning.plan import DEFAULT_CLEAR, PassPlan, Plan
-from ..scene.model import FORMATS
+from ..scene.model import FORMATS, ComputePass, MeshPass, Scene
 from ..scene.textures import load_texture
 from .bakes import OnceBakes
 from .passes import follows_screen, run_fragment_kernel, static_values, view_values
@@ -52,16 +52,16 @@ class Executor:
         self._wanted: frozenset[str] = frozenset()  # every uniform name a program in use kept
         self._pass_values: dict[int, tuple[dict[str, Any], tuple[int, ...], bool]] = {}  # each pass's static values
         self._programs: dict[int, Program | None] = {}
-        self._program_cache: dict[tuple, Program] = {}
+        self._program_cache: dict[tuple[Any, ...] | None, Program] = {}
         self._meshes = Meshes(ctx)
-        self._slabs: dict[tuple, Slab] = {}  # 2D stand-ins for 3D targets of fragment kernels
+        self._slabs: dict[tuple[Any, ...], Slab] = {}  # 2D stand-ins for 3D targets of fragment kernels
         self._bakes = OnceBakes()
         self._black = ctx.texture((1, 1), 4, bytes(4))  # what an unused iChannel samples
         from ..scene.keyboard import KeyboardState
 
         self.keyboard = KeyboardState()
         self.frame_count = 0
-        self._camera_cache: tuple = (None, None)
+        self._camera_cache: tuple[Any, Any] = (None, None)
         self._accumulator = Accumulator(ctx)
         # Optional instrumentation: GPU time of each pass from timer queries (GL_TIME_ELAPSED), in ms,
         # for the last frame. Reading a query waits for its pass, so this is off unless asked for.
@@ -70,7 +70,7 @@ class Executor:
         self._queries: dict[int, Any] = {}
 
     @property
-    def scene(self):
+    def scene(self) -> Scene:
         assert self.plan is not None
         return self.plan.scene
 
@@ -126,7 +126,7 @@ class Executor:
 
         before = self._live_programs()
         new_programs: dict[int, Program | None] = {}
-        used_keys: set[tuple] = set()
+        used_keys: set[tuple[Any, ...] | None] = set()
         self.errors = {}
         for p in plan.passes:
             prog = self._program_cache.get(p.key) if p.key is not None else None
@@ -145,9 +145,9 @@ class Executor:
             if prog is not None:
                 used_keys.add(prog.key)
             new_programs[p.index] = prog
-        for key in list(self._program_cache):
-            if key not in used_keys:
-                del self._program_cache[key]
+        for cached_key in list(self._program_cache):
+            if cached_key not in used_keys:
+                del self._program_cache[cached_key]
         self._programs = new_programs
         self._pass_values = {}
         self._wanted = frozenset(name for prog in new_programs.values() if prog is not None for name in prog.uniforms)
@@ -182,7 +182,7 @@ class Executor:
             return
         # A once pass is stale when its program reads a changed parameter or it reads a target that
         # a stale once pass writes (a bake from a bake: the second runs again after the first).
-        stale: set = set()
+        stale: set[Any] = set()
         stale_targets: set[str] = set()
         for p in self.plan.passes:
             prog = self._programs.get(p.index)
@@ -287,8 +287,8 @@ class Executor:
         p: PassPlan,
         prog: Program,
         common: dict[str, Any],
-        cleared: set,
-        depth_cleared: set,
+        cleared: set[tuple[str, int]],
+        depth_cleared: set[tuple[str, int]],
         inputs: FrameInputs | None = None,
     ) -> None:
         ctx = self.ctx
@@ -315,7 +315,7 @@ class Executor:
             slab = slab_for(ctx, self._slabs, first) if first.target.kind == "3d" else None
             run_fragment_kernel(prog, first, slab)
             return
-        if spec.kind == "compute":
+        if isinstance(spec, ComputePass):
             for i, w in enumerate(spec.writes):
                 tgl = self._targets[w]
                 tgl.textures[tgl.back_index].bind_to_image(i, read=True, write=True)
@@ -327,7 +327,7 @@ class Executor:
             ctx.memory_barrier()
             return
 
-        mesh = spec.kind == "mesh"
+        mesh = isinstance(spec, MeshPass)
         tgl = first
         back = tgl.back_index
         fb = tgl.with_depth(ctx)[back] if mesh else tgl.framebuffers[back]
@@ -336,7 +336,7 @@ class Executor:
         clear = p.clear
         if clear is None:
             clear = DEFAULT_CLEAR if key not in cleared else False
-        if clear is not False:
+        if isinstance(clear, tuple):  # a colour (False: never cleared)
             fb.clear(*clear, depth=1.0)
             if mesh:
                 depth_cleared.add(key)
@@ -348,6 +348,7 @@ class Executor:
         if mesh:
             import moderngl
 
+            assert isinstance(spec, MeshPass)
             flags = moderngl.DEPTH_TEST if spec.depth else 0
             if spec.cull:
                 flags |= moderngl.CULL_FACE
@@ -416,7 +417,7 @@ class Executor:
 
     # ------------------------------------------------------------------ reading
 
-    def target_texture(self, name: str, back: bool = False):
+    def target_texture(self, name: str, back: bool = False) -> Any:
         """The texture of a target: the newest contents, or (`back`) a ping-pong target's previous frame."""
         tgl = self._targets[name]
         return tgl.textures[1 - tgl.front_index] if back and tgl.target.ping_pong else tgl.front
@@ -440,7 +441,7 @@ class Executor:
             )
         return out
 
-    def screen_texture(self):
+    def screen_texture(self) -> Any:
         return self._targets["screen"].front
 
     def read(self, name: str = "screen", *, as_float: bool = False) -> np.ndarray:
@@ -458,12 +459,14 @@ class Executor:
             )
         return read_image(tgl, opaque=name == "screen" and not self.scene.alpha, as_float=as_float)
 
-    def read_raw(self, name: str = "screen") -> bytes:
-        """The target's texels as bytes in GL order (bottom row first): the cheapest readback."""
+    def read_raw(self, name: str = "screen") -> bytearray:
+        """The target's texels as bytes in GL order (bottom row first): the cheapest readback, into
+        one buffer kept for the target (the next call overwrites it)."""
         tgl = self._targets[name]
         if tgl.read_buffer is None:
             tgl.read_buffer = bytearray(len(read_front(tgl)))
-        return read_front(tgl, tgl.read_buffer)
+        read_front(tgl, tgl.read_buffer)
+        return tgl.read_buffer
 
     def read_3d(self, name: str, *, as_float: bool = False) -> np.ndarray:
         """A 3D target (nz, ny, nx, c): uint8 for 8-bit formats, float32 for float ones or `as_float`."""

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..base.uniforms import FrameInputs
 from ..planning.plan import PassPlan
-from ..scene.model import FORMATS
+from ..scene.model import FORMATS, ComputePass, MeshPass
 from .programs import Program
 from .resources import Slab, TargetGL
 
@@ -54,12 +54,13 @@ def static_values(
             if target is not None:
                 resolutions[channel] = (targets[target].size + (1,))[:3]
         values["iChannelResolution"] = resolutions
-    if spec.kind == "mesh":
+    if isinstance(spec, MeshPass):
         values["uModel"] = _IDENTITY
-    if spec.kind == "compute":
+    compute = isinstance(spec, ComputePass)
+    if compute:
         values["uImageSize"] = tuple(size) + (1,) * (3 - len(size))
     black = tuple(unit for channel, unit in p.black_channels if f"iChannel{channel}" in prog.uniforms)
-    return values, black, spec.kind != "compute" and not p.once and all(follows_screen(targets, w) for w in spec.writes)
+    return values, black, not compute and not p.once and all(follows_screen(targets, w) for w in spec.writes)
 
 
 def view_values(
@@ -83,7 +84,7 @@ def view_values(
     values["uFragCoordOffset"] = offset
     values["uUVTransform"] = (size[0] / whole[0], size[1] / whole[1], offset[0] / whole[0], offset[1] / whole[1])
     projection = common.get("uProjection")
-    if p.spec.kind == "mesh" and projection is not None:
+    if isinstance(p.spec, MeshPass) and projection is not None:
         # clip-space affine map from the picture's NDC to this target's: x_t = a x + b w
         a = (whole[0] / size[0], whole[1] / size[1])
         b = (a[0] - 1.0 - 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])

@@ -11,6 +11,7 @@ import numpy as np
 from ..base.errors import CompileError, ShaderlabError
 from ..base.paths import display_path
 from ..planning.plan import PassPlan
+from ..scene.model import FullscreenPass, MeshPass
 from ..source.assemble import Expanded, diagnostics, format_diagnostics
 from .resources import Meshes
 
@@ -56,9 +57,9 @@ def compile_program(ctx: Any, p: PassPlan, meshes: Meshes) -> Program:
         raise compile_error(str(err), expanded) from None
     try:
         vao = None
-        if p.spec.kind == "fullscreen" or p.fallback:
+        if isinstance(p.spec, FullscreenPass) or p.fallback:
             vao = ctx.vertex_array(program, [])
-        elif p.spec.kind == "mesh":
+        elif isinstance(p.spec, MeshPass):
             vao = meshes.vertex_array(p, program)
     except ShaderlabError:
         program.release()

@@ -154,7 +154,8 @@ class Accumulator:
         texture, fbo, tgl, count = self.sums[name]
         w, h = tgl.size
         data = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)[::-1]
-        return np.ascontiguousarray(data) * np.float32(1.0 / max(count, 1))
+        mean: np.ndarray = np.ascontiguousarray(data) * np.float32(1.0 / max(count, 1))
+        return mean
 
     def release_sums(self) -> None:
         """Release every sum (their targets are about to go)."""

@@ -23,7 +23,8 @@ __all__ = ["TargetGL", "Slab", "slab_for", "Meshes", "make_target", "check_targe
 class TargetGL:
     """One or two textures (ping-pong) plus framebuffers for 2D targets."""
 
-    def __init__(self, ctx, spec: TargetSpec, size: tuple[int, ...], data: np.ndarray | None):
+    def __init__(self, ctx: Any, spec: TargetSpec, size: tuple[int, ...], data: Any):
+        """`data`: the texels of the target's file (a cube map: its six faces), or None for zeros."""
         self.spec = spec
         target = spec.target
         self.target, self.size = target, size
@@ -58,10 +59,10 @@ class TargetGL:
             t.repeat_x = t.repeat_y = repeat
             if target.kind == "3d":
                 t.repeat_z = repeat
-        self.framebuffers = []
-        self.depth = None
-        self.depth_framebuffers: list = []
-        self.depth_only = None
+        self.framebuffers: list[Any] = []
+        self.depth: Any = None
+        self.depth_framebuffers: list[Any] = []
+        self.depth_only: Any = None
         self.face_texture = None
         if target.kind == "2d":
             self.framebuffers = [ctx.framebuffer(color_attachments=[t]) for t in self.textures]
@@ -75,7 +76,7 @@ class TargetGL:
         self.front_index = 0
         self.read_buffer: bytearray | None = None
 
-    def with_depth(self, ctx):
+    def with_depth(self, ctx: Any) -> list[Any]:
         """Framebuffers that also have a depth buffer (made on first use by a mesh pass)."""
         if self.depth is None:
             self.depth = ctx.depth_renderbuffer(self.size)
@@ -86,14 +87,14 @@ class TargetGL:
         return self.depth_framebuffers
 
     @property
-    def front(self):
+    def front(self) -> Any:
         return self.textures[self.front_index]
 
     @property
     def back_index(self) -> int:
         return 1 - self.front_index if self.target.ping_pong else 0
 
-    def swap(self):
+    def swap(self) -> None:
         if self.target.ping_pong:
             self.front_index = 1 - self.front_index
 
@@ -109,7 +110,7 @@ class TargetGL:
         if self.mipmaps:
             back.build_mipmaps()
 
-    def release(self):
+    def release(self) -> None:
         for fb in dict.fromkeys(
             self.framebuffers + self.depth_framebuffers + ([self.depth_only] if self.depth_only else [])
         ):
@@ -126,7 +127,7 @@ class Slab:
     """A 2D texture holding `depth` z slices of a 3D target stacked along y (as many as the driver's
     texture size allows), its framebuffer, and pixel buffers for the copies in and out (on the GPU)."""
 
-    def __init__(self, ctx, tgl: TargetGL, max_size: int):
+    def __init__(self, ctx: Any, tgl: TargetGL, max_size: int):
         nx, ny, nz = tgl.size
         comps, dtype, _, texel_bytes = FORMATS[tgl.target.format]
         self.depth = max(1, min(nz, max_size // max(ny, 1)))
@@ -143,7 +144,7 @@ class Slab:
         self.volume.release()
 
 
-def slab_for(ctx: Any, slabs: dict[tuple, Slab], tgl: TargetGL) -> Slab:
+def slab_for(ctx: Any, slabs: dict[tuple[Any, ...], Slab], tgl: TargetGL) -> Slab:
     """The slab of a 3D target's shape (made on first use, kept in `slabs` by format and size)."""
     key = (tgl.target.format, tuple(tgl.size))
     slab = slabs.get(key)
@@ -204,6 +205,7 @@ class Meshes:
         """A vertex array of the pass's mesh for `program` (the mesh's buffers made on first use)."""
         key = p.mesh
         if key not in self.entries:
+            assert key is not None, "a mesh pass has a mesh"
             verts, tris = mesh_for(key)
             self.entries[key] = [
                 self.ctx.buffer(verts.astype("f4").tobytes()),
@@ -228,7 +230,7 @@ class Meshes:
         errors = []
         for p in plan.passes:
             entry = self.entries.get(p.mesh)
-            if entry is None or entry[3] == p.mesh_digest:
+            if entry is None or entry[3] == p.mesh_digest or p.mesh is None:
                 continue
             try:
                 verts, tris = mesh_for(p.mesh)

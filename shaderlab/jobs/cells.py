@@ -17,7 +17,7 @@ __all__ = ["render_cell", "lab_files", "TIME"]
 TIME = "time"  # the sweep axis that varies the clock rather than a parameter
 
 
-def lab_files(lab) -> set[Path]:
+def lab_files(lab: Lab) -> set[Path]:
     """Every file a lab read: its plan's dependencies and the scene file with the files it extends."""
     scene = lab.scene
     files = set(lab.dependencies)

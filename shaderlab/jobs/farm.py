@@ -265,7 +265,7 @@ def _portable(scene: Any, options: RenderOptions) -> tuple[Any, RenderOptions]:
     options = replace(
         options,
         textures={k: str(Path(v).resolve()) for k, v in options.textures.items()},
-        cubemaps={k: [str(Path(f).resolve()) for f in v] for k, v in options.cubemaps.items()},
+        cubemaps={k: tuple(str(Path(f).resolve()) for f in v) for k, v in options.cubemaps.items()},
         include_dirs=tuple(str(p.resolve()) for p in search_path(options.include_dirs)[1:]),
     )
     return scene, options
@@ -281,7 +281,7 @@ def _localise(job: tuple[Any, RenderOptions], root: Path) -> tuple[Any, RenderOp
     options = replace(
         options,
         textures={k: str(mirror(root, v)) for k, v in options.textures.items()},
-        cubemaps={k: [str(mirror(root, f)) for f in v] for k, v in options.cubemaps.items()},
+        cubemaps={k: tuple(str(mirror(root, f)) for f in v) for k, v in options.cubemaps.items()},
         include_dirs=tuple(str(mirror(root, d)) for d in options.include_dirs),
     )
     return scene, options

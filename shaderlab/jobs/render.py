@@ -45,7 +45,7 @@ def _worker_init(scene: Any, options: RenderOptions, target: str, spec_path: str
     _worker.update(target=target, spec=OutputSpec(Path(spec_path)), encoding=encoding)
 
 
-def _worker_frame(index: int):
+def _worker_frame(index: int) -> tuple[int, np.ndarray | None, str | None]:
     if "error" in _worker:
         return index, None, _worker["error"]
     try:
@@ -79,8 +79,8 @@ def _parallel_frames(
                     if len(pending) >= 2 * jobs:
                         break
                 index, image, error = pending.pop(0).result()
-                if error is not None:
-                    raise RenderError(error)
+                if error is not None or image is None:
+                    raise RenderError(error or f"frame {index}: the worker returned no image")
                 yield index, image
         finally:
             for future in pending:
@@ -88,7 +88,7 @@ def _parallel_frames(
 
 
 def render_to(
-    lab,
+    lab: Lab,
     spec: OutputSpec,
     *,
     frames: int = 1,
@@ -200,13 +200,16 @@ def _require_output_memory(lab: Lab, spec: OutputSpec, target: str, encoding: En
     return what
 
 
-def _stream_poster(lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress) -> None:
+def _stream_poster(
+    lab: Lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress: bool | None
+) -> None:
     """A tiled picture to PNG one row of tiles at a time: memory holds one band, never the picture."""
     lab.step(frames - 1)  # a tiled lab is stateless: earlier frames leave nothing behind
     lab.step()
     w, h = lab.size
     stream = PngStream(spec.path, (w, h), encoding.bit_depth, srgb)
     eight = is_8bit(lab, target)
+    assert lab.tile is not None, "a poster is tiled"
     bands = -(-h // lab.tile[1])
     bar = Progress(bands, "tiles", progress)
     ok = False
@@ -233,7 +236,7 @@ def _warn_if_long(lab: Lab, pixels_done: int, seconds: float) -> None:
     """A note when the whole picture, at the first band's seconds per pixel, will take hours."""
     w, h = lab.size
     estimate = seconds / max(pixels_done, 1) * w * h
-    if estimate > LONG_POSTER_S:
+    if estimate > LONG_POSTER_S and lab.tile is not None:
         tiles = -(-w // lab.tile[0]) * -(-h // lab.tile[1])
         print(
             f"note: the {w}x{h} poster ({w * h / 1e6:.0f} megapixels in {tiles} tiles) will take about "

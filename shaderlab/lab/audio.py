@@ -30,6 +30,7 @@ import subprocess
 import wave
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -178,7 +179,7 @@ class LiveInput:
 
     RATE = 44100
 
-    def __init__(self, stream_factory=None):
+    def __init__(self, stream_factory: Any = None) -> None:
         import threading
 
         self.buffer = np.zeros(FFT_SIZE, "f4")

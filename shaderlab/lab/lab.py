@@ -14,25 +14,25 @@ files on disk; whatever did not change is reused, and a broken save keeps the la
 
 from __future__ import annotations
 
+import builtins
 import math
 import sys
-from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from ..base.errors import CompileError, SceneError, ShaderlabError, UsageError, closest
-from ..base.memory import out_of_memory, require_memory
-from ..base.paths import display_path
+from ..base.errors import CompileError, UsageError, closest
 from ..base.uniforms import FrameInputs
 from ..base.watch import Watcher
 from ..gl.executor import Executor
-from ..planning.plan import Plan, plan
-from ..scene.loaders import load_scene
-from ..scene.model import Param, Scene, stateful_reason
+from ..planning.plan import Plan
+from ..scene.model import Scene
 from .inputs import offline_inputs
+from .multisample import _sample_pattern, sample_offsets, shutter_times
 from .options import CAMERA_KEYS, LAB_KEYWORDS, RenderOptions, camera_override, camera_value, check_size, split_keywords
+from .reading import Reading
+from .reload import Reloading, with_keyframes
 
 _camera_value = camera_value  # the command line checks --camera with it
 
@@ -44,6 +44,9 @@ __all__ = [
     "camera_override",
     "CAMERA_KEYS",
     "RenderOptions",
+    "with_keyframes",
+    "sample_offsets",
+    "shutter_times",
 ]
 
 _shared_context: Any = None
@@ -59,7 +62,7 @@ def headless() -> Any:
     return _shared_context
 
 
-class Lab:
+class Lab(Reloading, Reading):
     """A scene running on a GL context, one frame at a time. Use `shaderlab.open()` to make one.
 
     `strict=True`: a program that does not compile when the lab opens raises CompileError.
@@ -152,97 +155,6 @@ class Lab:
         self.log = log if log is not None else _stderr
         self._reported = "\n".join(self.errors)
 
-    # ---------------------------------------------------------------- loading
-
-    def _load(self, again: bool = False) -> Scene:
-        """The scene with this lab's textures, cube maps, camera and inputs; `again`: read its file anew."""
-        source = self._source
-        if isinstance(source, Scene):
-            # A Scene read from a file is read again on reload; one made from text stays as it is.
-            from_file = not source.sources and source.path.suffix == ".toml" and source.path.is_file()
-            scene = load_scene(source.path, self.include_dirs) if from_file and again else source
-            if again and source.shadertoy and not source.sources:  # a single file: its // @param lines anew
-                from ..scene.single_file import single_file_params
-
-                scene = replace(scene, params=single_file_params(scene, self.include_dirs))
-        else:
-            scene = load_scene(str(source), self.include_dirs)
-        if self._textures:
-            scene = scene.with_textures(self._textures)
-        if self._cubemaps:
-            from ..scene.channels import add_cube_channels
-
-            scene = add_cube_channels(scene, self._cubemaps)
-        if self._camera:
-            scene = replace(scene, camera=camera_override(scene.camera, self._camera))
-        if self._keyframes:
-            scene = with_keyframes(scene, self._keyframes)
-        if self.audio is not None or self._live_audio is not None:
-            from .audio import with_audio
-
-            scene, self._music_name = with_audio(scene, self._audio_channel)
-        changes = {k: v for k, v in self._inputs.items() if v is not None}
-        return replace(scene, **changes) if changes else scene
-
-    def _values(self, scene: Scene) -> dict[str, Any]:
-        values = scene.param_values(self._preset)
-        for name, value in self._overrides.items():
-            if name in scene.params and _fits(scene.params[name], value):  # a parameter may change type
-                values[name] = value
-        return values
-
-    def _plan(self, scene: Scene) -> Plan:
-        return plan(
-            scene, self._size, defines=self.defines, include_dirs=self.include_dirs, gl_version=self.ctx.version_code
-        )
-
-    # ---------------------------------------------------------------- samples and tiles
-
-    @property
-    def multisample(self) -> bool:
-        """True when a frame is several renders averaged (supersampling or motion blur)."""
-        return len(self._samples) > 1
-
-    def _tiling(self, tile: Any) -> tuple[int, int] | None:
-        """The tile size of a poster: the given one, or automatic when the picture is larger than the
-        driver's largest texture or POSTER_PIXELS (stateless scenes only; others render whole)."""
-        w, h = self._full
-        if tile is not None:
-            tw, th = check_size(tile) or (w, h)
-            return (min(tw, w), min(th, h)) if tw < w or th < h else None
-        limit = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
-        if (max(w, h) > limit or w * h > POSTER_PIXELS) and stateful_reason(self.scene) is None:
-            return (min(w, POSTER_TILE), min(h, POSTER_TILE))
-        return None
-
-    def _check_stateless(self) -> None:
-        what = [
-            name
-            for name, on in (
-                (f"ssaa={self.ssaa}", self.ssaa > 1),
-                ("motion blur (shutter)", self.motion_samples > 1 or self.shutter > 0),
-                (f"a tiled render of {self._full[0]}x{self._full[1]}", self.tile is not None),
-            )
-            if on
-        ]
-        if not what:
-            return
-        reason = stateful_reason(self.scene)
-        if reason is not None:
-            raise UsageError(
-                f"{' and '.join(what)}: scene '{self.scene.name}' keeps state from frame to frame ({reason}), "
-                "and these render each frame several times; they need a stateless scene"
-            )
-        if self.tile is not None:
-            for p in self.scene.passes:
-                for w in p.writes:
-                    t = self.scene.targets.get(w)
-                    if p.when != "once" and t is not None and t.kind == "2d" and t.size is None and t.file is None:
-                        raise UsageError(
-                            f"{what[-1]}: target '{w}' takes its size from the screen, so the picture cannot "
-                            "be cut into tiles (a pass reading it would see one tile's part); render it whole"
-                        )
-
     def _music_target(self) -> str:
         return self._music_name
 
@@ -263,118 +175,6 @@ class Lab:
         if changes:
             self.params.update(changes)
             self.executor.set_params(changes)
-
-    def _draws(self, inputs: FrameInputs, origin: tuple[float, float]) -> Iterator[FrameInputs]:
-        """The renders of one frame: each sample's time (motion blur) and sub-pixel offset."""
-        for dt, (jx, jy) in self._samples:
-            date = inputs.date[:3] + (inputs.date[3] + dt,)
-            yield replace(
-                inputs,
-                time=inputs.time + dt,
-                date=date,
-                full_size=self._full,
-                pixel_offset=(origin[0] + jx, origin[1] + jy),
-            )
-
-    def _resolve(self, inputs: FrameInputs, origin: tuple[float, float] = (0.0, 0.0)) -> None:
-        """Render every sample of a frame and average the `averaged` 2D targets in linear light."""
-        names = [n for n in sorted(self.averaged) if self._is_2d(n)]
-        for k, draw in enumerate(self._draws(inputs, origin)):
-            self._apply_keys(draw.time)
-            self.executor.frame(draw)
-            for name in names:  # summed on the GPU in a float target: one readback per frame
-                self.executor.accumulate(name, first=k == 0)
-        self._resolved = {name: self.executor.read_accumulated(name) for name in names}
-
-    def _is_2d(self, name: str) -> bool:
-        spec = self.plan.targets.get(name)
-        return spec is not None and spec.target.kind == "2d"
-
-    def _is_8bit(self, name: str) -> bool:
-        from ..base.color import is_8bit
-
-        return is_8bit(self.plan.targets[name].target.format)
-
-    def _finish(self, name: str, linear: np.ndarray, kind: Any) -> np.ndarray:
-        """An averaged target in the form `read()` gives: 8-bit targets encoded to sRGB again."""
-        from ..base.color import encode_linear
-
-        if self._is_8bit(name):
-            encoded = encode_linear(linear)
-            if kind == np.dtype("float32"):
-                return encoded
-            return np.clip(np.rint(encoded * 255.0), 0, 255).astype("u1")
-        if kind == np.dtype("uint8"):
-            return np.clip(np.rint(linear * 255.0), 0, 255).astype("u1")
-        return np.array(linear, "f4")
-
-    def _tile_image(self, origin: tuple[float, float], kind: Any, linear: bool) -> np.ndarray:
-        """The screen of one tile of the current frame (origin: its lower-left pixel in the picture)."""
-        inputs = self._last_inputs
-        assert inputs is not None
-        self._resolve(inputs, origin)
-        image = self._resolved["screen"]
-        return image if linear else self._finish("screen", image, kind)
-
-    def bands(self, dtype: Any = None, linear: bool = False) -> Iterator[tuple[int, np.ndarray]]:
-        """The screen of the current frame as horizontal bands, top first: (first row, rows).
-
-        A poster never needs the whole picture in memory: each band is one row of tiles (or the
-        whole screen when the lab is not tiled). `linear`: float32 linear light (for EXR).
-        """
-        kind = None if dtype is None else np.dtype(dtype)
-        if self.tile is None:
-            yield 0, self.read_linear("screen") if linear else self.read("screen", dtype)
-            return
-        if self._last_inputs is None:
-            self.step()
-        w, h = self._full
-        tw, th = self.tile
-        for top in range(0, h, th):
-            rows = min(th, h - top)
-            band: np.ndarray | None = None
-            for left in range(0, w, tw):
-                cols = min(tw, w - left)
-                image = self._tile_image((float(left), float(h - top - th)), kind, linear)
-                if band is None:
-                    band = np.empty((rows, w, 4), image.dtype)
-                band[:, left : left + cols] = image[:rows, :cols]
-            assert band is not None
-            yield top, band
-
-    def read_linear(self, target: str = "screen") -> np.ndarray:
-        """The target as float32 linear light: 8-bit targets decoded from sRGB, float targets as they are."""
-        from ..base.color import decode_8bit
-
-        self.read_check(target)
-        what = self._require_memory(target, 4)
-        try:
-            if self.tile is not None:
-                self._only_screen(target)
-                return self._picture(self.bands(linear=True))
-            if self.multisample and self._is_2d(target):
-                self._ensure(target)
-                return np.array(self._resolved[target])
-            image = self.read(target)
-            return decode_8bit(image) if image.dtype == np.uint8 else image
-        except MemoryError:
-            raise out_of_memory(what) from None
-
-    def _only_screen(self, target: str) -> None:
-        if target != "screen":
-            raise UsageError(
-                f"target '{target}': a tiled render ({self._full[0]}x{self._full[1]} in "
-                f"{self.tile[0]}x{self.tile[1]} tiles) reads only the screen"  # type: ignore[index]
-            )
-
-    def _ensure(self, target: str) -> None:
-        """A multi-sample frame's average of `target` (rendering the frame's samples again if needed)."""
-        if self._last_inputs is None:
-            self.step()
-        if target not in self._resolved:
-            self.averaged.add(target)
-            assert self._last_inputs is not None
-            self._resolve(self._last_inputs)
 
     # ---------------------------------------------------------------- parameters
 
@@ -432,18 +232,13 @@ class Lab:
 
     def resize(self, size: tuple[int, int]) -> "Lab":
         """Render at a new size from the next frame on (the targets that follow the size are made anew)."""
-        size = check_size(size)
-        if size != self.size:
-            self._size = size
+        checked = check_size(size)
+        if checked != self.size:
+            self._size = checked
             new_plan = self._plan(self.scene)
             self.executor.apply(new_plan, self.params)
             self.plan = new_plan
         return self
-
-    def target_size(self, target: str) -> tuple[int, ...]:
-        """The size of a target as made: (w, h), or (w, h, d) for a 3D target."""
-        self.read_check(target)
-        return self.executor.target_size(target)
 
     def seek(self, time: float) -> "Lab":
         """Render the next frame at `time` (the frame counter goes on); `reset()` goes back to the start."""
@@ -510,89 +305,11 @@ class Lab:
         self.executor.frame(inputs, bakes="all" if everything else "shippable")
         return {} if everything else self.executor.baked()  # a worker needs no readback
 
-    def _preload(self, texels: dict[str, bytes]) -> set[str]:
+    def _preload(self, texels: dict[str, bytes]) -> builtins.set[str]:
         """Take another lab's `_bake()` texels for the same targets (Executor.preload)."""
         return self.executor.preload(texels)
 
-    def frames(self, n: int, target: str = "screen", dtype: Any = None) -> Iterator[np.ndarray]:
-        """Render `n` frames, yielding `read(target, dtype)` after each."""
-        self.read_check(target)
-        self.averaged.add(target)  # a multi-sample frame averages it as it renders
-        for _ in range(int(n)):
-            self.step()
-            yield self.read(target, dtype)
-
     # ---------------------------------------------------------------- reading
-
-    def read_check(self, target: str) -> None:
-        """Raise SceneError (with a did-you-mean) when the scene has no target `target`."""
-        if target not in self.plan.targets:
-            names = list(self.plan.targets)
-            raise SceneError(f"no target '{target}'{closest(target, names)}; targets: {', '.join(names)}")
-
-    def read(self, target: str = "screen", dtype: Any = None) -> np.ndarray:
-        """The target's pixels, row 0 at the top: (h, w, 4), or (nz, ny, nx, c) for a 3D target.
-
-        dtype None: uint8 for 8-bit targets, float32 for float ones; "float32": values in [0, 1] for
-        8-bit targets; "uint8": float targets clipped to [0, 1] and rounded. Renders the first
-        frame if none was rendered yet.
-        """
-        self.read_check(target)
-        kind = None if dtype is None else np.dtype(dtype)
-        if kind is not None and kind not in (np.dtype("uint8"), np.dtype("float32")):
-            raise UsageError(f"read: dtype must be uint8 or float32, found {dtype!r}")
-        wide = kind == np.dtype("float32") or (kind is None and not self._is_8bit(target))
-        what = self._require_memory(target, 4 if wide else 1)
-        if self._last_inputs is None and self.executor.frame_count == 0:
-            self.step()
-        try:
-            return self._read(target, kind)
-        except MemoryError:
-            raise out_of_memory(what) from None
-
-    def _require_memory(self, target: str, channel_bytes: int) -> str:
-        """Refuse (RenderError) a read whose array cannot fit in memory; returns what it reads, in words."""
-        size = self._full if self.tile is not None and target == "screen" else self.executor.target_size(target)
-        shown = "x".join(str(n) for n in size)
-        what = f"target '{target}' at {shown}"
-        require_memory(math.prod(size) * 4 * channel_bytes, what)
-        return what
-
-    def _picture(self, bands: Iterator[tuple[int, np.ndarray]]) -> np.ndarray:
-        """A tiled frame made whole from its bands (one array, filled band by band)."""
-        w, h = self._full
-        picture: np.ndarray | None = None
-        for top, band in bands:
-            if picture is None:
-                picture = np.empty((h, w, 4), band.dtype)
-            picture[top : top + band.shape[0]] = band
-        assert picture is not None
-        return picture
-
-    def _read(self, target: str, kind: Any) -> np.ndarray:
-        if self.tile is not None:
-            self._only_screen(target)
-            return self._picture(self.bands(kind))
-        if self.multisample and self._is_2d(target):
-            self._ensure(target)
-            return self._finish(target, self._resolved[target], kind)
-        image = self.executor.read(target, as_float=kind == np.dtype("float32"))
-        if kind == np.dtype("uint8") and image.dtype != np.uint8:
-            image = np.clip(np.rint(image * 255.0), 0, 255).astype("u1")
-        return image
-
-    def image(self, target: str = "screen") -> Any:
-        """The target as a PIL image (RGBA, 8 bits)."""
-        from PIL import Image
-
-        return Image.fromarray(self.read(target, "uint8"), "RGBA")
-
-    def _repr_png_(self) -> bytes:
-        import io
-
-        buffer = io.BytesIO()
-        self.image().save(buffer, format="PNG")
-        return buffer.getvalue()
 
     def animate(self, seconds: float = 4.0, fps: float | None = None, format: str | None = None) -> Any:
         """`seconds` of fixed-step frames as an `Animation` that shows inline in Jupyter (MP4 through
@@ -604,66 +321,6 @@ class Lab:
         from .offline import animate
 
         return animate(self, seconds, fps, format)
-
-    # ---------------------------------------------------------------- reloading
-
-    @property
-    def errors(self) -> list[str]:
-        """Current problems: a scene file that does not load, programs that do not compile, bad files."""
-        out = [self.scene_error] if self.scene_error else []
-        return out + [text for _, text in sorted(self.executor.errors.items(), key=lambda kv: (kv[0] < 0, kv[0]))]
-
-    @property
-    def dependencies(self) -> set[Path]:
-        return self.plan.dependencies
-
-    def reload(self) -> list[str]:
-        """Plan again from the files on disk and apply what changed; never raises for a bad save.
-
-        Returns `errors`. A scene file that does not load keeps the last good scene; a program that
-        does not compile keeps its last good program; a texture or mesh that does not load keeps its
-        last good contents.
-        """
-        self.reloads += 1
-        scene = self.scene
-        try:
-            scene = self._load(again=True)
-            self.scene_error = None
-        except ShaderlabError as err:
-            self.scene_error = str(err)
-        params = self._values(scene)
-        try:
-            new_plan = self._plan(scene)
-            self.executor.apply(new_plan, params)
-        except ShaderlabError as err:  # a target of the new scene cannot be made: the old one stays
-            self.scene_error = str(err)
-            return self.errors
-        self.scene, self.plan, self.params = scene, new_plan, params
-        return self.errors
-
-    def poll(self) -> set[Path]:
-        """Check the files the lab read; reload when one changed. Returns the changed paths.
-
-        New errors (and their end: "ok: all programs compiled") and missing files go to `log`.
-        """
-        if self._watcher is None:
-            self._watcher = Watcher(self.dependencies)
-        changed = self._watcher.poll()
-        missing = set(self._watcher.missing)
-        new_missing = missing - self._missing
-        self._missing = missing
-        for path in sorted(new_missing):
-            self.log(f"warning: {display_path(path)} is missing; keeping the last good version")
-        if changed:
-            self.reload()
-            self._watcher.watch(self.dependencies)
-            text = "\n".join(self.errors)
-            if text and text != self._reported:
-                self.log(text)
-            elif not text and self._reported:
-                self.log("ok: all programs compiled")
-            self._reported = text
-        return changed
 
     # ---------------------------------------------------------------- description
 
@@ -724,68 +381,8 @@ class ClosedLab(Lab):
         return f"<shaderlab.Lab '{scene.name if scene is not None else '?'}' closed>"
 
 
-POSTER_PIXELS = 4096 * 4096
-"""Above this many pixels (or the driver's GL_MAX_TEXTURE_SIZE) a stateless scene renders in tiles."""
-POSTER_TILE = 1024
-
-
-def sample_offsets(n: int) -> list[tuple[float, float]]:
-    """The n x n sub-pixel sample positions, relative to the pixel centre, in [-0.5, 0.5).
-
-    A rotated grid: sample (i, j) sits at ((n i + j + 0.5) / n^2, (n j + n - 1 - i + 0.5) / n^2) in
-    the pixel, so every one of the n x n cells holds one sample and every one of the n^2 columns and
-    rows too (n-rooks); n = 2 is the classic RGSS pattern.
-    """
-    return [
-        ((n * i + j + 0.5) / (n * n) - 0.5, (n * j + (n - 1 - i) + 0.5) / (n * n) - 0.5)
-        for j in range(n)
-        for i in range(n)
-    ]
-
-
-def shutter_times(shutter_seconds: float, samples: int) -> list[float]:
-    """Time offsets of the motion samples: the midpoints of `samples` equal parts of the open shutter."""
-    return [shutter_seconds * (k + 0.5) / samples for k in range(samples)] if shutter_seconds > 0 else [0.0]
-
-
-def _sample_pattern(ssaa: int, shutter_seconds: float, motion: int) -> list[tuple[float, tuple[float, float]]]:
-    offsets = sample_offsets(ssaa) if ssaa > 1 else [(0.0, 0.0)]
-    return [(dt, offset) for dt in shutter_times(shutter_seconds, motion) for offset in offsets]
-
-
-def with_keyframes(scene: Scene, keyframes: Mapping[str, Any]) -> Scene:
-    """The scene with parameters keyed in time: `{name: "0:0.3,4:0.8"}` or `{name: [(0, 0.3), (4, 0.8)]}`."""
-    from ..scene.keys import keys_from_python, parse_keys_text
-
-    params = dict(scene.params)
-    for name, value in keyframes.items():
-        param = params.get(name)
-        if param is None:
-            scene.check_param(name, 0)  # raises, with the did-you-mean
-            continue
-        where = f"keyframes '{name}'"
-        if isinstance(value, str):
-            try:
-                mode = "step" if param.type == "bool" else "linear"
-                keys = parse_keys_text(value, param.parse, param.components, where, mode)
-            except UsageError as err:
-                raise SceneError(str(err)) from None
-        else:
-            keys = keys_from_python(value, param.coerce, param.components, where)
-        params[name] = replace(param, keys=keys)
-    return replace(scene, params=params)
-
-
 def _stderr(message: str) -> None:
     print(message, file=sys.stderr)
-
-
-def _fits(param: Param, value: Any) -> bool:
-    try:
-        param.coerce(value, "")
-        return True
-    except SceneError:
-        return False
 
 
 def _options(options: RenderOptions | None, keywords: Mapping[str, Any]) -> RenderOptions:

@@ -267,7 +267,7 @@ class RenderOptions:
     audio_channel: int | str = 0
 
     def __post_init__(self) -> None:
-        checked = dict(
+        checked: dict[str, Any] = dict(
             size=check_size(self.size),
             time=_number(self.time, "time", "a finite number of seconds"),
             frames=None if self.frames is None else _whole(self.frames, "frames", 1, 10**9),

@@ -21,6 +21,7 @@ import tempfile
 import threading
 import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -126,7 +127,7 @@ def write_npy(path: Path, array: np.ndarray) -> None:
         raise RenderError(f"cannot write {path}: {err.strerror or err}") from None
 
 
-def require_openexr():
+def require_openexr() -> Any:
     try:
         import OpenEXR
     except ImportError:

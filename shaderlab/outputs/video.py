@@ -14,6 +14,7 @@ import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -94,7 +95,7 @@ def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.nd
 VIDEO_EXTRA_MESSAGE = "writing .mp4 needs imageio-ffmpeg (it brings its own ffmpeg): pip install 'shaderlab[video]'"
 
 
-def require_ffmpeg():
+def require_ffmpeg() -> Any:
     """Return the imageio_ffmpeg module, or raise UsageError naming the `video` extra."""
     try:
         import imageio_ffmpeg

@@ -24,7 +24,18 @@ from ..base.errors import CompileError, ShaderlabError
 from ..base.paths import display_path, search_path
 from ..base.uniforms import declarations_for
 from ..scene.channels import channel_slots
-from ..scene.model import FORMATS, ComputePass, FullscreenPass, MeshPass, MeshSpec, Pass, Scene, Target, is_stateful
+from ..scene.model import (
+    FORMATS,
+    ComputePass,
+    FullscreenPass,
+    MeshPass,
+    MeshSpec,
+    Pass,
+    Scene,
+    Target,
+    TargetKind,
+    is_stateful,
+)
 from ..source.assemble import Expanded, assemble, expand
 
 __all__ = [
@@ -251,7 +262,7 @@ def plan(
     )
 
 
-def _target_kind(scene: Scene, name: str) -> str:
+def _target_kind(scene: Scene, name: str) -> TargetKind:
     return "2d" if name == "screen" else scene.targets[name].kind
 
 

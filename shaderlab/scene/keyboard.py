@@ -70,7 +70,7 @@ def key_codes(items: Iterable, where: str) -> tuple[int, ...]:
 
 
 class KeyboardState:
-    def __init__(self):
+    def __init__(self) -> None:
         self.down = np.zeros(256, bool)
         self.toggled = np.zeros(256, bool)
 

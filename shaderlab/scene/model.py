@@ -11,7 +11,7 @@ import math
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, ClassVar, Mapping, Union
+from typing import Any, ClassVar, Literal, Mapping, Union, get_args
 
 from ..base.errors import SceneError, UsageError, closest
 from ..base.paths import display_path
@@ -34,6 +34,13 @@ __all__ = [
     "PASS_KINDS",
 ]
 
+PassKind = Literal["compute", "fullscreen", "mesh"]
+"""What a pass runs: a compute program, a fragment program over the target, or a mesh drawn with depth."""
+TargetKind = Literal["2d", "3d", "cube", "keyboard"]
+"""What a target is: a 2D texture, a 3D one, a cube map, or Shadertoy's keyboard texture."""
+When = Literal["every-frame", "once"]
+"""When a pass runs: every frame, or once (a bake, run again when what it reads changes)."""
+
 FORMATS = {
     # name: (components, moderngl dtype, GLSL image format qualifier, bytes per texel)
     "rgba8": (4, "f1", "rgba8", 4),
@@ -45,8 +52,8 @@ FORMATS = {
     "rg32f": (2, "f4", "rg32f", 8),
     "r32f": (1, "f4", "r32f", 4),
 }
-PASS_KINDS = ("compute", "fullscreen", "mesh")
-TARGET_KINDS = ("2d", "3d", "cube", "keyboard")
+PASS_KINDS: tuple[PassKind, ...] = get_args(PassKind)
+TARGET_KINDS: tuple[TargetKind, ...] = get_args(TargetKind)
 CHANNEL_NAME = re.compile(r"^iChannel[0-3]$")
 PARAM_TYPES = ("float", "int", "bool", "vec2", "vec3", "vec4", "color", "color4")
 MESH_GENERATORS = ("plane",)
@@ -188,7 +195,7 @@ class Camera:
 @dataclass(frozen=True)
 class Target:
     name: str
-    kind: str = "2d"
+    kind: TargetKind = "2d"
     size: tuple[int, ...] | None = None
     scale: float | None = None
     format: str = "rgba8"
@@ -224,12 +231,12 @@ class MeshSpec:
 class _PassBase:
     """What every pass kind has: where it is in the scene, what it reads and writes, when it runs."""
 
-    kind: ClassVar[str] = ""
+    kind: ClassVar[PassKind]
     index: int
     name: str = ""
     reads: tuple[tuple[str, str], ...] = ()  # (uniform name, target name)
     writes: tuple[str, ...] = ("screen",)
-    when: str = "every-frame"
+    when: When = "every-frame"
     # `every = 8.0` (a `once` pass): it runs again once the frame time is that many seconds from the
     # time it last ran at (a bake that follows the clock, such as a cache of lighting in the clouds'
     # wind-blown frame); None: only when its program, target or parameters change.
@@ -259,7 +266,7 @@ class _PassBase:
 class FullscreenPass(_PassBase):
     """A fragment program drawn over the whole target (Shadertoy's image and buffer passes)."""
 
-    kind: ClassVar[str] = "fullscreen"
+    kind: ClassVar[PassKind] = "fullscreen"
     program: Path
     clear: tuple[float, float, float, float] | None | bool = None
 
@@ -272,7 +279,7 @@ class FullscreenPass(_PassBase):
 class ComputePass(_PassBase):
     """A compute program writing 2D or 3D images, one invocation per texel."""
 
-    kind: ClassVar[str] = "compute"
+    kind: ClassVar[PassKind] = "compute"
     program: Path
 
     @property
@@ -284,7 +291,7 @@ class ComputePass(_PassBase):
 class MeshPass(_PassBase):
     """A vertex + fragment program drawing a mesh with a depth buffer."""
 
-    kind: ClassVar[str] = "mesh"
+    kind: ClassVar[PassKind] = "mesh"
     vertex: Path
     fragment: Path
     mesh: MeshSpec
