@@ -382,9 +382,9 @@ def test_killed_worker_costs_only_its_task(cluster, scene, monkeypatch):
             killed.append(victim.info["pid"])
 
     job = farm(cluster, workers=2, hook=kill)
-    options = dict(scene=str(path), time=0.0, fps=60.0, **extra)
+    options = shaderlab.RenderOptions(time=0.0, fps=60.0, **extra)
     with shaderlab.open(str(path), watch=False, **extra) as lab:
-        got = list(job.frames(options, lab, "screen", *_PNG_SEQUENCE, 0, 48, lab.scene.warmup))
+        got = list(job.frames(str(path), options, lab, "screen", *_PNG_SEQUENCE, 0, 48, lab.scene.warmup))
     assert killed and job.retries >= 1
     assert [i for i, _ in got] == list(range(48))  # every frame exactly once, in order
     for i, image in got:
@@ -406,9 +406,9 @@ def test_stateful_scene_chunked_with_warm_up_or_on_one_worker(cluster, capsys):
     chunks = [FrameTask(0, 0, 6, 0), FrameTask(4, 6, 12, 1)]  # the second chunk re-runs frames 4 and 5
     for chosen, tasks in ((scene, chunks), (without, [FrameTask(0, 0, 12, 0)])):
         job = farm(cluster, workers=2)
-        options = dict(scene=chosen, time=0.0, fps=60.0)
+        options = shaderlab.RenderOptions(time=0.0, fps=60.0)
         with shaderlab.open(chosen, watch=False) as lab:
-            got = list(job.frames(options, lab, "screen", *_PNG_SEQUENCE, 0, 12, chosen.warmup))
+            got = list(job.frames(chosen, options, lab, "screen", *_PNG_SEQUENCE, 0, 12, chosen.warmup))
         assert [i for i, _ in got] == list(range(12))
         for i, image in got:
             np.testing.assert_array_equal(image, reference[i], err_msg=f"frame {i}")

@@ -17,17 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import CompileError, RenderError, SceneError, ShaderlabError, closest
+from ..base.errors import CompileError, SceneError, ShaderlabError, closest
 from ..base.uniforms import FrameInputs, frame_values
 from ..planning.camera import camera_at
 from ..planning.plan import DEFAULT_CLEAR, PassPlan, Plan
-from ..scene.model import FORMATS, ComputePass, MeshPass, Scene
-from ..scene.textures import load_texture
+from ..scene.model import ComputePass, MeshPass, Scene
 from .bakes import OnceBakes
 from .passes import follows_screen, run_fragment_kernel, static_values, view_values
 from .programs import Program, compile_program, set_uniforms
 from .readback import Accumulator, read_front, read_image, read_texel, read_volume
-from .resources import Meshes, Slab, TargetGL, make_target, slab_for
+from .resources import Meshes, Slab, TargetGL, build_targets, slab_for
 
 __all__ = ["Executor"]
 
@@ -83,31 +82,7 @@ class Executor:
         leaves the previous plan in place, except when the file of a target that exists already goes
         bad (an edit mid-session): that target keeps its last good contents.
         """
-        self.file_errors = []
-        new_targets: dict[str, TargetGL] = {}
-        try:
-            for name, spec in plan.targets.items():
-                old = self._targets.get(name)
-                if old is not None and old.spec == spec:
-                    new_targets[name] = old
-                    continue
-                try:
-                    new_targets[name] = make_target(self.ctx, spec)
-                except (SceneError, RenderError) as err:
-                    if (
-                        old is None
-                        or spec.target.file is None
-                        or old.target.name != name
-                        or old.spec.target.kind != spec.target.kind
-                    ):
-                        raise
-                    self.file_errors.append(str(err))
-                    new_targets[name] = old
-        except ShaderlabError:
-            for name, tgl in new_targets.items():  # nothing half-built survives a failed target
-                if self._targets.get(name) is not tgl:
-                    tgl.release()
-            raise
+        new_targets, self.file_errors = build_targets(self.ctx, plan, self._targets)
         stale = [old for old in self._targets.values() if old not in new_targets.values()]
         if stale:
             self._unbind()
@@ -386,22 +361,7 @@ class Executor:
             tgl = self._targets.get(name)
             if tgl is None or tgl.target.kind == "keyboard":
                 continue
-            comps, dtype, _, texel = FORMATS[tgl.target.format]
-            texels = int(np.prod(tgl.size))
-            data = None
-            if tgl.target.file is not None and tgl.target.kind != "cube":
-                try:
-                    data = load_texture(tgl.target.file, tgl.target).tobytes()
-                except ShaderlabError:
-                    data = None
-            for texture in tgl.textures:
-                if tgl.target.kind == "cube":
-                    for face in range(6):
-                        texture.write(face, bytes(texels * texel))
-                else:
-                    texture.write(data if data is not None and len(data) == texels * texel else bytes(texels * texel))
-                if tgl.mipmaps:
-                    texture.build_mipmaps()
+            tgl.reset()
         # a `once` bake into a target cleared here runs again on the next frame
         rebake = {
             prog.key
@@ -431,15 +391,7 @@ class Executor:
 
     def target_info(self) -> list[dict[str, Any]]:
         """Each target as made: name, kind, size, format, ping-pong, bytes of GPU memory."""
-        out = []
-        for name, tgl in self._targets.items():
-            t = tgl.target
-            texel = FORMATS[t.format][3]
-            nbytes = int(np.prod(tgl.size)) * texel * len(tgl.textures) * (6 if t.kind == "cube" else 1)
-            out.append(
-                dict(name=name, kind=t.kind, size=tuple(tgl.size), format=t.format, ping_pong=t.ping_pong, bytes=nbytes)
-            )
-        return out
+        return [dict(name=name, **tgl.info()) for name, tgl in self._targets.items()]
 
     def screen_texture(self) -> Any:
         return self._targets["screen"].front

@@ -17,7 +17,16 @@ from ..scene.mesh import mesh_for
 from ..scene.model import FORMATS, Target
 from ..scene.textures import load_texture
 
-__all__ = ["TargetGL", "Slab", "slab_for", "Meshes", "make_target", "check_target_size", "memory_budget"]
+__all__ = [
+    "TargetGL",
+    "Slab",
+    "slab_for",
+    "Meshes",
+    "build_targets",
+    "make_target",
+    "check_target_size",
+    "memory_budget",
+]
 
 
 class TargetGL:
@@ -110,6 +119,32 @@ class TargetGL:
         if self.mipmaps:
             back.build_mipmaps()
 
+    def reset(self) -> None:
+        """Back to the first frame's contents: zero, or the file's texels (when it still loads)."""
+        comps, dtype, _, texel = FORMATS[self.target.format]
+        texels = int(np.prod(self.size))
+        data = None
+        if self.target.file is not None and self.target.kind != "cube":
+            try:
+                data = load_texture(self.target.file, self.target).tobytes()
+            except ShaderlabError:
+                data = None
+        for texture in self.textures:
+            if self.target.kind == "cube":
+                for face in range(6):
+                    texture.write(face, bytes(texels * texel))
+            else:
+                texture.write(data if data is not None and len(data) == texels * texel else bytes(texels * texel))
+            if self.mipmaps:
+                texture.build_mipmaps()
+
+    def info(self) -> dict[str, Any]:
+        """Kind, size, format, ping-pong and bytes of GPU memory."""
+        t = self.target
+        texel = FORMATS[t.format][3]
+        nbytes = int(np.prod(self.size)) * texel * len(self.textures) * (6 if t.kind == "cube" else 1)
+        return dict(kind=t.kind, size=tuple(self.size), format=t.format, ping_pong=t.ping_pong, bytes=nbytes)
+
     def release(self) -> None:
         for fb in dict.fromkeys(
             self.framebuffers + self.depth_framebuffers + ([self.depth_only] if self.depth_only else [])
@@ -156,6 +191,39 @@ def slab_for(ctx: Any, slabs: dict[tuple[Any, ...], Slab], tgl: TargetGL) -> Sla
             limit = min(limit, int(viewport[1]))
         slab = slabs[key] = Slab(ctx, tgl, limit)
     return slab
+
+
+def build_targets(ctx: Any, plan: Plan, current: dict[str, TargetGL]) -> tuple[dict[str, TargetGL], list[str]]:
+    """The targets of `plan`: each of `current` whose spec did not change, the others made anew,
+    and the errors of files that went bad. A target that cannot be made raises (after releasing
+    what this call made), except when the file of a target that exists already goes bad (an edit
+    mid-session): that target keeps its last good contents, and its error is returned."""
+    made: dict[str, TargetGL] = {}
+    errors: list[str] = []
+    try:
+        for name, spec in plan.targets.items():
+            old = current.get(name)
+            if old is not None and old.spec == spec:
+                made[name] = old
+                continue
+            try:
+                made[name] = make_target(ctx, spec)
+            except (SceneError, RenderError) as err:
+                if (
+                    old is None
+                    or spec.target.file is None
+                    or old.target.name != name
+                    or old.spec.target.kind != spec.target.kind
+                ):
+                    raise
+                errors.append(str(err))
+                made[name] = old
+    except ShaderlabError:
+        for name, tgl in made.items():  # nothing half-built survives a failed target
+            if current.get(name) is not tgl:
+                tgl.release()
+        raise
+    return made, errors
 
 
 def make_target(ctx: Any, spec: TargetSpec) -> TargetGL:
