@@ -4,12 +4,16 @@
 Every command (render, watch, sweep, gallery, bench, live) and the notebook view drive frames
 through a Lab, so the same options always give the same pixels, whoever asks.
 
-A Lab loads the scene (name, path or `Scene`), applies textures, camera overrides, the preset and
-parameter values (each checked against the scene: an unknown name or a wrong type is a
-`SceneError` with a did-you-mean), plans it (`_plan`, no GL) and hands the plan to an executor
-(`_executor`, GL). Time is fixed-step unless the caller draws with its own clock: frame i is at
-`start + i / fps` with `iFrame = i` and the fixed offline `iDate`. `reload()` plans again from the
-files on disk; whatever did not change is reused, and a broken save keeps the last good state.
+A Lab takes its options as one `RenderOptions` (or its fields as keywords), loads the scene (name,
+path or `Scene`), applies textures, camera overrides, the preset and parameter values (each
+checked against the scene: an unknown name or a wrong type is a `SceneError` with a
+did-you-mean), plans it (`_plan`, no GL) and hands the plan to its `executor` (GL). Time is
+fixed-step unless the caller draws with its own clock: frame i is at `start + i / fps` with
+`iFrame = i` and the fixed offline `iDate`. `reload()` plans again from the files on disk;
+whatever did not change is reused, and a broken save keeps the last good state.
+
+This module is the frame loop; loading and reloading are in reload.py, reading back in
+reading.py, supersampling, motion blur and tiles in multisample.py.
 """
 
 from __future__ import annotations
