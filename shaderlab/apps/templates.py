@@ -347,8 +347,8 @@ def new_scene(folder: str | Path, template: str = "fullscreen") -> Path:
     for file_name, text in TEMPLATES[template].items():
         content = text.replace("@NAME@", name)
 
-        def write(tmp: Path, text: str = content) -> int:
-            return tmp.write_text(text)
+        def write(tmp: Path, text: str = content) -> None:
+            Path(tmp).write_text(text)
 
         atomic_write(folder / file_name.replace("@NAME@", name), write)
     return scene_file

@@ -9,14 +9,19 @@ context ('spawn' start method: an EGL context does not survive fork).
 
 from __future__ import annotations
 
+import math
 import sys
+import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
+from ..base.memory import out_of_memory, require_memory
+from ..base.paths import display_path
 from ..lab.lab import Lab
+from ..lab.options import RenderOptions, portable_scene, scene_and_options
 from ..outputs.files import OutputSpec, PngStream, gif_note, require_openexr
 from ..outputs.video import Encoding, Sink, frame_image, is_8bit, require_ffmpeg
 from .progress import Progress
@@ -26,16 +31,16 @@ from .progress import Progress
 _worker: dict[str, Any] = {}
 
 
-def _worker_init(options: dict[str, Any], target: str, spec_path: str, encoding: Encoding) -> None:
+def _worker_init(scene: Any, options: RenderOptions, target: str, spec_path: str, encoding: Encoding) -> None:
     try:
-        _worker["lab"] = Lab(**options)
+        _worker["lab"] = Lab(scene, options, watch=False)
         _worker["lab"].averaged = {target}
     except ShaderlabError as err:
         _worker["error"] = str(err)
     _worker.update(target=target, spec=OutputSpec(Path(spec_path)), encoding=encoding)
 
 
-def _worker_frame(index: int):
+def _worker_frame(index: int) -> tuple[int, np.ndarray | None, str | None]:
     if "error" in _worker:
         return index, None, _worker["error"]
     try:
@@ -46,7 +51,9 @@ def _worker_frame(index: int):
         return index, None, str(err)
 
 
-def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> Iterator[tuple[int, np.ndarray]]:
+def _parallel_frames(
+    scene: Any, options: RenderOptions, target: str, spec: OutputSpec, encoding: Encoding, frames: range, jobs: int
+) -> Iterator[tuple[int, np.ndarray]]:
     """The frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -56,7 +63,7 @@ def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> It
         max_workers=jobs,
         mp_context=spawn,
         initializer=_worker_init,
-        initargs=(options, target, str(spec.path), encoding),
+        initargs=(scene, options, target, str(spec.path), encoding),
     ) as pool:
         pending = []
         todo = iter(frames)
@@ -67,8 +74,8 @@ def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> It
                     if len(pending) >= 2 * jobs:
                         break
                 index, image, error = pending.pop(0).result()
-                if error is not None:
-                    raise RenderError(error)
+                if error is not None or image is None:
+                    raise RenderError(error or f"frame {index}: the worker returned no image")
                 yield index, image
         finally:
             for future in pending:
@@ -76,13 +83,13 @@ def _parallel_frames(options, target, spec, encoding, frames: range, jobs) -> It
 
 
 def render_to(
-    lab,
+    lab: Lab,
     spec: OutputSpec,
     *,
     frames: int = 1,
     target: str = "screen",
     jobs: int = 1,
-    options: dict[str, Any] | None = None,
+    options: RenderOptions | Mapping[str, Any] | None = None,
     progress: bool | None = None,
     encoding: Encoding | None = None,
     first: int = 0,
@@ -94,7 +101,8 @@ def render_to(
     sequence, animation, MP4, .npy, raw frames on stdout); every frame keeps its number and time.
 
     The frames come from the lab's own loop; with jobs > 1 (a stateless scene and the lab's
-    `options`) they come from `jobs` worker processes, each running a Lab of its own, and with
+    `options`: a RenderOptions, or `shaderlab.open`'s keywords with "scene") they come from `jobs`
+    worker processes, each running a Lab of its own with those options, and with
     `farm` (a `shaderlab._farm.Farm`) from Ray workers; the output is the same. A stateful scene
     starts `warmup` frames before `first` (the scene's `warmup` key unless given), or at frame 0.
     `draw(i)`, if given, renders frame i instead of `lab.step()` (one process).
@@ -115,6 +123,7 @@ def render_to(
     if lab.tile is not None and spec.suffix == ".png" and not spec.is_sequence:
         _stream_poster(lab, spec, frames, target, encoding, srgb, progress)
         return 1
+    what = _require_output_memory(lab, spec, target, encoding, frames - first)
     stateful = lab.plan.stateful
     if warmup is None:
         warmup = lab.scene.warmup
@@ -127,6 +136,8 @@ def render_to(
         )
         jobs = 1
     jobs = min(jobs, frames - first) if options is not None and draw is None else 1
+    if options is not None:
+        scene, options = scene_and_options(options, lab._source)
     note = gif_note(lab.fps) if spec.suffix == ".gif" and frames - first > 1 else None
     if note:
         print(note, file=sys.stderr)
@@ -136,14 +147,17 @@ def render_to(
     ok = False
     try:
         if farm is not None:
-            assert options is not None
-            for i, image in farm.frames(options, lab, target, spec, encoding, first, frames, warmup):
+            assert isinstance(options, RenderOptions)
+            for i, image in farm.frames(scene, options, lab, target, spec, encoding, first, frames, warmup):
                 if image is not None:  # None: the worker wrote the frame itself (farm output folder)
                     sink.put(i, image)
             jobs = farm.used
         elif jobs > 1:
-            assert options is not None
-            for i, image in _parallel_frames(options, target, spec, encoding, range(first, frames), jobs):
+            assert isinstance(options, RenderOptions)
+            parallel = _parallel_frames(
+                portable_scene(scene), options, target, spec, encoding, range(first, frames), jobs
+            )
+            for i, image in parallel:
                 sink.put(i, image)
                 bar.update(i + 1 - first)
         else:
@@ -160,25 +174,69 @@ def render_to(
                     sink.put(i, frame_image(lab, target, spec, encoding))
                 bar.update(i + 1 - first)
         ok = True
+    except MemoryError:
+        raise out_of_memory(what) from None
     finally:
         sink.close(ok)
     return jobs
 
 
-def _stream_poster(lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress) -> None:
+def _require_output_memory(lab: Lab, spec: OutputSpec, target: str, encoding: Encoding, count: int) -> str:
+    """Refuse (RenderError, with the estimate) an output whose frames cannot fit in memory: the
+    frame being read, and for an animation every frame it holds until it is written (the RGBA
+    arrays and the images made of them). Returns the output in words."""
+    size = lab.size if target == "screen" else lab.target_size(target)
+    wide = spec.is_npy or spec.is_exr or encoding.bit_depth == 16 or not is_8bit(lab, target)
+    frame_bytes = math.prod(size) * 4 * (4 if wide else 1)
+    held = 2 * count * math.prod(size) * 4 if spec.is_animation else 0
+    shown = "x".join(str(n) for n in size)
+    frames = f", {count} frames held until it is written" if spec.is_animation else ""
+    what = f"{display_path(spec.path)} at {shown}{frames}"
+    require_memory(frame_bytes + held, what)
+    return what
+
+
+def _stream_poster(
+    lab: Lab, spec: OutputSpec, frames: int, target: str, encoding: Encoding, srgb: bool, progress: bool | None
+) -> None:
     """A tiled picture to PNG one row of tiles at a time: memory holds one band, never the picture."""
     lab.step(frames - 1)  # a tiled lab is stateless: earlier frames leave nothing behind
     lab.step()
     w, h = lab.size
     stream = PngStream(spec.path, (w, h), encoding.bit_depth, srgb)
     eight = is_8bit(lab, target)
+    assert lab.tile is not None, "a poster is tiled"
     bands = -(-h // lab.tile[1])
     bar = Progress(bands, "tiles", progress)
     ok = False
+    began = _clock()
     try:
         for done, (_, band) in enumerate(lab.bands(None if eight and encoding.bit_depth == 8 else "float32"), 1):
             stream.write(encoding.display(band, eight)[0])
             bar.update(done)
+            if done == 1 and bands > 1:
+                _warn_if_long(lab, band.shape[0] * w, _clock() - began)
         ok = True
+    except MemoryError:
+        raise out_of_memory(f"{display_path(spec.path)} at {w}x{h}") from None
     finally:
         stream.close(keep=ok)
+
+
+_clock = time.monotonic
+LONG_POSTER_S = 3600.0
+"""A tiled poster estimated to take longer than this gets a note on stderr after its first band."""
+
+
+def _warn_if_long(lab: Lab, pixels_done: int, seconds: float) -> None:
+    """A note when the whole picture, at the first band's seconds per pixel, will take hours."""
+    w, h = lab.size
+    estimate = seconds / max(pixels_done, 1) * w * h
+    if estimate > LONG_POSTER_S and lab.tile is not None:
+        tiles = -(-w // lab.tile[0]) * -(-h // lab.tile[1])
+        print(
+            f"note: the {w}x{h} poster ({w * h / 1e6:.0f} megapixels in {tiles} tiles) will take about "
+            f"{estimate / 3600:.1f} hours at the first band's rate ({seconds:.1f} s for "
+            f"{pixels_done / 1e6:.1f} megapixels); Ctrl-C stops it",
+            file=sys.stderr,
+        )

@@ -14,6 +14,7 @@ import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from ..base.files import atomic_write
 from ..outputs.files import (
     OutputSpec,
     SequenceWriter,
+    even_size,
     write_animation,
     write_exr,
     write_npy,
@@ -93,7 +95,7 @@ def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.nd
 VIDEO_EXTRA_MESSAGE = "writing .mp4 needs imageio-ffmpeg (it brings its own ffmpeg): pip install 'shaderlab[video]'"
 
 
-def require_ffmpeg():
+def require_ffmpeg() -> Any:
     """Return the imageio_ffmpeg module, or raise UsageError naming the `video` extra."""
     try:
         import imageio_ffmpeg
@@ -123,7 +125,7 @@ class VideoWriter:
         self.frames = 0
         self.audio = audio  # (track, time of the first frame): muxed in as AAC when the video is done
         self.size = size
-        self.padded = (size[0] + size[0] % 2, size[1] + size[1] % 2)
+        self.padded = even_size(size)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
         self.error: BaseException | None = None
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
