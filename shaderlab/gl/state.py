@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from .bakes import OnceBakes
+
 __all__ = ["read_state", "write_state", "target_layout"]
 
 
@@ -41,11 +43,11 @@ def read_state(executor: Any) -> dict[str, Any]:
     once = {}
     for p in executor.plan.passes:
         if p.once:
-            key = executor._once_key(p, executor._programs.get(p.index))
-            camera = executor._once_camera.get(key)
+            key = OnceBakes.key(p, executor._programs.get(p.index), executor._targets)
+            camera = executor._bakes.camera.get(key)
             once[str(p.index)] = dict(
-                done=key in executor._once_done,
-                time=executor._once_time.get(key),
+                done=key in executor._bakes.done,
+                time=executor._bakes.time.get(key),
                 camera=None if camera is None else list(camera),
             )
     return dict(textures=textures, once=once, frame_count=executor.frame_count)
@@ -70,13 +72,13 @@ def write_state(executor: Any, state: dict[str, Any]) -> None:
         entry = state["once"].get(str(p.index))
         if not p.once or entry is None:
             continue
-        key = executor._once_key(p, executor._programs.get(p.index))
+        key = OnceBakes.key(p, executor._programs.get(p.index), executor._targets)
         if entry["done"]:
-            executor._once_done.add(key)
+            executor._bakes.done.add(key)
         else:
-            executor._once_done.discard(key)
+            executor._bakes.done.discard(key)
         if entry["time"] is not None:
-            executor._once_time[key] = float(entry["time"])
+            executor._bakes.time[key] = float(entry["time"])
         if entry["camera"] is not None:
-            executor._once_camera[key] = tuple(entry["camera"])
+            executor._bakes.camera[key] = tuple(entry["camera"])
     executor.frame_count = int(state["frame_count"])
