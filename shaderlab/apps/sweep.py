@@ -15,13 +15,17 @@ import itertools
 import re
 import sys
 from dataclasses import dataclass
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import ShaderlabError, UsageError, closest
 from ..jobs.cells import lab_files, render_cell
 from ..lab.options import portable_scene, scene_and_options
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "Sweep", "plan_sweep", "render_cells", "contact_sheet", "run_sweep"]
 

@@ -10,9 +10,16 @@ never encoded.
 
 from __future__ import annotations
 
-import numpy as np
+from functools import lru_cache
+from typing import TYPE_CHECKING
 
-__all__ = ["srgb_to_linear", "linear_to_srgb", "SRGB_TO_LINEAR_8BIT", "TONEMAPS", "tonemap", "is_8bit"]
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
+
+__all__ = ["srgb_to_linear", "linear_to_srgb", "srgb_to_linear_8bit", "TONEMAPS", "tonemap", "is_8bit"]
 
 
 def srgb_to_linear(value: np.ndarray) -> np.ndarray:
@@ -27,14 +34,16 @@ def linear_to_srgb(value: np.ndarray) -> np.ndarray:
     return np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1.0 / 2.4) - 0.055).astype("f4")
 
 
-SRGB_TO_LINEAR_8BIT = srgb_to_linear(np.arange(256, dtype="f4") / 255.0)
-"""Linear light of each 8-bit sRGB code value: decoding a sample is one table look-up."""
+@lru_cache(maxsize=1)
+def srgb_to_linear_8bit() -> np.ndarray:
+    """Linear light of each 8-bit sRGB code value: decoding a sample is one table look-up."""
+    return srgb_to_linear(np.arange(256, dtype="f4") / 255.0)
 
 
 def decode_8bit(image: np.ndarray) -> np.ndarray:
     """An (h, w, 4) uint8 image of an 8-bit target as linear float32 (alpha as a fraction)."""
     out = np.empty(image.shape, "f4")
-    out[..., :3] = SRGB_TO_LINEAR_8BIT[image[..., :3]]
+    out[..., :3] = srgb_to_linear_8bit()[image[..., :3]]
     out[..., 3] = image[..., 3] * np.float32(1.0 / 255.0)
     return out
 

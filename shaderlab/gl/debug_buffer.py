@@ -11,9 +11,7 @@ say were written, when asked. Passes without printf or assert have no buffer and
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..planning.debug import (
     ASSERT_CAPACITY,
@@ -28,6 +26,12 @@ from ..planning.debug import (
     probe_rows,
 )
 from ..planning.plan import PassPlan
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["DebugBuffers", "PassWords", "EVERY", "NOBODY"]
 

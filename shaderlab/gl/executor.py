@@ -13,9 +13,7 @@ bakes.py, a pass's values in passes.py, reading back in readback.py.
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import CompileError, SceneError, ShaderlabError, closest
 from ..base.uniforms import FrameInputs, frame_values
@@ -28,6 +26,12 @@ from .passes import follows_screen, run_fragment_kernel, static_values, view_val
 from .programs import Program, compile_program, set_uniforms
 from .readback import Accumulator, read_front, read_image, read_texel, read_volume
 from .resources import Meshes, Slab, TargetGL, build_targets, slab_for
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Executor"]
 
@@ -191,7 +195,7 @@ class Executor:
         if self._keyboards:
             keyboard = self.keyboard.update(plan.scene.keys if inputs.keys is None else inputs.keys)
             for tgl in self._keyboards:
-                tgl.front.write(keyboard.tobytes())
+                tgl.front.write(keyboard)
         common = frame_values(inputs, matrices, self._wanted)
         common.update(self.params)
         cleared: set[tuple[str, int]] = set()

@@ -4,9 +4,7 @@ compute kernels run as fragment shaders where compute shaders are missing (OpenG
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.uniforms import FrameInputs
 from ..planning.plan import PassPlan
@@ -14,9 +12,15 @@ from ..scene.model import FORMATS, ComputePass, MeshPass
 from .programs import Program
 from .resources import Slab, TargetGL
 
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
+
 __all__ = ["static_values", "view_values", "follows_screen", "run_fragment_kernel"]
 
-_IDENTITY = np.eye(4, dtype="f4")
+_IDENTITY = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0)
 
 
 def follows_screen(targets: dict[str, TargetGL], name: str) -> bool:

@@ -4,9 +4,7 @@ the user wrote, and set uniforms (only those that changed since the program's la
 from __future__ import annotations
 
 import re
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import CompileError, ShaderlabError
 from ..base.paths import display_path
@@ -14,6 +12,12 @@ from ..planning.plan import PassPlan
 from ..scene.model import FullscreenPass, MeshPass
 from ..source.assemble import Expanded, diagnostics, format_diagnostics
 from .resources import Meshes
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Program", "compile_program", "compile_error", "set_uniforms"]
 
@@ -111,13 +115,13 @@ def set_uniforms(prog: Program, common: dict[str, Any], local: dict[str, Any]) -
             value = common.get(name)
             if value is None:
                 continue
-        if isinstance(value, np.ndarray) and value.ndim > 0:
+        if getattr(value, "ndim", 0) > 0:  # a numpy array (numpy is loaded wherever one was made)
             data = np.ascontiguousarray(value, "f4").tobytes()[: uniform.array_length * uniform.dimension * 4]
             if last.get(name) != data:
                 uniform.write(data)
                 last[name] = data
         else:
-            if isinstance(value, np.generic):
+            if hasattr(value, "item"):  # a numpy scalar
                 value = value.item()
             if last.get(name, _UNSET) != value:
                 uniform.value = value

@@ -3,12 +3,16 @@ the float accumulation of a multi-sample frame (summed on the GPU, read once).""
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..scene.model import FORMATS
 from .resources import TargetGL
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["read_front", "read_image", "read_volume", "read_texel", "Accumulator"]
 

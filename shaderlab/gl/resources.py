@@ -7,15 +7,20 @@ contexts.
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
+import math
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import RenderError, SceneError, ShaderlabError
 from ..planning.plan import PassPlan, Plan, TargetSpec
 from ..scene.mesh import mesh_for
 from ..scene.model import FORMATS, Target
 from ..scene.textures import load_texture
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = [
     "TargetGL",
@@ -252,7 +257,7 @@ def check_target_size(ctx: Any, t: Target, size: tuple[int, ...]) -> None:
         raise SceneError(
             f"target '{t.name}': size {list(size)} exceeds this driver's maximum {t.kind} texture size {limit}"
         )
-    nbytes = int(np.prod([float(n) for n in size])) * FORMATS[t.format][3] * (2 if t.ping_pong else 1)
+    nbytes = int(math.prod(float(n) for n in size)) * FORMATS[t.format][3] * (2 if t.ping_pong else 1)
     budget = memory_budget()
     if nbytes > budget:
         raise SceneError(

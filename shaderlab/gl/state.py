@@ -8,11 +8,15 @@ whose plan has the same targets, so the next frame goes on from it.
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from .bakes import OnceBakes
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["read_state", "write_state", "target_layout"]
 

@@ -13,9 +13,7 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any, Iterator, Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Iterator, Mapping
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
 from ..base.memory import out_of_memory, require_memory
@@ -23,8 +21,14 @@ from ..base.paths import display_path
 from ..lab.lab import Lab
 from ..lab.options import RenderOptions, portable_scene, scene_and_options
 from ..outputs.files import OutputSpec, PngStream, gif_note, require_openexr
-from ..outputs.video import Encoding, Sink, frame_image, is_8bit, require_ffmpeg
+from ..outputs.video import Encoding, Sink, frame_image, frame_png, is_8bit, require_ffmpeg
 from .progress import Progress
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 # ------------------------------------------------------------------ workers (one headless context each)
 
@@ -171,7 +175,11 @@ def render_to(
                 else:
                     lab.step()
                 if every or i == frames - 1:
-                    sink.put(i, frame_image(lab, target, spec, encoding))
+                    png = frame_png(lab, target, encoding) if spec.suffix == ".png" and not every else None
+                    if png is not None:
+                        sink.put_png(png)
+                    else:
+                        sink.put(i, frame_image(lab, target, spec, encoding))
                 bar.update(i + 1 - first)
         ok = True
     except MemoryError:

@@ -30,11 +30,15 @@ import subprocess
 import wave
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import SceneError, UsageError
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Track", "load_track", "FFT_SIZE", "TEXTURE_SIZE", "SMOOTHING", "MIN_DB", "MAX_DB", "music_texture"]
 

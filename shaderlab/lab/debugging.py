@@ -10,12 +10,16 @@ the bottom) and gl_GlobalInvocationID.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import UsageError
 from ..planning.debug import AssertFailure, PrintRecord, decode, failures, sort_records
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Debugging", "FiniteProblem"]
 

@@ -22,9 +22,7 @@ import builtins
 import math
 import sys
 from pathlib import Path
-from typing import Any, Callable, Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 from ..base.errors import CompileError, UsageError, closest
 from ..base.uniforms import FrameInputs
@@ -39,6 +37,12 @@ from .options import CAMERA_KEYS, LAB_KEYWORDS, RenderOptions, camera_override, 
 from .reading import Reading
 from .reload import Reloading, with_keyframes
 from .snapshot import Snapshots
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 _camera_value = camera_value  # the command line checks --camera with it
 

@@ -8,14 +8,18 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Iterator
 
-import numpy as np
-
 from ..base.errors import UsageError
 from ..base.uniforms import FrameInputs
 from ..gl.executor import Executor
 from ..planning.plan import Plan
 from ..scene.model import Scene, stateful_reason
 from .options import check_size
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Multisampling", "sample_offsets", "shutter_times", "POSTER_PIXELS", "POSTER_TILE"]
 

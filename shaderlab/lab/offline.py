@@ -5,8 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..base.errors import UsageError
 from ..base.files import atomic_write
@@ -15,6 +14,12 @@ from ..outputs.files import (
 )
 from ..outputs.video import VideoWriter, frame_count, require_ffmpeg
 from .inputs import offline_inputs
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 # ------------------------------------------------------------------ inline animations (Lab.animate)
 

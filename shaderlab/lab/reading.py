@@ -4,13 +4,17 @@ linear light, as PIL images; a size that cannot fit in memory is refused before 
 from __future__ import annotations
 
 import math
-from typing import Any, Iterator
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Iterator
 
 from ..base.errors import SceneError, UsageError, closest
 from ..base.memory import out_of_memory, require_memory
 from .multisample import Multisampling
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Reading"]
 
@@ -74,6 +78,22 @@ class Reading(Multisampling):
             return self._read(target, kind)
         except MemoryError:
             raise out_of_memory(what) from None
+
+    def read_shown_bytes(self, target: str = "screen") -> tuple[bytes, tuple[int, int]] | None:
+        """An RGBA8 2D target's bytes as `read()` shows them but in GL's row order (bottom row
+        first), with no numpy: ((bytes, (w, h))); None for other targets and for frames that are
+        several renders averaged or tiles (read() then). Renders the first frame if none was yet."""
+        self.read_check(target)
+        spec = self.plan.targets[target]
+        if self.tile is not None or self.multisample or spec.target.kind != "2d" or spec.target.format != "rgba8":
+            return None
+        if self._last_inputs is None and self.executor.frame_count == 0:
+            self.step()
+        data = bytearray(self.executor.read_raw(target))
+        size = self.executor.target_size(target)
+        if target == "screen" and not self.scene.alpha:
+            data[3::4] = b"\xff" * (len(data) // 4)
+        return bytes(data), (int(size[0]), int(size[1]))
 
     def _require_memory(self, target: str, channel_bytes: int) -> str:
         """Refuse (RenderError) a read whose array cannot fit in memory; returns what it reads, in words."""

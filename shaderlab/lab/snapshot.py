@@ -13,14 +13,18 @@ from __future__ import annotations
 import io
 import json
 from pathlib import Path
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import SceneError, UsageError
 from ..base.files import atomic_write
 from ..base.paths import display_path
 from ..gl.state import read_state, target_layout, write_state
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["Snapshots", "save_snapshot", "load_snapshot", "SNAPSHOT_VERSION"]
 

@@ -18,9 +18,7 @@ import datetime
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable
 
 from ..base.errors import RenderError
 from ..base.uniforms import FrameInputs
@@ -31,6 +29,12 @@ from ..lab.session import Recorder, live_camera
 from ..lab.timer import ClockTimer, FixedTimer
 from ..outputs.files import write_png
 from .probe import CHANNELS, format_probe
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["run_live", "LiveApp", "FrameLimiter", "ViewState", "CHANNELS"]
 

@@ -27,10 +27,9 @@ import html
 import math
 import threading
 import time
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import ipywidgets as widgets
-import numpy as np
 from jupyter_rfb import RemoteFrameBuffer
 
 from ..base.uniforms import FrameInputs
@@ -39,6 +38,12 @@ from ..lab.lab import Lab
 from ..lab.pointer import Pointer
 from ..lab.timer import ClockTimer
 from .widgets import Control, FormatChooser, build_control
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["View", "ViewCanvas"]
 

@@ -4,12 +4,17 @@ PNG, whichever is smaller) and one ipywidgets control per parameter, from the sh
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import ipywidgets as widgets
-import numpy as np
 
 from ..lab.controls import control_kind
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["FormatChooser", "Control", "build_control", "hex_color", "color_from_hex"]
 

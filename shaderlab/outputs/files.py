@@ -20,12 +20,16 @@ import tempfile
 import threading
 import zlib
 from pathlib import Path
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import RenderError, UsageError
 from ..base.files import UMASK, atomic_write
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = [
     "OutputSpec",

@@ -14,9 +14,7 @@ import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import RenderError, UsageError
 from ..base.files import atomic_write
@@ -29,6 +27,11 @@ from ..outputs.files import (
     write_npy,
     write_png,
 )
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,7 @@ class Encoding:
     tonemap: str | None = None
     exposure: float = 1.0
     exr_half: bool = True
+    png_level: int | None = None  # deflate effort 0-9; None: 6 for one image, 1 for a sequence's frames
 
     def display(self, image: np.ndarray, is_8bit: bool) -> tuple[np.ndarray, bool]:
         """(h, w, 4) values for an 8/16-bit file and whether they are sRGB. `image`: what `read()` gives."""
@@ -69,6 +73,22 @@ def is_8bit(lab, target: str) -> bool:
     from ..base.color import is_8bit
 
     return is_8bit(lab.plan.targets[target].target.format)
+
+
+def frame_png(lab: Any, target: str, encoding: Encoding) -> bytes | None:
+    """The lab's current frame of an 8-bit target as PNG bytes, straight from the read-back bytes
+    (no numpy, no Pillow); None where the frame needs more than that (16 bits, a tone curve, a
+    float target, an averaged or tiled frame): `frame_image` then."""
+    if encoding.bit_depth != 8 or encoding.tonemap is not None or not is_8bit(lab, target):
+        return None
+    shown = lab.read_shown_bytes(target)
+    if shown is None:
+        return None
+    data, (w, h) = shown
+    from .png import DEFAULT_LEVEL, encode_png
+
+    level = DEFAULT_LEVEL if encoding.png_level is None else encoding.png_level
+    return encode_png(data, w, h, 4, bottom_up=True, level=level, srgb=True)
 
 
 def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.ndarray:
@@ -205,6 +225,7 @@ class Sink:
         self.srgb = srgb
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
+        self.png: bytes | None = None  # a single PNG encoded already (`frame_png`)
         self.writer = None
         if spec.is_stdout:
             self.writer = StdoutWriter()
@@ -212,6 +233,10 @@ class Sink:
             self.writer = SequenceWriter(spec, srgb=srgb)
         elif spec.is_video:
             self.writer = VideoWriter(spec.path, fps, size, audio=audio)
+
+    def put_png(self, data: bytes) -> None:
+        """The clip's one picture as PNG bytes (a single .png output)."""
+        self.png = data
 
     def put(self, index: int, image: np.ndarray) -> None:
         if isinstance(self.writer, SequenceWriter):
@@ -232,6 +257,12 @@ class Sink:
             return
         if self.spec.is_animation:
             write_animation(self.spec.path, self.images, self.fps)
+        elif self.png is not None:
+            data = self.png
+            try:
+                atomic_write(self.spec.path, lambda tmp: tmp.write_bytes(data))
+            except OSError as err:
+                raise RenderError(f"cannot write {self.spec.path}: {err.strerror or err}") from None
         elif self.writer is None and self.last is not None:
             if self.spec.is_npy:
                 write_npy(self.spec.path, self.last)

@@ -18,12 +18,17 @@ import re
 import struct
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..base.errors import CompileError
 from ..base.paths import glsl_dir
 from ..source.assemble import LINE_STRIDE, Expanded
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = [
     "DebugCall",

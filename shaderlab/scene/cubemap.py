@@ -20,13 +20,18 @@ copied into the faces).
 from __future__ import annotations
 
 from dataclasses import replace
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..base.errors import SceneError
 from ..base.paths import display_path
 from .model import Target
 from .textures import load_texture
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["load_cube_faces", "CUBE_EPILOG"]
 

@@ -13,8 +13,6 @@ import re
 from dataclasses import replace
 from typing import Iterable
 
-import numpy as np
-
 from ..base.errors import SceneError
 from ..source.preprocess import strip_comments
 from .model import Scene, Target
@@ -77,22 +75,27 @@ def key_codes(items: Iterable, where: str) -> tuple[int, ...]:
 
 
 class KeyboardState:
-    def __init__(self) -> None:
-        self.down = np.zeros(256, bool)
-        self.toggled = np.zeros(256, bool)
+    """Which keys are down and which toggled, frame to frame (plain bytes: the texture's three rows)."""
 
-    def update(self, down: Iterable[int]) -> np.ndarray:
-        """Advance one frame with these keys down; return the (3, 256) uint8 texels (row 0 first)."""
-        now = np.zeros(256, bool)
-        now[[c for c in down if 0 <= c < 256]] = True
-        pressed = now & ~self.down
-        self.toggled ^= pressed
+    def __init__(self) -> None:
+        self.down = bytearray(256)
+        self.toggled = bytearray(256)
+
+    def update(self, down: Iterable[int]) -> bytes:
+        """Advance one frame with these keys down; return the 3x256 texels, row 0 first: held,
+        pressed this frame, toggled (255 or 0 each)."""
+        now = bytearray(256)
+        for code in down:
+            if 0 <= code < 256:
+                now[code] = 255
+        pressed = bytes(255 if n and not d else 0 for n, d in zip(now, self.down, strict=True))
+        self.toggled = bytearray(t ^ p for t, p in zip(self.toggled, pressed, strict=True))
         self.down = now
-        return np.stack([now, pressed, self.toggled]).astype("u1") * 255
+        return bytes(now) + pressed + bytes(self.toggled)
 
     def reset(self) -> None:
-        self.down[:] = False
-        self.toggled[:] = False
+        self.down = bytearray(256)
+        self.toggled = bytearray(256)
 
 
 def glfw_to_js(key: int) -> int | None:

@@ -7,12 +7,17 @@ and uint32 triangle indices. GL buffers are made by the renderer.
 from __future__ import annotations
 
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..base.errors import SceneError
 from ..base.paths import display_path
 from .model import MeshSpec
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["plane", "load_mesh", "mesh_for", "read_obj", "read_ply", "write_obj", "vertex_normals"]
 

@@ -7,12 +7,17 @@ in GL's texel order (first row is the bottom of the image, x fastest).
 from __future__ import annotations
 
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..base.errors import SceneError
 from ..base.paths import display_path
 from .model import FORMATS, Target
+
+if TYPE_CHECKING:
+    import numpy as np
+else:
+    from ..base.lazy import numpy as np
+
 
 __all__ = ["load_texture"]
 

@@ -328,11 +328,11 @@ def test_keyboard_texture_down_pressed_toggled(tmp_path):
     assert proc.returncode == 2 and "SPACEBAR" in proc.stderr and "Traceback" not in proc.stderr
 
 
-def test_keyboard_state_in_numpy():
+def test_keyboard_state_rows_held_pressed_toggled():
     from shaderlab.scene.keyboard import KeyboardState
 
     k = KeyboardState()
-    frames = [k.update(keys) for keys in ([65], [65], [], [65])]
+    frames = [np.frombuffer(k.update(keys), np.uint8).reshape(3, 256) for keys in ([65], [65], [], [65])]
     assert [tuple(f[:, 65] // 255) for f in frames] == [(1, 1, 1), (1, 0, 1), (0, 0, 1), (1, 1, 0)]
 
 
