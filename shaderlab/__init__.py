@@ -91,6 +91,6 @@ def __dir__() -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     """The `shaderlab` command line; returns its exit code."""
-    from .cli.main import main as _main
+    from .cli import main as _main
 
     return _main(argv)
