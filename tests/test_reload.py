@@ -166,10 +166,11 @@ def test_watch_command_rewrites_image_on_save(tmp_path):
         assert wait_for(lambda: out.exists() and red() == 255)
         good = out.read_bytes()
         shader.write_text(text.format(v="0.0 +"))
-        # the broken save is reported, then the frame is drawn and written again: wait for both
+        # the broken save is reported and nothing is written: the old image is kept, and said to be
         assert wait_for(lambda: any("s.glsl:1: error" in line for line in lines))
         error_at = next(i for i, line in enumerate(lines) if "s.glsl:1: error" in line)
-        assert wait_for(lambda: any(line.startswith("wrote") for line in lines[error_at:]))
+        assert wait_for(lambda: any("keeps the last good render" in line for line in lines[error_at:]))
+        assert not any(line.startswith("wrote") for line in lines[error_at:])
         assert out.read_bytes() == good  # the last good image stays, byte for byte (not magenta)
         shader.write_text(text.format(v="0.5"))
         assert wait_for(lambda: red() == 128)

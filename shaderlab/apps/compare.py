@@ -248,12 +248,13 @@ def compare(
         raise SceneError(f"neither scene has a preset '{preset}'")
     images: list[np.ndarray] = []
     names: list[str] = []
+    given_images = [s for s in scenes if isinstance(s, np.ndarray)]
+    if size is None and given_images:  # a scene measured against an image renders at the image's size
+        size = (given_images[0].shape[1], given_images[0].shape[0])
     for given, scene in zip((a, b), scenes, strict=True):
         if isinstance(scene, np.ndarray):
             images.append(scene)
             names.append(Path(given).name if is_image_file(given) else "array")
-            if size is None:
-                size = (scene.shape[1], scene.shape[0])
             continue
         own = {k: v for k, v in params.items() if k in scene.params}
         own_preset = preset if preset in scene.presets else None

@@ -141,8 +141,10 @@ _worker: dict[str, Any] = {}
 
 
 def _worker_init() -> None:
+    from ..base.interrupt import leave_interrupts_to_parent
     from ..lab.lab import headless
 
+    leave_interrupts_to_parent()
     _worker["ctx"] = headless()
 
 

@@ -46,6 +46,13 @@ class RenderError(ShaderlabError):
 
 
 def closest(word: str, choices: Iterable[str]) -> str:
-    """Return ' (did you mean 'x'?)' for the closest choice, or ''."""
-    match = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
-    return f" (did you mean '{match[0]}'?)" if match else ""
+    """Return ' (did you mean 'x'?)' for the closest choice, or ''.
+
+    Case is ignored (`K` finds `k`, `mainimage` finds `mainImage`): a slip of the shift key is
+    the commonest one and difflib alone scores a one-letter name against its capital as 0.
+    """
+    by_lower: dict[str, str] = {}
+    for choice in choices:
+        by_lower.setdefault(choice.lower(), choice)
+    match = difflib.get_close_matches(word.lower(), list(by_lower), n=1, cutoff=0.6)
+    return f" (did you mean '{by_lower[match[0]]}'?)" if match and by_lower[match[0]] != word else ""

@@ -16,6 +16,7 @@ from .options import (
     target_option,
     time_option,
 )
+from .output import check_output
 
 __all__ = ["add_parsers"]
 
@@ -47,8 +48,14 @@ def cmd_compare(args) -> int:
 
     from ..apps.compare import DEFAULT_MIN, compare
 
-    if args.diff is not None and Path(args.diff).suffix.lower() != ".png":
-        raise UsageError(f"--diff {args.diff}: the difference image is a .png file")
+    if args.diff is not None:
+        check_output(args.diff, "--diff", example="diff.png")
+        if Path(args.diff).suffix.lower() != ".png":
+            raise UsageError(f"--diff {args.diff}: the difference image is a .png file")
+    if args.metric == "ssim" and args.min is not None and not -1.0 <= args.min <= 1.0:
+        raise UsageError(
+            f"--min {args.min:g}: SSIM lies in [-1, 1] (1: identical); give a minimum in that range such as 0.95"
+        )
     from ..apps.compare import is_image_file, read_image
     from ..scene.loaders import load_scene
 

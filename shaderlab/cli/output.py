@@ -80,18 +80,31 @@ def check_new_folder(text: str, flag: str, *, force: bool = False) -> Path:
 @contextmanager
 def staged_folder(out: Path) -> Iterator[Path]:
     """A hidden folder beside `out` to write into; its files move into `out` only when the block ends
-    without an error, so a failed or interrupted command leaves `out` as it was."""
+    without an error, so a failed or interrupted command leaves `out` (and the folders above it) as they were."""
+    from ..base.files import UMASK
+
     out = Path(out)
     parent = _folder_above(out)
+    made = [p for p in (parent, *parent.parents) if not p.exists()]
+    parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=parent))
+    done = False
     try:
         yield staging
+        staging.chmod(0o777 & ~UMASK)  # mkdtemp makes a private folder; the result gets the usual mode
         if not out.exists():
             os.replace(staging, out)
-            return
-        for file in sorted(p for p in staging.rglob("*") if p.is_file()):
-            target = out / file.relative_to(staging)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            os.replace(file, target)
+        else:
+            for file in sorted(p for p in staging.rglob("*") if p.is_file()):
+                target = out / file.relative_to(staging)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(file, target)
+        done = True
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+        if not done:
+            for folder in made:  # innermost first
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break

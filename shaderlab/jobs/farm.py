@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
+from ..base.interrupt import sigterm_as_interrupt
 from ..base.paths import data_dir as _ORIGINAL_DATA_DIR  # a worker points glsl/ and scenes/ at its bundle
 from .cells import lab_files, render_cell
 
@@ -591,6 +592,7 @@ class Farm:
             for attempt in range(1, tries + 1):
                 try:
                     ray.init(address=address, **kwargs)
+                    sigterm_as_interrupt()  # ray.init sets a SIGTERM handler that exits; stop as Ctrl-C does
                     break
                 except ConnectionError as err:
                     if attempt < tries:

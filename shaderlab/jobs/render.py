@@ -16,6 +16,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
+from ..base.interrupt import leave_interrupts_to_parent
 from ..lab.lab import Lab
 from ..outputs.files import (
     OutputSpec,
@@ -32,6 +33,7 @@ _worker: dict[str, Any] = {}
 
 
 def _worker_init(options: dict[str, Any], target: str, spec_path: str, encoding: Encoding) -> None:
+    leave_interrupts_to_parent()
     try:
         _worker["lab"] = Lab(**options)
         _worker["lab"].averaged = {target}

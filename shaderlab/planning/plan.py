@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable
 
-from ..base.errors import CompileError, ShaderlabError
+from ..base.errors import CompileError, ShaderlabError, closest
 from ..base.paths import display_path, search_path
 from ..base.uniforms import declarations_for
 from ..scene.channels import channel_slots
@@ -111,6 +111,18 @@ FRAGCOORD = "shaderlab_FragCoord"
 sub-pixel sample offset added), so supersampling and poster tiles need no change to a shader."""
 _VARYING = re.compile(r"\bvarying\b")
 _CUBE_MAIN = re.compile(r"\bvoid\s+mainCubemap\s*\(")
+_FUNCTION = re.compile(r"\bvoid\s+(\w+)\s*\(")
+
+
+def _entry_point_hint(code: str) -> str:
+    """' (did you mean ...)' when a function of the file is a slip of mainImage or main (`mainimage`)."""
+    for name in _FUNCTION.findall(code):
+        hint = closest(name, ("mainImage", "main"))
+        if hint:
+            return f"; it defines {name}(){hint}"
+    return ""
+
+
 _CHANNEL_READ = re.compile(r"iChannel[0-3]")
 _LEGACY_TEXTURE = re.compile(r"\btexture(?:2D|Cube)(?:Lod|Proj|LodEXT|GradEXT|ProjLodEXT)?\s*\(")
 _LEGACY_NAMES = (
@@ -327,7 +339,10 @@ def _stage(
             epilog = CUBE_EPILOG
         elif not expanded.has_main:
             if not expanded.has_main_image:
-                raise CompileError(f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)")
+                raise CompileError(
+                    f"{_shown(scene, path)}: defines neither main() nor mainImage(out vec4, in vec2)"
+                    + _entry_point_hint(expanded.body)
+                )
             epilog = f"void main() {{ mainImage(fragColor, {FRAGCOORD}.xy); }}"
             defines += _shadertoy_defines(expanded.body)
     elif not expanded.has_main:

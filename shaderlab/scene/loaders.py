@@ -34,6 +34,29 @@ def find_scene(arg: str) -> Path:
     raise SceneError(f"no scene named '{arg}'{closest(arg, names)}; `shaderlab list` shows the scenes")
 
 
+# the first bytes of the image and array files a scene reads as textures
+_IMAGE_MAGIC = (
+    (b"\x89PNG", "a PNG image"),
+    (b"\xff\xd8\xff", "a JPEG image"),
+    (b"GIF8", "a GIF image"),
+    (b"\x76\x2f\x31\x01", "an EXR image"),
+    (b"\x93NUMPY", "a numpy array (.npy)"),
+    (b"#?RADIANCE", "an HDR image"),
+)
+
+
+def image_kind(path: Path) -> str | None:
+    """'a PNG image' (and so on) when the file is an image or array rather than a scene, else None."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(12)
+    except OSError:
+        return None
+    if head[:4] == b"RIFF" and head[8:12] == b"WEBP":
+        return "a WebP image"
+    return next((kind for magic, kind in _IMAGE_MAGIC if head.startswith(magic)), None)
+
+
 def list_scenes() -> list[Path]:
     return sorted(scenes_dir().glob("*.toml"))
 
@@ -42,6 +65,12 @@ def load_scene(path: Path | str, include_dirs: tuple[str, ...] = (), media: str 
     """Read and validate a scene: a name from `shaderlab list`, a scene folder, or a file in any
     registered format (a .toml scene, a Shadertoy export .json, a single GLSL file)."""
     path = find_scene(str(path)) if not Path(path).is_file() else Path(path)
+    kind = image_kind(path)
+    if kind is not None:
+        raise SceneError(
+            f"{path} is {kind}, not a scene; give it to a scene as a texture (--texture NAME={path}) "
+            f"or after a single .glsl file (shaderlab render shader.glsl {path})"
+        )
     read = formats.suffix_reader(path.suffix) or formats.reader("glsl-file")
     scene: Scene = read(path, tuple(include_dirs), media)
     return scene

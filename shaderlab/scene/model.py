@@ -381,12 +381,12 @@ class Scene:
             )
         if isinstance(value, str):
             try:
-                return param.parse(value, f"parameter '{name}'")
+                return param.parse(value, f"scene '{self.name}'")
             except UsageError as err:
                 raise SceneError(str(err)) from None
         if hasattr(value, "tolist"):  # numpy scalars and arrays
             value = value.tolist()
-        return param.coerce(value, f"parameter '{name}'")
+        return param.coerce(value, f"scene '{self.name}'")
 
     def info(self, size: tuple[int, int] | None = None) -> dict[str, Any]:
         """What `shaderlab info` prints, as data: title, passes, targets (with bytes), parameters, presets."""

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from ..base.errors import CompileError
+from ..base.errors import CompileError, closest
 from ..base.paths import display_path, join_file
 from .preprocess import Conditionals, strip_comments
 
@@ -273,6 +273,9 @@ def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
         out.append(Diagnostic(d.path, d.line, d.severity, d.message, d.source_line))
     folded = []
     for d in out:
+        hint = _undeclared_hint(d.message)
+        if hint:
+            d = Diagnostic(d.path, d.line, d.severity, d.message + hint, d.source_line)
         if d.candidates:
             message = d.message.removesuffix("candidates are:").rstrip("; ")
             message += f" ({len(d.candidates)} candidates)"
@@ -291,6 +294,26 @@ def _fold_candidates(diags: list[Diagnostic]) -> list[Diagnostic]:
             d = Diagnostic(d.path, d.line, d.severity, message, d.source_line)
         folded.append(d)
     return folded
+
+
+# "`name' undeclared" (Mesa), "'name' : undeclared identifier" (NVIDIA, AMD, ANGLE)
+_UNDECLARED = re.compile(r"[`'](\w+)' (?:: )?undeclared")
+_CHANNEL_NUMBER = re.compile(r"^i?channel(\d+)$", re.IGNORECASE)
+
+
+def _undeclared_hint(message: str) -> str:
+    """For an undeclared name: the channels a single file has, or the built-in uniform it is a slip of."""
+    m = _UNDECLARED.search(message)
+    if not m:
+        return ""
+    name = m.group(1)
+    channel = _CHANNEL_NUMBER.match(name)
+    if channel and int(channel.group(1)) > 3:
+        return f"; hint: a single file has four channels, iChannel0..3 ('{name}' is not one)"
+    from ..base.uniforms import BUILTINS
+
+    known = [u.name for u in BUILTINS] + [f"iChannel{i}" for i in range(4)]
+    return closest(name, known)
 
 
 def format_diagnostics(diags: list[Diagnostic]) -> str:
