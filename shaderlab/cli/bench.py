@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from ..base.errors import UsageError
-from .options import frames_option, json_option, lab_options, open_lab, production_options, scene_options
+from .options import frames_option, json_option, lab_options, open_lab, production_options, scene_options, warmup_option
 
 __all__ = ["add_parsers"]
 
@@ -13,7 +12,7 @@ def add_parsers(sub) -> None:
     scene_options(p)
     production_options(p)
     frames_option(p, "timed frames (default 30)", default=30)
-    p.add_argument("--warmup", type=int, default=3, metavar="N", help="untimed frames first (default 3)")
+    warmup_option(p, "untimed frames first (default 3)", default=3)
     json_option(p)
     p.add_argument("--passes", action="store_true", help="GPU time of each pass (timer queries) and its share")
     p.set_defaults(run=cmd_bench)
@@ -24,8 +23,6 @@ def cmd_bench(args) -> int:
 
     from ..apps.bench import bench_lab, summary
 
-    if args.warmup < 0:
-        raise UsageError(f"--warmup: expected 0 or more frames, found {args.warmup}")
     with open_lab(lab_options(args)) as lab:
         result = summary(bench_lab(lab, args.frames, args.warmup))
         result.update(scene=lab.scene.name, size="x".join(map(str, lab.size)), renderer=lab.ctx.info["GL_RENDERER"])

@@ -25,6 +25,9 @@ __all__ = [
     "scene_options",
     "production_options",
     "farm_options",
+    "size_option",
+    "media_option",
+    "warmup_option",
     "output_option",
     "time_option",
     "frames_option",
@@ -132,12 +135,7 @@ def scene_options(p, headless: bool = True, positional: bool = True) -> None:
             metavar="IMAGE",
             help="single .glsl files: images for u_tex0, u_tex1, ... (and iChannel0..3)",
         )
-    p.add_argument(
-        "--size",
-        type=size_value,
-        metavar="WxH",
-        help="output size WIDTHxHEIGHT such as 640x360 (default: the scene's)",
-    )
+    size_option(p, "output size WIDTHxHEIGHT such as 640x360 (default: the scene's)")
     p.add_argument(
         "--set",
         dest="sets",
@@ -195,7 +193,7 @@ def scene_options(p, headless: bool = True, positional: bool = True) -> None:
         metavar="KEY[,KEY...]",
         help="offline keyboard texture: keys held from the first frame (A, SPACE, LEFT, 32, ...)",
     )
-    p.add_argument("--media", metavar="DIR", help="Shadertoy .json: the folder with the textures it needs")
+    media_option(p)
     p.add_argument(
         "--audio",
         metavar="FILE",
@@ -248,7 +246,21 @@ def farm_options(p, warmup_help: str) -> None:
     p.add_argument(
         "--farm-gpus-per-worker", type=positive(float), metavar="G", help="GPUs per farm worker (default: none)"
     )
-    p.add_argument("--warmup", type=count_value, metavar="N", help=warmup_help)
+    warmup_option(p, warmup_help)
+
+
+def media_option(p) -> None:
+    p.add_argument(
+        "--media", metavar="DIR", help="Shadertoy .json: the folder with the textures and cube maps it needs"
+    )
+
+
+def warmup_option(p, help: str, default: int | None = None) -> None:
+    p.add_argument("--warmup", type=count_value, default=default, metavar="N", help=help)
+
+
+def size_option(p, help: str) -> None:
+    p.add_argument("--size", type=size_value, metavar="WxH", help=help)
 
 
 def output_option(p, help: str, default: str | None = None, metavar: str = "FILE", required: bool = False) -> None:

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from ..base.errors import UsageError
-from .options import include_option, output_option, quiet_option, wrote
+from .options import include_option, media_option, output_option, quiet_option, wrote
 from .output import check_new_folder, check_output, staged_folder
 
 __all__ = ["add_parsers"]
@@ -27,7 +27,7 @@ def add_parsers(sub) -> None:
     p = sub.add_parser("import", help="turn a Shadertoy export (.json, or an id with --api-key) into a scene folder")
     p.add_argument("source", metavar="FILE.json|ID", help="a Shadertoy JSON export, or a shader id to fetch")
     output_option(p, "the folder to write (default: named after the shader)", metavar="DIR")
-    p.add_argument("--media", metavar="DIR", help="folder with the textures and cube maps the shader needs")
+    media_option(p)
     p.add_argument("--api-key", metavar="KEY", help="your Shadertoy API key, to fetch a shader by id")
     p.add_argument("--force", action="store_true", help="overwrite the files of an output folder that exists")
     quiet_option(p)

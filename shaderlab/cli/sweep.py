@@ -15,7 +15,7 @@ from .options import (
     progress_option,
     quiet_option,
     scene_options,
-    size_value,
+    size_option,
     time_option,
     timeout_option,
     vary_value,
@@ -52,12 +52,7 @@ def add_parsers(sub) -> None:
     p = sub.add_parser("gallery", help="render every scene and preset to PNG with a Markdown and HTML index")
     p.add_argument("scenes", metavar="SCENE", nargs="*", help="only these scenes (default: all of `shaderlab list`)")
     output_option(p, "the folder to write", default="gallery", metavar="DIR")
-    p.add_argument(
-        "--size",
-        type=size_value,
-        metavar="WxH",
-        help="image size WIDTHxHEIGHT such as 256x144 (default: the scene's, at most 256 wide)",
-    )
+    size_option(p, "image size WIDTHxHEIGHT such as 256x144 (default: the scene's, at most 256 wide)")
     time_option(p)
     p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
     quiet_option(p)

@@ -510,8 +510,12 @@ class Scene:
         for name, path in paths.items():
             if name not in targets:
                 names = ", ".join(targets) or "(none)"
+                # a single file also takes its channels by name (iChannel0..3, u_tex0..)
+                known = [*targets, *([f"iChannel{i}" for i in range(4)] if self.shadertoy else [])]
+                channels = "; a single file takes iChannel0..3 and u_tex0, u_tex1, ..." if self.shadertoy else ""
                 raise SceneError(
-                    f"scene '{self.name}' has no target '{name}'{closest(name, targets)}; its targets are: {names}"
+                    f"scene '{self.name}' has no target '{name}'{closest(name, known)}; its targets are: {names}"
+                    + channels
                 )
             if not path.is_file():
                 raise SceneError(f"texture '{name}': file {display_path(path)} not found")
