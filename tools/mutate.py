@@ -740,7 +740,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "cli-size-zero",
-        "shaderlab/cli/main.py",
+        "shaderlab/cli/options.py",
         "if w <= 0 or h <= 0:",
         "if w < 0 or h < 0:",
         "tests/test_cli.py::test_usage_errors",

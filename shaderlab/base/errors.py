@@ -8,7 +8,15 @@ from __future__ import annotations
 import difflib
 from typing import Any, Iterable
 
-__all__ = ["ShaderlabError", "SceneError", "UsageError", "CompileError", "RenderError", "closest"]
+__all__ = [
+    "ShaderlabError",
+    "SceneError",
+    "UsageError",
+    "CompileError",
+    "RenderError",
+    "closest",
+    "error_prefixed",
+]
 
 
 class ShaderlabError(Exception):
@@ -56,3 +64,12 @@ def closest(word: str, choices: Iterable[str]) -> str:
         by_lower.setdefault(choice.lower(), choice)
     match = difflib.get_close_matches(word.lower(), list(by_lower), n=1, cutoff=0.6)
     return f" (did you mean '{by_lower[match[0]]}'?)" if match and by_lower[match[0]] != word else ""
+
+
+def error_prefixed(text: str) -> str:
+    """`text` as the command line shows a problem: starting `error: `, once. A driver log
+    (`FILE:LINE: error: ...` lines) already says it on each line and is left as it is."""
+    first = text.splitlines()[0] if text else ""
+    if text.startswith("error:") or ": error: " in first:
+        return text
+    return f"error: {text}"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ..base.errors import ShaderlabError
+from ..base.errors import ShaderlabError, error_prefixed
 from .options import include_option, keyframe_option, keyframes, lab_options, open_lab, scene_options
 
 __all__ = ["add_parsers"]
@@ -118,7 +118,7 @@ def cmd_check(args) -> int:
     with open_lab(options, strict=False) as lab:
         if lab.errors:
             for text in lab.errors:
-                print(text, file=sys.stderr)
+                print(error_prefixed(text), file=sys.stderr)
             return 1
         fallback = sum(p.fallback for p in lab.plan.passes)
         version = lab.ctx.version_code

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..base.errors import ShaderlabError
+from ..base.errors import ShaderlabError, error_prefixed
 from .options import (
     fps_option,
     frames_option,
@@ -72,7 +72,7 @@ def cmd_watch(args) -> int:
         f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr
     )
     for text in lab.errors:
-        print(text, file=sys.stderr)
+        print(error_prefixed(text), file=sys.stderr)
 
     def draw() -> bool:
         """Render and write, or, while a source is broken, say so and leave the last good output as it is."""

@@ -12,8 +12,9 @@ import errno
 import os
 import signal
 import sys
+import unicodedata
 
-from ..base.errors import CompileError, ShaderlabError
+from ..base.errors import CompileError, ShaderlabError, error_prefixed
 from ..base.interrupt import sigterm_as_interrupt
 
 __all__ = ["main"]
@@ -49,14 +50,16 @@ _timeout_pipe = None
 
 
 def _message(err: ShaderlabError) -> str:
-    """One line (a compile error keeps its driver log lines), with one `error:` prefix."""
+    """The message with one `error:` prefix: one line (a compile error keeps its driver log's lines;
+    elsewhere a control character, from a value the user gave, is shown escaped)."""
     text = str(err)
-    if isinstance(err, CompileError):
-        return text if text.startswith("error:") or ": error" in text.splitlines()[0] else f"error: {text}"
-    return text if text.startswith("error: ") else f"error: {text}"
+    if not isinstance(err, CompileError):
+        text = "".join(ch.encode("unicode_escape").decode() if unicodedata.category(ch) == "Cc" else ch for ch in text)
+    return error_prefixed(text)
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command line (default: this process's arguments); return its exit code."""
     from .parser import build_parser
 
     argv = sys.argv[1:] if argv is None else list(argv)
