@@ -383,7 +383,8 @@ def test_texture_samplers_media_and_unsupported(ctx, tmp_path):
     assert proc.returncode == 0
     assert "checker2x2.png" in proc.stdout and "missing media" in proc.stdout
     assert "mainSound" in proc.stdout and "sound file" in proc.stdout
-    proc = run("import", CORPUS / "texture_samplers.json", "-o", tmp_path / "out", "--media", media)
+    # the same folder again: its files are replaced only when asked to (--force)
+    proc = run("import", CORPUS / "texture_samplers.json", "-o", tmp_path / "out", "--media", media, "--force")
     assert proc.returncode == 0 and "missing media" not in proc.stdout, proc.stdout
     image = render(ctx, tmp_path / "out" / "scene.toml", size=(4, 2)).read().astype(int)
     # nearest, vflip: the picture upright (top row red, green)

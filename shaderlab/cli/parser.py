@@ -47,7 +47,8 @@ class Parser(argparse.ArgumentParser):
                 and not following.startswith("--")
                 and following[:2] not in self._option_string_actions
             ):
-                joined.append(f"{token}={following}")
+                # argparse reads `--long=VALUE` and `-sVALUE` (for a short option, `=` would be part of the value)
+                joined.append(f"{token}={following}" if token.startswith("--") else token + following)
                 i += 2
                 continue
             if token == "--":

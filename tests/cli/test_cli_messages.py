@@ -92,6 +92,34 @@ def test_usage_slips_get_one_line_with_the_fix(work, args, fragment):
     assert fragment in one_error(run(*args, cwd=work))
 
 
+@pytest.mark.parametrize(
+    "code, fragment",
+    [
+        ("c = texture(iChannel4, p);", "a single file has four channels, iChannel0..3"),
+        ("c = texture(ichannel0, p / iResolution.xy);", "undeclared (did you mean 'iChannel0'?)"),
+    ],
+)
+def test_undeclared_names_in_a_single_file_get_a_hint(work, code, fragment):
+    (work / "bad.glsl").write_text(f"void mainImage(out vec4 c, in vec2 p) {{ {code} }}\n")
+    proc = run("render", "bad.glsl", "--size", "4x4", "-o", "out.png", cwd=work)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert fragment in proc.stderr, proc.stderr
+    assert not (work / "out.png").exists()
+
+
+def test_a_misspelt_entry_point_is_named(work):
+    (work / "bad.glsl").write_text("void mainimage(out vec4 c, in vec2 p) { c = vec4(1.0); }\n")
+    proc = run("render", "bad.glsl", "--size", "4x4", "-o", "out.png", cwd=work)
+    lines = proc.stderr.splitlines()
+    assert proc.returncode == 1 and len(lines) == 1 and lines[0].startswith("error: bad.glsl:"), proc.stderr
+    assert "it defines mainimage() (did you mean 'mainImage'?)" in lines[0]
+
+
+def test_a_short_option_takes_a_value_that_starts_with_a_dash(work):
+    line = one_error(run("render", "c.glsl", "-D", "-X", "--size", "4x4", cwd=work))
+    assert "expected NAME or NAME=VALUE such as -D STEPS=64, found '-X'" in line
+
+
 def test_existing_folder_as_output_says_it_is_a_folder(work):
     (work / "shots").mkdir()
     line = one_error(run("render", "c.glsl", "--size", "8x8", "-o", "shots", cwd=work))
