@@ -433,6 +433,15 @@ def test_farm_output_folder_written_by_the_workers(cluster, tmp_path):
 
 
 def test_ctrl_c_cancels_outstanding_tasks_and_keeps_written_frames(cluster, tmp_path):
+    _interrupt_a_farm_render(cluster, tmp_path, signal.SIGINT)
+
+
+def test_sigterm_stops_a_farm_render_as_ctrl_c_does(cluster, tmp_path):
+    """`timeout` and CI runners send SIGTERM: the same clean stop, not Ray's exit handler."""
+    _interrupt_a_farm_render(cluster, tmp_path, signal.SIGTERM)
+
+
+def _interrupt_a_farm_render(cluster, tmp_path, sig):
     import ray
 
     out = tmp_path / "frames"
@@ -449,7 +458,7 @@ def test_ctrl_c_cancels_outstanding_tasks_and_keeps_written_frames(cluster, tmp_
     deadline = time.time() + 120
     while len(list(out.glob("f*.png"))) < 5 and time.time() < deadline:
         time.sleep(0.1)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "interrupted" in stderr and "Traceback" not in stderr
     names = sorted(p.name for p in out.iterdir())

@@ -51,11 +51,11 @@ def check_output(text: str, flag: str = "-o", *, folder: bool = False, example: 
         return path
     if not folder and path.is_dir():
         raise UsageError(
-            f"{flag} {text}: '{text}' is a folder; give a file in it such as {path / example}"
+            f"{flag} {text}: is a folder; give a file in it such as {path / example}"
             + (f" or a frame sequence {path / '%04d.png'}" if example.endswith(".png") else "")
         )
     if folder and path.exists() and not path.is_dir():
-        raise UsageError(f"{flag} {text}: '{text}' is a file, not a folder")
+        raise UsageError(f"{flag} {text}: exists and is not a folder; give a folder to write the files into")
     start = path if folder else _folder_above(path)
     existing = _nearest_existing(start)
     if not existing.is_dir():

@@ -123,7 +123,7 @@ def test_a_short_option_takes_a_value_that_starts_with_a_dash(work):
 def test_existing_folder_as_output_says_it_is_a_folder(work):
     (work / "shots").mkdir()
     line = one_error(run("render", "c.glsl", "--size", "8x8", "-o", "shots", cwd=work))
-    assert "'shots' is a folder" in line and "shots/out.png" in line and "(none)" not in line
+    assert "-o shots: is a folder" in line and "shots/out.png" in line and "(none)" not in line
     assert list((work / "shots").iterdir()) == []
 
 
