@@ -74,33 +74,35 @@ def cmd_watch(args) -> int:
     for text in lab.errors:
         print(error_prefixed(text), file=sys.stderr)
 
-    def draw() -> bool:
+    def draw() -> None:
         """Render and write, or, while a source is broken, say so and leave the last good output as it is."""
         if lab.errors:
             # the lab would draw its last good programs: writing that would look like a fresh render
-            count = len(lab.errors)
             kept = f"{args.output} keeps the last good render" if Path(args.output).exists() else "nothing written"
-            print(f"error: {count} error(s) above; {kept}", file=sys.stderr)
-            return False
+            print(f"error: {len(lab.errors)} error(s) above; {kept}", file=sys.stderr)
+            return
         # every render starts over: frame 0, feedback buffers as on the first frame
         render_to(lab.reset(), spec, frames=frames, progress=False)
         wrote(args, describe(spec, lab.size, frames))
-        return True
 
-    good = draw()
+    write_failed = False
     try:
+        draw()
         while True:
             time.sleep(args.interval)
             if lab.poll():
                 try:
-                    good = draw()
+                    draw()
+                    write_failed = False
                 except ShaderlabError as err:  # e.g. the output folder went away: report, keep watching
+                    write_failed = True
                     print(f"error: {err}", file=sys.stderr)
-                    good = False
     except KeyboardInterrupt:
-        if not good:
+        # the lab's errors are the sources' state now, whatever line the interrupt came on
+        if lab.errors or write_failed:
             print("error: stopped while the last change does not render (see the errors above)", file=sys.stderr)
-        return 0 if good else 1
+            return 1
+        return 0
     finally:
         lab.close()
 
