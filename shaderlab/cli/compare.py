@@ -99,9 +99,7 @@ def cmd_compare(args) -> int:
             chosen[0],
             chosen[1],
             metric=args.metric,
-            time=args.time,
             frames=args.frames,
-            fps=args.fps,
             target=args.target,
             **common,
         )

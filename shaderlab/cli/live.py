@@ -66,7 +66,7 @@ def cmd_watch(args) -> int:
     spec = parse_output(args.output)
     if spec.is_video:
         require_ffmpeg()
-    lab = open_lab(lab_options(args), time=args.time, fps=args.fps, strict=False)
+    lab = open_lab(lab_options(args), strict=False)
     frames = args.frames or lab.scene.frames
     print(
         f"watching {len(lab.dependencies)} files; writing {args.output} on each change (Ctrl-C stops)", file=sys.stderr

@@ -495,7 +495,8 @@ def _audio(scene, args) -> dict:
 
 
 def lab_options(args, *, size=None) -> dict:
-    """The keyword arguments of `shaderlab.Lab` that the command line gives, each checked once here
+    """The keyword arguments of `shaderlab.Lab` that the command line gives (the scene and what changes
+    what it renders, size, production settings, time and fps where the command has them), each checked once here
     so that a bad value is reported with the flag that gave it (the core's messages name no flags)."""
     from ..scene.loaders import load_scene
 
@@ -509,9 +510,12 @@ def lab_options(args, *, size=None) -> dict:
     keyed = keyframes(scene, getattr(args, "keyframes", []))
     production = _production(args)
     audio = _audio(scene, args)
+    # the clock, for the commands that take it (live keeps its own: --fixed-fps)
+    clock = {name: getattr(args, name) for name in ("time", "fps") if hasattr(args, name)}
     return dict(
         **production,
         **audio,
+        **clock,
         keyframes=keyed,
         scene=scene,
         size=size if size is not None else args.size,

@@ -143,7 +143,7 @@ def cmd_render(args) -> int:
     )
     if args.exposure != 1.0 and args.tonemap is None:
         raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")
-    with open_lab(options, time=args.time, fps=args.fps) as lab:
+    with open_lab(options) as lab:
         check_target(lab, args.target)
         from ..base.color import is_8bit
 

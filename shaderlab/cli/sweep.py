@@ -72,11 +72,12 @@ def cmd_sweep(args) -> int:
     if spec.suffix not in (".png", ".jpg", ".jpeg") or spec.is_sequence:
         raise UsageError(f"-o {args.output}: a contact sheet is a .png or .jpg image")
     options = lab_options(args)
+    start = options.pop("time")  # each cell's own clock: the sheet's start plus a 'time' --vary
     run_sweep(
         for_workers(options),
         args.vary,
         spec.path,
-        time=args.time,
+        time=start,
         frames=args.frames,
         jobs=args.jobs,
         progress=args.progress,
