@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator, Mapping
 
 from ..base.errors import RenderError, ShaderlabError, UsageError
+from ..base.interrupt import leave_interrupts_to_parent
 from ..base.memory import out_of_memory, require_memory
 from ..base.paths import display_path
 from ..lab.lab import Lab
@@ -36,6 +37,7 @@ _worker: dict[str, Any] = {}
 
 
 def _worker_init(scene: Any, options: RenderOptions, target: str, spec_path: str, encoding: Encoding) -> None:
+    leave_interrupts_to_parent()
     try:
         _worker["lab"] = Lab(scene, options, watch=False)
         _worker["lab"].averaged = {target}

@@ -400,12 +400,12 @@ class Scene:
             )
         if isinstance(value, str):
             try:
-                return param.parse(value, f"parameter '{name}'")
+                return param.parse(value, f"scene '{self.name}'")
             except UsageError as err:
                 raise SceneError(str(err)) from None
         if hasattr(value, "tolist"):  # numpy scalars and arrays
             value = value.tolist()
-        return param.coerce(value, f"parameter '{name}'")
+        return param.coerce(value, f"scene '{self.name}'")
 
     def info(self, size: tuple[int, int] | None = None) -> dict[str, Any]:
         """What `shaderlab info` prints, as data: title, passes, targets (with bytes), parameters, presets."""
@@ -529,8 +529,12 @@ class Scene:
         for name, path in paths.items():
             if name not in targets:
                 names = ", ".join(targets) or "(none)"
+                # a single file also takes its channels by name (iChannel0..3, u_tex0..)
+                known = [*targets, *([f"iChannel{i}" for i in range(4)] if self.shadertoy else [])]
+                channels = "; a single file takes iChannel0..3 and u_tex0, u_tex1, ..." if self.shadertoy else ""
                 raise SceneError(
-                    f"scene '{self.name}' has no target '{name}'{closest(name, targets)}; its targets are: {names}"
+                    f"scene '{self.name}' has no target '{name}'{closest(name, known)}; its targets are: {names}"
+                    + channels
                 )
             if not path.is_file():
                 raise SceneError(f"texture '{name}': file {display_path(path)} not found")
