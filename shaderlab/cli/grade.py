@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .options import jobs_option, positive, quiet_option
+from .options import jobs_option, output_option, quiet_option, timeout_option
 from .output import check_output
 
 __all__ = ["add_parsers"]
@@ -15,14 +15,9 @@ def add_parsers(sub) -> None:
     p.add_argument("submissions", metavar="SUBMISSIONS", help="a folder of .glsl files and scene folders")
     p.add_argument("--reference", required=True, metavar="SCENE", help="the reference scene or shader")
     p.add_argument("--rubric", metavar="FILE.toml", help="the checks (default: one at the reference's size, 30 dB)")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder for grades.csv and index.html")
-    p.add_argument(
-        "--timeout",
-        dest="per_submission",
-        type=positive(float),
-        default=30.0,
-        metavar="SECONDS",
-        help="kill a submission that renders longer than this (default 30)",
+    output_option(p, "the folder for grades.csv and index.html", metavar="DIR", required=True)
+    timeout_option(
+        p, "kill a submission that renders longer than this (default 30)", dest="per_submission", default=30.0
     )
     jobs_option(p, "grade N submissions at a time")
     p.add_argument(

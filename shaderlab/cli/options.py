@@ -322,13 +322,11 @@ def keyframe_option(p) -> None:
     )
 
 
-def timeout_option(p) -> None:
-    p.add_argument(
-        "--timeout",
-        type=positive(float),
-        metavar="SECONDS",
-        help="give up (exit 1) when the command runs longer than this",
-    )
+def timeout_option(
+    p, help: str = "give up (exit 1) when the command runs longer than this", *, dest: str = "timeout", default=None
+) -> None:
+    """--timeout: the whole command's (main() ends it), or with another `dest` a limit the command applies."""
+    p.add_argument("--timeout", type=positive(float), default=default, dest=dest, metavar="SECONDS", help=help)
 
 
 def target_option(p, what: str) -> None:

@@ -297,6 +297,6 @@ def test_on_mesa_limited_to_4_1_printf_prints_through_an_extra_draw(ctx, tmp_pat
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1, proc.stderr
     assert proc.stderr.startswith(
-        "check.glsl:8: assert needs storage buffers, OpenGL 4.3; this context offers OpenGL 4.1"
+        "error: check.glsl:8: assert needs storage buffers, OpenGL 4.3; this context offers OpenGL 4.1"
     )
     assert not (tmp_path / "x.png").exists()
