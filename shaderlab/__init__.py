@@ -11,7 +11,7 @@ programs and how they connect. From Python::
         lab.image().save("clouds.png")
 
 Public names: `render`, `open`, `Lab`, `Scene`, `headless`, `FrameInputs`, `list_scenes`,
-`load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), the errors (`ShaderlabError` and its subclasses `SceneError`,
+`load_scene`, `plan`, `export_html` (a self-contained WebGL2 page), `compare` (PSNR/SSIM of two renders, a `Comparison`), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
 Names are imported on first use, so `import shaderlab` loads neither numpy nor GL. The API reference is the docs site's API page.
@@ -32,6 +32,7 @@ __all__ = [
     "list_scenes",
     "load_scene",
     "plan",
+    "export_html",
     "compare",
     "Comparison",
     "ShaderlabError",
@@ -53,6 +54,7 @@ _HOME = {
     "list_scenes": ("scene.loaders", "list_scenes"),
     "load_scene": ("scene.loaders", "load_scene"),
     "plan": ("planning.plan", "plan"),
+    "export_html": ("outputs.web", "export_html"),
     "compare": ("apps.compare", "compare"),
     "Comparison": ("apps.compare", "Comparison"),
     "FrameInputs": ("base.uniforms", "FrameInputs"),
@@ -69,6 +71,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on f
     from .base.uniforms import FrameInputs
     from .lab.lab import Lab, headless, render
     from .lab.lab import open_lab as open
+    from .outputs.web import export_html
     from .planning.plan import plan
     from .scene.loaders import list_scenes, load_scene
     from .scene.model import Scene

@@ -335,9 +335,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--key", help="your Shadertoy API key, to fetch a shader by id")
     p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
-    p = sub.add_parser("export", help="write a scene as a Shadertoy JSON export, saying what does not fit")
+    p = sub.add_parser(
+        "export", help="write a scene as a Shadertoy JSON export (.json) or a self-contained WebGL2 page (.html)"
+    )
     p.add_argument("scene", metavar="SCENE")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.json")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.json|FILE.html")
+    p.add_argument("--size", type=_size, help="a page's canvas size WIDTHxHEIGHT (default: the scene's)")
+    p.add_argument("--preset", help="a page's starting preset")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
@@ -1001,8 +1005,14 @@ def cmd_export(args) -> int:
     from ..scene.loaders import find_scene, load_scene
 
     out = Path(args.output)
+    if out.suffix.lower() in (".html", ".htm"):
+        from ..apps.web import export_command
+
+        options = dict(size=args.size, preset=args.preset, include_dirs=tuple(args.include_dirs))
+        _wrote(args, export_command(args.scene, out, **options))
+        return 0
     if out.suffix.lower() != ".json":
-        raise UsageError(f"-o {args.output}: a Shadertoy export is a .json file")
+        raise UsageError(f"-o {args.output}: write a Shadertoy export (.json) or a web page (.html)")
     scene = load_scene(find_scene(args.scene), tuple(args.include_dirs))
     problems = export_scene(scene, out, tuple(args.include_dirs))
     for line in problems:

@@ -12,14 +12,16 @@ parameter's type, range and doc) and a preset drop-down, and reloads when a file
 saved: a broken save keeps the last good frame and shows the error, with its file and line, under
 the picture. It needs the `notebook` extra: pip install 'shaderlab[notebook]'.
 
-`Lab.animate(seconds, fps)` (an inline MP4 or GIF) and `Lab._repr_png_` need nothing extra.
+`Lab.animate(seconds, fps)` (an inline MP4 or GIF) and `Lab._repr_png_` need nothing extra, nor
+does `web_view(scene)`: the scene's self-contained WebGL2 page in an iframe, which runs in the
+browser alone (a notebook exported to HTML, a viewer without a kernel).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["view", "NOTEBOOK_EXTRA_MESSAGE"]
+__all__ = ["view", "web_view", "WebView", "NOTEBOOK_EXTRA_MESSAGE"]
 
 NOTEBOOK_EXTRA_MESSAGE = "the notebook view needs jupyter_rfb and ipywidgets: pip install 'shaderlab[notebook]'"
 
@@ -54,3 +56,31 @@ def view(scene: Any, *, playing: bool = True, scale: int | None = None, quality:
     except BaseException:
         lab.close()
         raise
+
+
+class WebView:
+    """A scene's WebGL2 page shown inline as an iframe (`srcdoc`): it needs no kernel to run."""
+
+    def __init__(self, page: str, width: int, height: int):
+        self.page = page
+        self.width, self.height = width, height
+
+    def _repr_html_(self) -> str:
+        import html
+
+        return (
+            f'<iframe srcdoc="{html.escape(self.page, quote=True)}" width="{self.width}" height="{self.height}" '
+            'style="border: 0" sandbox="allow-scripts"></iframe>'
+        )
+
+
+def web_view(scene: Any, **options: Any) -> WebView:
+    """`scene`'s self-contained WebGL2 page (see `shaderlab.export_html` for the options: size,
+    params, preset, defines, include_dirs, title) to show in a notebook cell."""
+    from ..outputs.web import html_of, page_data
+
+    data = page_data(scene, **options)
+    page = html_of(data)
+    width, height = data["size"]
+    shown = max(width, min(2 * width, 720))
+    return WebView(page, shown + 40, round(height * shown / width) + 260)

@@ -18,10 +18,10 @@ Fixed-step contract: `await window.shaderlab.render({time, frames, width, height
 from __future__ import annotations
 
 import base64
+import gzip
 import io
 import json
 import re
-from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -34,7 +34,7 @@ from ...planning.plan import Plan, plan
 from ...scene.loaders import load_scene
 from ...scene.model import FORMATS, Param, Scene
 
-__all__ = ["export_html", "page_html", "page_data", "WEB_GL_VERSION", "RUNTIME_BUILTINS"]
+__all__ = ["export_html", "page_html", "page_data", "html_of", "WEB_GL_VERSION", "RUNTIME_BUILTINS"]
 
 WEB_GL_VERSION = 410
 """The OpenGL version a page is planned for: no compute shaders (kernels become fragment passes),
@@ -54,13 +54,22 @@ _DESKTOP_VERSION = re.compile(r"\A#version \d+ core\n")
 _RUNTIME_NAMES = re.compile(r"^\s*(\w+):\s*\(f(?:,\s*cam)?\)\s*=>", re.M)
 
 
+RUNTIME_PARTS = ("core", "camera", "targets", "programs", "executor", "page")
+"""The runtime's files (runtime/NAME.js), joined in this order into the page's one script."""
+
+
 def _asset(name: str) -> str:
     return resources.files(__package__).joinpath(name).read_text(encoding="utf-8")
 
 
+def runtime_js() -> str:
+    """The page's JavaScript: the runtime's parts joined."""
+    return "".join(_asset(f"runtime/{part}.js") for part in RUNTIME_PARTS)
+
+
 def _runtime_builtins() -> frozenset[str]:
     """The built-in uniforms the JavaScript runtime computes each frame (its FRAME_VALUES table)."""
-    runtime = _asset("runtime.js")
+    runtime = _asset("runtime/core.js")
     table = runtime[runtime.index("const FRAME_VALUES = {") : runtime.index("};", runtime.index("const FRAME_VALUES"))]
     return frozenset(_RUNTIME_NAMES.findall(table))
 
@@ -289,21 +298,27 @@ def page_data(
     }
 
 
-def _script_json(value: Any) -> str:
-    """JSON safe inside a <script> element: no '</' can end it early."""
-    return json.dumps(value, separators=(",", ":")).replace("</", "<\\/").replace("<!--", "<\\!--")
+def _packed_json(value: Any) -> str:
+    """The data as gzipped JSON in base64 (shader sources shrink about tenfold; base64 never ends
+    the <script> element it sits in)."""
+    raw = json.dumps(value, separators=(",", ":")).encode("utf-8")
+    return base64.b64encode(gzip.compress(raw, compresslevel=9, mtime=0)).decode("ascii")
 
 
 def page_html(scene: str | Path | Scene, **options: Any) -> str:
     """The page's HTML text (see `page_data` for the options)."""
-    data = page_data(scene, **options)
+    return html_of(page_data(scene, **options))
+
+
+def html_of(data: dict[str, Any]) -> str:
+    """The page for `page_data`'s data."""
     import html
 
     page = _asset("page.html")
     return (
         page.replace("{{title}}", html.escape(data["title"]))
-        .replace("{{data}}", _script_json(data))
-        .replace("{{runtime}}", _asset("runtime.js").replace("</script", "<\\/script"))
+        .replace("{{data}}", _packed_json(data))
+        .replace("{{runtime}}", runtime_js().replace("</script", "<\\/script"))
     )
 
 
@@ -323,8 +338,3 @@ def export_html(scene: str | Path | Scene, path: str | Path, **options: Any) -> 
     text = page_html(scene, **options)
     atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     return path
-
-
-def with_size(scene: Scene, size: tuple[int, int]) -> Scene:
-    """`scene` with another default size (the page's canvas)."""
-    return replace(scene, size=(int(size[0]), int(size[1])))
