@@ -1,0 +1,161 @@
+"""Exported pages in Chromium against `shaderlab render`: the page's fixed-step frame at 160x90 (the
+same time, frames and parameter values) within 35 dB PSNR of the lab's, for the cheap shipped
+scenes, a small 3D bake (the fragment-kernel path slice by slice), a mesh, and Shadertoy imports;
+a control moved in the page against `render --set`; no request leaves the page. One browser."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from webpage_driver import pages, psnr, skip_without_browser
+
+import shaderlab
+
+ROOT = Path(__file__).resolve().parents[2]
+SIZE = (160, 90)
+MIN_PSNR = 35.0  # SwiftShader and llvmpipe differ in transcendental functions by an ulp or so
+PAGE_BUDGET = 300 * 1024  # bytes of a page without media
+
+
+def _small_worley(folder: Path) -> Path:
+    """worley_slices with a 24^3 noise volume: the same kernel and slices, a bake the software
+    rasteriser finishes in seconds (the shipped 128^3 bake takes minutes on it)."""
+    text = (ROOT / "scenes" / "worley_slices.toml").read_text()
+    text = text.replace("size = [128, 128, 128]", "size = [24, 24, 24]")
+    assert "size = [24, 24, 24]" in text
+    path = folder / "worley_small.toml"
+    path.write_text(text)
+    return path
+
+
+def _mesh_scene(folder: Path) -> Path:
+    """A plane mesh seen by a camera: vertex data, the depth buffer and the camera matrices."""
+    (folder / "plane.vert.glsl").write_text(
+        "out vec2 vTex;\nout vec3 vNormal;\n"
+        "void main() {\n    vTex = in_uv;\n    vNormal = in_normal;\n"
+        "    gl_Position = uProjection * uView * uModel * vec4(in_position, 1.0);\n}\n"
+    )
+    (folder / "plane.frag.glsl").write_text(
+        "in vec2 vTex;\nin vec3 vNormal;\n"
+        "void main() {\n    float checker = mod(floor(vTex.x * 8.0) + floor(vTex.y * 8.0), 2.0);\n"
+        "    fragColor = vec4(vec3(0.2 + 0.6 * checker) * (0.5 + 0.5 * vNormal.y), 1.0) * tint;\n}\n"
+    )
+    path = folder / "plane.toml"
+    path.write_text(
+        'title = "Plane"\nsize = [160, 90]\n'
+        "[camera]\nposition = [1.5, 2.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 50.0\n"
+        '[params.tint]\ntype = "color4"\ndefault = [1.0, 0.8, 0.6, 1.0]\n'
+        '[[passes]]\nkind = "mesh"\nvertex = "plane.vert.glsl"\nfragment = "plane.frag.glsl"\n'
+        'mesh = { generator = "plane", size = [3.0, 3.0], segments = [4, 4] }\nwrites = "screen"\n'
+    )
+    return path
+
+
+@pytest.fixture(scope="module")
+def browser():
+    skip_without_browser()
+    with pages() as opened:
+        yield opened
+
+
+def _scene(name: str, folder: Path) -> str:
+    if name == "worley_small":
+        return str(_small_worley(folder))
+    if name == "plane":
+        return str(_mesh_scene(folder))
+    if name.endswith(".json"):
+        return str(ROOT / "tests" / "shadertoy" / name)
+    return name
+
+
+CASES = [
+    # (scene, time, frames): frames None is the scene's own count
+    ("sdf_primitives", 0.0, None),
+    ("smin_blend", 0.5, None),
+    ("feedback", 0.0, None),
+    ("cartoon_cloud", 1.25, None),
+    ("worley_small", 0.0, None),
+    ("plane", 0.0, None),
+    ("four_buffers.json", 1.0, 3),
+    ("keyboard.json", 0.5, 2),
+]
+
+
+@pytest.mark.parametrize("name, time, frames", CASES, ids=[c[0] for c in CASES])
+def test_page_frame_matches_render(browser, tmp_path, name, time, frames):
+    scene = _scene(name, tmp_path)
+    page_path = shaderlab.export_html(scene, tmp_path / "page.html", size=SIZE)
+    assert page_path.stat().st_size < PAGE_BUDGET, f"{name}: page is {page_path.stat().st_size} bytes"
+    text = page_path.read_text()
+    assert not any(word in text for word in ("http://", "https://", " src=", " href=")), "the page names a resource"
+    page = browser.open(page_path)
+    try:
+        options = {"time": time, "width": SIZE[0], "height": SIZE[1]}
+        if frames is not None:
+            options["frames"] = frames
+        web, report = browser.render(page, **options)
+        assert report["errors"] == []
+        expected = shaderlab.render(scene, size=SIZE, time=time, frames=frames)
+        assert web.shape == expected.shape
+        assert psnr(web, expected) >= MIN_PSNR, f"{name}: {psnr(web, expected):.1f} dB"
+        if name == "feedback":  # four frames of 0.125 from zero: an analytic value as well
+            assert abs(int(web[0, 0, 0]) - round(4 * 0.125 * 255)) <= 1
+    finally:
+        page.close()
+    assert browser.refused == [] and browser.page_errors == []
+
+
+CONTROL_CASES = [
+    # (scene, parameter, the value the control is moved to, how the control is moved)
+    ("smin_blend", "strength", 0.8, "range"),
+    ("sdf_primitives", "sun_direction", (0.2, 0.9, -0.3), "number"),
+    ("plane", "tint", (0.2, 0.4, 1.0, 1.0), "color"),
+]
+
+MOVE_JS = """([name, value, kind]) => {
+  const inputs = Array.from(document.querySelectorAll(`input[data-param="${name}"]`));
+  if (kind === "color") {
+    const hex = "#" + value.slice(0, 3).map((v) => Math.round(v * 255).toString(16).padStart(2, "0")).join("");
+    inputs[0].value = hex;
+    inputs[0].dispatchEvent(new Event("input"));
+  } else {
+    const values = Array.isArray(value) ? value : [value];
+    inputs.forEach((input, i) => { input.value = String(values[i]); input.dispatchEvent(new Event("input")); });
+  }
+  return window.shaderlab.params()[name];
+}"""
+
+
+@pytest.mark.parametrize("name, param, value, kind", CONTROL_CASES, ids=[c[0] for c in CONTROL_CASES])
+def test_moved_control_matches_render_set(browser, tmp_path, name, param, value, kind):
+    scene = _scene(name, tmp_path)
+    page = browser.open(shaderlab.export_html(scene, tmp_path / "page.html", size=SIZE))
+    try:
+        taken = page.evaluate(MOVE_JS, [param, value, kind])
+        expected_value = list(value) if isinstance(value, tuple) else value
+        assert taken == pytest.approx(expected_value, abs=1e-6)
+        web, _ = browser.render(page, time=0.0, width=SIZE[0], height=SIZE[1])
+        moved = shaderlab.render(scene, size=SIZE, params={param: value})
+        default = shaderlab.render(scene, size=SIZE)
+        assert psnr(web, moved) >= MIN_PSNR
+        assert psnr(web, default) < psnr(web, moved)  # the control changed the picture
+    finally:
+        page.close()
+    assert browser.refused == []
+
+
+def test_the_request_guard_sees_requests(browser, tmp_path):
+    """The guard above is no formality: a page that asks for a remote image has the request refused
+    and recorded."""
+    page_path = tmp_path / "asks.html"
+    page_path.write_text(
+        '<!DOCTYPE html><img src="http://example.invalid/x.png">'
+        "<script>window.shaderlab = { ready: Promise.resolve() };</script>"
+    )
+    before = len(browser.refused)
+    page = browser.open(page_path)
+    page.wait_for_timeout(200)
+    page.close()
+    assert browser.refused[before:] == ["http://example.invalid/x.png"]
+    del browser.refused[before:]
