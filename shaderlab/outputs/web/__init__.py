@@ -50,6 +50,7 @@ _ES_HEADER = "\n".join(
         "precision highp samplerCube;",
     )
 )
+_OFFERS = f"this context offers OpenGL {WEB_GL_VERSION // 100}.{WEB_GL_VERSION // 10 % 10}"
 _DESKTOP_VERSION = re.compile(r"\A#version \d+ core\n")
 _RUNTIME_NAMES = re.compile(r"^\s*(\w+):\s*\(f(?:,\s*cam)?\)\s*=>", re.M)
 
@@ -171,8 +172,8 @@ def _mesh(pass_plan) -> dict[str, Any]:
 
 def _pass(scene: Scene, p) -> dict[str, Any]:
     spec = p.spec
-    if p.error is not None:
-        raise SceneError(f"cannot run in WebGL2: {p.error}")
+    if p.error is not None:  # the planner names the file, the pass and the feature; the page is no 4.1 context
+        raise SceneError(p.error.replace(_OFFERS, "a WebGL2 page runs only what OpenGL 4.1 does (GLSL ES 3.00)"))
     stages = {s.name: to_es(s.text) for s in p.stages}
     files = {s.name: [_shown(f, scene) for f in s.expanded.files] for s in p.stages if s.expanded is not None}
     out: dict[str, Any] = {
