@@ -29,6 +29,8 @@ class Entry:
     image: str | None = None  # file name inside the gallery folder
     params: dict[str, Any] = field(default_factory=dict)
     error: str | None = None
+    page: str | None = None  # the live WebGL2 page (`--web`), a file name inside the gallery folder
+    page_error: str | None = None  # why the scene has no page (what WebGL2 cannot run)
 
     @property
     def heading(self) -> str:
@@ -59,11 +61,13 @@ def build_gallery(
     ctx=None,
     warmup: int = 0,
     farm=None,
+    web: bool = False,
 ) -> list[Entry]:
     """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes.
 
     `warmup`: frames each entry runs before the scene's `frames`; `farm` (a `shaderlab._farm.Farm`):
-    the entries render on Ray workers after every program compiled here."""
+    the entries render on Ray workers after every program compiled here. `web`: each entry also
+    gets a self-contained WebGL2 page (`shaderlab.export_html`), linked from the indexes."""
     from ..lab.lab import Lab, headless
     from ..outputs.files import Progress, write_png
     from ..scene.loaders import find_scene, list_scenes, load_scene
@@ -81,6 +85,8 @@ def build_gallery(
             jobs.append(Entry(scene, path.stem, preset, params=scene.param_values(preset)))
     if farm is not None:
         _farm_gallery(farm, out_dir, jobs, size, time, max_width, include_dirs, ctx, warmup)
+        if web:
+            _web_pages(out_dir, jobs, size, max_width, include_dirs)
         write_index(out_dir, jobs)
         return jobs
     bar = Progress(len(jobs), "gallery", progress)
@@ -104,8 +110,32 @@ def build_gallery(
         if entry.error:
             print(f"error: {entry.name}: {entry.error.splitlines()[0]}", file=sys.stderr)
         bar.update(k)
+    if web:
+        _web_pages(out_dir, jobs, size, max_width, include_dirs)
     write_index(out_dir, jobs)
     return jobs
+
+
+def _web_pages(out_dir: Path, jobs: list[Entry], size, max_width: int, include_dirs) -> None:
+    """A live page beside each rendered entry; a scene WebGL2 cannot run keeps its picture alone."""
+    from ..outputs.web import export_html
+
+    for entry in jobs:
+        if entry.error is not None:
+            continue
+        name = entry.name + (f"--{entry.preset}" if entry.preset else "")
+        try:
+            export_html(
+                entry.scene,
+                out_dir / f"{name}.html",
+                size=gallery_size(entry.scene.size, size, max_width),
+                preset=entry.preset,
+                include_dirs=tuple(include_dirs),
+            )
+            entry.page = f"{name}.html"
+        except ShaderlabError as err:
+            entry.page_error = str(err).splitlines()[0]
+            print(f"note: {entry.name}: no web page: {entry.page_error}", file=sys.stderr)
 
 
 def _farm_gallery(farm, out_dir, jobs, size, time, max_width, include_dirs, ctx, warmup) -> None:
@@ -175,6 +205,8 @@ def write_index(out_dir: Path, entries: list[Entry]) -> None:
             continue
         md.append(f"![{e.heading}]({e.image})")
         md.append("")
+        if e.page:
+            md += [f"[Live page (WebGL2)]({e.page})", ""]
         if _description(e):
             md += [_description(e), ""]
         md.append(f"`shaderlab render {e.name}" + (f" --preset {e.preset}" if e.preset else "") + "`")
@@ -204,6 +236,8 @@ def write_index(out_dir: Path, entries: list[Entry]) -> None:
             parts.append(f'<p class="err">Failed: {esc(e.error.splitlines()[0])}</p></section>')
             continue
         parts.append(f'<img src="{esc(e.image)}" alt="{esc(e.heading)}">')
+        if e.page:
+            parts.append(f'<p><a href="{esc(e.page)}">Live page (WebGL2)</a></p>')
         if _description(e):
             parts.append(f"<p>{esc(_description(e))}</p>")
         cmd = f"shaderlab render {e.name}" + (f" --preset {e.preset}" if e.preset else "")

@@ -351,6 +351,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, help="image size WIDTHxHEIGHT (default: the scene's, at most 256 wide)")
     p.add_argument("--time", type=_finite, default=0.0, help="time of the first frame in seconds")
     p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
+    p.add_argument("--web", action="store_true", help="also a live WebGL2 page per entry (NAME.html), linked")
     p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
     p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR")
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
@@ -968,6 +969,7 @@ def cmd_gallery(args) -> int:
         progress=args.progress,
         warmup=args.warmup or 0,
         farm=farm,
+        web=args.web,
     )
     failed = [e for e in entries if e.error]
     _wrote(
