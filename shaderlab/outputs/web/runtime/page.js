@@ -4,16 +4,22 @@
   const held = new Set();
   const clock = { playing: true, time: 0, last: null, frameMs: [], start: 0 };
 
-  function liveInputs(dt) {
+  function pointerState() {
+    // what the next live frame gets (lab/pointer.py Pointer.frame_mouse and Pointer.camera)
     const mouse = pointer.mouse.slice();
     if (pointer.pressed && !pointer.clicked) mouse[3] = -Math.abs(mouse[3]);
-    pointer.clicked = false;
     let camera = null;
     if (data.camera) {
       camera = cameraAt(data.camera, clock.time);
       const [yaw, pitch, zoom] = pointer.offset;
       if (yaw !== 0 || pitch !== 0 || zoom !== 1) camera = orbit(camera, yaw, pitch, zoom);
     }
+    return { mouse, camera, keys: Array.from(held), time: clock.time };
+  }
+
+  function liveInputs(dt) {
+    const { mouse, camera } = pointerState();
+    pointer.clicked = false;
     const t = clock.time;
     return { time: t, timeDelta: dt, frame: state.frame, mouse, date: data.date.concat([t % 86400]), camera, keys: Array.from(held) };
   }
@@ -283,6 +289,7 @@
     play: () => { clock.playing = true; playButton.textContent = "Pause"; },
     pause: () => { clock.playing = false; playButton.textContent = "Play"; },
     errors: () => state.errors.slice(),
+    live: () => { const s = pointerState(); return Object.assign(s, { camera: s.camera && s.camera.position }); },
     params: () => Object.assign({}, state.params),
   };
 })();
