@@ -29,8 +29,11 @@ def _small_worley(folder: Path) -> Path:
     return path
 
 
-def _mesh_scene(folder: Path) -> Path:
-    """A plane mesh seen by a camera: vertex data, the depth buffer and the camera matrices."""
+def _mesh_scene(
+    folder: Path, mesh: str = 'mesh = { generator = "plane", size = [3.0, 3.0], segments = [4, 4] }'
+) -> Path:
+    """A mesh seen by a camera (the plane generator, or a file): vertex data, the depth buffer and
+    the camera matrices."""
     (folder / "plane.vert.glsl").write_text(
         "out vec2 vTex;\nout vec3 vNormal;\n"
         "void main() {\n    vTex = in_uv;\n    vNormal = in_normal;\n"
@@ -47,9 +50,19 @@ def _mesh_scene(folder: Path) -> Path:
         "[camera]\nposition = [1.5, 2.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 50.0\n"
         '[params.tint]\ntype = "color4"\ndefault = [1.0, 0.8, 0.6, 1.0]\n'
         '[[passes]]\nkind = "mesh"\nvertex = "plane.vert.glsl"\nfragment = "plane.frag.glsl"\n'
-        'mesh = { generator = "plane", size = [3.0, 3.0], segments = [4, 4] }\nwrites = "screen"\n'
+        f'{mesh}\nwrites = "screen"\n'
     )
     return path
+
+
+def _mesh_file_scene(folder: Path) -> Path:
+    """Two triangles of different depths from an OBJ file (the embedded vertex data, the depth test)."""
+    (folder / "quads.obj").write_text(
+        "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0.5 1\nv -0.5 0.8 -0.5\nv 0.8 0.2 0.6\n"
+        "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+        "f 1/1 3/3 2/2\nf 1/1 4/4 3/3\nf 5/1 6/3 2/2\n"
+    )
+    return _mesh_scene(folder, 'mesh = { file = "quads.obj" }\ndepth = true')
 
 
 @pytest.fixture(scope="module")
@@ -64,6 +77,8 @@ def _scene(name: str, folder: Path) -> str:
         return str(_small_worley(folder))
     if name == "plane":
         return str(_mesh_scene(folder))
+    if name == "mesh_file":
+        return str(_mesh_file_scene(folder))
     if name.endswith(".json"):
         return str(ROOT / "tests" / "shadertoy" / name)
     return name
@@ -77,6 +92,7 @@ CASES = [
     ("cartoon_cloud", 1.25, None),
     ("worley_small", 0.0, None),
     ("plane", 0.0, None),
+    ("mesh_file", 0.0, None),
     ("four_buffers.json", 1.0, 3),
     ("keyboard.json", 0.5, 2),
 ]

@@ -160,9 +160,14 @@ def _target(spec, name: str) -> dict[str, Any]:
 
 
 def _mesh(pass_plan) -> dict[str, Any]:
+    """A mesh file's vertices and triangles (base64); a generated plane as its size and segments
+    (the runtime builds it as scene/mesh.py does: a 224x224 plane is 1.6 MB of vertices)."""
     from ...scene.mesh import mesh_for
 
-    vertices, triangles = mesh_for(pass_plan.mesh)
+    spec = pass_plan.mesh
+    if spec.file is None and spec.generator == "plane":
+        return {"plane": {"size": list(spec.size), "segments": list(spec.segments)}}
+    vertices, triangles = mesh_for(spec)
     return {
         "vertices": _b64(vertices.astype("<f4").tobytes()),
         "indices": _b64(triangles.astype("<u4").tobytes()),

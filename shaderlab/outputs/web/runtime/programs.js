@@ -60,18 +60,44 @@
       gl.bindVertexArray(prog.vao);
       const vbo = gl.createBuffer();
       gl.bindBuffer(gl.ARRAY_BUFFER, vbo);
-      gl.bufferData(gl.ARRAY_BUFFER, decodeBase64(p.mesh.vertices), gl.STATIC_DRAW);
+      const mesh = p.mesh.plane ? plane(p.mesh.plane.size, p.mesh.plane.segments) : null;
+      gl.bufferData(gl.ARRAY_BUFFER, mesh ? mesh.vertices : decodeBase64(p.mesh.vertices), gl.STATIC_DRAW);
       [["in_position", 3, 0], ["in_normal", 3, 12], ["in_uv", 2, 24]].forEach(([name, n, offset]) => {
         const at = gl.getAttribLocation(program, name);
         if (at >= 0) { gl.enableVertexAttribArray(at); gl.vertexAttribPointer(at, n, gl.FLOAT, false, 32, offset); }
       });
       const ibo = gl.createBuffer();
       gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, ibo);
-      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, decodeBase64(p.mesh.indices), gl.STATIC_DRAW);
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, mesh ? mesh.indices : decodeBase64(p.mesh.indices), gl.STATIC_DRAW);
       gl.bindVertexArray(null);
-      prog.count = p.mesh.count;
+      prog.count = mesh ? mesh.indices.length : p.mesh.count;
     }
     return { prog };
+  }
+
+  function linspace(start, stop, num) {
+    // numpy's linspace in float64, then float32 (the last value exactly `stop`)
+    const step = (stop - start) / (num - 1);
+    return Array.from({ length: num }, (_, i) => Math.fround(i === num - 1 ? stop : i * step + start));
+  }
+
+  function plane(size, segments) {
+    // scene/mesh.py plane(): x-z, centred, normal +y, uv (0, 0) at (-x, -z), counter-clockwise from +y
+    const [nx, nz] = segments;
+    const xs = linspace(-size[0] / 2, size[0] / 2, nx + 1), zs = linspace(-size[1] / 2, size[1] / 2, nz + 1);
+    const us = linspace(0, 1, nx + 1), vs = linspace(0, 1, nz + 1);
+    const vertices = new Float32Array((nx + 1) * (nz + 1) * 8);
+    for (let j = 0; j <= nz; j++) for (let i = 0; i <= nx; i++) {
+      vertices.set([xs[i], 0, zs[j], 0, 1, 0, us[i], vs[j]], (j * (nx + 1) + i) * 8);
+    }
+    const indices = new Uint32Array(nx * nz * 6);
+    let k = 0;
+    for (let j = 0; j < nz; j++) for (let i = 0; i < nx; i++) {
+      const a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = a + nx + 2;
+      indices.set([a, c, b, b, c, d], k);
+      k += 6;
+    }
+    return { vertices, indices };
   }
 
   function flat(value) {
