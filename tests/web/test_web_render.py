@@ -65,6 +65,31 @@ def _mesh_file_scene(folder: Path) -> Path:
     return _mesh_scene(folder, 'mesh = { file = "quads.obj" }\ndepth = true')
 
 
+def _texture_scene(folder: Path) -> Path:
+    """A PNG and a float .npy file as textures (the page's PNG and raw-float uploads), sampled
+    texel by texel and with linear filtering."""
+    import numpy as np
+    from PIL import Image
+
+    rng = np.random.default_rng(7)
+    Image.fromarray(rng.integers(0, 256, (6, 8, 4), dtype=np.uint8), "RGBA").save(folder / "noise.png")
+    np.save(folder / "ramp.npy", rng.random((5, 7, 4), dtype=np.float32) * 2.0)
+    (folder / "show.frag.glsl").write_text(
+        "void main() {\n"
+        "    vec4 a = texelFetch(picture, ivec2(vUV * vec2(8.0, 6.0)), 0);\n"
+        "    vec4 b = texture(ramp, vUV) * 0.5;\n"
+        "    fragColor = vec4(vUV.x < 0.5 ? a.rgb : b.rgb, 1.0);\n}\n"
+    )
+    path = folder / "textures.toml"
+    path.write_text(
+        'title = "Textures"\nsize = [160, 90]\n'
+        '[[targets]]\nname = "picture"\nfile = "noise.png"\nfilter = "nearest"\n'
+        '[[targets]]\nname = "ramp"\nfile = "ramp.npy"\nformat = "rgba32f"\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "show.frag.glsl"\nreads = ["picture", "ramp"]\nwrites = "screen"\n'
+    )
+    return path
+
+
 @pytest.fixture(scope="module")
 def browser():
     skip_without_browser()
@@ -77,6 +102,8 @@ def _scene(name: str, folder: Path) -> str:
         return str(_small_worley(folder))
     if name == "plane":
         return str(_mesh_scene(folder))
+    if name == "textures":
+        return str(_texture_scene(folder))
     if name == "mesh_file":
         return str(_mesh_file_scene(folder))
     if name.endswith(".json"):
@@ -93,7 +120,9 @@ CASES = [
     ("worley_small", 0.0, None),
     ("plane", 0.0, None),
     ("mesh_file", 0.0, None),
+    ("textures", 0.0, None),
     ("four_buffers.json", 1.0, 3),
+    ("cube_buffer.json", 0.5, 2),
     ("keyboard.json", 0.5, 2),
 ]
 

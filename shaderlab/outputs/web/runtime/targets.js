@@ -50,13 +50,13 @@
       this.decoded = decoded;
       for (let i = 0; i < (t.ping_pong ? 2 : 1); i++) this.textures.push(this.makeTexture());
       if (t.kind === "2d") {
-        for (const tex of this.textures) this.framebuffers.push(framebufferFor(tex));
+        for (const tex of this.textures) this.framebuffers.push(framebufferFor(tex, !decoded));
       } else if (t.kind === "cube") {
         // a cube pass draws its six faces stacked in one image, then copies them in
         this.faceTexture = gl.createTexture();
         gl.bindTexture(gl.TEXTURE_2D, this.faceTexture);
         gl.texStorage2D(gl.TEXTURE_2D, 1, this.format[0], size[0], 6 * size[0]);
-        this.faceFramebuffer = framebufferFor(this.faceTexture);
+        this.faceFramebuffer = framebufferFor(this.faceTexture, true);
       } else if (t.kind === "3d") {
         this.layerFramebuffer = gl.createFramebuffer();
       }
@@ -154,12 +154,14 @@
     return format.endsWith("f") ? new Float32Array(texels * comps) : new Uint8Array(texels * comps);
   }
 
-  function framebufferFor(tex) {
+  function framebufferFor(tex, clear) {
     const fb = gl.createFramebuffer();
     gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
     gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, tex, 0);
-    gl.clearColor(0, 0, 0, 0); // a buffer starts at zero, as Shadertoy's do
-    gl.clear(gl.COLOR_BUFFER_BIT);
+    if (clear) {
+      gl.clearColor(0, 0, 0, 0); // a buffer starts at zero, as Shadertoy's do
+      gl.clear(gl.COLOR_BUFFER_BIT);
+    }
     return fb;
   }
 
