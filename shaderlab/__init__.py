@@ -54,7 +54,7 @@ _HOME = {
     "list_scenes": ("scene.loaders", "list_scenes"),
     "load_scene": ("scene.loaders", "load_scene"),
     "plan": ("planning.plan", "plan"),
-    "export_html": ("outputs.web", "export_html"),
+    "export_html": ("apps.web", "export_html"),
     "compare": ("apps.compare", "compare"),
     "Comparison": ("apps.compare", "Comparison"),
     "FrameInputs": ("base.uniforms", "FrameInputs"),
@@ -67,11 +67,11 @@ _HOME = {
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on first use
     from .apps.compare import Comparison, compare
+    from .apps.web import export_html
     from .base.errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
     from .base.uniforms import FrameInputs
     from .lab.lab import Lab, headless, render
     from .lab.lab import open_lab as open
-    from .outputs.web import export_html
     from .planning.plan import plan
     from .scene.loaders import list_scenes, load_scene
     from .scene.model import Scene

@@ -118,7 +118,7 @@ def build_gallery(
 
 def _web_pages(out_dir: Path, jobs: list[Entry], size, max_width: int, include_dirs) -> None:
     """A live page beside each rendered entry; a scene WebGL2 cannot run keeps its picture alone."""
-    from ..outputs.web import export_html
+    from .web import export_html
 
     for entry in jobs:
         if entry.error is not None:

@@ -622,20 +622,6 @@ class Lab:
 
         return animate(self, seconds, fps, format)
 
-    def to_html(self, path: str | Path) -> Path:
-        """This lab's scene, size, defines and current parameter values as one self-contained WebGL2
-        page (`shaderlab.export_html`); returns the path."""
-        from ..outputs.web import export_html
-
-        return export_html(
-            self.scene,
-            path,
-            size=self._full,
-            params=self.params,
-            defines=dict(self.defines),
-            include_dirs=self.include_dirs,
-        )
-
     # ---------------------------------------------------------------- reloading
 
     @property

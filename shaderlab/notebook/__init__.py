@@ -77,7 +77,7 @@ class WebView:
 def web_view(scene: Any, **options: Any) -> WebView:
     """`scene`'s self-contained WebGL2 page (see `shaderlab.export_html` for the options: size,
     params, preset, defines, include_dirs, title) to show in a notebook cell."""
-    from ..outputs.web import html_of, page_data
+    from ..apps.web import html_of, page_data
 
     data = page_data(scene, **options)
     page = html_of(data)

@@ -1,5 +1,5 @@
 """The web exporter without a browser: what it refuses (naming the pass and the feature), the GLSL
-ES header, the built-in uniforms it covers, the command line, Lab.to_html and the notebook's view."""
+ES header, the built-in uniforms it covers, the command line, an open lab's scene and the notebook's view."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 import shaderlab
+from shaderlab.apps.web import RUNTIME_BUILTINS, page_data, runtime_js, to_es
 from shaderlab.base.uniforms import BUILTINS
-from shaderlab.outputs.web import RUNTIME_BUILTINS, page_data, runtime_js, to_es
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -88,10 +88,10 @@ def _packed(page: Path) -> dict:
     return json.loads(gzip.decompress(base64.b64decode(packed)))
 
 
-def test_lab_to_html_keeps_the_labs_values_and_size(tmp_path):
+def test_an_open_labs_scene_exports_with_its_values_and_size(tmp_path):
     with shaderlab.open("smin_blend", size=(64, 32)) as lab:
         lab.set(strength=0.65)
-        lab.to_html(tmp_path / "lab.html")
+        shaderlab.export_html(lab.scene, tmp_path / "lab.html", size=lab.size, params=lab.params)
     data = _packed(tmp_path / "lab.html")
     assert data["size"] == [64, 32] and data["values"]["strength"] == 0.65
 
