@@ -5,7 +5,7 @@ the fragment-kernel path for compute passes (each kernel drawn over its target, 
 slice) and drops the binding and location layouts; each stage is then re-headed as GLSL ES 3.00
 (`#version 300 es` and precision qualifiers), its `#line` tags and file table kept so a compile
 error in the browser names the original file and line. Targets, bindings, once bakes (`every`,
-`camera_moved`), `only_if`, meshes (base64) and images (PNG, float data raw) go into the JSON; the
+`camera_moved`), `only_if`, meshes (a file's data in base64, a plane as its size) and images (PNG, float data raw) go into the JSON; the
 built-in uniforms are the registry's (`base.uniforms`), computed by the runtime under the same names.
 What WebGL2 cannot run (a kernel that is not per-texel: shared memory, atomics, storage buffers,
 image loads) is refused at export with the planner's message naming the pass and the feature.
@@ -125,7 +125,7 @@ def _image(array) -> dict[str, Any]:
     return {"width": width, "height": height, "float32": _b64(np.ascontiguousarray(array, "<f4").tobytes())}
 
 
-def _target(spec, name: str) -> dict[str, Any]:
+def _target(spec) -> dict[str, Any]:
     t = spec.target
     out: dict[str, Any] = {
         "kind": t.kind,
@@ -299,7 +299,7 @@ def page_data(
         },
         "values": {k: _jsonable(v) for k, v in values.items()},
         "preset": preset,
-        "targets": {name: _target(spec, name) for name, spec in the_plan.targets.items() if name != "screen"},
+        "targets": {name: _target(spec) for name, spec in the_plan.targets.items() if name != "screen"},
         "passes": [_pass(loaded, p) for p in the_plan.passes],
         "builtins": sorted(RUNTIME_BUILTINS),
         "formats": {name: list(f) for name, f in FORMATS.items()},
