@@ -90,6 +90,35 @@ def _texture_scene(folder: Path) -> Path:
     return path
 
 
+def _bake_scene(folder: Path) -> Path:
+    """A `once` bake with `every` (it runs again at frame 3, t = 0.05 >= 0.04) into a half-float
+    target, and two passes that `only_if` picks between by an int parameter."""
+    (folder / "bake.frag.glsl").write_text(
+        "void main() { fragColor = vec4(fract(iTime * 7.0), level, float(iFrame) / 8.0, 1.0); }\n"
+    )
+    (folder / "left.frag.glsl").write_text(
+        "void main() {\n    vec4 b = texelFetch(baked, ivec2(0), 0);\n"
+        "    fragColor = vec4(b.r * vUV.x, b.g, b.b, 1.0);\n}\n"
+    )
+    (folder / "right.frag.glsl").write_text(
+        "void main() {\n    vec4 b = texelFetch(baked, ivec2(0), 0);\n    fragColor = vec4(1.0 - b.rgb, 1.0);\n}\n"
+    )
+    path = folder / "bakes.toml"
+    path.write_text(
+        'title = "Bakes"\nsize = [160, 90]\nframes = 5\n'
+        '[params.mode]\ntype = "int"\ndefault = 0\nrange = [0, 1]\n'
+        "[params.level]\ndefault = 0.25\nrange = [0.0, 1.0]\n"
+        '[[targets]]\nname = "baked"\nsize = [4, 4]\nformat = "rgba16f"\n'
+        '[[passes]]\nname = "bake"\nkind = "fullscreen"\nprogram = "bake.frag.glsl"\nwrites = "baked"\n'
+        'when = "once"\nevery = 0.04\n'
+        '[[passes]]\nkind = "fullscreen"\nprogram = "left.frag.glsl"\nreads = ["baked"]\nwrites = "screen"\n'
+        "only_if = { mode = 0 }\n"
+        '[[passes]]\nkind = "fullscreen"\nprogram = "right.frag.glsl"\nreads = ["baked"]\nwrites = "screen"\n'
+        "only_if = { mode = 1 }\n"
+    )
+    return path
+
+
 @pytest.fixture(scope="module")
 def browser():
     skip_without_browser()
@@ -102,6 +131,8 @@ def _scene(name: str, folder: Path) -> str:
         return str(_small_worley(folder))
     if name == "plane":
         return str(_mesh_scene(folder))
+    if name == "bakes":
+        return str(_bake_scene(folder))
     if name == "textures":
         return str(_texture_scene(folder))
     if name == "mesh_file":
@@ -121,6 +152,7 @@ CASES = [
     ("plane", 0.0, None),
     ("mesh_file", 0.0, None),
     ("textures", 0.0, None),
+    ("bakes", 0.0, None),
     ("four_buffers.json", 1.0, 3),
     ("cube_buffer.json", 0.5, 2),
     ("keyboard.json", 0.5, 2),
@@ -146,6 +178,9 @@ def test_page_frame_matches_render(browser, tmp_path, name, time, frames):
         assert psnr(web, expected) >= MIN_PSNR, f"{name}: {psnr(web, expected):.1f} dB"
         if name == "feedback":  # four frames of 0.125 from zero: an analytic value as well
             assert abs(int(web[0, 0, 0]) - round(4 * 0.125 * 255)) <= 1
+        if name == "bakes":  # the bake ran again on frame 3 (every 0.04 s at 60 fps), at level 0.25
+            assert abs(int(web[45, 80, 2]) - round(3 / 8 * 255)) <= 1
+            assert abs(int(web[45, 80, 1]) - round(0.25 * 255)) <= 1
     finally:
         page.close()
     assert browser.refused == [] and browser.page_errors == []
@@ -156,6 +191,8 @@ CONTROL_CASES = [
     ("smin_blend", "strength", 0.8, "range"),
     ("sdf_primitives", "sun_direction", (0.2, 0.9, -0.3), "number"),
     ("plane", "tint", (0.2, 0.4, 1.0, 1.0), "color"),
+    ("bakes", "mode", 1, "range"),
+    ("bakes", "level", 0.75, "range"),
 ]
 
 MOVE_JS = """([name, value, kind]) => {
@@ -172,7 +209,7 @@ MOVE_JS = """([name, value, kind]) => {
 }"""
 
 
-@pytest.mark.parametrize("name, param, value, kind", CONTROL_CASES, ids=[c[0] for c in CONTROL_CASES])
+@pytest.mark.parametrize("name, param, value, kind", CONTROL_CASES, ids=[f"{c[0]}-{c[1]}" for c in CONTROL_CASES])
 def test_moved_control_matches_render_set(browser, tmp_path, name, param, value, kind):
     scene = _scene(name, tmp_path)
     page = browser.open(shaderlab.export_html(scene, tmp_path / "page.html", size=SIZE))
@@ -204,3 +241,18 @@ def test_the_request_guard_sees_requests(browser, tmp_path):
     page.close()
     assert browser.refused[before:] == ["http://example.invalid/x.png"]
     del browser.refused[before:]
+
+
+def test_a_moved_control_rebakes_what_reads_it(browser, tmp_path):
+    """Paused, each control change draws a live frame; the `once` bake reads `level`, so a second
+    change bakes again (the bake writes level into G, the screen shows it)."""
+    page = browser.open(shaderlab.export_html(str(_bake_scene(tmp_path)), tmp_path / "page.html"))
+    try:
+        greens = []
+        for level in (0.5, 0.75):
+            page.evaluate(MOVE_JS, ["level", level, "range"])
+            pixels = page.evaluate("() => Array.from(window.shaderlab.readPixels().subarray(0, 4))")
+            greens.append(pixels[1])
+    finally:
+        page.close()
+    assert all(abs(g - round(v * 255)) <= 1 for g, v in zip(greens, (0.5, 0.75), strict=True)), greens
