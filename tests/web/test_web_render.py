@@ -256,3 +256,18 @@ def test_a_moved_control_rebakes_what_reads_it(browser, tmp_path):
     finally:
         page.close()
     assert all(abs(g - round(v * 255)) <= 1 for g, v in zip(greens, (0.5, 0.75), strict=True)), greens
+
+
+def test_preset_menu_matches_render_preset(browser, tmp_path):
+    page = browser.open(shaderlab.export_html("homogeneous_box", tmp_path / "page.html", size=SIZE))
+    try:
+        page.select_option("#preset", "multiple_scattering")
+        chosen = page.evaluate("() => window.shaderlab.params().ms_octaves")
+        web, _ = browser.render(page, width=SIZE[0], height=SIZE[1])
+    finally:
+        page.close()
+    scene = shaderlab.load_scene("homogeneous_box")
+    assert chosen == scene.presets["multiple_scattering"]["ms_octaves"]
+    with_preset = shaderlab.render("homogeneous_box", size=SIZE, preset="multiple_scattering")
+    assert psnr(web, with_preset) >= MIN_PSNR
+    assert psnr(web, shaderlab.render("homogeneous_box", size=SIZE)) < psnr(web, with_preset)
