@@ -188,7 +188,7 @@
     else if (param.control === "color") inputs[0].value = toHex(value);
     else if (param.components === 1) inputs[0].value = String(value);
     else value.forEach((v, i) => { inputs[i].value = String(v); });
-    const shown = (v) => (typeof v === "number" ? (Number.isInteger(v) ? String(v) : v.toFixed(3)) : String(v));
+    const shown = (v) => (typeof v === "number" && param.type !== "int" ? v.toFixed(3) : String(v));
     readout.textContent = Array.isArray(value) ? value.map(shown).join(", ") : shown(value);
   }
 
@@ -253,6 +253,9 @@
       clock.playing = false;
       playButton.textContent = "Play";
       clock.time = time + (frames - 1) / data.fps;
+      timeSlider.value = String(clock.time);
+      document.getElementById("readout").textContent =
+        `t = ${clock.time.toFixed(2)} s, frame ${frames - 1} (fixed step), ${(ms / Math.max(frames, 1)).toFixed(1)} ms/frame`;
       return { frames, ms, msPerFrame: ms / Math.max(frames, 1), errors: state.errors.slice() };
     } finally {
       busy = false;
