@@ -11,7 +11,7 @@ programs and how they connect. From Python::
         lab.image().save("clouds.png")
 
 Public names: `render`, `open`, `Lab`, `RenderOptions` (every option of a render, checked once), `Scene`, `headless`, `FrameInputs`, `list_scenes`,
-`load_scene`, `plan`, `compare` (PSNR/SSIM of two renders, a `Comparison`), `save_snapshot` and
+`load_scene`, `plan`, `export_html` (a self-contained WebGL2 page), `compare` (PSNR/SSIM of two renders, a `Comparison`), `save_snapshot` and
 `load_snapshot` (a `Lab.snapshot()` in an .npz file), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
@@ -34,6 +34,7 @@ __all__ = [
     "list_scenes",
     "load_scene",
     "plan",
+    "export_html",
     "compare",
     "Comparison",
     "save_snapshot",
@@ -58,6 +59,7 @@ _HOME = {
     "list_scenes": ("scene.loaders", "list_scenes"),
     "load_scene": ("scene.loaders", "load_scene"),
     "plan": ("planning.plan", "plan"),
+    "export_html": ("apps.web", "export_html"),
     "compare": ("apps.compare", "compare"),
     "Comparison": ("apps.compare", "Comparison"),
     "save_snapshot": ("lab.snapshot", "save_snapshot"),
@@ -72,6 +74,7 @@ _HOME = {
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on first use
     from .apps.compare import Comparison, compare
+    from .apps.web import export_html
     from .base.errors import CompileError, RenderError, SceneError, ShaderlabError, UsageError
     from .base.uniforms import FrameInputs
     from .lab.lab import Lab, headless, render

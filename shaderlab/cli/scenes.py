@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from ..base.errors import UsageError
-from .options import include_option, media_option, output_option, quiet_option, wrote
+from .options import include_option, media_option, output_option, quiet_option, size_option, wrote
 from .output import check_new_folder, check_output, staged_folder
 
 __all__ = ["add_parsers"]
@@ -33,11 +33,17 @@ def add_parsers(sub) -> None:
     quiet_option(p)
     p.set_defaults(run=cmd_import)
 
-    p = sub.add_parser("export", help="write a scene as a Shadertoy JSON export, saying what does not fit")
+    p = sub.add_parser(
+        "export", help="write a scene as a Shadertoy JSON export (.json) or a self-contained WebGL2 page (.html)"
+    )
     p.add_argument(
         "scene", metavar="SCENE", help="scene name (see `shaderlab list`), .toml, .glsl or Shadertoy .json path"
     )
-    output_option(p, "the Shadertoy JSON file to write", metavar="FILE.json", required=True)
+    output_option(
+        p, "a Shadertoy JSON export (.json) or a web page (.html)", metavar="FILE.json|FILE.html", required=True
+    )
+    size_option(p, "a page's canvas size WIDTHxHEIGHT (default: the scene's)")
+    p.add_argument("--preset", help="a page's starting preset")
     include_option(p)
     quiet_option(p)
     p.set_defaults(run=cmd_export)
@@ -73,8 +79,14 @@ def cmd_export(args) -> int:
     from ..scene.loaders import find_scene, load_scene
 
     out = check_output(args.output, example="scene.json")
+    if out.suffix.lower() in (".html", ".htm"):
+        from ..apps.web import export_command
+
+        options = dict(size=args.size, preset=args.preset, include_dirs=tuple(args.include_dirs))
+        wrote(args, export_command(args.scene, out, **options))
+        return 0
     if out.suffix.lower() != ".json":
-        raise UsageError(f"-o {args.output}: a Shadertoy export is a .json file")
+        raise UsageError(f"-o {args.output}: write a Shadertoy export (.json) or a web page (.html)")
     scene = load_scene(find_scene(args.scene), tuple(args.include_dirs))
     problems = export_scene(scene, out, tuple(args.include_dirs))
     for line in problems:

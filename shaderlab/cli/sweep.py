@@ -55,6 +55,7 @@ def add_parsers(sub) -> None:
     size_option(p, "image size WIDTHxHEIGHT such as 256x144 (default: the scene's, at most 256 wide)")
     time_option(p)
     p.add_argument("--no-presets", dest="presets", action="store_false", help="only each scene's defaults")
+    p.add_argument("--web", action="store_true", help="also a live WebGL2 page per entry (NAME.html), linked")
     quiet_option(p)
     include_option(p)
     progress_option(p)
@@ -104,6 +105,7 @@ def cmd_gallery(args) -> int:
         progress=args.progress,
         warmup=args.warmup or 0,
         farm=chosen_farm,
+        web=args.web,
     )
     failed = [e for e in entries if e.error]
     wrote(
