@@ -18,6 +18,13 @@ ivec3 pathMajorantCells() { return textureSize(majorant, 0); }
 #include "lib/path_volume.glsl"
 #include "path_settings.glsl"
 
+// True when the target `settings` (last frame's) holds other settings than this frame's.
+bool pathSettingsChanged() {
+    for (int texel = 0; texel < PATH_SETTINGS_TEXELS; ++texel)
+        if (texelFetch(settings, ivec2(texel, 0), 0) != pathSetting(texel)) return true;
+    return false;
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     uint rng = hash_u32(uint(pixel.x) + 8192u * uint(pixel.y))
@@ -34,7 +41,7 @@ void main() {
         sum += sample_radiance;
         added += 1.0;
     }
-    bool restart = iFrame == 0 || texelFetch(settings, ivec2(0), 0) != pathSettings();
+    bool restart = iFrame == 0 || pathSettingsChanged();
     vec4 previous = restart ? vec4(0.0) : texelFetch(radiance, pixel, 0);
     float count = previous.a;
     float mean = added > 0.0 ? mix(previous.r, sum / added, added / (count + added)) : previous.r;

@@ -1,4 +1,4 @@
-// Stores this frame's pathSettings() in the 1x1 ping-pong target `settings` (density_grid_path).
+// Stores this frame's settings, texel i = pathSetting(i), in the target `settings` (density_grid_path).
 #include "path_settings.glsl"
 
-void main() { fragColor = pathSettings(); }
+void main() { fragColor = pathSetting(int(gl_FragCoord.x)); }
