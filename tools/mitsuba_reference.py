@@ -8,7 +8,9 @@ For every case (a density grid made here, a lighting and a sigma_t) this writes
 tests/data/ms/grids/GRID.npy (float32, (nz, ny, nx) over [-1, 1]^3, as density_grid reads) and
 tests/data/ms/CASE.npz with four float32 (size, size) radiance images, row 0 at the top:
 `single_0`, `single_1` (volpath max_depth = 2: single scattering) and `multi_0`, `multi_1`
-(max_depth = -1: every order), each from an independent sampler seed, plus the case's parameters.
+(max_depth = -1: every order), each from an independent sampler seed, plus the case's parameters;
+the ORDER_CASES write tests/data/light/CASE.npz, one pair of seeds per limit on the order of
+scattering (ORDERS) and for every order.
 Two seeds give the Monte Carlo noise of the references without knowing Mitsuba's internals; the
 tests derive their tolerances from it.
 
@@ -108,8 +110,31 @@ CASES = {
 }
 ALBEDO, G, IRRADIANCE = 0.99, 0.8, 3.0
 
+# Cases by order of scattering (tests/light/), in octants the cases above leave out: name: (grid,
+# vector toward the sun, sigma_t); albedo 0.95, g 0.7, irradiance 2. Each writes
+# tests/data/light/CASE.npz with `order{N}_{seed}` for N in ORDERS (at most N scattering events:
+# max_bounces N of density_grid_path, Mitsuba's max_depth N + 1) and `orderall_{seed}` (every order).
+ORDER_CASES = {
+    "puffs_backlit_right": ("puffs", (0.3, 0.2, -0.93), 12.0),
+    "cumulus_from_below_left": ("cumulus", (-0.45, -0.35, 0.82), 10.0),
+}
+ORDERS = (1, 2, 4)
+ORDER_ALBEDO, ORDER_G, ORDER_IRRADIANCE = 0.95, 0.7, 2.0
+ORDER_DATA = ROOT / "tests" / "data" / "light"
+
 
 def case_params(name: str) -> dict:
+    if name in ORDER_CASES:
+        grid, sun, sigma = ORDER_CASES[name]
+        sun = np.asarray(sun, "f8")
+        return {
+            "grid": grid,
+            "sigma_t": sigma,
+            "albedo": ORDER_ALBEDO,
+            "g": ORDER_G,
+            "sun_dir": (sun / np.linalg.norm(sun)).tolist(),
+            "sun_irradiance": ORDER_IRRADIANCE,
+        }
     grid, light, sigma = CASES[name]
     sun = np.asarray(LIGHTS[light], "f8")
     return {
@@ -162,6 +187,23 @@ def render_mitsuba(mi, grid: np.ndarray, params: dict, size: int, spp: int, max_
     return image[..., 0] if image.ndim == 3 else image
 
 
+def render_orders(mi, name: str, grid: np.ndarray, params: dict, args) -> None:
+    """One of ORDER_CASES: two seeds of each order limit and of every order."""
+    images = {}
+    t0 = time.perf_counter()
+    for label, depth in [*((str(n), n + 1) for n in ORDERS), ("all", -1)]:
+        for seed in (0, 1):
+            images[f"order{label}_{seed}"] = render_mitsuba(mi, grid, params, args.size, args.spp, depth, seed).astype(
+                "f4"
+            )
+    np.savez_compressed(ORDER_DATA / f"{name}.npz", **images, params=json.dumps({**params, "spp": args.spp}))
+    energies = "  ".join(
+        f"{label} {(images[f'order{label}_0'] + images[f'order{label}_1']).sum() / 2:.2f}"
+        for label in [*map(str, ORDERS), "all"]
+    )
+    print(f"{name:<24} energy by order limit: {energies}  ({time.perf_counter() - t0:.1f} s)", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--spp", type=int, default=1024, help="samples per pixel per seed (default 1024)")
@@ -175,7 +217,7 @@ def main() -> None:
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
     args = parser.parse_args()
     if args.list:
-        for name in CASES:
+        for name in [*CASES, *ORDER_CASES]:
             print(name, json.dumps(case_params(name)))
         return
     try:
@@ -184,12 +226,16 @@ def main() -> None:
         sys.exit("error: tools/mitsuba_reference.py needs Mitsuba 3: pip install -e '.[mitsuba]'")
     mi.set_variant(args.variant)
     (DATA / "grids").mkdir(parents=True, exist_ok=True)
-    for name in args.only or CASES:
-        if name not in CASES:
-            sys.exit(f"error: unknown case '{name}'; cases: {', '.join(CASES)}")
+    ORDER_DATA.mkdir(parents=True, exist_ok=True)
+    for name in args.only or [*CASES, *ORDER_CASES]:
+        if name not in CASES and name not in ORDER_CASES:
+            sys.exit(f"error: unknown case '{name}'; cases: {', '.join([*CASES, *ORDER_CASES])}")
         params = case_params(name)
         grid = GRIDS[params["grid"]]()
         np.save(DATA / "grids" / f"{params['grid']}.npy", grid)
+        if name in ORDER_CASES:
+            render_orders(mi, name, grid, params, args)
+            continue
         images = {}
         t0 = time.perf_counter()
         for kind, depth in (("single", 2), ("multi", -1)):
