@@ -112,7 +112,7 @@ def test_path_tracer_single_scattering_matches_density_grid(ctx):
         size=SIZE,
         camera=CAMERA,
         textures=grid_texture(params),
-        sets=case_sets(params, view_steps=256, light_steps=64),
+        sets=case_sets(params, view_steps=256, light_steps=64, ms_model=0),
     ).read("radiance", "float32")[..., 0]
     # density_grid has no noise: its "two seeds" are the same image
     assert_agrees(p0, p1, marched.astype("f8"), marched.astype("f8"), "path tracer (1 bounce) vs density_grid")
@@ -183,7 +183,7 @@ def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
 @pytest.mark.parametrize(
     "name,scene,size,sets,target",
     [
-        ("density_grid", "density_grid", (32, 32), {}, "radiance"),
+        ("density_grid", "density_grid", (32, 32), {"ms_model": 0}, "radiance"),
         # the fast march with its light march at every sample (march_mode 2), as before the baked
         # light grid (that grid is checked against it in test_volumetric_perf.py)
         ("volumetric_clouds", "volumetric_clouds", (64, 36), {"march_mode": 2}, "radiance"),
@@ -204,6 +204,9 @@ def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene,
 
 
 def _density_grid(ctx, params, **extra):
+    """density_grid's radiance; single scattering (or the octaves, with ms_octaves > 1) unless extra
+    names another ms_model."""
+    extra = {"ms_model": 0, **extra}
     r = render(
         ctx, "density_grid", size=SIZE, camera=CAMERA, textures=grid_texture(params), sets=case_sets(params, **extra)
     )
@@ -249,7 +252,13 @@ def test_escape_correction_weights_octave_i_by_p_to_the_i(ctx):
             camera=CAMERA,
             textures=grid_texture(params),
             sets=case_sets(
-                params, ms_octaves=4, ms_attenuation=1.0, ms_contribution=1.0, ms_eccentricity=1.0, ms_thickness=1.5
+                params,
+                ms_model=0,
+                ms_octaves=4,
+                ms_attenuation=1.0,
+                ms_contribution=1.0,
+                ms_eccentricity=1.0,
+                ms_thickness=1.5,
             ),
         )
         .read("radiance", "float32")
@@ -506,7 +515,7 @@ def test_light_field_only_adds_light_for_any_phase(ctx):
     single scattering everywhere, and brighter in all: here with back-scattering (g < 0, no forward peak
     to reduce) and albedo 1 (no absorption: only the tail's clamp bounds the orders)."""
     params, _ = load_case("puffs_side")
-    sets = {**case_sets(params), "g": -0.4, "albedo": 1.0}
+    sets = {**case_sets(params), "g": -0.4, "albedo": 1.0, "ms_model": 0}
     lab = render(ctx, "density_grid", size=(16, 16), camera=CAMERA, textures=grid_texture(params), sets=sets)
     single = lab.read("radiance", "float32")[..., 0].astype("f8")
     lab.set(ms_model=2)

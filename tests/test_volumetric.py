@@ -344,6 +344,8 @@ def test_density_grid_matches_numpy_integrator(tmp_path):
         "sun_dir=0,0.6,0.8",
         "--set",
         "sun_irradiance=3",
+        "--set",
+        "ms_model=0",
         "--camera",
         "position=0,0,4",
         "--camera",

@@ -462,7 +462,9 @@ def bench_multiscatter(ctx, quick: bool) -> None:
         ("volumetric_clouds", (640, 360)),
         ("volumetric_clouds_temporal", (640, 360)),
     ):
-        single = _preset_renderer(ctx, scene, size)
+        single = _preset_renderer(
+            ctx, scene, size, ms_octaves=1, **({"ms_model": 0} if scene == "density_grid" else {})
+        )
         octaves = _preset_renderer(ctx, scene, size, preset="multiple_scattering")
         for frame in range(2):
             _clouds_frame(single, frame), _clouds_frame(octaves, frame)
@@ -483,7 +485,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
             "<= 1.3",
         )
         single.close(), octaves.close()
-    single = _preset_renderer(ctx, "density_grid", (256, 256))
+    single = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=0)
     grid = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=1)
     bake_s = _clouds_frame(grid, 0)  # first frame: the two grid bakes and a frame
     _clouds_frame(single, 0)
@@ -497,7 +499,7 @@ def bench_multiscatter(ctx, quick: bool) -> None:
     record("multiscatter", "  cost ratio grid / single", statistics.median(p[1] / p[0] for p in pairs), "x", "<= 1.3")
     record("multiscatter", "  first frame: both 32^3 grid bakes + a frame", bake_s * 1e3, "ms")
     single.close(), grid.close()
-    single = _preset_renderer(ctx, "density_grid", (256, 256))
+    single = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=0)
     field = _preset_renderer(ctx, "density_grid", (256, 256), ms_model=2)
     _clouds_frame(field, 0), _clouds_frame(single, 0)
     pairs = [(_clouds_frame(single, 1 + i), _clouds_frame(field, 1 + i)) for i in range(runs)]

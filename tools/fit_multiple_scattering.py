@@ -85,6 +85,7 @@ class MarcherCases:
                 "g": params["g"],
                 "sun_dir": tuple(params["sun_dir"]),
                 "sun_irradiance": params["sun_irradiance"],
+                "ms_model": 0,  # single scattering or the octaves, unless the model names another
                 **model,
             }
         )

@@ -62,7 +62,7 @@ def test_one_bounce_path_tracer_matches_the_march_for_every_octant(ctx, sun, cam
         size=SIZE,
         camera=camera,
         textures={"density": GRID},
-        sets={**MEDIUM, "sun_dir": sun_dir, "view_steps": 256, "light_steps": 64},
+        sets={**MEDIUM, "sun_dir": sun_dir, "view_steps": 256, "light_steps": 64, "ms_model": 0},
     ).read("radiance", "float32")[..., 0]
     traced = render(
         ctx,
