@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""Error table of the cloud layer's lighting models against its own path tracer: a row per preset and
+sun height, the energy ratio and PSNR of each multiple-scattering model of the fast march.
+
+    .venv/bin/python tools/light_validation.py [--size 160x90] [--samples 256] [--presets default bubbly]
+        [--suns low noon scene] [--black-sky] [--markdown]
+
+The reference is volumetric_clouds_path (every order of scattering, the scene's sun and sky) with the
+same parameters, from two independent seeds of samples/2 paths per pixel each (cached in
+out/cloud_reference/ by tools/cloud_reference.py); its noise floor is the two halves' PSNR + 6 dB.
+Models (volumetric_clouds, march_mode 1, the fast frame users see):
+  single   ms_octaves 1: the sun scattered once, plus the ambient sky term
+  octaves  ms_octaves 4 (the scene's default): Wrenninge's fitted octaves
+--black-sky sets both sky colours to black, so the sun is nearly the only light (the march's ambient
+term goes; the path tracer's escaping paths still see the dim ground and the faint glow about the
+sun): close to the error of the sun's lighting alone.
+Sun heights keep the scene's sun azimuth: low (5 degrees above the horizon) and noon (70 degrees),
+the default rows; `scene` is the scene's own sun_dir (about 17.8 degrees).
+Energy ratio: mean linear radiance of the model over the pixels the clouds cover (view transmittance
+below 0.95 in the single-scattering march) over the reference's there. PSNR: of the tone-mapped,
+sRGB-encoded frame (tools/cloud_metrics.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from cloud_metrics import psnr  # noqa: E402
+from cloud_reference import march, reference_pair  # noqa: E402
+
+import shaderlab  # noqa: E402
+
+SCENE = "volumetric_clouds"
+SUN_HEIGHTS = {"low": 5.0, "noon": 70.0}  # degrees above the horizon
+MODELS = {"single": {"ms_octaves": 1}, "octaves": {"ms_octaves": 4}}
+COVERED = 0.95  # view transmittance below which a pixel counts as cloud
+
+
+def sun_at(height_degrees: float, default_sun) -> str:
+    """The scene's sun azimuth at the given height, as a sun_dir value."""
+    x, _, z = default_sun
+    horizontal = math.hypot(x, z)
+    h = math.radians(height_degrees)
+    v = (x / horizontal * math.cos(h), math.sin(h), z / horizontal * math.cos(h))
+    return ",".join(f"{c:.5f}" for c in v)
+
+
+def luminance(image: np.ndarray) -> np.ndarray:
+    return image[..., :3].astype("f8") @ np.array([0.2126, 0.7152, 0.0722])
+
+
+BLACK_SKY = {"sky_zenith": "0,0,0", "sky_horizon": "0,0,0"}
+
+
+def sun_height(sun) -> float:
+    x, y, z = sun
+    return math.degrees(math.atan2(y, math.hypot(x, z)))
+
+
+def rows(ctx, size, samples: int, presets, suns=("low", "noon"), black_sky: bool = False):
+    scene = shaderlab.load_scene(SCENE)
+    default_sun = scene.params["sun_dir"].default
+    heights = {**SUN_HEIGHTS, "scene": sun_height(default_sun)}
+    for preset in presets:
+        preset_sets = {} if preset == "default" else dict(scene.presets[preset])
+        for height_name in suns:
+            height = heights[height_name]
+            sun = ",".join(map(str, default_sun)) if height_name == "scene" else sun_at(height, default_sun)
+            sets = {**preset_sets, "sun_dir": sun, **(BLACK_SKY if black_sky else {})}
+            a, b, reference = reference_pair(ctx, size, samples, **sets)
+            images = {name: march(ctx, SCENE, size, **{**sets, **model}) for name, model in MODELS.items()}
+            covered = images["single"][..., 3] < COVERED
+            ref_energy = luminance(reference)[covered].mean() if covered.any() else float("nan")
+            row = {
+                "preset": preset + (", black sky" if black_sky else ""),
+                "sun": f"{height_name} ({height:.3g} deg)",
+                "cloud pixels": float(covered.mean()),
+                "noise floor": psnr(a, b) + 6.02,
+            }
+            for name, image in images.items():
+                row[f"{name} energy"] = luminance(image)[covered].mean() / ref_energy
+                row[f"{name} PSNR"] = psnr(image, reference)
+            yield row
+
+
+def format_table(table, markdown: bool) -> str:
+    columns = list(table[0])
+
+    def cell(value):
+        if isinstance(value, float):
+            return f"{value:.3f}" if abs(value) < 10 else f"{value:.1f}"
+        return str(value)
+
+    if markdown:
+        lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+        lines += ["| " + " | ".join(cell(row[c]) for c in columns) + " |" for row in table]
+    else:
+        widths = [max(len(c), *(len(cell(row[c])) for row in table)) for c in columns]
+        lines = ["  ".join(c.ljust(w) for c, w in zip(columns, widths, strict=True))]
+        lines += ["  ".join(cell(row[c]).ljust(w) for c, w in zip(columns, widths, strict=True)) for row in table]
+    return "\n".join(lines)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="160x90", help="WIDTHxHEIGHT (default 160x90)")
+    parser.add_argument("--samples", type=int, default=256, help="reference paths per pixel, both seeds (default 256)")
+    parser.add_argument("--presets", nargs="*", default=["default", "bubbly"], help="presets of volumetric_clouds")
+    parser.add_argument(
+        "--suns", nargs="*", default=["low", "noon"], choices=["low", "noon", "scene"], help="sun heights (rows)"
+    )
+    parser.add_argument("--black-sky", action="store_true", help="no sky light: the sun's lighting alone")
+    parser.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    args = parser.parse_args()
+    try:
+        size = tuple(int(v) for v in args.size.lower().split("x"))
+        if len(size) != 2 or min(size) < 1:
+            raise ValueError
+    except ValueError:
+        sys.exit(f"error: --size '{args.size}': expected WIDTHxHEIGHT, e.g. 160x90")
+    known = ["default", *shaderlab.load_scene(SCENE).presets]
+    for preset in args.presets:
+        if preset not in known:
+            sys.exit(f"error: --presets: '{preset}' is no preset of {SCENE}; presets: {', '.join(known)}")
+    ctx = shaderlab.headless()
+    table = []
+    for row in rows(ctx, size, args.samples, args.presets, args.suns, args.black_sky):
+        table.append(row)
+        print(f"  {row['preset']}, sun {row['sun']}: done", file=sys.stderr, flush=True)
+    print(f"{SCENE} at {size[0]}x{size[1]}, reference {args.samples} paths per pixel, {datetime.date.today()}")
+    print(format_table(table, args.markdown))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
