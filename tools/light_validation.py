@@ -15,7 +15,7 @@ Models (volumetric_clouds, march_mode 1, the fast frame users see):
 term goes; the path tracer's escaping paths still see the dim ground and the faint glow about the
 sun): close to the error of the sun's lighting alone.
 Sun heights keep the scene's sun azimuth: low (5 degrees above the horizon) and noon (70 degrees),
-the default rows; `scene` is the scene's own sun_dir (about 17.8 degrees).
+the default rows; `scene` is the scene's own sun_dir (17.4 degrees).
 Energy ratio: mean linear radiance of the model over the pixels the clouds cover (view transmittance
 below 0.95 in the single-scattering march) over the reference's there. PSNR: of the tone-mapped,
 sRGB-encoded frame (tools/cloud_metrics.py).
