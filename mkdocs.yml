@@ -53,7 +53,9 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Using shaderlab: usage.md
+  - Command line: command-line.md
   - Command line reference: cli.md
+  - Render options: render-options.md
   - Scenes:
       - Scene format: scene-format.md
       - Uniforms: uniforms.md
@@ -66,9 +68,11 @@ nav:
       - Production output: production.md
       - Notebooks: notebooks.md
       - Render farm: farm.md
+      - Web pages: web-export.md
   - Measurements:
       - Performance: performance.md
       - Validation results: validation.md
+      - Light validation: validation-light.md
   - Development:
       - Testing: testing.md
       - Debugging shaders: debugging.md
