@@ -23,6 +23,8 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
+from .base.version import __version__
+
 __all__ = [
     "render",
     "open",
@@ -47,7 +49,6 @@ __all__ = [
     "main",
     "__version__",
 ]
-__version__ = "0.2.0"
 
 _HOME = {
     "render": ("lab.lab", "render"),

@@ -96,7 +96,7 @@ def _explain(message: str, parser: argparse.ArgumentParser) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The `shaderlab` parser with every command (for `main`, and for the docs' command reference)."""
-    from .. import __version__
+    from ..base.version import __version__
 
     parser = Parser(prog="shaderlab", description="A hot-reloading GLSL shader lab.")
     parser.add_argument("--debug", action="store_true", help="show Python tracebacks")

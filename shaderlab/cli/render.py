@@ -45,6 +45,13 @@ def add_parsers(sub) -> None:
         "--exposure", type=finite, default=1.0, metavar="SCALE", help="with --tonemap: scale linear light first"
     )
     p.add_argument("--exr", choices=("half", "float"), default="half", help="EXR pixel type (default half)")
+    p.add_argument(
+        "--png-level",
+        type=int,
+        choices=range(10),
+        metavar="0-9",
+        help="PNG deflate effort: 0 none, 9 smallest (default 6 for one image, 1 for a sequence's frames)",
+    )
     output_option(
         p,
         "out.png, frames/%%04d.png, .gif/.webp/.apng, .mp4 (the `video` extra), .exr (the `exr` extra), .npy",
@@ -143,7 +150,11 @@ def cmd_render(args) -> int:
     if args.bit_depth == 16 and spec.suffix != ".png":
         raise UsageError(f"--bit-depth 16: {args.output} is not a PNG (EXR holds half or float: --exr)")
     encoding = Encoding(
-        bit_depth=args.bit_depth, tonemap=args.tonemap, exposure=args.exposure, exr_half=args.exr == "half"
+        bit_depth=args.bit_depth,
+        tonemap=args.tonemap,
+        exposure=args.exposure,
+        exr_half=args.exr == "half",
+        png_level=args.png_level,
     )
     if args.exposure != 1.0 and args.tonemap is None:
         raise UsageError("--exposure: scales linear light before a tone curve; give --tonemap too")

@@ -148,7 +148,7 @@ def render_to(
     if note:
         print(note, file=sys.stderr)
     audio = (lab.audio.path, lab.start + (lab.frame + first) / lab.fps) if lab.audio is not None else None
-    sink = Sink(spec, lab.fps, lab.size, target, srgb, audio)
+    sink = Sink(spec, lab.fps, lab.size, target, srgb, audio, png_level=encoding.png_level)
     bar = Progress(frames - first, "render", progress)
     ok = False
     try:

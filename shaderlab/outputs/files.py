@@ -104,13 +104,20 @@ def _pil_format(path: Path) -> str:
     return {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".bmp": "BMP", ".tga": "TGA"}[path.suffix.lower()]
 
 
-def write_png(path: Path, image: np.ndarray, srgb: bool = True) -> None:
-    """Write an (h, w, 4) uint8 image (uint16: a 16-bit PNG), row 0 at the top; .png through the fast
-    encoder (with the sRGB chunk when `srgb`), other formats with Pillow."""
+def write_png(path: Path, image: np.ndarray, srgb: bool = True, level: int | None = None) -> None:
+    """Write an (h, w, 4) uint8 image (uint16: a 16-bit PNG), row 0 at the top; .png through
+    shaderlab's encoder (`outputs.png`, deflate `level` 0-9, default 6; the sRGB chunk when `srgb`),
+    other formats with Pillow."""
     fmt = _pil_format(path)
     try:
         if fmt == "PNG":
-            data = encode_png_fast(np.ascontiguousarray(image), srgb=srgb)
+            from .png import DEFAULT_LEVEL, encode_png
+
+            pixels = np.ascontiguousarray(image)
+            h, w, c = pixels.shape
+            bits = 16 if pixels.dtype == np.uint16 else 8
+            chosen = DEFAULT_LEVEL if level is None else level
+            data = encode_png(pixels.tobytes(), w, h, c, bits, level=chosen, srgb=srgb)
             atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
             return
         from PIL import Image
@@ -281,7 +288,7 @@ def describe(spec: "OutputSpec", size: tuple[int, ...], frames: int = 1, first: 
 
 
 def encode_png_fast(image: np.ndarray, level: int = 1, srgb: bool = True) -> bytes:
-    """PNG bytes of an (h, w, 4) uint8 or uint16 image (row 0 at the top): 'sub' filter, zlib level 1.
+    """PNG bytes of an (h, w, 4) uint8 or uint16 image (row 0 at the top): 'sub' filter, zlib `level`.
 
     Written here rather than through Pillow because zlib releases the GIL, so
     several of these run in parallel with each other and with rendering; Pillow's
@@ -354,9 +361,10 @@ class SequenceWriter:
     handed over, complete, with no gaps.
     """
 
-    def __init__(self, spec: OutputSpec, workers: int | None = None, depth: int = 8, srgb: bool = True):
+    def __init__(self, spec: OutputSpec, workers: int | None = None, depth: int = 8, srgb: bool = True, level: int = 1):
         self.spec = spec
         self.srgb = srgb
+        self.level = level  # deflate effort: 1 keeps encoding ahead of rendering
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
         count = workers or max(1, min(2, os.cpu_count() or 1))
@@ -376,7 +384,7 @@ class SequenceWriter:
                     if self.spec.is_exr:
                         write_exr(path, image, half=image.dtype == np.float16)
                         continue
-                    data = encode_png_fast(image, srgb=self.srgb)
+                    data = encode_png_fast(image, level=self.level, srgb=self.srgb)
                     atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
                 except OSError as err:
                     self.error = RenderError(f"cannot write {path}: {err.strerror or err}")

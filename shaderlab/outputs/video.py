@@ -220,8 +220,10 @@ class Sink:
         target: str,
         srgb: bool = True,
         audio: tuple[Path, float] | None = None,
+        png_level: int | None = None,
     ):
         self.spec, self.fps = spec, fps
+        self.png_level = png_level
         self.srgb = srgb
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
@@ -230,7 +232,7 @@ class Sink:
         if spec.is_stdout:
             self.writer = StdoutWriter()
         elif spec.is_sequence:
-            self.writer = SequenceWriter(spec, srgb=srgb)
+            self.writer = SequenceWriter(spec, srgb=srgb, level=1 if png_level is None else png_level)
         elif spec.is_video:
             self.writer = VideoWriter(spec.path, fps, size, audio=audio)
 
@@ -269,7 +271,7 @@ class Sink:
             elif self.spec.is_exr:
                 write_exr(self.spec.path, self.last, half=self.last.dtype == np.float16)
             else:
-                write_png(self.spec.path, self.last, srgb=self.srgb)
+                write_png(self.spec.path, self.last, srgb=self.srgb, level=self.png_level)
 
 
 class StdoutWriter:
