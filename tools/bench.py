@@ -16,7 +16,8 @@ compare (shaderlab.compare vs the two renders; numpy SSIM vs scikit-image),
 production (--ssaa 4 against one sample, peak memory of a tiled 8192x8192 poster),
 farm (volumetric_clouds on a local Ray cluster, 1 and 2 workers, against local --jobs 1 and 2),
 cloudref (PSNR of the march modes against the path-traced clouds, tools/cloud_reference.py),
-png (encode time and file size by PNG encoder, filter and level).
+png (encode time and file size by PNG encoder, filter and level),
+warm (a warm shaderlab.render() call vs hand-written moderngl).
 Numbers are medians of several runs. Tests never assert on these times.
 """
 
@@ -1090,6 +1091,50 @@ def bench_png(ctx, quick: bool) -> None:
             )
 
 
+def bench_warm(ctx, quick: bool) -> None:
+    """A warm `shaderlab.render()` call beside hand-written moderngl that compiles, draws, reads and
+    releases each time (the same shader and size), alternating call by call."""
+    import moderngl
+
+    print("warm: shaderlab.render() in a warm process vs hand-written compile/draw/read/release, 512x512")
+    source = TRIVIAL.read_text()
+    vertex = "#version 330\nin vec2 p;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); }\n"
+    fragment = (
+        "#version 330\nuniform vec3 iResolution;\nuniform float iTime;\nout vec4 o;\n"
+        + source
+        + "\nvoid main() { mainImage(o, gl_FragCoord.xy); }\n"
+    )
+    quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4").tobytes()
+
+    def by_hand() -> None:
+        prog = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+        prog["iResolution"].value = (512.0, 512.0, 1.0)
+        buf = ctx.buffer(quad)
+        vao = ctx.vertex_array(prog, [(buf, "2f", "p")])
+        fbo = ctx.simple_framebuffer((512, 512), components=4)
+        fbo.use()
+        vao.render(moderngl.TRIANGLE_STRIP)
+        np.frombuffer(fbo.read(components=4), np.uint8).reshape(512, 512, 4)[::-1].copy()
+        for obj in (vao, buf, fbo, prog):
+            obj.release()
+
+    def ours() -> None:
+        shaderlab.render(str(TRIVIAL), size=(512, 512), ctx=ctx)
+
+    for fn in (by_hand, ours, by_hand, ours):
+        fn()
+    hand, mine = [], []
+    for _ in range(30 if quick else 100):
+        for fn, out in ((by_hand, hand), (ours, mine)):
+            t0 = time.perf_counter()
+            fn()
+            out.append(time.perf_counter() - t0)
+    record("warm", "hand-written compile/draw/read/release", statistics.median(hand) * 1e3, "ms")
+    record("warm", "shaderlab.render()", statistics.median(mine) * 1e3, "ms")
+    ratios = [m / h for m, h in zip(mine, hand, strict=True)]
+    record("warm", "ratio shaderlab.render / hand-written", statistics.median(ratios), "x", "<= 1.2")
+
+
 SECTIONS = {
     "overhead": bench_overhead,
     "sequence": bench_sequence,
@@ -1106,6 +1151,7 @@ SECTIONS = {
     "compare": bench_compare,
     "production": bench_production,
     "png": bench_png,
+    "warm": bench_warm,
 }
 
 

@@ -112,17 +112,27 @@ def show_as(path: Path | str, shown: str, line_offset: int = 0) -> None:
 def display_path(path: Path | str) -> str:
     """A path as the user would type it: relative to the working folder when inside it (a file
     made for one of the user's: that one's name, see `show_as`)."""
-    path = Path(path)
     try:
-        resolved = path.resolve()
+        cwd = os.getcwd()
     except OSError:
         return str(path)
+    return _display(str(path), cwd, len(_SHOWN))
+
+
+@lru_cache(maxsize=4096)
+def _display(path: str, cwd: str, shown_count: int) -> str:
+    """display_path's answer for one path, working folder and state of `_SHOWN` (resolving a path
+    costs a system call per folder in it, and a render shows the same few paths many times)."""
+    try:
+        resolved = Path(path).resolve()
+    except OSError:
+        return path
     if resolved in _SHOWN:
         return _SHOWN[resolved][0]
     try:
-        return str(resolved.relative_to(Path.cwd().resolve()))
+        return str(resolved.relative_to(Path(cwd).resolve()))
     except (ValueError, OSError):
-        return str(path)
+        return path
 
 
 def display_line(path: Path | str, line: int) -> str:

@@ -361,6 +361,18 @@ class Executor:
         """The mean of the samples accumulated for `name`: float32 (h, w, 4), linear, row 0 at the top."""
         return self._accumulator.mean(name)
 
+    def fresh(self) -> None:
+        """Start over as a new executor would, keeping the GL objects a next plan may reuse (programs
+        by their keys, targets by their specs): targets that frames write back to their first
+        contents, every `once` bake to run again, frame 0."""
+        if self.plan is not None:
+            self.reset_state()
+        self._bakes = OnceBakes()
+        self.frame_count = 0
+        self._camera_cache = (None, None)
+        for prog in self._program_cache.values():
+            prog.last_values.clear()  # every uniform is sent again: nothing of the last run carries over
+
     def reset_state(self) -> None:
         """Every target a per-frame pass writes back to its first-frame contents: zero, or its file."""
         assert self.plan is not None

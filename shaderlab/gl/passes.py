@@ -43,6 +43,7 @@ def static_values(
     values["iResolution"] = (float(size[0]), float(size[1]), float(size[2]) if len(size) > 2 else 1.0)
     values["u_resolution"] = values["iResolution"][:2]
     values["uUVTransform"] = (1.0, 1.0, 0.0, 0.0)
+    values["uFragCoordOffset"] = (0.0, 0.0)  # a sub-pixel sample or a tile sets its own (view_values)
     for b in p.bindings:
         tgl = targets[b.target]
         values[b.uniform] = b.unit

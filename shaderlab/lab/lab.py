@@ -21,6 +21,7 @@ from __future__ import annotations
 import builtins
 import math
 import sys
+import weakref
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Mapping
 
@@ -90,6 +91,7 @@ class Lab(Reloading, Reading, Debugging, Snapshots):
         log: Callable[[str], None] | None = None,
         watch: bool = True,
         play_audio: bool = False,
+        executor: Executor | None = None,
         **keywords: Any,
     ):
         """`options` (a RenderOptions), or its fields as keywords (keywords given with `options`
@@ -150,7 +152,7 @@ class Lab(Reloading, Reading, Debugging, Snapshots):
         self.tile = self._tiling(options.tile)
         if self.tile is not None:
             self._size = self.tile
-        self.executor = Executor(self.ctx)
+        self.executor = executor if executor is not None else Executor(self.ctx)
         self.plan: Plan = self._plan(self.scene)
         try:
             self._check_stateless()
@@ -430,9 +432,31 @@ def render(
     `options` a RenderOptions, or its fields as keywords (`size`, `time`, `frames`, `params`, ...).
     The same pixels, bit for bit, as `shaderlab render` with the same options.
     """
-    with Lab(scene, options, ctx=ctx, watch=False, **keywords) as lab:
+    ctx = ctx if ctx is not None else headless()
+    lab = Lab(scene, options, ctx=ctx, watch=False, executor=_warm_executor(ctx), **keywords)
+    kept = False
+    try:
         lab.read_check(target)
         count = lab.scene.frames if lab.options.frames is None else lab.options.frames
         lab.averaged = {target}
         lab.step(int(count))
-        return lab.read(target, dtype)
+        image = lab.read(target, dtype)
+        _WARM[ctx] = lab.executor  # the next call on this context starts from its programs and targets
+        kept = True
+        return image
+    finally:
+        if kept:
+            lab.executor = Executor(ctx)  # an empty one for close() to release
+        lab.close()
+
+
+_WARM: weakref.WeakKeyDictionary[Any, Executor] = weakref.WeakKeyDictionary()
+"""Per context, the executor the last `render()` call left: its compiled programs and its targets
+are what the next call on that context most likely wants again. It goes with its context."""
+
+
+def _warm_executor(ctx: Any) -> Executor | None:
+    executor = _WARM.pop(ctx, None)
+    if executor is not None:
+        executor.fresh()
+    return executor
