@@ -137,7 +137,7 @@ def test_the_readme_ffmpeg_command_reads_the_raw_frames(tmp_path):
 EGL_CHECK = """
 import numpy as np, shaderlab
 from shaderlab.gl.context import headless_context
-from shaderlab.jobs.farm import egl_device_for_cuda, egl_devices
+from shaderlab.jobs.egl_devices import egl_device_for_cuda, egl_devices
 devices = egl_devices()
 assert devices, devices
 if "llvmpipe" in shaderlab.headless().info["GL_RENDERER"]:  # Mesa reports no CUDA ordinals
@@ -403,7 +403,7 @@ def test_stateful_scene_chunked_with_warm_up_or_on_one_worker(cluster, capsys):
     without = shaderlab.Scene.from_toml(
         (FARM / "delay.toml").read_text().replace("warmup = 2", "warmup = false"), base_dir=FARM, name="delay"
     )
-    from shaderlab.jobs.farm import FrameTask
+    from shaderlab.jobs.farm_tasks import FrameTask
 
     chunks = [FrameTask(0, 0, 6, 0), FrameTask(4, 6, 12, 1)]  # the second chunk re-runs frames 4 and 5
     for chosen, tasks in ((scene, chunks), (without, [FrameTask(0, 0, 12, 0)])):

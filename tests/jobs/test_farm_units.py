@@ -10,17 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from shaderlab.base.errors import RenderError, UsageError
-from shaderlab.jobs.farm import (
-    FrameTask,
-    chunking,
-    make_bundle,
-    materialise,
-    mirror,
-    parse_frames,
-    remap_paths,
-    split_even,
-    split_frames,
-)
+from shaderlab.jobs.bundles import make_bundle, materialise, mirror, remap_paths
+from shaderlab.jobs.farm_tasks import FrameTask, chunking, parse_frames, split_even, split_frames
 
 # ------------------------------------------------------------------ --frames
 
@@ -201,7 +192,7 @@ def test_scene_warmup_key():
 
 
 def test_gpu_worker_picks_the_egl_device_of_its_cuda_id():
-    from shaderlab.jobs.farm import pick_egl_device
+    from shaderlab.jobs.egl_devices import pick_egl_device
 
     # an NVIDIA node: EGL lists the GPUs (maybe not in CUDA order) plus a software device
     devices = [2, 0, 1, None]
