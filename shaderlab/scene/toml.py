@@ -13,9 +13,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..base.errors import SceneError, closest
-from ..base.paths import display_path, join_file, looks_like_path, scenes_dir, search_path
+from ..base.paths import display_path, join_file, search_path
 from . import formats
-from .loaders import list_scenes
+from .extends import merged_document
 from .model import (
     CHANNEL_NAME,
     FORMATS,
@@ -37,7 +37,7 @@ from .model import (
 )
 from .presets import with_saved_presets
 from .single_file import program_params
-from .table import Table, identifier, kind_name, parse_toml, read_scene_text
+from .table import Table, identifier, kind_name, read_scene_text
 
 # --------------------------------------------------------------------------- loading
 
@@ -94,118 +94,6 @@ def _resolve_file(
     raise SceneError(
         f"{where}: {what} '{name}' not found (looked in {', '.join(display_path(c.parent) for c in candidates)})"
     )
-
-
-# --------------------------------------------------------------------------- extends
-
-_FILE_KEYS = {"passes": ("program", "vertex", "fragment"), "targets": ("file",)}
-_MERGE_KEYS = ("remove", "replaces")
-
-
-def _document(
-    text: str, path: Path, shown: str, include_dirs: tuple[str, ...], chain: tuple[Path, ...]
-) -> tuple[dict[str, Any], tuple[Path, ...]]:
-    """The TOML document of a scene with its `extends` chain merged in; and the base files, nearest first."""
-    doc = parse_toml(text, shown)
-    if "extends" not in doc:
-        return doc, ()
-    ref = doc["extends"]
-    if not isinstance(ref, str) or not ref.strip():
-        raise SceneError(f"{shown}: key 'extends' expected a scene name or a path, found {ref!r}")
-    candidate = Path(join_file(path.parent, ref)) if looks_like_path(ref) else scenes_dir() / f"{ref}.toml"
-    if not candidate.is_file():
-        names = [p.stem for p in list_scenes()]
-        raise SceneError(
-            f"{shown}: extends '{ref}': no such scene{closest(ref, names)} "
-            f"(a name from `shaderlab list` or a .toml path relative to this file)"
-        )
-    base_path = candidate.resolve()
-    if base_path in chain + (path,):
-        cycle = " -> ".join(display_path(p) for p in chain + (path, base_path))
-        raise SceneError(f"{shown}: extends cycle: {cycle}")
-    base_shown = display_path(base_path)
-    base_doc, base_bases = _document(
-        read_scene_text(base_path, base_shown), base_path, base_shown, include_dirs, chain + (path,)
-    )
-    _anchor_files(base_doc, base_path.parent)
-    return _merge(base_doc, doc, shown), (base_path, *base_bases)
-
-
-def _anchor_files(doc: dict[str, Any], base_dir: Path) -> None:
-    """Make the base scene's relative file names absolute, so they mean the same from the child."""
-    for section, keys in _FILE_KEYS.items():
-        for entry in doc.get(section, []) if isinstance(doc.get(section), list) else []:
-            if not isinstance(entry, dict):
-                continue
-            for key in keys:
-                value = entry.get(key)
-                if isinstance(value, str) and Path(join_file(base_dir, value)).is_file():
-                    entry[key] = str(Path(join_file(base_dir, value)).resolve())
-            mesh = entry.get("mesh")
-            if isinstance(mesh, dict) and isinstance(mesh.get("file"), str):
-                mesh_path = Path(join_file(base_dir, mesh["file"]))
-                if mesh_path.is_file():
-                    mesh["file"] = str(mesh_path.resolve())
-
-
-def _merge(base: dict[str, Any], child: dict[str, Any], shown: str) -> dict[str, Any]:
-    """The child document over its base (the rules are in docs/scene-format.md, 'extends')."""
-    out = dict(base)
-    for key, value in child.items():
-        if key == "extends":
-            continue
-        old = base.get(key)
-        if key in ("camera",) and isinstance(value, dict) and isinstance(old, dict):
-            out[key] = {**old, **value}
-        elif key == "params" and isinstance(value, dict) and isinstance(old, dict):
-            merged = dict(old)
-            for name, body in value.items():
-                prev = old.get(name)
-                merged[name] = {**prev, **body} if isinstance(prev, dict) and isinstance(body, dict) else body
-            out[key] = merged
-        elif key == "presets" and isinstance(value, dict) and isinstance(old, dict):
-            out[key] = {**old, **value}
-        elif key in ("targets", "passes") and isinstance(value, list) and isinstance(old, list):
-            out[key] = _merge_list(old, value, key, shown)
-        else:
-            out[key] = value
-    return out
-
-
-def _merge_list(base: list[Any], child: list[Any], key: str, shown: str) -> list[Any]:
-    """Entries matched by `name`: same name merges keys in place, `replaces = NAME` takes that entry's
-    place, `remove = true` drops it; any other entry is appended."""
-    out = list(base)
-
-    def position(name: Any, i: int, what: str) -> int:
-        names = [e.get("name") for e in out if isinstance(e, dict)]
-        for k, e in enumerate(out):
-            if isinstance(e, dict) and e.get("name") == name:
-                return k
-        raise SceneError(
-            f"{shown} [[{key}]] #{i + 1}: {what} '{name}', but the base scene has no such entry"
-            f"{closest(str(name), [str(n) for n in names if n])}; its entries: "
-            f"{', '.join(str(n) for n in names if n) or '(none named)'}"
-        )
-
-    for i, entry in enumerate(child):
-        if not isinstance(entry, dict):
-            out.append(entry)
-            continue
-        if entry.get("remove") is True:
-            del out[position(entry.get("name"), i, "remove = true names")]
-        elif "replaces" in entry:
-            at = position(entry["replaces"], i, "replaces")
-            out[at] = {k: v for k, v in entry.items() if k != "replaces"}
-        elif any(isinstance(e, dict) and e.get("name") == entry.get("name") for e in out) and "name" in entry:
-            at = position(entry["name"], i, "name")
-            out[at] = {**out[at], **entry}
-        else:
-            out.append(entry)
-    for entry in out:
-        if isinstance(entry, dict) and entry.get("remove") is False:
-            entry.pop("remove")
-    return out
 
 
 def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> Scene:
@@ -448,32 +336,82 @@ def _parse_pass(
         raise SceneError(f"{where}: missing required key 'kind'; expected one of: {', '.join(PASS_KINDS)}")
     name = t.get("name", str, "")
     where = f"{where} ('{name}')" if name else where
+    program, vertex, fragment = _pass_sources(t, kind, where, base, include_dirs)
+    reads = _pass_reads(t, where, targets, params)
+    writes = _pass_writes(t, kind, where, targets, reads)
+    defines = _pass_defines(t, where)
+    mesh = _pass_mesh(t, where, base, include_dirs) if kind == "mesh" else None
+    clear = _pass_clear(t)
+    when, every, camera_moved = _pass_schedule(t, where)
+    common: dict[str, Any] = dict(
+        index=i,
+        name=name,
+        reads=reads,
+        writes=writes,
+        when=when,
+        every=every,
+        camera_moved=camera_moved,
+        defines=defines,
+        only_if=tuple(
+            (k, tuple(v) if isinstance(v, list) else (v,))
+            for k, v in Table(t.get("only_if", dict, {}), f"{where} only_if", None).data.items()
+        ),
+    )
+    if kind == "mesh":
+        assert vertex is not None and fragment is not None and mesh is not None
+        return MeshPass(
+            vertex=vertex,
+            fragment=fragment,
+            mesh=mesh,
+            clear=clear,
+            depth=t.get("depth", bool, True),
+            cull=t.get("cull", bool, False),
+            **common,
+        )
+    assert program is not None
+    for bad in ("depth", "cull"):
+        if t.has(bad):
+            raise SceneError(f"{where}: key '{bad}' is only for mesh passes (this pass is {kind})")
+    if kind == "compute":
+        if t.has("clear"):
+            raise SceneError(f"{where}: key 'clear' is for fullscreen and mesh passes (this pass is compute)")
+        return ComputePass(program=program, **common)
+    return FullscreenPass(program=program, clear=clear, **common)
+
+
+def _pass_sources(
+    t: Table, kind: str, where: str, base: Path, include_dirs: tuple[str, ...]
+) -> tuple[Path | None, Path | None, Path | None]:
+    """(program, vertex, fragment): a mesh pass has the last two, every other pass the first."""
 
     def source(key: str) -> Path:
         return _resolve_file(t.get(key, str, required=True), base, include_dirs, where, key)
 
-    program = vertex = fragment = None
     if kind == "mesh":
-        for bad in ("program",):
-            if t.has(bad):
-                raise SceneError(f"{where}: a mesh pass takes 'vertex' and 'fragment', not '{bad}'")
-        vertex, fragment = source("vertex"), source("fragment")
-    else:
-        for bad in ("vertex", "fragment", "mesh"):
-            if t.has(bad):
-                raise SceneError(f"{where}: key '{bad}' is only for mesh passes (this pass is {kind})")
-        program = source("program")
+        if t.has("program"):
+            raise SceneError(f"{where}: a mesh pass takes 'vertex' and 'fragment', not 'program'")
+        return None, source("vertex"), source("fragment")
+    for bad in ("vertex", "fragment", "mesh"):
+        if t.has(bad):
+            raise SceneError(f"{where}: key '{bad}' is only for mesh passes (this pass is {kind})")
+    return source("program"), None, None
 
-    valid_targets = ["screen", *targets]
 
-    def target_ref(name: str, key: str) -> str:
-        if name not in targets and not (name == "screen" and key == "writes"):
-            raise SceneError(
-                f"{where}: {key} names unknown target '{name}'{closest(name, valid_targets)}; "
-                f"declared targets: {', '.join(targets) or '(none)'}"
-            )
-        return name
+def _target_ref(name: str, key: str, where: str, targets: dict[str, Target]) -> str:
+    """A target that `reads` or `writes` names (only `writes` may name the screen)."""
+    if name not in targets and not (name == "screen" and key == "writes"):
+        raise SceneError(
+            f"{where}: {key} names unknown target '{name}'{closest(name, ['screen', *targets])}; "
+            f"declared targets: {', '.join(targets) or '(none)'}"
+        )
+    return name
 
+
+def _pass_reads(
+    t: Table, where: str, targets: dict[str, Target], params: dict[str, Param]
+) -> tuple[tuple[str, str], ...]:
+    """(uniform, target) for each target the pass reads: a list of targets (each its own uniform) or
+    a table of uniform = target."""
     raw_reads = t.get("reads", (list, dict), [])
     reads: list[tuple[str, str]] = []
     if isinstance(raw_reads, dict):
@@ -481,16 +419,22 @@ def _parse_pass(
             if not isinstance(tname, str):
                 raise SceneError(f"{where}: reads.{uniform} expected a target name, found {tname!r}")
             read_name = uniform if CHANNEL_NAME.match(uniform) else identifier(uniform, where, "read uniform")
-            reads.append((read_name, target_ref(tname, "reads")))
+            reads.append((read_name, _target_ref(tname, "reads", where, targets)))
     else:
         for tname in raw_reads:
             if not isinstance(tname, str):
                 raise SceneError(f"{where}: reads expected target names, found {tname!r}")
-            reads.append((tname, target_ref(tname, "reads")))
+            reads.append((tname, _target_ref(tname, "reads", where, targets)))
     for uniform, _ in reads:
         if uniform in params:
             raise SceneError(f"{where}: read '{uniform}' has the name of a parameter; rename one of them")
+    return tuple(reads)
 
+
+def _pass_writes(
+    t: Table, kind: str, where: str, targets: dict[str, Target], reads: tuple[tuple[str, str], ...]
+) -> tuple[str, ...]:
+    """The targets the pass writes, checked against its kind and against what it reads."""
     raw_writes = t.get("writes", (str, list), "screen" if kind != "compute" else None)
     if raw_writes is None:
         raise SceneError(f"{where}: a compute pass needs 'writes' (the target it writes)")
@@ -498,7 +442,7 @@ def _parse_pass(
     if not writes or any(not isinstance(w, str) for w in writes):
         raise SceneError(f"{where}: writes expected a target name or a list of them, found {raw_writes!r}")
     for w in writes:
-        target_ref(w, "writes")
+        _target_ref(w, "writes", where, targets)
     if kind == "compute":
         if "screen" in writes:
             raise SceneError(f"{where}: a compute pass writes images; 'screen' is not one (write a target)")
@@ -527,37 +471,47 @@ def _parse_pass(
             raise SceneError(f"{where}: target '{w}' is the keyboard and cannot be written")
         if w != "screen" and (targets[w].file is not None or targets[w].files is not None):
             raise SceneError(f"{where}: target '{w}' is loaded from a file and cannot be written")
+    return writes
 
+
+def _pass_defines(t: Table, where: str) -> tuple[tuple[str, str], ...]:
     defines = []
     for k, v in Table(t.get("defines", dict, {}), f"{where} defines", None).data.items():
         if not NAME.match(k) or isinstance(v, (dict, list)):
             raise SceneError(f"{where}: defines.{k} expected NAME = number, string or bool, found {v!r}")
         defines.append((k, ("1" if v else "0") if isinstance(v, bool) else str(v)))
+    return tuple(defines)
 
-    mesh = None
-    if kind == "mesh":
-        mt = Table(t.get("mesh", dict, required=True), f"{where} mesh", _MESH_KEYS)
-        if mt.has("file") == mt.has("generator"):
-            raise SceneError(f"{mt.where}: give exactly one of 'generator' ({', '.join(MESH_GENERATORS)}) or 'file'")
-        if mt.has("file"):
-            mfile = _resolve_file(mt.get("file", str), base, include_dirs, mt.where, "mesh file")
-            if mfile.suffix.lower() not in (".obj", ".ply"):
-                raise SceneError(f"{mt.where}: mesh file '{mfile.name}' must be .obj or .ply")
-            mesh = MeshSpec(file=mfile)
-        else:
-            mesh = MeshSpec(
-                generator=mt.choice("generator", MESH_GENERATORS, "plane"),
-                size=mt.vector("size", 2, (2.0, 2.0), positive=True),
-                segments=mt.vector("segments", 2, (1, 1), whole=True, positive=True),
-            )
 
-    clear: Any = None
-    if t.has("clear"):
-        raw = t.get("clear", (bool, list))
-        clear = raw if isinstance(raw, bool) else t.vector("clear", 4)
-        if clear is True:
-            clear = (0.0, 0.0, 0.0, 1.0)
+def _pass_mesh(t: Table, where: str, base: Path, include_dirs: tuple[str, ...]) -> MeshSpec:
+    """A mesh pass's `mesh` table: a generator or a file."""
+    mt = Table(t.get("mesh", dict, required=True), f"{where} mesh", _MESH_KEYS)
+    if mt.has("file") == mt.has("generator"):
+        raise SceneError(f"{mt.where}: give exactly one of 'generator' ({', '.join(MESH_GENERATORS)}) or 'file'")
+    if mt.has("file"):
+        mfile = _resolve_file(mt.get("file", str), base, include_dirs, mt.where, "mesh file")
+        if mfile.suffix.lower() not in (".obj", ".ply"):
+            raise SceneError(f"{mt.where}: mesh file '{mfile.name}' must be .obj or .ply")
+        return MeshSpec(file=mfile)
+    return MeshSpec(
+        generator=mt.choice("generator", MESH_GENERATORS, "plane"),
+        size=mt.vector("size", 2, (2.0, 2.0), positive=True),
+        segments=mt.vector("segments", 2, (1, 1), whole=True, positive=True),
+    )
 
+
+def _pass_clear(t: Table) -> Any:
+    """None (no clear), False, or the clear colour (`true`: opaque black)."""
+    if not t.has("clear"):
+        return None
+    raw = t.get("clear", (bool, list))
+    clear = raw if isinstance(raw, bool) else t.vector("clear", 4)
+    return (0.0, 0.0, 0.0, 1.0) if clear is True else clear
+
+
+def _pass_schedule(t: Table, where: str) -> tuple[str, float | None, float | None]:
+    """(when, every, camera_moved): a once pass may run again every so many seconds or when the
+    camera moved so far."""
     when = t.choice("when", ("once", "every-frame"), "every-frame")
     again: dict[str, float | None] = {}
     for key, unit in (("every", "seconds"), ("camera_moved", "scene units")):
@@ -569,53 +523,20 @@ def _parse_pass(
             if when != "once":
                 raise SceneError(f'{where}: {key} = {raw} needs when = "once" (an every-frame pass runs each frame)')
             again[key] = float(raw)
-    common: dict[str, Any] = dict(
-        index=i,
-        name=name,
-        reads=tuple(reads),
-        writes=writes,
-        when=when,
-        every=again["every"],
-        camera_moved=again["camera_moved"],
-        defines=tuple(defines),
-        only_if=tuple(
-            (k, tuple(v) if isinstance(v, list) else (v,))
-            for k, v in Table(t.get("only_if", dict, {}), f"{where} only_if", None).data.items()
-        ),
-    )
-    if kind == "mesh":
-        assert vertex is not None and fragment is not None and mesh is not None
-        return MeshPass(
-            vertex=vertex,
-            fragment=fragment,
-            mesh=mesh,
-            clear=clear,
-            depth=t.get("depth", bool, True),
-            cull=t.get("cull", bool, False),
-            **common,
-        )
-    assert program is not None
-    for bad in ("depth", "cull"):
-        if t.has(bad):
-            raise SceneError(f"{where}: key '{bad}' is only for mesh passes (this pass is {kind})")
-    if kind == "compute":
-        if t.has("clear"):
-            raise SceneError(f"{where}: key 'clear' is for fullscreen and mesh passes (this pass is compute)")
-        return ComputePass(program=program, **common)
-    return FullscreenPass(program=program, clear=clear, **common)
+    return when, again["every"], again["camera_moved"]
 
 
 def load_toml_file(path: Path, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Scene:
     """A scene file in TOML, with the presets saved beside it."""
     shown = display_path(path)
-    doc, bases = _document(read_scene_text(path, shown), path.resolve(), shown, tuple(include_dirs), ())
+    doc, bases = merged_document(read_scene_text(path, shown), path.resolve(), shown, tuple(include_dirs), ())
     return with_saved_presets(replace(_parse(doc, path.resolve(), shown, tuple(include_dirs)), bases=bases))
 
 
 def scene_from_toml_text(text: str, path: Path, include_dirs: tuple[str, ...] = ()) -> Scene:
     """A scene from TOML text standing for the file at `path` (which need not exist)."""
     shown = f"<{path.name}>"
-    doc, bases = _document(text, path, shown, tuple(include_dirs), ())
+    doc, bases = merged_document(text, path, shown, tuple(include_dirs), ())
     scene = _parse(doc, path, shown, tuple(include_dirs))
     return replace(scene, sources={path: text}, bases=bases)
 
