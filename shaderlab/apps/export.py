@@ -171,28 +171,12 @@ def _inline(path: Path, skip: set[Path], search: list[Path], seen: set[Path]) ->
 def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[str]:
     """Write `scene` as a Shadertoy JSON export; return what does not fit Shadertoy's model (also skipped)."""
     from ..base.paths import search_path
-    from ..scene.channels import channel_slots
 
     problems: list[str] = []
     search = list(search_path(include_dirs))
     common_file = scene.path.parent / "common.glsl"
     skip = {common_file.resolve()} if common_file.is_file() else set()
-    buffers: dict[str, tuple[str, str]] = {}  # target -> (pass name, output id)
-    for p in scene.passes:
-        if p.kind != "fullscreen":
-            problems.append(f"{p.label} is a {p.kind} pass; Shadertoy has only fullscreen passes")
-            continue
-        w = p.writes[0]
-        if w == "screen" or w in buffers:
-            continue
-        kind = scene.targets[w].kind
-        if kind == "cube" and not any(v[0] == "Cubemap A" for v in buffers.values()):
-            buffers[w] = ("Cubemap A", "4dX3Rr")
-        elif kind == "2d" and sum(1 for v in buffers.values() if v[0].startswith("Buffer")) < 4:
-            n = sum(1 for v in buffers.values() if v[0].startswith("Buffer"))
-            buffers[w] = (_BUFFER_NAMES[n], _OUT_IDS[n])
-        else:
-            problems.append(f"target '{w}': Shadertoy has four 2D buffers and one cube buffer; this one is left out")
+    buffers = _buffer_slots(scene, problems)
     passes = []
     if skip:
         passes.append(_common_pass(common_file.read_text("utf-8")))
@@ -221,40 +205,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
             "" if p.writes[0] == "screen" else buffers[p.writes[0]][0],
         ),
     )
-    for p in ordered:
-        code = _inline(p.program, skip, search, set())
-        from ..scene.annotations import drop_declarations
-
-        # a parameter a file declares (// @param) becomes the constant added below; a glslViewer
-        # name it declares becomes Shadertoy's
-        code = drop_declarations(code, [*scene.params, *_SHADERTOY_TERMS, *_CAMERA_NAMES])
-        from ..source.preprocess import strip_comments
-
-        if re.search(r"\bvoid\s+main\s*\(", strip_comments(code)):
-            problems.append(f"{p.label}: defines its own main(); Shadertoy needs mainImage")
-        slots = channel_slots(p)
-        inputs, aliases = [], []
-        for uniform, target in p.reads:
-            if not re.fullmatch(r"iChannel[0-3]", uniform) and target in slots:
-                aliases.append(f"#define {uniform} iChannel{slots.index(target)}")
-                # Shadertoy declares the channel itself: the file's own declaration would be a second one
-                code = re.sub(rf"^[ \t]*uniform\s+\w+\s+{uniform}\s*;[ \t]*$", "", code, flags=re.M)
-        for uniform, target in p.reads:
-            if target not in slots:
-                problems.append(f"{p.label}: read '{uniform}' does not fit in iChannel0..3")
-        inputs += _channel_inputs(scene, slots, buffers, problems, p.label)
-        if p.writes[0] == "screen":
-            name, kind, outputs = "Image", "image", [{"id": IMAGE_ID, "channel": 0}]
-        else:
-            name, ident = buffers[p.writes[0]]
-            kind = "cubemap" if name == "Cubemap A" else "buffer"
-            outputs = [{"id": ident, "channel": 0}]
-        defines = [f"#define {k} {v}".rstrip() for k, v in p.defines]
-        head = defines + aliases
-        body = ("\n".join(head) + "\n" if head else "") + code
-        passes.append(
-            {"inputs": inputs, "outputs": outputs, "code": body, "name": name, "description": "", "type": kind}
-        )
+    passes += [_export_pass(scene, p, skip, search, buffers, problems) for p in ordered]
     prelude, notes = shadertoy_prelude(scene, "\n".join(p["code"] for p in passes))
     problems += notes
     if prelude:
@@ -273,6 +224,64 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
     tmp.write_text(json.dumps(doc, indent=1) + "\n", "utf-8")
     tmp.replace(out)
     return problems
+
+
+def _buffer_slots(scene, problems: list[str]) -> dict[str, tuple[str, str]]:
+    """Target -> (Shadertoy pass name, output id) for each target a fullscreen pass writes: four
+    2D buffers and one cube map at most (the rest, and every other kind of pass, go in `problems`)."""
+    buffers: dict[str, tuple[str, str]] = {}  # target -> (pass name, output id)
+    for p in scene.passes:
+        if p.kind != "fullscreen":
+            problems.append(f"{p.label} is a {p.kind} pass; Shadertoy has only fullscreen passes")
+            continue
+        w = p.writes[0]
+        if w == "screen" or w in buffers:
+            continue
+        kind = scene.targets[w].kind
+        if kind == "cube" and not any(v[0] == "Cubemap A" for v in buffers.values()):
+            buffers[w] = ("Cubemap A", "4dX3Rr")
+        elif kind == "2d" and sum(1 for v in buffers.values() if v[0].startswith("Buffer")) < 4:
+            n = sum(1 for v in buffers.values() if v[0].startswith("Buffer"))
+            buffers[w] = (_BUFFER_NAMES[n], _OUT_IDS[n])
+        else:
+            problems.append(f"target '{w}': Shadertoy has four 2D buffers and one cube buffer; this one is left out")
+    return buffers
+
+
+def _export_pass(scene, p, skip: set, search: list, buffers: dict[str, tuple[str, str]], problems: list[str]) -> dict:
+    """One fullscreen pass as a Shadertoy render pass: its code with the includes inlined and the
+    reads as iChannels; what does not fit goes in `problems`."""
+    from ..scene.annotations import drop_declarations
+    from ..scene.channels import channel_slots
+    from ..source.preprocess import strip_comments
+
+    code = _inline(p.program, skip, search, set())
+    # a parameter a file declares (// @param) becomes the constant the common pass declares; a
+    # glslViewer name it declares becomes Shadertoy's
+    code = drop_declarations(code, [*scene.params, *_SHADERTOY_TERMS, *_CAMERA_NAMES])
+    if re.search(r"\bvoid\s+main\s*\(", strip_comments(code)):
+        problems.append(f"{p.label}: defines its own main(); Shadertoy needs mainImage")
+    slots = channel_slots(p)
+    inputs, aliases = [], []
+    for uniform, target in p.reads:
+        if not re.fullmatch(r"iChannel[0-3]", uniform) and target in slots:
+            aliases.append(f"#define {uniform} iChannel{slots.index(target)}")
+            # Shadertoy declares the channel itself: the file's own declaration would be a second one
+            code = re.sub(rf"^[ \t]*uniform\s+\w+\s+{uniform}\s*;[ \t]*$", "", code, flags=re.M)
+    for uniform, target in p.reads:
+        if target not in slots:
+            problems.append(f"{p.label}: read '{uniform}' does not fit in iChannel0..3")
+    inputs += _channel_inputs(scene, slots, buffers, problems, p.label)
+    if p.writes[0] == "screen":
+        name, kind, outputs = "Image", "image", [{"id": IMAGE_ID, "channel": 0}]
+    else:
+        name, ident = buffers[p.writes[0]]
+        kind = "cubemap" if name == "Cubemap A" else "buffer"
+        outputs = [{"id": ident, "channel": 0}]
+    defines = [f"#define {k} {v}".rstrip() for k, v in p.defines]
+    head = defines + aliases
+    body = ("\n".join(head) + "\n" if head else "") + code
+    return {"inputs": inputs, "outputs": outputs, "code": body, "name": name, "description": "", "type": kind}
 
 
 def _channel_inputs(scene, slots: list, buffers: dict[str, tuple[str, str]], problems: list[str], label: str):

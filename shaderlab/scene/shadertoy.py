@@ -172,171 +172,24 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
     media_dir = Path(media) if media else None
     if media_dir is not None and not media_dir.is_dir():
         raise UsageError(f"--media {media}: not a folder")
-
-    kinds = {str(p.get("type", "")).lower() for p in passes}
-    outputs: dict[str, str] = {}
-    for p in passes:
-        for o in p.get("outputs", []) or []:
-            if isinstance(o, dict) and "id" in o:
-                outputs[str(o["id"])] = str(p.get("name", ""))
-    taken = {"scene", "common"}
-    common = "\n".join(str(p.get("code", "")) for p in passes if str(p.get("type", "")).lower() == "common")
+    common = "\n".join(str(p.get("code", "")) for p in passes if _pass_type(p) == "common")
     if common:
         (out / "common.glsl").write_text(common + "\n", "utf-8")
         result.programs["Common"] = out / "common.glsl"
-    if "sound" in kinds:
+    if "sound" in {_pass_type(p) for p in passes}:
         result.unsupported.append("the Sound pass (mainSound): audio output is not rendered")
-
     order = {"buffer": 0, "cubemap": 1, "image": 2}
     runnable = sorted(
-        (p for p in passes if str(p.get("type", "")).lower() in order),
-        key=lambda p: (order[str(p.get("type")).lower()], str(p.get("name", ""))),
+        (p for p in passes if _pass_type(p) in order),
+        key=lambda p: (order[_pass_type(p)], str(p.get("name", ""))),
     )
-    if not any(str(p.get("type", "")).lower() == "image" for p in runnable):
+    if not any(_pass_type(p) == "image" for p in runnable):
         raise SceneError(f"{title}: the export has no Image pass")
-    # target names per pass
-    target_of: dict[str, str] = {}
-    for p in runnable:
-        kind = str(p.get("type")).lower()
-        if kind != "image":
-            target_of[str(p.get("name", ""))] = safe_name(p.get("name", ""), kind, set(target_of.values()))
-    targets: dict[str, dict] = {}
-    target_readers: dict[str, dict] = {}
-    toml_passes: list[str] = []
-    media_out = out / "media"
-    for p in runnable:
-        kind = str(p.get("type")).lower()
-        pname = str(p.get("name", "") or kind)
-        stem = safe_name(pname, "image" if kind == "image" else kind, taken)
-        code = str(p.get("code", ""))
-        header = '#include "common.glsl"\n' if common else ""
-        (out / f"{stem}.glsl").write_text(header + code + "\n", "utf-8")
-        result.programs[pname] = out / f"{stem}.glsl"
-        result.passes.append(pname)
-        reads: dict[str, str] = {}
-        for inp in p.get("inputs", []) or []:
-            if not isinstance(inp, dict):
-                continue
-            channel = inp.get("channel", 0)
-            if not isinstance(channel, int) or not 0 <= channel <= 3:
-                result.notes.append(f"{pname}: input with channel {channel!r} ignored")
-                continue
-            itype = _input_type(inp)
-            sampler = inp.get("sampler", {}) if isinstance(inp.get("sampler"), dict) else {}
-            settings = {
-                "filter": str(sampler.get("filter", "linear")),
-                "wrap": str(sampler.get("wrap", "clamp")),
-                "vflip": _flag(sampler, "vflip", True),
-            }
-            if settings["filter"] not in ("linear", "nearest", "mipmap"):
-                settings["filter"] = "linear"
-            if settings["wrap"] not in ("clamp", "repeat"):
-                settings["wrap"] = "clamp"
-            where = f"{pname} iChannel{channel}"
-            name = None
-            source = _buffer_of(inp, outputs)
-            if source == "Cubemap A" and source not in target_of:  # a cube pass under another name
-                source = next(
-                    (str(q.get("name", "")) for q in runnable if str(q.get("type")).lower() == "cubemap"), source
-                )
-            if itype == "buffer" or (itype == "cubemap" and source in target_of):
-                if source not in target_of:
-                    result.notes.append(
-                        f"{where}: reads a buffer the export does not contain ({source or inp.get('id')})"
-                    )
-                    continue
-                name = target_of[source]
-            elif itype == "keyboard":
-                name = "keyboard"
-                targets.setdefault(name, {"name": name, "kind": "keyboard"})
-            elif itype in ("texture", "cubemap"):
-                base = Path(_input_src(inp)).name
-                files = (
-                    [base]
-                    if itype == "texture"
-                    else [base] + [f"{Path(base).stem}_{i}{Path(base).suffix}" for i in range(1, 6)]
-                )
-                result.media_needed.append(f"{where}: {itype} {', '.join(repr(f) for f in files)}")
-                found = [media_dir / f for f in files] if media_dir is not None else []
-                if not found or not all(f.is_file() for f in found):
-                    result.missing_media.extend(f for f in files if f not in result.missing_media)
-                    if itype == "cubemap":  # a black cube, so that a vec3 lookup still compiles
-                        targets.setdefault("missing_cube", {"name": "missing_cube", "kind": "cube", "size": [1]})
-                        reads[f"iChannel{channel}"] = "missing_cube"
-                    continue
-                media_out.mkdir(exist_ok=True)
-                copied = []
-                for f in found:
-                    suffix = f.suffix.lower() if _SUFFIX.fullmatch(f.suffix) else ""
-                    dest = safe_name(f.stem, "media") + suffix
-                    shutil.copyfile(f, media_out / dest)
-                    copied.append(f"media/{dest}")
-                name = safe_name(f"{itype}_{Path(base).stem}", itype)[:40]
-                spec = {
-                    "name": name,
-                    "kind": "2d" if itype == "texture" else "cube",
-                    "filter": settings["filter"],
-                    "wrap": settings["wrap"],
-                }
-                if itype == "texture":
-                    spec["file"], spec["vflip"] = copied[0], settings["vflip"]
-                else:
-                    spec["files"] = copied
-                targets.setdefault(name, spec)
-            elif itype in UNSUPPORTED_INPUTS:
-                result.unsupported.append(f"{where}: {UNSUPPORTED_INPUTS[itype]} input (left black)")
-                if itype == "volume":  # a black 3D texture, so that a vec3 lookup still compiles
-                    targets.setdefault("missing_volume", {"name": "missing_volume", "kind": "3d", "size": [1, 1, 1]})
-                    reads[f"iChannel{channel}"] = "missing_volume"
-                continue
-            else:
-                result.unsupported.append(f"{where}: input type {itype!r} (left black)")
-                continue
-            reads[f"iChannel{channel}"] = name
-            if name in target_of.values():
-                previous = target_readers.setdefault(name, settings)
-                if previous != settings:
-                    result.notes.append(
-                        f"{where}: sampler {settings} differs from another reader's "
-                        f"{previous} of the same buffer; using the first"
-                    )
-        pass_lines = ["[[passes]]", f"name = {toml_value(pname)}", 'kind = "fullscreen"', f'program = "{stem}.glsl"']
-        if reads:
-            pass_lines.append(
-                "reads = { " + ", ".join(f"{k} = {toml_value(v)}" for k, v in sorted(reads.items())) + " }"
-            )
-        if kind != "image":
-            pass_lines += [f"writes = {toml_value(target_of[pname])}", "clear = false"]
-        toml_passes.append("\n".join(pass_lines))
-    for p in runnable:
-        kind = str(p.get("type")).lower()
-        if kind == "image":
-            continue
-        name = target_of[str(p.get("name", ""))]
-        s = target_readers.get(name, {"filter": "linear", "wrap": "clamp"})
-        spec = {
-            "name": name,
-            "kind": "2d" if kind == "buffer" else "cube",
-            "format": "rgba32f" if kind == "buffer" else "rgba16f",
-            "filter": s["filter"],
-            "wrap": s["wrap"],
-            "ping_pong": True,
-        }
-        if kind == "cubemap":
-            spec["size"] = [512]
-            result.notes.append(f"{p.get('name')}: cube faces are 512x512 (Shadertoy: 1024); edit size in scene.toml")
-        targets[name] = spec
-
-    description = str(info.get("description", "") or "")
-    by = f"Shadertoy {info.get('id', '')} by {info.get('username', '?')}".strip()
-    lines = [
-        f"title = {toml_value(title)}",
-        f"description = {toml_value((description + chr(10) + by).strip())}",
-        "size = [640, 360]",
-        "alpha = false",
-        "",
-    ]
-    for spec in targets.values():
+    importer = _Importer(result, media_dir, runnable, _outputs(passes))
+    toml_passes = [importer.program(p, bool(common)) for p in runnable]
+    importer.buffer_targets()
+    lines = _scene_header(info, title)
+    for spec in importer.targets.values():
         lines.append("[[targets]]")
         lines += [f"{k} = {toml_value(v)}" for k, v in spec.items()]
         lines.append("")
@@ -345,6 +198,198 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
         "# imported from a Shadertoy export by `shaderlab import`\n" + "\n".join(lines), "utf-8"
     )
     return result
+
+
+def _pass_type(p: dict) -> str:
+    return str(p.get("type", "")).lower()
+
+
+def _outputs(passes: list[dict]) -> dict[str, str]:
+    """Output id -> the name of the pass that writes it."""
+    outputs: dict[str, str] = {}
+    for p in passes:
+        for o in p.get("outputs", []) or []:
+            if isinstance(o, dict) and "id" in o:
+                outputs[str(o["id"])] = str(p.get("name", ""))
+    return outputs
+
+
+def _scene_header(info: dict, title: str) -> list[str]:
+    description = str(info.get("description", "") or "")
+    by = f"Shadertoy {info.get('id', '')} by {info.get('username', '?')}".strip()
+    return [
+        f"title = {toml_value(title)}",
+        f"description = {toml_value((description + chr(10) + by).strip())}",
+        "size = [640, 360]",
+        "alpha = false",
+        "",
+    ]
+
+
+def _sampler_settings(inp: dict) -> dict:
+    """A channel's sampler as target filter, wrap and vflip (what we cannot do: Shadertoy's default)."""
+    sampler = inp.get("sampler", {}) if isinstance(inp.get("sampler"), dict) else {}
+    settings = {
+        "filter": str(sampler.get("filter", "linear")),
+        "wrap": str(sampler.get("wrap", "clamp")),
+        "vflip": _flag(sampler, "vflip", True),
+    }
+    if settings["filter"] not in ("linear", "nearest", "mipmap"):
+        settings["filter"] = "linear"
+    if settings["wrap"] not in ("clamp", "repeat"):
+        settings["wrap"] = "clamp"
+    return settings
+
+
+class _Importer:
+    """The passes of one export as programs, [[passes]] and [[targets]]: `target_of` names each
+    buffer's and cube pass's target, `targets` collects the target tables, `target_readers` the
+    sampler settings of each buffer's first reader."""
+
+    def __init__(self, result: ImportResult, media_dir: Path | None, runnable: list[dict], outputs: dict[str, str]):
+        self.result = result
+        self.out = result.folder
+        self.media_dir = media_dir
+        self.runnable = runnable
+        self.outputs = outputs
+        self.taken = {"scene", "common"}
+        self.target_of: dict[str, str] = {}
+        for p in runnable:
+            kind = _pass_type(p)
+            if kind != "image":
+                self.target_of[str(p.get("name", ""))] = safe_name(
+                    p.get("name", ""), kind, set(self.target_of.values())
+                )
+        self.targets: dict[str, dict] = {}
+        self.target_readers: dict[str, dict] = {}
+
+    def program(self, p: dict, common: bool) -> str:
+        """Write the pass's program; return its [[passes]] table."""
+        kind = _pass_type(p)
+        pname = str(p.get("name", "") or kind)
+        stem = safe_name(pname, "image" if kind == "image" else kind, self.taken)
+        header = '#include "common.glsl"\n' if common else ""
+        (self.out / f"{stem}.glsl").write_text(header + str(p.get("code", "")) + "\n", "utf-8")
+        self.result.programs[pname] = self.out / f"{stem}.glsl"
+        self.result.passes.append(pname)
+        reads: dict[str, str] = {}
+        for inp in p.get("inputs", []) or []:
+            if isinstance(inp, dict):
+                self._channel(inp, pname, reads)
+        pass_lines = ["[[passes]]", f"name = {toml_value(pname)}", 'kind = "fullscreen"', f'program = "{stem}.glsl"']
+        if reads:
+            pass_lines.append(
+                "reads = { " + ", ".join(f"{k} = {toml_value(v)}" for k, v in sorted(reads.items())) + " }"
+            )
+        if kind != "image":
+            pass_lines += [f"writes = {toml_value(self.target_of[pname])}", "clear = false"]
+        return "\n".join(pass_lines)
+
+    def _channel(self, inp: dict, pname: str, reads: dict[str, str]) -> None:
+        """One input of a pass: the target its iChannel reads, into `reads` (or a note why not)."""
+        result = self.result
+        channel = inp.get("channel", 0)
+        if not isinstance(channel, int) or not 0 <= channel <= 3:
+            result.notes.append(f"{pname}: input with channel {channel!r} ignored")
+            return
+        itype = _input_type(inp)
+        settings = _sampler_settings(inp)
+        where = f"{pname} iChannel{channel}"
+        source = _buffer_of(inp, self.outputs)
+        if source == "Cubemap A" and source not in self.target_of:  # a cube pass under another name
+            source = next((str(q.get("name", "")) for q in self.runnable if _pass_type(q) == "cubemap"), source)
+        if itype == "buffer" or (itype == "cubemap" and source in self.target_of):
+            if source not in self.target_of:
+                result.notes.append(f"{where}: reads a buffer the export does not contain ({source or inp.get('id')})")
+                return
+            name = self.target_of[source]
+        elif itype == "keyboard":
+            name = "keyboard"
+            self.targets.setdefault(name, {"name": name, "kind": "keyboard"})
+        elif itype in ("texture", "cubemap"):
+            name = self._media(inp, itype, where, settings)
+            if name is None:
+                if itype == "cubemap":  # a black cube, so that a vec3 lookup still compiles
+                    self.targets.setdefault("missing_cube", {"name": "missing_cube", "kind": "cube", "size": [1]})
+                    reads[f"iChannel{channel}"] = "missing_cube"
+                return
+        elif itype in UNSUPPORTED_INPUTS:
+            result.unsupported.append(f"{where}: {UNSUPPORTED_INPUTS[itype]} input (left black)")
+            if itype == "volume":  # a black 3D texture, so that a vec3 lookup still compiles
+                self.targets.setdefault("missing_volume", {"name": "missing_volume", "kind": "3d", "size": [1, 1, 1]})
+                reads[f"iChannel{channel}"] = "missing_volume"
+            return
+        else:
+            result.unsupported.append(f"{where}: input type {itype!r} (left black)")
+            return
+        reads[f"iChannel{channel}"] = name
+        if name in self.target_of.values():
+            previous = self.target_readers.setdefault(name, settings)
+            if previous != settings:
+                result.notes.append(
+                    f"{where}: sampler {settings} differs from another reader's "
+                    f"{previous} of the same buffer; using the first"
+                )
+
+    def _media(self, inp: dict, itype: str, where: str, settings: dict) -> str | None:
+        """A texture or cube map from the media folder, copied into the scene's media/; its target's
+        name, or None when its files are not there."""
+        result = self.result
+        base = Path(_input_src(inp)).name
+        files = (
+            [base]
+            if itype == "texture"
+            else [base] + [f"{Path(base).stem}_{i}{Path(base).suffix}" for i in range(1, 6)]
+        )
+        result.media_needed.append(f"{where}: {itype} {', '.join(repr(f) for f in files)}")
+        found = [self.media_dir / f for f in files] if self.media_dir is not None else []
+        if not found or not all(f.is_file() for f in found):
+            result.missing_media.extend(f for f in files if f not in result.missing_media)
+            return None
+        media_out = self.out / "media"
+        media_out.mkdir(exist_ok=True)
+        copied = []
+        for f in found:
+            suffix = f.suffix.lower() if _SUFFIX.fullmatch(f.suffix) else ""
+            dest = safe_name(f.stem, "media") + suffix
+            shutil.copyfile(f, media_out / dest)
+            copied.append(f"media/{dest}")
+        name = safe_name(f"{itype}_{Path(base).stem}", itype)[:40]
+        spec = {
+            "name": name,
+            "kind": "2d" if itype == "texture" else "cube",
+            "filter": settings["filter"],
+            "wrap": settings["wrap"],
+        }
+        if itype == "texture":
+            spec["file"], spec["vflip"] = copied[0], settings["vflip"]
+        else:
+            spec["files"] = copied
+        self.targets.setdefault(name, spec)
+        return name
+
+    def buffer_targets(self) -> None:
+        """The targets the buffer and cube passes write: float ping-pong, sampled as their first reader asks."""
+        for p in self.runnable:
+            kind = _pass_type(p)
+            if kind == "image":
+                continue
+            name = self.target_of[str(p.get("name", ""))]
+            s = self.target_readers.get(name, {"filter": "linear", "wrap": "clamp"})
+            spec = {
+                "name": name,
+                "kind": "2d" if kind == "buffer" else "cube",
+                "format": "rgba32f" if kind == "buffer" else "rgba16f",
+                "filter": s["filter"],
+                "wrap": s["wrap"],
+                "ping_pong": True,
+            }
+            if kind == "cubemap":
+                spec["size"] = [512]
+                self.result.notes.append(
+                    f"{p.get('name')}: cube faces are 512x512 (Shadertoy: 1024); edit size in scene.toml"
+                )
+            self.targets[name] = spec
 
 
 def scene_from_json(path: Path, media: str | None = None):
