@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import ShaderlabError, UsageError, closest
+from ..base.errors import UsageError, closest
 from ..jobs.cells import lab_files, render_cell
+from ..jobs.pool import run_in_processes
 from ..lab.options import portable_scene, scene_and_options
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "Sweep", "plan_sweep", "render_cells", "contact_sheet", "run_sweep"]
@@ -148,11 +149,8 @@ def _worker_init() -> None:
 
 
 def _worker_cell(job):
-    index, scene, options, values, time, frames = job
-    try:
-        return index, render_cell(_worker["ctx"], scene, options, values, time, frames), None
-    except ShaderlabError as err:
-        return index, None, str(err)
+    scene, options, values, time, frames = job
+    return render_cell(_worker["ctx"], scene, options, values, time, frames)
 
 
 def render_cells(
@@ -170,7 +168,6 @@ def render_cells(
     """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1, on
     Ray workers with `farm` (a `shaderlab._farm.Farm`; the programs compile here first).
     `options`: a RenderOptions (with `scene`), or `shaderlab.open`'s keywords holding "scene"."""
-    from ..base.errors import RenderError
     from ..jobs.progress import Progress
 
     scene, options = scene_and_options(options, scene)
@@ -185,19 +182,11 @@ def render_cells(
         for i, image in farm.cells(scene, options, flat, files, time, frames):
             images[i] = image
     elif jobs > 1 and len(flat) > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
         portable = portable_scene(scene)
-        work = [(i, portable, options, flat[i], time, frames) for i in range(len(flat))]
-        with ProcessPoolExecutor(
-            max_workers=min(jobs, len(flat)), mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init
-        ) as pool:
-            for done, (i, image, error) in enumerate(pool.map(_worker_cell, work), 1):
-                if error is not None:
-                    raise RenderError(error)
-                images[i] = image
-                bar.update(done)
+        work = ((portable, options, values, time, frames) for values in flat)
+        for i, image in enumerate(run_in_processes(_worker_init, (), _worker_cell, work, min(jobs, len(flat)))):
+            images[i] = image
+            bar.update(i + 1)
     else:
         from ..lab.lab import headless
 

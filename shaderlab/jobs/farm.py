@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from ..base.errors import RenderError, UsageError
+from ..base.interrupt import sigterm_as_interrupt
 from ..lab.options import RenderOptions
 from .bundles import make_bundle, portable_job
 from .cells import lab_files
@@ -152,6 +153,7 @@ class Farm:
             for attempt in range(1, tries + 1):
                 try:
                     ray.init(address=address, **kwargs)
+                    sigterm_as_interrupt()  # ray.init sets a SIGTERM handler that exits; stop as Ctrl-C does
                     break
                 except ConnectionError as err:
                     if attempt < tries:

@@ -17,13 +17,14 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from ..base.errors import RenderError, ShaderlabError, UsageError
+from ..base.errors import UsageError
 from ..base.memory import out_of_memory, require_memory
 from ..base.paths import display_path
 from ..lab.lab import Lab
 from ..lab.options import RenderOptions, portable_scene, scene_and_options
 from ..outputs.files import OutputSpec, PngStream, gif_note, require_openexr
 from ..outputs.video import Encoding, Sink, frame_image, is_8bit, require_ffmpeg
+from .pool import run_in_processes
 from .progress import Progress
 
 # ------------------------------------------------------------------ workers (one headless context each)
@@ -32,54 +33,23 @@ _worker: dict[str, Any] = {}
 
 
 def _worker_init(scene: Any, options: RenderOptions, target: str, spec_path: str, encoding: Encoding) -> None:
-    try:
-        _worker["lab"] = Lab(scene, options, watch=False)
-        _worker["lab"].averaged = {target}
-    except ShaderlabError as err:
-        _worker["error"] = str(err)
+    _worker["lab"] = Lab(scene, options, watch=False)
+    _worker["lab"].averaged = {target}
     _worker.update(target=target, spec=OutputSpec(Path(spec_path)), encoding=encoding)
 
 
-def _worker_frame(index: int) -> tuple[int, np.ndarray | None, str | None]:
-    if "error" in _worker:
-        return index, None, _worker["error"]
-    try:
-        lab = _worker["lab"]
-        lab.goto(index).step()
-        return index, frame_image(lab, _worker["target"], _worker["spec"], _worker["encoding"]), None
-    except ShaderlabError as err:
-        return index, None, str(err)
+def _worker_frame(index: int) -> tuple[int, np.ndarray]:
+    lab = _worker["lab"]
+    lab.goto(index).step()
+    return index, frame_image(lab, _worker["target"], _worker["spec"], _worker["encoding"])
 
 
 def _parallel_frames(
     scene: Any, options: RenderOptions, target: str, spec: OutputSpec, encoding: Encoding, frames: range, jobs: int
 ) -> Iterator[tuple[int, np.ndarray]]:
     """The frames in order, rendered by `jobs` spawned processes; at most 2 * jobs frames wait in memory."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    spawn = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        max_workers=jobs,
-        mp_context=spawn,
-        initializer=_worker_init,
-        initargs=(scene, options, target, str(spec.path), encoding),
-    ) as pool:
-        pending = []
-        todo = iter(frames)
-        try:
-            for _ in frames:
-                for index in todo:
-                    pending.append(pool.submit(_worker_frame, index))
-                    if len(pending) >= 2 * jobs:
-                        break
-                index, image, error = pending.pop(0).result()
-                if error is not None or image is None:
-                    raise RenderError(error or f"frame {index}: the worker returned no image")
-                yield index, image
-        finally:
-            for future in pending:
-                future.cancel()
+    initargs = (scene, options, target, str(spec.path), encoding)
+    return run_in_processes(_worker_init, initargs, _worker_frame, frames, jobs)
 
 
 def render_to(
