@@ -330,15 +330,15 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "camera-moved-never-due",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/bakes.py",
         "and math.dist(position, last) >= moved",
         "and math.dist(position, last) >= moved * 1e9",
         "tests/lab/test_rebake_every.py",
     ),
     M(
         "every-never-due",
-        "shaderlab/gl/executor.py",
-        "if every is not None and abs(time - self._once_time.get(once_key, time)) >= every:",
+        "shaderlab/gl/bakes.py",
+        "if every is not None and abs(time - self.time.get(key, time)) >= every:",
         "if False:",
         "tests/lab/test_rebake_every.py",
     ),
@@ -497,14 +497,14 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "executor-iresolution",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/passes.py",
         'values["iResolution"] = (float(size[0]), float(size[1]),',
         'values["iResolution"] = (float(size[0]), float(size[0]),',
         "tests/gl/test_render.py::test_shadertoy_file_matches_numpy",
     ),
     M(
         "executor-read-flip",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/readback.py",
         ".reshape(h, w, comps)[::-1]",
         ".reshape(h, w, comps)",
         "tests/gl/test_render.py::test_shadertoy_file_matches_numpy",
@@ -526,16 +526,16 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "fragment-kernel-slab-not-preserved",
-        "shaderlab/gl/executor.py",
-        "        back.read_into(slab.volume)\n",
-        "        pass\n",
+        "shaderlab/gl/passes.py",
+        "    back.read_into(slab.volume)\n",
+        "    pass\n",
         "tests/gl/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
     ),
     M(
         "fragment-kernel-slice-base",
-        "shaderlab/gl/executor.py",
-        "                base.value = first\n",
-        "                base.value = 0\n",
+        "shaderlab/gl/passes.py",
+        "            base.value = first\n",
+        "            base.value = 0\n",
         "tests/gl/test_gl_versions.py::test_a_fragment_kernel_that_skips_texels_leaves_them_as_they_were",
     ),
     M(
@@ -659,14 +659,14 @@ MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- production renders (issue 15)
     M(
         "ssaa-not-n-rooks",
-        "shaderlab/lab/lab.py",
+        "shaderlab/lab/multisample.py",
         "(n * j + (n - 1 - i) + 0.5) / (n * n) - 0.5",
         "(n * j + 0.5) / (n * n) - 0.5",
         PROD + "::test_sample_pattern_is_stratified_and_n_rooks",
     ),
     M(
         "ssaa-average-encoded",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/readback.py",
         "c.rgb = mix(c.rgb / 12.92, pow((c.rgb + 0.055) / 1.055, vec3(2.4)), greaterThan(c.rgb, vec3(0.04045)));",
         "c.rgb = c.rgb;",
         PROD + "::test_ssaa_averages_in_linear_light",
@@ -681,7 +681,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "tile-projection-sign",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/passes.py",
         "b = (a[0] - 1.0 - 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])",
         "b = (a[0] - 1.0 + 2.0 * offset[0] / size[0], a[1] - 1.0 - 2.0 * offset[1] / size[1])",
         PROD + "::test_tiled_equals_untiled",
@@ -689,7 +689,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "shutter-not-midpoints",
-        "shaderlab/lab/lab.py",
+        "shaderlab/lab/multisample.py",
         "shutter_seconds * (k + 0.5) / samples",
         "shutter_seconds * k / samples",
         PROD + "::test_motion_blur_is_the_average_of_renders_at_the_sample_times",
@@ -918,14 +918,14 @@ MUTATIONS: list[Mutation] = [
     # ---------------------------------------------------------------- the farm's shipped bakes
     M(
         "bake-preload-writes-nothing",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/bakes.py",
         "            for texture in tgl.textures:\n                texture.write(raw)",
         "            for texture in tgl.textures:\n                pass",
         "tests/lab/test_bake_shipping.py",
     ),
     M(
         "bake-ships-time-dependent",
-        "shaderlab/gl/executor.py",
+        "shaderlab/gl/bakes.py",
         "or per_frame & set(prog.uniforms)",
         "or False",
         "tests/lab/test_bake_shipping.py",
