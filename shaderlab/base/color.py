@@ -18,13 +18,15 @@ __all__ = ["srgb_to_linear", "linear_to_srgb", "SRGB_TO_LINEAR_8BIT", "TONEMAPS"
 def srgb_to_linear(value: np.ndarray) -> np.ndarray:
     """The sRGB decoding curve: encoded values in [0, 1] to linear light (float32)."""
     v = np.asarray(value, "f4")
-    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype("f4")
+    decoded: np.ndarray = np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype("f4")
+    return decoded
 
 
 def linear_to_srgb(value: np.ndarray) -> np.ndarray:
     """The sRGB encoding curve: linear light (clipped to [0, 1]) to encoded values (float32)."""
     v = np.clip(np.asarray(value, "f4"), 0.0, 1.0)
-    return np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1.0 / 2.4) - 0.055).astype("f4")
+    encoded: np.ndarray = np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1.0 / 2.4) - 0.055).astype("f4")
+    return encoded
 
 
 SRGB_TO_LINEAR_8BIT = srgb_to_linear(np.arange(256, dtype="f4") / 255.0)
@@ -48,12 +50,14 @@ def encode_linear(image: np.ndarray) -> np.ndarray:
 
 
 def _reinhard(x: np.ndarray) -> np.ndarray:
-    return x / (1.0 + x)
+    mapped: np.ndarray = x / (1.0 + x)
+    return mapped
 
 
 def _aces(x: np.ndarray) -> np.ndarray:
     # Narkowicz's fit of the ACES filmic curve (2015)
-    return np.clip((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0)
+    mapped: np.ndarray = np.clip((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0)
+    return mapped
 
 
 TONEMAPS = {"clip": lambda x: np.clip(x, 0.0, 1.0), "reinhard": _reinhard, "aces": _aces}

@@ -27,12 +27,12 @@ def _digest(path: Path) -> str | None:
 
 class Watcher:
     def __init__(self, paths: Iterable[Path] = ()):
-        self._state: dict[Path, tuple[tuple | None, str | None]] = {}
+        self._state: dict[Path, tuple[tuple[int, int, int, int] | None, str | None]] = {}
         self.missing: set[Path] = set()
         self.watch(paths)
 
     @staticmethod
-    def _stat(path: Path) -> tuple | None:
+    def _stat(path: Path) -> tuple[int, int, int, int] | None:
         try:
             st = os.stat(path)
         except OSError:

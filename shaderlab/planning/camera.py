@@ -26,7 +26,7 @@ class CameraState:
     near: float
     far: float
 
-    def matrices(self, aspect: float) -> dict[str, np.ndarray]:
+    def matrices(self, aspect: float) -> dict[str, np.ndarray | np.float32]:
         from pyrr import Matrix44  # imported here: scenes without a camera never need it
 
         view = Matrix44.look_at(
@@ -79,4 +79,4 @@ def orbit(state: CameraState, d_yaw: float, d_pitch: float, zoom: float = 1.0) -
     new = np.array(state.target) + radius * np.array(
         [math.cos(pitch) * math.sin(yaw), math.sin(pitch), math.cos(pitch) * math.cos(yaw)]
     )
-    return replace(state, position=tuple(float(v) for v in new))
+    return replace(state, position=(float(new[0]), float(new[1]), float(new[2])))

@@ -124,7 +124,7 @@ class PrintRecord:
 
     call: DebugCall
     coord: tuple[int, int, int]
-    values: tuple[float | int | bool | tuple, ...]
+    values: tuple[float | int | bool | tuple[float | int | bool, ...], ...]
 
     def text(self, stage: str = "fragment") -> str:
         out = [self.call.pieces[0]]
@@ -156,7 +156,7 @@ class AssertFailure:
         )
 
 
-def _format(conversion: Conversion, value) -> str:
+def _format(conversion: Conversion, value: float | int | bool) -> str:
     if conversion.letter == "b":
         return "true" if value else "false"
     if conversion.spec:
@@ -289,7 +289,7 @@ def _mask(body: str, strings: bool) -> str:
     """`body` with its comments (and `strings`: its string literals) as spaces of the same length,
     newlines kept, so positions stay."""
 
-    def blank(m: re.Match) -> str:
+    def blank(m: re.Match[str]) -> str:
         text = m.group(0)
         return re.sub(r"[^\n]", " ", text) if strings or not text.startswith('"') else text
 
@@ -406,9 +406,10 @@ def _printf_function(call: DebugCall) -> str:
     return " ".join(lines)
 
 
-def _value(letter: str, word: int):
+def _value(letter: str, word: int) -> float | int | bool:
     if letter in "feg":
-        return struct.unpack("<f", struct.pack("<I", word))[0]
+        as_float: float = struct.unpack("<f", struct.pack("<I", word))[0]
+        return as_float
     if letter in "di":
         return word - (1 << 32) if word >= 1 << 31 else word
     if letter == "b":
@@ -426,7 +427,7 @@ def decode(calls: tuple[DebugCall, ...], count: int, records: np.ndarray) -> lis
         if call is None or call.kind != "printf":
             continue
         words = [int(w) for w in row[5 : 5 + call.words]]
-        values: list = []
+        values: list[float | int | bool | tuple[float | int | bool, ...]] = []
         for c in call.conversions:
             items = tuple(_value(c.letter, w) for w in words[: c.count])
             words = words[c.count :]

@@ -94,7 +94,7 @@ class Diagnostic:
     severity: str
     message: str
     source_line: str = ""
-    candidates: list = field(default_factory=list, compare=False)
+    candidates: list[str] = field(default_factory=list, compare=False)
 
     def format(self) -> str:
         where = display_line(self.path, self.line) if self.path else f"<generated>:{self.line}"
@@ -240,7 +240,7 @@ def assemble(
 def diagnostics(log: str, expanded: Expanded) -> list[Diagnostic]:
     """Map a driver log to diagnostics in the original files; unknown lines are kept as-is."""
     out: list[Diagnostic] = []
-    seen: set[tuple] = set()
+    seen: set[tuple[object, ...]] = set()
     for raw in log.splitlines():
         raw = raw.strip()
         if not raw or set(raw) <= {"="} or raw in ("GLSL Compiler failed", "GLSL Linker failed"):

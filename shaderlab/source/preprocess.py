@@ -15,6 +15,7 @@ branches, the same as looking at the text without a preprocessor.
 from __future__ import annotations
 
 import re
+from typing import Any
 
 __all__ = ["Conditionals", "strip_comments", "evaluate"]
 
@@ -40,7 +41,7 @@ def evaluate(expr: str, defines: dict[str, str], depth: int = 0) -> int:
         raise ValueError(expr) from None
 
 
-def _evaluate(expr: str, defines: dict[str, str], depth: int):
+def _evaluate(expr: str, defines: dict[str, str], depth: int) -> Any:
     if depth > 16:
         raise _Unknown
     tokens: list[str] = []
