@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import replace
 from pathlib import Path
+from typing import cast
 
 from ..source.preprocess import strip_comments
 from . import formats
@@ -92,7 +93,7 @@ def glslviewer_buffers(scene: Scene, text: str) -> Scene:
     found = {(kind, int(n)) for kind, n in _BUFFER_DEFINE.findall(strip_comments(text))}
     if not found:
         return scene
-    program = scene.passes[0].program
+    program = cast(FullscreenPass, scene.passes[0]).program
     targets = dict(scene.targets)
     passes: list[Pass] = []
     buffers = sorted(n for kind, n in found if kind == "BUFFER")

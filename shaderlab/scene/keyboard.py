@@ -52,7 +52,7 @@ KEY_NAMES = {
 }
 
 
-def key_codes(items: Iterable, where: str) -> tuple[int, ...]:
+def key_codes(items: Iterable[object], where: str) -> tuple[int, ...]:
     """Key names (A, SPACE, LEFT, ...) or codes 0-255 from a scene's `keys` or `--keys`."""
     codes = []
     for item in items:
@@ -88,7 +88,8 @@ class KeyboardState:
         pressed = now & ~self.down
         self.toggled ^= pressed
         self.down = now
-        return np.stack([now, pressed, self.toggled]).astype("u1") * 255
+        texels: np.ndarray = np.stack([now, pressed, self.toggled]).astype("u1") * 255
+        return texels
 
     def reset(self) -> None:
         self.down[:] = False

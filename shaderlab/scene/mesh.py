@@ -7,6 +7,7 @@ and uint32 triangle indices. GL buffers are made by the renderer.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -17,7 +18,7 @@ from .model import MeshSpec
 __all__ = ["plane", "load_mesh", "mesh_for", "read_obj", "read_ply", "write_obj", "vertex_normals"]
 
 
-def plane(size=(2.0, 2.0), segments=(1, 1)) -> tuple[np.ndarray, np.ndarray]:
+def plane(size: tuple[float, float] = (2.0, 2.0), segments: tuple[int, int] = (1, 1)) -> tuple[np.ndarray, np.ndarray]:
     """A plane in x-z centred on the origin, normal +y, uv (0,0) at (-x, -z); 2*nx*nz triangles."""
     nx, nz = segments
     xs = np.linspace(-size[0] / 2, size[0] / 2, nx + 1, dtype="f4")
@@ -44,15 +45,19 @@ def vertex_normals(pos: np.ndarray, tris: np.ndarray) -> np.ndarray:
     for k in range(3):
         np.add.at(normals, tris[:, k], face)
     length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return (normals / np.where(length > 0, length, 1)).astype(np.asarray(pos).dtype)
+    unit: np.ndarray = (normals / np.where(length > 0, length, 1)).astype(np.asarray(pos).dtype)
+    return unit
 
 
 def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """Positions, normals and uvs from an OBJ; faces are fanned into triangles."""
     shown = display_path(path)
-    pos, nrm, uvs = [], [], []
-    corners: dict[tuple, int] = {}
-    verts, tris = [], []
+    pos: list[list[float]] = []
+    nrm: list[list[float]] = []
+    uvs: list[list[float]] = []
+    corners: dict[tuple[int, ...], int] = {}
+    verts: list[tuple[int, ...]] = []
+    tris: list[list[int]] = []
     try:
         lines = path.read_text("utf-8-sig").splitlines()
     except (OSError, UnicodeDecodeError) as err:
@@ -122,7 +127,8 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
     header = data[:end].decode("ascii", "replace").splitlines()
     body = data[data.index(b"\n", end) + 1 :]
     fmt = next((line.split()[1] for line in header if line.startswith("format")), "ascii")
-    elements, current = [], None
+    elements: list[list[Any]] = []
+    current: list[Any] | None = None
     for line in header:
         p = line.split()
         if p and p[0] == "element":
@@ -148,9 +154,10 @@ def read_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
         "float32": "f4",
         "float64": "f8",
     }
-    verts = tris = None
+    verts: np.ndarray | None = None
+    tris: np.ndarray | None = None
     offset = 0
-    tokens = body.decode("ascii", "replace").split() if fmt == "ascii" else None
+    tokens: list[str] = body.decode("ascii", "replace").split() if fmt == "ascii" else []
     for name, count, props in elements:
         if name == "vertex":
             names = [p[-1] for p in props]

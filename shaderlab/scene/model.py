@@ -11,7 +11,7 @@ import math
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, ClassVar, Literal, Mapping, Union, get_args
+from typing import Any, ClassVar, Literal, Mapping, Union, cast, get_args
 
 from ..base.errors import SceneError, UsageError, closest
 from ..base.paths import display_path
@@ -353,7 +353,8 @@ class Scene:
         """
         base = Path(base_dir) if base_dir is not None else Path.cwd()
         path = (base / f"{name}.toml").resolve()
-        return formats.reader("toml-text")(text, path, tuple(include_dirs))
+        scene: Scene = formats.reader("toml-text")(text, path, tuple(include_dirs))
+        return scene
 
     @classmethod
     def from_glsl(
@@ -369,8 +370,8 @@ class Scene:
             raise SceneError(f"Scene.from_glsl: name '{name}' should be letters, digits, '_' or '-'")
         base = Path(base_dir) if base_dir is not None else Path.cwd()
         path = (base / f"{name}.glsl").resolve()
-        scene = formats.reader("glsl-text")(text, path, ())
-        return replace(scene, size=tuple(size) if size else scene.size)
+        scene: Scene = formats.reader("glsl-text")(text, path, ())
+        return replace(scene, size=cast("tuple[int, int]", tuple(size)) if size else scene.size)
 
     @property
     def files(self) -> list[Path]:
@@ -409,7 +410,7 @@ class Scene:
 
     def info(self, size: tuple[int, int] | None = None) -> dict[str, Any]:
         """What `shaderlab info` prints, as data: title, passes, targets (with bytes), parameters, presets."""
-        size = tuple(size or self.size)  # type: ignore[assignment]
+        size = cast("tuple[int, int]", tuple(size or self.size))
         targets = [
             {
                 "name": "screen",
@@ -552,9 +553,9 @@ def stateful_reason(scene: Scene) -> str | None:
             for w in p.writes:
                 written_by.setdefault(w, []).append(p.index)
     for p in scene.passes:
-        for _, t in p.reads:
-            if any(q >= p.index for q in written_by.get(t, ())):
-                return f"{p.label} reads target '{t}' before it is written in the frame"
+        for _, read in p.reads:
+            if any(q >= p.index for q in written_by.get(read, ())):
+                return f"{p.label} reads target '{read}' before it is written in the frame"
     return None
 
 

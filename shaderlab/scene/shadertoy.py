@@ -24,11 +24,13 @@ import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..base.errors import SceneError, UsageError
 from ..base.paths import display_path, show_as
 from ..base.tomlwrite import toml_value
 from . import formats
+from .model import Scene
 from .toml import load_toml_file
 
 __all__ = [
@@ -91,7 +93,7 @@ class ImportResult:
         return "\n".join(lines)
 
 
-def read_export(path: Path) -> dict:
+def read_export(path: Path) -> dict[str, Any]:
     """The shader object of a Shadertoy JSON file: {"Shader": {...}}, [{...}] or {...} with 'renderpass'."""
     shown = str(path)
     try:
@@ -103,7 +105,7 @@ def read_export(path: Path) -> dict:
     return _shader_object(doc, shown)
 
 
-def _shader_object(doc, shown: str) -> dict:
+def _shader_object(doc: object, shown: str) -> dict[str, Any]:
     if isinstance(doc, dict) and "Error" in doc:
         raise SceneError(f"{shown}: Shadertoy answered with an error: {doc['Error']}")
     if isinstance(doc, dict) and isinstance(doc.get("Shader"), dict):
@@ -115,7 +117,7 @@ def _shader_object(doc, shown: str) -> dict:
     return doc
 
 
-def fetch_shader(shader_id: str, key: str) -> dict:
+def fetch_shader(shader_id: str, key: str) -> dict[str, Any]:
     """The shader through Shadertoy's public API with the user's own key (not exercised by the tests)."""
     import urllib.parse
     import urllib.request
@@ -131,15 +133,15 @@ def fetch_shader(shader_id: str, key: str) -> dict:
     return _shader_object(doc, f"shader {shader_id}")
 
 
-def _input_type(inp: dict) -> str:
+def _input_type(inp: dict[str, Any]) -> str:
     return str(inp.get("type", inp.get("ctype", ""))).lower()
 
 
-def _input_src(inp: dict) -> str:
+def _input_src(inp: dict[str, Any]) -> str:
     return str(inp.get("filepath", inp.get("src", "")) or "")
 
 
-def _buffer_of(inp: dict, outputs: dict[str, str]) -> str | None:
+def _buffer_of(inp: dict[str, Any], outputs: dict[str, str]) -> str | None:
     """The pass (by Shadertoy name) an input of type buffer/cubemap reads."""
     ident = str(inp.get("id", ""))
     if ident in outputs:
@@ -156,12 +158,12 @@ def _buffer_of(inp: dict, outputs: dict[str, str]) -> str | None:
     return None
 
 
-def _flag(sampler: dict, key: str, default: bool) -> bool:
+def _flag(sampler: dict[str, Any], key: str, default: bool) -> bool:
     value = sampler.get(key, default)
     return value if isinstance(value, bool) else str(value).lower() == "true"
 
 
-def import_json(shader: dict, out: Path, media: str | Path | None = None) -> ImportResult:
+def import_json(shader: dict[str, Any], out: Path, media: str | Path | None = None) -> ImportResult:
     """Write the scene folder for a Shadertoy shader object into `out` (created if needed)."""
     info = shader.get("info", {}) if isinstance(shader.get("info"), dict) else {}
     title = str(info.get("name", "") or "shadertoy import")
@@ -200,8 +202,8 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
         kind = str(p.get("type")).lower()
         if kind != "image":
             target_of[str(p.get("name", ""))] = safe_name(p.get("name", ""), kind, set(target_of.values()))
-    targets: dict[str, dict] = {}
-    target_readers: dict[str, dict] = {}
+    targets: dict[str, dict[str, Any]] = {}
+    target_readers: dict[str, dict[str, Any]] = {}
     toml_passes: list[str] = []
     media_out = out / "media"
     for p in runnable:
@@ -347,7 +349,7 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
     return result
 
 
-def scene_from_json(path: Path, media: str | None = None):
+def scene_from_json(path: Path, media: str | None = None) -> Scene:
     """`shaderlab render FILE.json`: import into a temporary folder and load that scene."""
     import atexit
 
@@ -378,7 +380,7 @@ def scene_from_json(path: Path, media: str | None = None):
     return scene
 
 
-_imported: dict = {}  # one import per JSON file (and version of it) per process
+_imported: dict[tuple[Path, int, str] | None, Scene] = {}  # one import per JSON file (and version of it) per process
 
 
 formats.register("shadertoy-json", lambda path, include_dirs=(), media=None: scene_from_json(path, media), (".json",))

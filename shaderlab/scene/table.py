@@ -31,7 +31,7 @@ class Table:
     def has(self, key: str) -> bool:
         return key in self.data
 
-    def get(self, key: str, kind: type | tuple, default: Any = None, *, required: bool = False) -> Any:
+    def get(self, key: str, kind: type | tuple[type, ...], default: Any = None, *, required: bool = False) -> Any:
         if key not in self.data:
             if required:
                 raise SceneError(f"{self.where}: missing required key '{key}'")
@@ -55,7 +55,7 @@ class Table:
         return int(value) if whole else float(value)
 
     def choice(self, key: str, choices: tuple[str, ...], default: str) -> str:
-        value = self.get(key, str, default)
+        value: str = self.get(key, str, default)
         if value not in choices:
             raise SceneError(
                 f"{self.where}: {key} '{value}' is not valid{closest(value, choices)}; expected one of: {', '.join(choices)}"
@@ -71,7 +71,9 @@ class Table:
         whole: bool = False,
         positive: bool = False,
         lengths: tuple[int, ...] | None = None,
-    ) -> tuple | None:
+    ) -> Any:
+        """The key's list of numbers as a tuple (ints when `whole`), or `default` when it is absent; typed
+        Any because its length (`n` or one of `lengths`) is known only when the scene is read."""
         value = self.get(key, list, None)
         if value is None:
             return default

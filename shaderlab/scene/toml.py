@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, cast
 
 from ..base.errors import SceneError, closest
 from ..base.paths import display_path, join_file, looks_like_path, scenes_dir, search_path
@@ -34,6 +34,7 @@ from .model import (
     Pass,
     Scene,
     Target,
+    TargetKind,
 )
 from .presets import with_saved_presets
 from .single_file import program_params
@@ -208,13 +209,13 @@ def _merge_list(base: list[Any], child: list[Any], key: str, shown: str) -> list
     return out
 
 
-def _parse(doc: dict, path: Path, shown: str, include_dirs: tuple[str, ...]) -> Scene:
+def _parse(doc: dict[str, Any], path: Path, shown: str, include_dirs: tuple[str, ...]) -> Scene:
     top = Table(doc, shown, _TOP_KEYS)
     base = path.parent
     title = top.get("title", str, path.stem)
     description = top.get("description", str, "")
     size = top.vector("size", 2, (640, 360), whole=True, positive=True)
-    frames = top.number("frames", 1, positive=True, whole=True)
+    frames = int(top.number("frames", 1, positive=True, whole=True))
     fps = top.number("fps", 60.0, positive=True)
     alpha = top.get("alpha", bool, True)
     mouse = top.vector("mouse", 4, None, lengths=(2, 4))
@@ -373,7 +374,7 @@ def _parse_param(name: str, t: Table) -> Param:
 
 def _parse_target(t: Table, where: str, base: Path, include_dirs: tuple[str, ...]) -> Target:
     name = identifier(t.get("name", str, required=True), where, "target")
-    kind = t.choice("kind", TARGET_KINDS, "2d")
+    kind = cast(TargetKind, t.choice("kind", TARGET_KINDS, "2d"))
     fmt = t.choice("format", tuple(FORMATS), "rgba8")
     dims = 3 if kind == "3d" else 2
     size = t.vector("size", dims, None, whole=True, positive=True, lengths=(1, 2) if kind == "cube" else None)
