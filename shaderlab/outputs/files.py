@@ -12,6 +12,7 @@ so encoding overlaps rendering.
 
 from __future__ import annotations
 
+import functools
 import os
 import queue
 import re
@@ -107,7 +108,7 @@ def write_png(path: Path, image: np.ndarray, srgb: bool = True) -> None:
     try:
         if fmt == "PNG":
             data = encode_png_fast(np.ascontiguousarray(image), srgb=srgb)
-            atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
+            atomic_write(path, lambda tmp: tmp.write_bytes(data))
             return
         from PIL import Image
 
@@ -353,7 +354,7 @@ class SequenceWriter:
     def __init__(self, spec: OutputSpec, workers: int | None = None, depth: int = 8, srgb: bool = True):
         self.spec = spec
         self.srgb = srgb
-        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self.queue: queue.Queue[tuple[int, np.ndarray] | None] = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
         count = workers or max(1, min(2, os.cpu_count() or 1))
         self.threads = [threading.Thread(target=self._run, name=f"png-writer-{i}", daemon=True) for i in range(count)]
@@ -373,7 +374,7 @@ class SequenceWriter:
                         write_exr(path, image, half=image.dtype == np.float16)
                         continue
                     data = encode_png_fast(image, srgb=self.srgb)
-                    atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
+                    atomic_write(path, functools.partial(Path.write_bytes, data=data))
                 except OSError as err:
                     self.error = RenderError(f"cannot write {path}: {err.strerror or err}")
                 except BaseException as err:

@@ -62,16 +62,18 @@ class Encoding:
 
     def _quantize(self, values: np.ndarray) -> np.ndarray:
         top = 65535.0 if self.bit_depth == 16 else 255.0
-        return np.clip(np.rint(values * top), 0, top).astype("u2" if self.bit_depth == 16 else "u1")
+        quantized: np.ndarray = np.clip(np.rint(values * top), 0, top).astype("u2" if self.bit_depth == 16 else "u1")
+        return quantized
 
 
-def is_8bit(lab, target: str) -> bool:
+# `lab: Any`: the Lab lives in a layer above outputs, which cannot import it
+def is_8bit(lab: Any, target: str) -> bool:
     from ..base.color import is_8bit
 
     return is_8bit(lab.plan.targets[target].target.format)
 
 
-def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.ndarray:
+def frame_image(lab: Any, target: str, spec: OutputSpec, encoding: Encoding) -> np.ndarray:
     """The lab's current frame of `target` as the output `spec` stores it."""
     if spec.is_exr:
         dtype = "f2" if encoding.exr_half else "f4"
@@ -81,12 +83,13 @@ def frame_image(lab, target: str, spec: OutputSpec, encoding: Encoding) -> np.nd
             for top, band in lab.bands(linear=True):
                 image[top : top + band.shape[0]] = band
             return image
-        linear = lab.read_linear(target)
+        linear: np.ndarray = lab.read_linear(target)
         if linear.ndim != 3:
             raise UsageError(f"target '{target}' is a 3D target: write it as .npy")
         return linear.astype(dtype)
     if spec.is_npy:
-        return lab.read(target, "float32")
+        data: np.ndarray = lab.read(target, "float32")
+        return data
     eight = is_8bit(lab, target)
     raw = lab.read(target, None if eight and encoding.bit_depth == 8 else "float32")
     return encoding.display(raw, eight)[0]
@@ -128,7 +131,7 @@ class VideoWriter:
         self.padded = even_size(size)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.mp4")
         self.error: BaseException | None = None
-        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self.queue: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=depth)
         self._frames = ffmpeg.write_frames(
             str(self.tmp),
             self.padded,
@@ -205,7 +208,7 @@ class Sink:
         self.srgb = srgb
         self.images: list[np.ndarray] = []
         self.last: np.ndarray | None = None
-        self.writer = None
+        self.writer: StdoutWriter | SequenceWriter | VideoWriter | None = None
         if spec.is_stdout:
             self.writer = StdoutWriter()
         elif spec.is_sequence:
@@ -257,7 +260,8 @@ class StdoutWriter:
 
 def rgba8(image: np.ndarray) -> np.ndarray:
     if image.dtype == np.uint16:
-        return (image >> 8).astype("u1")
+        high_bytes: np.ndarray = (image >> 8).astype("u1")
+        return high_bytes
     if image.dtype != np.uint8:
         image = np.clip(np.rint(image * 255.0), 0, 255).astype("u1")
     return image
