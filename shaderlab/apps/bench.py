@@ -11,12 +11,15 @@ from __future__ import annotations
 import statistics
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..lab.lab import Lab
 
 __all__ = ["bench_lab", "bench_passes", "summary", "pass_table"]
 
 
-def bench_lab(lab, frames: int = 30, warmup: int = 3, readback: bool = True) -> list[float]:
+def bench_lab(lab: Lab, frames: int = 30, warmup: int = 3, readback: bool = True) -> list[float]:
     """Seconds per frame of `frames` timed frames after `warmup` untimed ones, through the lab's own loop."""
     ctx = lab.ctx
     times = []
@@ -38,7 +41,7 @@ def summary(times: list[float]) -> dict[str, Any]:
     return {"frames": len(ms), "median_ms": statistics.median(ms), "min_ms": min(ms), "max_ms": max(ms)}
 
 
-def bench_passes(lab, frames: int = 30, warmup: int = 3) -> dict[int, list[float]]:
+def bench_passes(lab: Lab, frames: int = 30, warmup: int = 3) -> dict[int, list[float]]:
     """GPU milliseconds of each pass that runs every frame, from timer queries, over `frames` frames."""
     executor = lab.executor
     executor.time_passes = True
@@ -54,7 +57,7 @@ def bench_passes(lab, frames: int = 30, warmup: int = 3) -> dict[int, list[float
     return out
 
 
-def pass_table(lab, times: dict[int, list[float]]) -> list[dict[str, Any]]:
+def pass_table(lab: Lab, times: dict[int, list[float]]) -> list[dict[str, Any]]:
     """One row per timed pass: index, kind, program, median ms and share of the passes' total."""
     medians = {index: statistics.median(ms) for index, ms in times.items()}
     total = sum(medians.values()) or 1.0

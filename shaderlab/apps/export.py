@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
+from typing import Any, cast
 
+from ..scene.model import FullscreenPass, Param, Scene
 from ..scene.shadertoy import _BUFFER_NAMES, safe_name
 
 _OUT_IDS = ("4dXGR8", "XsXGR8", "4sXGR8", "XdfGR8")
@@ -24,7 +26,7 @@ _FEATURES = (
 )
 
 
-def unsupported_features(scene) -> list[str]:
+def unsupported_features(scene: Scene) -> list[str]:
     """What a scene's programs use that shaderlab does not do, one line each, for `shaderlab check`."""
     from ..base.paths import display_path
     from ..scene.channels import channel_slots, is_inferred_cube
@@ -57,7 +59,7 @@ def unsupported_features(scene) -> list[str]:
                             f"{shown}: iChannel{i} is used but nothing is bound to it (it samples black); "
                             f"give --texture iChannel{i}=FILE"
                         )
-                    elif scene.shadertoy and is_inferred_cube(scene.targets[slots[i]]):
+                    elif scene.shadertoy and is_inferred_cube(scene.targets[cast(str, slots[i])]):
                         found.append(
                             f"{shown}: iChannel{i} is sampled with a vec3, so it is a cube map, black until "
                             f"given one: --cubemap iChannel{i}=CROSS.png or six faces"
@@ -117,11 +119,11 @@ mat4 shaderlab_inverse_view_projection() {{  // both inverses in closed form: ex
 """
 
 
-def _vec3(v) -> str:
+def _vec3(v: tuple[float, float, float]) -> str:
     return f"vec3({', '.join(repr(float(x)) for x in v)})"
 
 
-def shadertoy_prelude(scene, code: str) -> tuple[str, list[str]]:
+def shadertoy_prelude(scene: Scene, code: str) -> tuple[str, list[str]]:
     """GLSL for the Common pass that gives `code` what shaderlab has and Shadertoy lacks (the
     camera baked at time 0, vUV, glslViewer's names), and what that changes, one line each."""
     from ..planning.camera import camera_at
@@ -168,7 +170,7 @@ def _inline(path: Path, skip: set[Path], search: list[Path], seen: set[Path]) ->
     return "\n".join(lines)
 
 
-def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[str]:
+def export_scene(scene: Scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[str]:
     """Write `scene` as a Shadertoy JSON export; return what does not fit Shadertoy's model (also skipped)."""
     from ..base.paths import search_path
     from ..scene.channels import channel_slots
@@ -185,10 +187,10 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         w = p.writes[0]
         if w == "screen" or w in buffers:
             continue
-        kind = scene.targets[w].kind
-        if kind == "cube" and not any(v[0] == "Cubemap A" for v in buffers.values()):
+        target_kind = scene.targets[w].kind
+        if target_kind == "cube" and not any(v[0] == "Cubemap A" for v in buffers.values()):
             buffers[w] = ("Cubemap A", "4dX3Rr")
-        elif kind == "2d" and sum(1 for v in buffers.values() if v[0].startswith("Buffer")) < 4:
+        elif target_kind == "2d" and sum(1 for v in buffers.values() if v[0].startswith("Buffer")) < 4:
             n = sum(1 for v in buffers.values() if v[0].startswith("Buffer"))
             buffers[w] = (_BUFFER_NAMES[n], _OUT_IDS[n])
         else:
@@ -214,7 +216,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         (
             p
             for p in scene.passes
-            if p.kind == "fullscreen" and (p.writes[0] in buffers or p is (screens or [None])[-1])
+            if p.kind == "fullscreen" and (p.writes[0] in buffers or p is (screens[-1] if screens else None))
         ),
         key=lambda p: (
             2 if p.writes[0] == "screen" else 1 if buffers[p.writes[0]][0] == "Cubemap A" else 0,
@@ -222,7 +224,7 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
         ),
     )
     for p in ordered:
-        code = _inline(p.program, skip, search, set())
+        code = _inline(cast(FullscreenPass, p).program, skip, search, set())
         from ..scene.annotations import drop_declarations
 
         # a parameter a file declares (// @param) becomes the constant added below; a glslViewer
@@ -275,10 +277,12 @@ def export_scene(scene, out: Path, include_dirs: tuple[str, ...] = ()) -> list[s
     return problems
 
 
-def _channel_inputs(scene, slots: list, buffers: dict[str, tuple[str, str]], problems: list[str], label: str):
+def _channel_inputs(
+    scene: Scene, slots: list[str | None], buffers: dict[str, tuple[str, str]], problems: list[str], label: str
+) -> list[dict[str, Any]]:
     """The Shadertoy `inputs` of a pass: each iChannel's buffer, keyboard or texture (a local file
     goes in `problems` too: Shadertoy only has its own media)."""
-    inputs: list[dict] = []
+    inputs: list[dict[str, Any]] = []
     for channel, target in enumerate(slots):
         if target is None:
             continue
@@ -319,7 +323,7 @@ def _channel_inputs(scene, slots: list, buffers: dict[str, tuple[str, str]], pro
                 }
             )
         elif t.file is not None or t.files is not None:
-            first = (t.files or (t.file,))[0]
+            first = cast(Path, (t.files or (t.file,))[0])  # `file` is set whenever `files` is not
             problems.append(f"target '{target}' is the local file {first.name}; Shadertoy only has its own media")
             inputs.append(
                 {
@@ -336,11 +340,11 @@ def _channel_inputs(scene, slots: list, buffers: dict[str, tuple[str, str]], pro
     return inputs
 
 
-def _common_pass(code: str) -> dict:
+def _common_pass(code: str) -> dict[str, Any]:
     return {"inputs": [], "outputs": [], "code": code, "name": "Common", "description": "", "type": "common"}
 
 
-def _glsl_value(param, value) -> str:
+def _glsl_value(param: Param, value: Any) -> str:
     if param.type == "bool":
         return "true" if value else "false"
     if param.type == "int":

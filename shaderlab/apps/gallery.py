@@ -13,10 +13,13 @@ import html
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 from ..base.errors import ShaderlabError
 from ..jobs.cells import lab_files
+
+if TYPE_CHECKING:
+    from ..jobs.farm import Farm
 
 __all__ = ["Entry", "gallery_size", "build_gallery", "write_index", "table_cell"]
 
@@ -50,15 +53,15 @@ def build_gallery(
     out_dir: Path,
     scenes: list[str] | None = None,
     *,
-    size=None,
+    size: tuple[int, int] | None = None,
     time: float = 0.0,
     max_width: int = 256,
     presets: bool = True,
-    include_dirs=(),
+    include_dirs: tuple[str, ...] = (),
     progress: bool | None = None,
-    ctx=None,
+    ctx: Any = None,
     warmup: int = 0,
-    farm=None,
+    farm: Farm | None = None,
 ) -> list[Entry]:
     """Render every scene (or the named ones) and each of its presets into out_dir; write the indexes.
 
@@ -109,7 +112,17 @@ def build_gallery(
     return jobs
 
 
-def _farm_gallery(farm, out_dir, jobs, size, time, max_width, include_dirs, ctx, warmup) -> None:
+def _farm_gallery(
+    farm: Farm,
+    out_dir: Path,
+    jobs: list[Entry],
+    size: tuple[int, int] | None,
+    time: float,
+    max_width: int,
+    include_dirs: tuple[str, ...],
+    ctx: Any,
+    warmup: int,
+) -> None:
     """Compile every entry here (a failing one is listed with its error, as locally), render the rest
     on the farm, write each image as it arrives (in order)."""
     from ..lab.lab import Lab
@@ -210,7 +223,7 @@ def write_index(out_dir: Path, entries: list[Entry]) -> None:
         if e.error:
             parts.append(f'<p class="err">Failed: {esc(e.error.splitlines()[0])}</p></section>')
             continue
-        parts.append(f'<img src="{esc(e.image)}" alt="{esc(e.heading)}">')
+        parts.append(f'<img src="{esc(cast(str, e.image))}" alt="{esc(e.heading)}">')
         if _description(e):
             parts.append(f"<p>{esc(_description(e))}</p>")
         cmd = f"shaderlab render {e.name}" + (f" --preset {e.preset}" if e.preset else "")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import tempfile
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 __all__ = ["FarmRenderer"]
 
@@ -40,7 +41,9 @@ def _write_bytes(path: Path, data: bytes) -> None:
     path.write_bytes(data)
 
 
-def _render_remote(files: dict[str, bytes], source: str, checks: list, timeout: float) -> tuple:
+def _render_remote(
+    files: dict[str, bytes], source: str, checks: list[Any], timeout: float
+) -> tuple[str, str, dict[str, bytes], bytes]:
     """On a worker: (status, error, {check: png bytes}, log bytes) of rendering the shipped scene."""
     from .grade_render import render_isolated
 
@@ -69,7 +72,7 @@ class FarmRenderer:
         self.task = self.ray.remote(num_cpus=1, max_retries=0)(_render_remote)
         self.workers = max(1, int(self.ray.cluster_resources().get("CPU", 1)))
 
-    def render(self, source: str, checks: list, folder: Path, timeout: float) -> tuple[str, str]:
+    def render(self, source: str, checks: list[Any], folder: Path, timeout: float) -> tuple[str, str]:
         from ..base.files import atomic_write
         from ..base.paths import display_path
 

@@ -15,13 +15,20 @@ import itertools
 import re
 import sys
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from ..base.errors import ShaderlabError, UsageError, closest
 from ..jobs.cells import lab_files, render_cell
-from ..lab.options import portable_scene, scene_and_options
+from ..lab.options import RenderOptions, portable_scene, scene_and_options
+from ..scene.model import Param, Scene
+
+if TYPE_CHECKING:
+    from PIL import Image, ImageFont
+
+    from ..jobs.farm import Farm
 
 __all__ = ["Vary", "parse_vary", "resolve_vary", "Sweep", "plan_sweep", "render_cells", "contact_sheet", "run_sweep"]
 
@@ -47,7 +54,7 @@ def parse_vary(text: str) -> Vary:
     return Vary(name.strip(), rest.strip())
 
 
-def resolve_vary(scene, vary: Vary) -> list[Any]:
+def resolve_vary(scene: Scene, vary: Vary) -> list[Any]:
     """The values of one --vary, each checked by the parameter (type and range)."""
     where = f"--vary {vary.name}={vary.text}"
     param = scene.params.get(vary.name)
@@ -90,7 +97,7 @@ def resolve_vary(scene, vary: Vary) -> list[Any]:
     return values
 
 
-def _numbers(text: str, param, where: str) -> list[float]:
+def _numbers(text: str, param: Param, where: str) -> list[float]:
     items = text.split(",")
     if len(items) != param.components or not all(re.fullmatch(rf"\s*{_NUMBER}\s*", t) for t in items):
         raise UsageError(
@@ -106,7 +113,7 @@ class Sweep:
     rows: list[tuple[str, list[Any]]]  # the other --vary options (combined)
     cells: list[list[dict[str, Any]]]  # cells[row][column]: the values set in that cell
 
-    def label(self, values: dict[str, Any], names) -> str:
+    def label(self, values: dict[str, Any], names: list[str]) -> str:
         return ", ".join(f"{n} = {_short(values[n])}" for n in names)
 
 
@@ -119,7 +126,7 @@ def _short(value: Any) -> str:
     return f"{value:.3g}" if isinstance(value, float) else str(value)
 
 
-def plan_sweep(scene, varies: list[Vary]) -> Sweep:
+def plan_sweep(scene: Scene, varies: list[Vary]) -> Sweep:
     if not varies:
         raise UsageError("sweep: give at least one --vary NAME=...")
     names = [v.name for v in varies]
@@ -147,7 +154,9 @@ def _worker_init() -> None:
     _worker["ctx"] = headless()
 
 
-def _worker_cell(job):
+def _worker_cell(
+    job: tuple[int, Scene, RenderOptions, dict[str, Any], float, int | None],
+) -> tuple[int, np.ndarray | None, str | None]:
     index, scene, options, values, time, frames = job
     try:
         return index, render_cell(_worker["ctx"], scene, options, values, time, frames), None
@@ -156,16 +165,16 @@ def _worker_cell(job):
 
 
 def render_cells(
-    options,
+    options: RenderOptions | dict[str, Any],
     sweep: Sweep,
     *,
-    scene=None,
+    scene: Scene | None = None,
     time: float = 0.0,
     frames: int | None = None,
     jobs: int = 1,
-    ctx=None,
+    ctx: Any = None,
     progress: bool | None = None,
-    farm=None,
+    farm: Farm | None = None,
 ) -> list[list[np.ndarray]]:
     """Every cell's screen image, rows then columns; in `jobs` spawned processes when jobs > 1, on
     Ray workers with `farm` (a `shaderlab._farm.Farm`; the programs compile here first).
@@ -205,14 +214,15 @@ def render_cells(
         for i, values in enumerate(flat):
             images[i] = render_cell(ctx, scene, options, values, time, frames)
             bar.update(i + 1)
+    rendered = cast("list[np.ndarray]", images)  # every cell has its image by now
     width = len(sweep.cells[0])
-    return [images[r * width : (r + 1) * width] for r in range(len(sweep.cells))]
+    return [rendered[r * width : (r + 1) * width] for r in range(len(sweep.cells))]
 
 
 # ------------------------------------------------------------------ the sheet
 
 
-def _font(size: int):
+def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     from PIL import ImageFont
 
     try:
@@ -221,16 +231,19 @@ def _font(size: int):
         return ImageFont.load_default()
 
 
-def contact_sheet(sweep: Sweep, images: list[list[np.ndarray]], gap: int = 6, font_size: int = 13):
+def contact_sheet(
+    sweep: Sweep, images: list[list[np.ndarray]], gap: int = 6, font_size: int = 13
+) -> tuple[Image.Image, list[list[tuple[int, int, int, int]]]]:
     """The labelled grid as a PIL RGB image, and each cell's box (left, top, width, height)."""
     from PIL import Image, ImageDraw
 
     font = _font(font_size)
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
 
-    def text_size(text):
+    def text_size(text: str) -> tuple[int, int]:
         left, top, right, bottom = probe.textbbox((0, 0), text, font=font)
-        return right - left, bottom - top
+        # Pillow types the box as floats; its fonts measure whole pixels
+        return cast(int, right - left), cast(int, bottom - top)
 
     cell_h, cell_w = images[0][0].shape[:2]
     col_name = sweep.columns[0]
@@ -270,19 +283,19 @@ def contact_sheet(sweep: Sweep, images: list[list[np.ndarray]], gap: int = 6, fo
 
 
 def run_sweep(
-    options,
+    options: RenderOptions | dict[str, Any],
     varies: list[Vary],
-    output,
+    output: Path,
     *,
-    scene=None,
+    scene: Scene | None = None,
     time: float = 0.0,
     frames: int | None = None,
     jobs: int = 1,
     progress: bool | None = None,
     warmup: int = 0,
-    farm=None,
+    farm: Farm | None = None,
     quiet: bool = False,
-):
+) -> tuple[Sweep, list[list[tuple[int, int, int, int]]]]:
     """Plan, render and write the sheet; return (sweep, boxes). `warmup`: frames each cell runs
     before its `frames` (a stateful scene's history settling); `farm`: render the cells on Ray."""
     from ..base.errors import RenderError
