@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import asyncio
 import datetime
+import functools
 import html
 import math
 import threading
@@ -55,7 +56,7 @@ class ViewCanvas(RemoteFrameBuffer):
     def get_frame(self) -> Any:
         return None
 
-    def handle_event(self, event: dict) -> None:
+    def handle_event(self, event: dict[str, Any]) -> None:
         self._view._post(self._view._event, event)
 
 
@@ -194,7 +195,7 @@ class View(widgets.VBox):
         self.controls = {}
         for name, param in scene.params.items():
             control = build_control(param, self.lab.params.get(name, param.default))
-            control.on_change(lambda value, name=name: self._post(self._on_param, name, value))
+            control.on_change(functools.partial(self._post, self._on_param, name))
             self.controls[name] = control
         self.params_box.children = [c.widget for c in self.controls.values()]
         self._syncing = True
@@ -303,13 +304,13 @@ class View(widgets.VBox):
 
     # ------------------------------------------------------------- pointer
 
-    def _pixel(self, event: dict) -> tuple[float, float]:
+    def _pixel(self, event: dict[str, Any]) -> tuple[float, float]:
         """Browser pixels (y down, the picture's CSS size) to render pixels (y up), as the live window does."""
         rw, rh = self.lab.size
         cw, ch = self._css
         return float(event["x"]) * rw / max(cw, 1.0), (ch - float(event["y"])) * rh / max(ch, 1.0)
 
-    def _event(self, event: dict) -> None:
+    def _event(self, event: dict[str, Any]) -> None:
         kind = event.get("type") or event.get("event_type")
         if kind == "resize":
             self._css = (float(event["width"]), float(event["height"]))
@@ -357,7 +358,8 @@ class View(widgets.VBox):
 
     def in_flight(self) -> int:
         """Frames sent and not yet confirmed by the browser (0 or 1)."""
-        return self.canvas._rfb_frame_index - int(self.canvas._frame_feedback.get("index", 0))
+        unconfirmed: int = self.canvas._rfb_frame_index - int(self.canvas._frame_feedback.get("index", 0))
+        return unconfirmed
 
     def _pump(self) -> None:
         """Send a frame if one is wanted, the browser shows the view and no frame is in flight.
@@ -369,6 +371,7 @@ class View(widgets.VBox):
         self._pump_scheduled = False
         if self._closed or not self._want or not self.canvas._has_visible_views or self.in_flight() > 0:
             return
+        image: np.ndarray | None
         if self._ahead is not None and not self.timer.paused:
             image, self._ahead = self._ahead, None
         else:

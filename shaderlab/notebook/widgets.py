@@ -150,6 +150,9 @@ def build_control(param: Any, value: Any) -> Control:
     kind = control_kind(param)
     style = {"description_width": "9em"}
     common = dict(description=param.name, tooltip=param.doc or None, style=style, continuous_update=True)
+    # numbers wherever a slider uses them: control_kind picks a slider only for a parameter with a range
+    lo: Any
+    hi: Any
     lo, hi = param.range if param.range is not None else (None, None)
     parts: list[Any]
     if kind == "checkbox":
