@@ -16,7 +16,7 @@ PANEL_EXTRA_MESSAGE = (
 )
 
 
-def require_imgui():
+def require_imgui() -> Any:
     """Return the imgui module, or raise UsageError naming the `live` extra."""
     try:
         from imgui_bundle import imgui
@@ -51,7 +51,7 @@ void main() { frag_color = color * texture(atlas, uv); }
 class ImGuiRenderer:
     """Draws ImGui draw data with moderngl; owns the GL objects and the textures ImGui asks for."""
 
-    def __init__(self, ctx):
+    def __init__(self, ctx: Any) -> None:
         import moderngl
 
         imgui = require_imgui()
@@ -70,7 +70,7 @@ class ImGuiRenderer:
         imgui.get_platform_io().renderer_texture_max_width = limit
         imgui.get_platform_io().renderer_texture_max_height = limit
 
-    def _make_vao(self):
+    def _make_vao(self) -> None:
         index_size = self.imgui.INDEX_SIZE
         self.vao = self.ctx.vertex_array(
             self.program,
@@ -113,7 +113,7 @@ class ImGuiRenderer:
                 tex.set_tex_id(0)
                 tex.status = status.destroyed
 
-    def render(self, draw_data, framebuffer_size: tuple[int, int]) -> None:
+    def render(self, draw_data: Any, framebuffer_size: tuple[int, int]) -> None:
         imgui, ctx, mgl = self.imgui, self.ctx, self._moderngl
         self._update_textures()
         fb_w, fb_h = framebuffer_size

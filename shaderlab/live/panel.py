@@ -12,17 +12,21 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Callable, cast
 
 from ..base.errors import SceneError, UsageError
 from ..lab.controls import control_kind, control_value
 from .imgui_renderer import ImGuiRenderer, require_imgui
 from .probe import CHANNELS, format_probe
 
+if TYPE_CHECKING:
+    from ..lab.lab import Lab
+    from ..scene.model import Param, Scene
+
 __all__ = ["Panel", "require_imgui", "set_args"]
 
 
-def set_args(scene, params: dict[str, Any], preset: str | None = None) -> str:
+def set_args(scene: Scene, params: dict[str, Any], preset: str | None = None) -> str:
     """The arguments that reproduce `params`: `--preset NAME` (if one is applied), then `--set NAME=VALUE`
     for each value that differs from the preset's (or the defaults), in the scene's declaration order."""
     base = scene.param_values(preset if preset in scene.presets else None)
@@ -33,7 +37,7 @@ def set_args(scene, params: dict[str, Any], preset: str | None = None) -> str:
     return " ".join(parts)
 
 
-def _key_map(glfw, imgui) -> dict[int, Any]:
+def _key_map(glfw: Any, imgui: Any) -> dict[int, Any]:
     keys = {
         glfw.KEY_TAB: imgui.Key.tab,
         glfw.KEY_LEFT: imgui.Key.left_arrow,
@@ -68,7 +72,8 @@ class Panel:
 
     item_width = 190  # widgets' width in window pixels; the panel grows to fit the longest label beside it
 
-    def __init__(self, app, visible: bool = True):
+    # `app`: the LiveWindow, which imports this module (so it is Any here)
+    def __init__(self, app: Any, visible: bool = True) -> None:
         imgui = require_imgui()
         self.imgui = imgui
         self.app = app
@@ -107,11 +112,12 @@ class Panel:
     # ------------------------------------------------------------- values
 
     @property
-    def lab(self):
-        return self.app.lab
+    def lab(self) -> Lab:
+        lab: Lab = self.app.lab
+        return lab
 
     @property
-    def scene(self):
+    def scene(self) -> Scene:
         return self.lab.scene
 
     def set_value(self, name: str, value: Any) -> Any:
@@ -164,9 +170,10 @@ class Panel:
         if not self.visible:
             return False
         io = self.imgui.get_io()
-        return io.want_capture_mouse if kind == "mouse" else io.want_capture_keyboard
+        wanted: bool = io.want_capture_mouse if kind == "mouse" else io.want_capture_keyboard
+        return wanted
 
-    def _on_key(self, win, key, scancode, action, mods):
+    def _on_key(self, win: Any, key: int, scancode: int, action: int, mods: int) -> None:
         glfw, imgui = self.glfw, self.imgui
         io = imgui.get_io()
         if key == glfw.KEY_TAB and action == glfw.PRESS and not (self.visible and io.want_text_input):
@@ -181,23 +188,23 @@ class Panel:
         if not self._wants("keyboard"):
             self.app._on_key(win, key, scancode, action, mods)
 
-    def _on_char(self, win, codepoint):
+    def _on_char(self, win: Any, codepoint: int) -> None:
         if self.visible:
             self.imgui.get_io().add_input_character(codepoint)
 
-    def _on_button(self, win, button, action, mods):
+    def _on_button(self, win: Any, button: int, action: int, mods: int) -> None:
         if self.visible and button < 5:
             self.imgui.get_io().add_mouse_button_event(button, action == self.glfw.PRESS)
         # A release always reaches the app, so a drag that ends over the panel does not stick.
         if not self._wants("mouse") or action == self.glfw.RELEASE:
             self.app._on_button(win, button, action, mods)
 
-    def _on_cursor(self, win, x, y):
+    def _on_cursor(self, win: Any, x: float, y: float) -> None:
         self.imgui.get_io().add_mouse_pos_event(x, y)
         if not self._wants("mouse") or self.app.pressed:
             self.app._on_cursor(win, x, y)
 
-    def _on_scroll(self, win, dx, dy):
+    def _on_scroll(self, win: Any, dx: float, dy: float) -> None:
         if self.visible:
             self.imgui.get_io().add_mouse_wheel_event(dx, dy)
         if not self._wants("mouse"):
@@ -205,7 +212,7 @@ class Panel:
 
     # ------------------------------------------------------------- drawing
 
-    def __call__(self, app) -> None:
+    def __call__(self, app: Any) -> None:
         errors = app.lab.errors
         probe = app.probe if app.view.inspecting else None
         if not self.visible:
@@ -225,7 +232,7 @@ class Panel:
         imgui.new_frame()
         sx, sy = fb_w / max(win_w, 1), fb_h / max(win_h, 1)
 
-        def framebuffer_rect(pos, size) -> tuple[int, int, int, int]:
+        def framebuffer_rect(pos: Any, size: Any) -> tuple[int, int, int, int]:
             x0, y0 = max(int(pos.x * sx), 0), max(int(pos.y * sy), 0)
             x1, y1 = min(int((pos.x + size.x) * sx + 1), fb_w), min(int((pos.y + size.y) * sy + 1), fb_h)
             return (x0, y0, x1 - x0, y1 - y0)
@@ -247,7 +254,13 @@ class Panel:
         imgui.render()
         self.gl.render(imgui.get_draw_data(), (fb_w, fb_h))
 
-    def _draw_error(self, errors: list[str], win_w: int, win_h: int, framebuffer_rect):
+    def _draw_error(
+        self,
+        errors: list[str],
+        win_w: int,
+        win_h: int,
+        framebuffer_rect: Callable[[Any, Any], tuple[int, int, int, int]],
+    ) -> tuple[int, int, int, int]:
         """The last error (file:line: message) over the bottom of the last good frame."""
         imgui = self.imgui
         flags = (
@@ -367,15 +380,15 @@ class Panel:
             del history[:-120]
         total = sum(latest.values()) or 1.0
         for p in lab.plan.passes:
-            history = self.timings.get(p.index)
-            if not history or p.index not in latest:
+            shown = self.timings.get(p.index)
+            if not shown or p.index not in latest:
                 continue
             import numpy as np
 
             name = ", ".join(Path(s).name for s in p.spec.sources)
             imgui.plot_lines(
                 f"{p.index + 1}. {name}",
-                np.array(history, "f4"),
+                np.array(shown, "f4"),
                 overlay_text=f"{latest[p.index]:.2f} ms, {100 * latest[p.index] / total:.0f}%",
                 scale_min=0.0,
                 graph_size=imgui.ImVec2(self.item_width, 36),
@@ -421,7 +434,7 @@ class Panel:
         _, timer.speed = imgui.slider_float("speed", timer.speed, 0.0, 4.0, "%.2fx")
         imgui.text(f"frame {self.app.frame}, {self.app.frame_ms:.1f} ms")
 
-    def _draw_param(self, name: str, param) -> None:
+    def _draw_param(self, name: str, param: Param) -> None:
         imgui = self.imgui
         value = self.lab.params.get(name, param.default)
         lo, hi = param.range if param.range else (None, None)
@@ -432,7 +445,8 @@ class Panel:
         elif kind == "color":
             changed, value = getattr(imgui, f"color_edit{n}")(name, list(value), imgui.ColorEditFlags_.float)
         elif kind == "int_slider":
-            changed, value = imgui.slider_int(name, int(value), int(lo), int(hi))
+            # control_kind picks a slider only for a parameter with a range
+            changed, value = imgui.slider_int(name, int(value), int(cast(float, lo)), int(cast(float, hi)))
         elif kind == "int_field":
             changed, value = imgui.drag_int(name, int(value))
         elif kind == "slider":

@@ -18,7 +18,7 @@ import datetime
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, cast
 
 import numpy as np
 
@@ -31,6 +31,11 @@ from ..lab.session import Recorder, live_camera
 from ..lab.timer import ClockTimer, FixedTimer
 from ..outputs.files import write_png
 from .probe import CHANNELS, format_probe
+
+if TYPE_CHECKING:
+    from ..planning.camera import CameraState
+    from ..scene.model import Scene
+    from .panel import Panel
 
 __all__ = ["run_live", "LiveApp", "FrameLimiter", "ViewState", "CHANNELS"]
 
@@ -81,7 +86,12 @@ INF_COLOUR = (255, 255, 0)
 class FrameLimiter:
     """Sleeps so that frames start at most `max_fps` times a second (None or 0: no limit)."""
 
-    def __init__(self, max_fps: float | None, clock: Callable[[], float] = time.perf_counter, sleep=time.sleep):
+    def __init__(
+        self,
+        max_fps: float | None,
+        clock: Callable[[], float] = time.perf_counter,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
         self.max_fps = max_fps
         self.clock, self.sleep = clock, sleep
         self._next: float | None = None
@@ -131,7 +141,7 @@ class ViewState:
 class LiveApp:
     def __init__(
         self,
-        options: dict,
+        options: dict[str, Any],
         fixed_fps: float | None = None,
         visible: bool = True,
         panel: bool = True,
@@ -177,7 +187,8 @@ class LiveApp:
         self.probe: dict[str, Any] | None = None  # the inspected texel, while inspecting
         self._pending_reset = False
         self._fb_size = self.window.framebuffer_size
-        self.overlays: list = []  # callables drawn after the scene (the parameter panel hooks in here)
+        # callables drawn after the scene (the parameter panel hooks in here)
+        self.overlays: list[Callable[[LiveApp], None]] = []
         self.recorder: Recorder | None = None
         self.record_path = Path(record) if record else None
         self._record_start = time.perf_counter()
@@ -196,7 +207,7 @@ class LiveApp:
         glfw.set_scroll_callback(self.window.handle, self._on_scroll)
         self.panel = self._attach_panel(show_panel) if panel else None
 
-    def _attach_panel(self, show: bool):
+    def _attach_panel(self, show: bool) -> Panel | None:
         """The ImGui parameter panel (Tab toggles it); None, with a note, without the `live` extra."""
         from ..base.errors import UsageError
         from .panel import Panel
@@ -209,7 +220,7 @@ class LiveApp:
 
     # ---------------------------------------------------------------- input
 
-    def _on_key(self, win, key, scancode, action, mods):
+    def _on_key(self, win: Any, key: int, scancode: int, action: int, mods: int) -> None:
         glfw = self.glfw
         from ..scene.keyboard import glfw_to_js
 
@@ -256,7 +267,7 @@ class LiveApp:
         elif key == glfw.KEY_N:
             view.highlight = not view.highlight
 
-    def _pixel(self):
+    def _pixel(self) -> tuple[float, float]:
         # screen units over the window size in screen units: a Retina content scale cancels out
         return cursor_to_pixels(self.cursor, self.glfw.get_window_size(self.window.handle), self.lab.size)
 
@@ -272,7 +283,7 @@ class LiveApp:
     def camera_offset(self) -> tuple[float, float, float]:
         return self.pointer.camera_offset
 
-    def _on_button(self, win, button, action, mods):
+    def _on_button(self, win: Any, button: int, action: int, mods: int) -> None:
         if button != self.glfw.MOUSE_BUTTON_LEFT:
             return
         if self.view.inspecting and action == self.glfw.PRESS:
@@ -285,11 +296,11 @@ class LiveApp:
         else:
             self.pointer.release()
 
-    def _on_cursor(self, win, cx, cy):
+    def _on_cursor(self, win: Any, cx: float, cy: float) -> None:
         self.cursor = (cx, cy)
         self.pointer.move(*self._pixel())
 
-    def _on_scroll(self, win, dx, dy):
+    def _on_scroll(self, win: Any, dx: float, dy: float) -> None:
         self.pointer.wheel(dy)
 
     # ---------------------------------------------------------------- commands
@@ -367,8 +378,9 @@ class LiveApp:
 
     # ---------------------------------------------------------------- frames
 
-    def _camera(self, t):
-        return live_camera(self.lab.scene.camera, t, self.camera_offset)
+    def _camera(self, t: float) -> CameraState | None:
+        state: CameraState | None = live_camera(self.lab.scene.camera, t, self.camera_offset)  # type: ignore[no-untyped-call]
+        return state
 
     def _clock(self) -> float:
         if isinstance(self.timer, FixedTimer):
@@ -377,7 +389,7 @@ class LiveApp:
 
     def _follow_window_size(self) -> None:
         """A resized window renders at its new size (not a stretched picture); minimised (0x0) waits."""
-        fb = tuple(self.window.framebuffer_size)
+        fb = cast("tuple[int, int]", tuple(self.window.framebuffer_size))
         if fb == self._fb_size or fb[0] < 1 or fb[1] < 1:
             return
         self._fb_size = fb
@@ -437,7 +449,7 @@ class LiveApp:
         ctx.viewport = (0, 0, w, h)
         name = view.target if view.target in self.lab.plan.targets else "screen"
         texture = self.lab.executor.target_texture(name, back=view.back)
-        prog = self.view_program
+        prog: Any = self.view_program  # moderngl types a member as any of four kinds; these are uniforms
         volume = isinstance(texture, moderngl.Texture3D)
         if volume:
             self._placeholder_2d().use(location=0)
@@ -456,10 +468,10 @@ class LiveApp:
         for overlay in self.overlays:
             overlay(self)
 
-    def _placeholder_2d(self):
+    def _placeholder_2d(self) -> Any:
         return self.lab.executor.target_texture("screen")
 
-    def _title(self, dt):
+    def _title(self, dt: float) -> None:
         if self.frame % 15:
             return
         scene = self.lab.scene
@@ -529,7 +541,7 @@ class LiveApp:
         self.window.close()
 
 
-def _scene_argument(scene) -> str:
+def _scene_argument(scene: Scene) -> str:
     """How a session names its scene: the file, or the built-in scene's name."""
     from ..base.paths import scenes_dir
 
@@ -551,7 +563,10 @@ def _open_window(title: str, size: tuple[int, int], visible: bool) -> Window:
     try:
         return Window(title, size, visible=visible)
     except RenderError as err:
-        code, description = glfw.get_error() if hasattr(glfw, "get_error") else (0, None)
+        # glfw types the description as str; it is the C library's bytes
+        code, description = cast(
+            "tuple[int, bytes | None]", glfw.get_error() if hasattr(glfw, "get_error") else (0, None)
+        )
         if description:
             raise RenderError(f"{err} (glfw: {description.decode(errors='replace').strip()})") from None
         raise
@@ -560,10 +575,10 @@ def _open_window(title: str, size: tuple[int, int], visible: bool) -> Window:
 
 
 def run_live(
-    options: dict,
-    frames=None,
-    screenshot=None,
-    fixed_fps=None,
+    options: dict[str, Any],
+    frames: int | None = None,
+    screenshot: str | None = None,
+    fixed_fps: float | None = None,
     vsync: bool = True,
     max_fps: float | None = None,
     record: str | None = None,
