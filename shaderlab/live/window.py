@@ -379,7 +379,7 @@ class LiveApp:
     # ---------------------------------------------------------------- frames
 
     def _camera(self, t: float) -> CameraState | None:
-        state: CameraState | None = live_camera(self.lab.scene.camera, t, self.camera_offset)  # type: ignore[no-untyped-call]
+        state: CameraState | None = live_camera(self.lab.scene.camera, t, self.camera_offset)
         return state
 
     def _clock(self) -> float:
