@@ -69,10 +69,10 @@ def load_cube_faces(target: Target) -> list[np.ndarray]:
             )
             raise SceneError(f"target '{target.name}': cube faces must be square and all the same size; found {sizes}")
     else:
-        file = cast(Path, target.file)  # a cube target without `files` has a `file`
-        image = load_texture(file, flat)
+        cross_file = cast(Path, target.file)  # a cube target without `files` has a `file`
+        image = load_texture(cross_file, flat)
         h, w = image.shape[:2]
-        where = f"{display_path(file)} (target '{target.name}')"
+        where = f"{display_path(cross_file)} (target '{target.name}')"
         if w * 3 == h * 4 and w % 4 == 0:
             n = w // 4
             cells = {0: (1, 2), 1: (1, 0), 2: (0, 1), 3: (2, 1), 4: (1, 1), 5: (1, 3)}
