@@ -70,7 +70,7 @@ def local_runtime_options(address: str | None, node_ip_address: str) -> dict[str
     try:
         from ray._private.services import canonicalize_bootstrap_address
 
-        running = canonicalize_bootstrap_address(None)  # RAY_ADDRESS, or the cluster `ray start` left
+        running = canonicalize_bootstrap_address(None)  # type: ignore[arg-type]  # RAY_ADDRESS, or the cluster `ray start` left
     except Exception:  # a Ray without this helper: start nothing on the network either way
         running = None
     return {} if running is not None else {"_node_ip_address": node_ip_address}

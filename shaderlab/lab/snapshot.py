@@ -39,7 +39,10 @@ class Snapshots:
     frame: int
     start: float
     fps: float
-    size: tuple[int, int]
+
+    @property
+    def size(self) -> tuple[int, int]:  # the Lab's picture size (`Lab.size`)
+        raise NotImplementedError
 
     def snapshot(self) -> dict[str, Any]:
         """The lab's state after the last frame rendered (see the module's docstring)."""

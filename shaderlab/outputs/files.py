@@ -12,6 +12,7 @@ so encoding overlaps rendering.
 
 from __future__ import annotations
 
+import functools
 import os
 import queue
 import re
@@ -118,7 +119,7 @@ def write_png(path: Path, image: np.ndarray, srgb: bool = True, level: int | Non
             bits = 16 if pixels.dtype == np.uint16 else 8
             chosen = DEFAULT_LEVEL if level is None else level
             data = encode_png(pixels.tobytes(), w, h, c, bits, level=chosen, srgb=srgb)
-            atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
+            atomic_write(path, functools.partial(Path.write_bytes, data=data))
             return
         from PIL import Image
 
@@ -365,7 +366,7 @@ class SequenceWriter:
         self.spec = spec
         self.srgb = srgb
         self.level = level  # deflate effort: 1 keeps encoding ahead of rendering
-        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self.queue: queue.Queue[tuple[int, np.ndarray] | None] = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
         count = workers or max(1, min(2, os.cpu_count() or 1))
         self.threads = [threading.Thread(target=self._run, name=f"png-writer-{i}", daemon=True) for i in range(count)]
@@ -385,7 +386,7 @@ class SequenceWriter:
                         write_exr(path, image, half=image.dtype == np.float16)
                         continue
                     data = encode_png_fast(image, level=self.level, srgb=self.srgb)
-                    atomic_write(path, lambda tmp, data=data: tmp.write_bytes(data))
+                    atomic_write(path, functools.partial(Path.write_bytes, data=data))
                 except OSError as err:
                     self.error = RenderError(f"cannot write {path}: {err.strerror or err}")
                 except BaseException as err:

@@ -50,7 +50,7 @@ KEY_NAMES = {
 }
 
 
-def key_codes(items: Iterable, where: str) -> tuple[int, ...]:
+def key_codes(items: Iterable[object], where: str) -> tuple[int, ...]:
     """Key names (A, SPACE, LEFT, ...) or codes 0-255 from a scene's `keys` or `--keys`."""
     codes = []
     for item in items:

@@ -24,11 +24,13 @@ import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..base.errors import SceneError, UsageError
 from ..base.paths import display_path, show_as
 from ..base.tomlwrite import toml_value
 from . import formats
+from .model import Scene
 from .toml import load_toml_file
 
 __all__ = [
@@ -79,7 +81,7 @@ class ImportResult:
     missing_media: list[str] = field(default_factory=list)
     unsupported: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
-    programs: dict[str, Path] = field(default_factory=dict)  # pass name (and "Common") -> the file written
+    programs: dict[str, Path] = field(default_factory=dict[str, Any])  # pass name (and "Common") -> the file written
 
     def report(self) -> str:
         lines = [f"{self.title}: {len(self.passes)} pass(es) ({', '.join(self.passes)}) -> {self.scene_file}"]
@@ -91,7 +93,7 @@ class ImportResult:
         return "\n".join(lines)
 
 
-def read_export(path: Path) -> dict:
+def read_export(path: Path) -> dict[str, Any]:
     """The shader object of a Shadertoy JSON file: {"Shader": {...}}, [{...}] or {...} with 'renderpass'."""
     shown = str(path)
     try:
@@ -103,7 +105,7 @@ def read_export(path: Path) -> dict:
     return _shader_object(doc, shown)
 
 
-def _shader_object(doc, shown: str) -> dict:
+def _shader_object(doc: object, shown: str) -> dict[str, Any]:
     if isinstance(doc, dict) and "Error" in doc:
         raise SceneError(f"{shown}: Shadertoy answered with an error: {doc['Error']}")
     if isinstance(doc, dict) and isinstance(doc.get("Shader"), dict):
@@ -115,7 +117,7 @@ def _shader_object(doc, shown: str) -> dict:
     return doc
 
 
-def fetch_shader(shader_id: str, key: str) -> dict:
+def fetch_shader(shader_id: str, key: str) -> dict[str, Any]:
     """The shader through Shadertoy's public API with the user's own key (not exercised by the tests)."""
     import urllib.parse
     import urllib.request
@@ -131,15 +133,15 @@ def fetch_shader(shader_id: str, key: str) -> dict:
     return _shader_object(doc, f"shader {shader_id}")
 
 
-def _input_type(inp: dict) -> str:
+def _input_type(inp: dict[str, Any]) -> str:
     return str(inp.get("type", inp.get("ctype", ""))).lower()
 
 
-def _input_src(inp: dict) -> str:
+def _input_src(inp: dict[str, Any]) -> str:
     return str(inp.get("filepath", inp.get("src", "")) or "")
 
 
-def _buffer_of(inp: dict, outputs: dict[str, str]) -> str | None:
+def _buffer_of(inp: dict[str, Any], outputs: dict[str, str]) -> str | None:
     """The pass (by Shadertoy name) an input of type buffer/cubemap reads."""
     ident = str(inp.get("id", ""))
     if ident in outputs:
@@ -156,12 +158,12 @@ def _buffer_of(inp: dict, outputs: dict[str, str]) -> str | None:
     return None
 
 
-def _flag(sampler: dict, key: str, default: bool) -> bool:
+def _flag(sampler: dict[str, Any], key: str, default: bool) -> bool:
     value = sampler.get(key, default)
     return value if isinstance(value, bool) else str(value).lower() == "true"
 
 
-def import_json(shader: dict, out: Path, media: str | Path | None = None) -> ImportResult:
+def import_json(shader: dict[str, Any], out: Path, media: str | Path | None = None) -> ImportResult:
     """Write the scene folder for a Shadertoy shader object into `out` (created if needed)."""
     info = shader.get("info", {}) if isinstance(shader.get("info"), dict) else {}
     title = str(info.get("name", "") or "shadertoy import")
@@ -200,11 +202,11 @@ def import_json(shader: dict, out: Path, media: str | Path | None = None) -> Imp
     return result
 
 
-def _pass_type(p: dict) -> str:
+def _pass_type(p: dict[str, Any]) -> str:
     return str(p.get("type", "")).lower()
 
 
-def _outputs(passes: list[dict]) -> dict[str, str]:
+def _outputs(passes: list[dict[str, Any]]) -> dict[str, str]:
     """Output id -> the name of the pass that writes it."""
     outputs: dict[str, str] = {}
     for p in passes:
@@ -214,7 +216,7 @@ def _outputs(passes: list[dict]) -> dict[str, str]:
     return outputs
 
 
-def _scene_header(info: dict, title: str) -> list[str]:
+def _scene_header(info: dict[str, Any], title: str) -> list[str]:
     description = str(info.get("description", "") or "")
     by = f"Shadertoy {info.get('id', '')} by {info.get('username', '?')}".strip()
     return [
@@ -226,7 +228,7 @@ def _scene_header(info: dict, title: str) -> list[str]:
     ]
 
 
-def _sampler_settings(inp: dict) -> dict:
+def _sampler_settings(inp: dict[str, Any]) -> dict[str, Any]:
     """A channel's sampler as target filter, wrap and vflip (what we cannot do: Shadertoy's default)."""
     sampler = inp.get("sampler", {}) if isinstance(inp.get("sampler"), dict) else {}
     settings = {
@@ -246,7 +248,9 @@ class _Importer:
     buffer's and cube pass's target, `targets` collects the target tables, `target_readers` the
     sampler settings of each buffer's first reader."""
 
-    def __init__(self, result: ImportResult, media_dir: Path | None, runnable: list[dict], outputs: dict[str, str]):
+    def __init__(
+        self, result: ImportResult, media_dir: Path | None, runnable: list[dict[str, Any]], outputs: dict[str, str]
+    ):
         self.result = result
         self.out = result.folder
         self.media_dir = media_dir
@@ -260,10 +264,10 @@ class _Importer:
                 self.target_of[str(p.get("name", ""))] = safe_name(
                     p.get("name", ""), kind, set(self.target_of.values())
                 )
-        self.targets: dict[str, dict] = {}
-        self.target_readers: dict[str, dict] = {}
+        self.targets: dict[str, dict[str, Any]] = {}
+        self.target_readers: dict[str, dict[str, Any]] = {}
 
-    def program(self, p: dict, common: bool) -> str:
+    def program(self, p: dict[str, Any], common: bool) -> str:
         """Write the pass's program; return its [[passes]] table."""
         kind = _pass_type(p)
         pname = str(p.get("name", "") or kind)
@@ -285,7 +289,7 @@ class _Importer:
             pass_lines += [f"writes = {toml_value(self.target_of[pname])}", "clear = false"]
         return "\n".join(pass_lines)
 
-    def _channel(self, inp: dict, pname: str, reads: dict[str, str]) -> None:
+    def _channel(self, inp: dict[str, Any], pname: str, reads: dict[str, str]) -> None:
         """One input of a pass: the target its iChannel reads, into `reads` (or a note why not)."""
         result = self.result
         channel = inp.get("channel", 0)
@@ -307,12 +311,13 @@ class _Importer:
             name = "keyboard"
             self.targets.setdefault(name, {"name": name, "kind": "keyboard"})
         elif itype in ("texture", "cubemap"):
-            name = self._media(inp, itype, where, settings)
-            if name is None:
+            media_name = self._media(inp, itype, where, settings)
+            if media_name is None:
                 if itype == "cubemap":  # a black cube, so that a vec3 lookup still compiles
                     self.targets.setdefault("missing_cube", {"name": "missing_cube", "kind": "cube", "size": [1]})
                     reads[f"iChannel{channel}"] = "missing_cube"
                 return
+            name = media_name
         elif itype in UNSUPPORTED_INPUTS:
             result.unsupported.append(f"{where}: {UNSUPPORTED_INPUTS[itype]} input (left black)")
             if itype == "volume":  # a black 3D texture, so that a vec3 lookup still compiles
@@ -331,7 +336,7 @@ class _Importer:
                     f"{previous} of the same buffer; using the first"
                 )
 
-    def _media(self, inp: dict, itype: str, where: str, settings: dict) -> str | None:
+    def _media(self, inp: dict[str, Any], itype: str, where: str, settings: dict[str, Any]) -> str | None:
         """A texture or cube map from the media folder, copied into the scene's media/; its target's
         name, or None when its files are not there."""
         result = self.result
@@ -392,7 +397,7 @@ class _Importer:
             self.targets[name] = spec
 
 
-def scene_from_json(path: Path, media: str | None = None):
+def scene_from_json(path: Path, media: str | None = None) -> Any:
     """`shaderlab render FILE.json`: import into a temporary folder and load that scene."""
     import atexit
 
@@ -423,7 +428,7 @@ def scene_from_json(path: Path, media: str | None = None):
     return scene
 
 
-_imported: dict = {}  # one import per JSON file (and version of it) per process
+_imported: dict[tuple[Path, int, str] | None, Scene] = {}  # one import per JSON file (and version of it) per process
 
 
 formats.register("shadertoy-json", lambda path, include_dirs=(), media=None: scene_from_json(path, media), (".json",))
