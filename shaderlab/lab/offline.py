@@ -111,5 +111,7 @@ def animate(lab, seconds: float = 4.0, fps: float | None = None, format: str | N
         if writer is None:
             write_animation(path, images, fps)
         data = path.read_bytes()
+    # the lab goes on from the clip's end: its next frame is there, its last shown is one lab frame before
     lab.seek(t0 + count / fps)
+    lab._sought = None
     return Animation(data, format, count, fps, writer.padded if writer is not None else lab.size)
