@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Creates .venv and installs shaderlab into it, with the system packages that mode needs (as root,
 # through apt-get, when they are missing):
-#   bash tools/setup.sh demo   the core only (`pip install -e .`) and what headless EGL rendering needs
+#   bash tools/setup.sh demo   the core only (`pip install .`: a plain install, whose start-up has no
+#                              editable-install import hook) and what headless EGL rendering needs
 #                              (Mesa's EGL and llvmpipe)
 #   bash tools/setup.sh test   `pip install -e ".[test]"` (every extra the tests exercise, the docs
 #                              tools) plus Xvfb for the window tests, Debian's chromium for the
@@ -57,7 +58,7 @@ fi
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
 if [ "$mode" = demo ]; then
-  .venv/bin/python -m pip install -q -e .
+  .venv/bin/python -m pip install -q .
 else
   .venv/bin/python -m pip install -q -e ".[test]"
 fi
