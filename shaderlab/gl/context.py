@@ -79,7 +79,8 @@ def _egl(device_index: int | None = None) -> Any:
     import moderngl
 
     extra = {} if device_index is None else {"device_index": int(device_index)}
-    return moderngl.create_context(standalone=True, backend="egl", require=GL_MINIMUM, **extra)
+    # moderngl's stub types each **settings value as a dict; glcontext takes strings and ints
+    return moderngl.create_context(standalone=True, backend="egl", require=GL_MINIMUM, **extra)  # type: ignore[arg-type]
 
 
 def _standalone() -> Any:
@@ -166,7 +167,8 @@ def _osmesa() -> Any:
 
     loader = _OSMesaLoader()
     try:
-        ctx = moderngl.create_context(standalone=True, context=loader, require=GL_MINIMUM)
+        # moderngl's stub types each **settings value as a dict; glcontext takes a loader object here
+        ctx = moderngl.create_context(standalone=True, context=loader, require=GL_MINIMUM)  # type: ignore[arg-type]
     except Exception:
         loader.release()
         raise
@@ -185,7 +187,7 @@ def _hidden_window() -> Any:
 
 
 _KEEP: list[Any] = []
-_BACKEND_MAKERS: dict[str, Callable[[], Any]] = {
+_BACKEND_MAKERS: dict[str, Callable[..., Any]] = {  # egl's also takes a device index
     "egl": _egl,
     "osmesa": _osmesa,
     "cgl": _cgl,

@@ -33,7 +33,8 @@ def target_layout(executor: Any) -> dict[str, dict[str, Any]]:
 def _texels(texture: Any, kind: str) -> bytes:
     if kind == "cube":
         return b"".join(texture.read(face) for face in range(6))
-    return texture.read()
+    texels: bytes = texture.read()
+    return texels
 
 
 def read_state(executor: Any) -> dict[str, Any]:
