@@ -30,12 +30,14 @@ import subprocess
 import wave
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 from ..base.errors import SceneError, UsageError
 
 if TYPE_CHECKING:
     import numpy as np
+
+    from ..scene.model import Scene
 else:
     from ..base.lazy import numpy as np
 
@@ -117,7 +119,7 @@ PLAYBACK_EXTRA_MESSAGE = (
 )
 
 
-def _device_stream(kind: str, rate: int, callback):
+def _device_stream(kind: str, rate: int, callback: Callable[..., None]) -> Any:
     """A sounddevice stream (`output` or `input`, mono float32); raises UsageError when unavailable."""
     try:
         import sounddevice
@@ -141,7 +143,7 @@ class Player:
     RESYNC = 0.05
     HOLD = 0.25
 
-    def __init__(self, track: Track, stream_factory=None, clock=None):
+    def __init__(self, track: Track, stream_factory: Any = None, clock: Callable[[], float] | None = None) -> None:
         import threading
         import time as _time
 
@@ -160,7 +162,7 @@ class Player:
                 self.position = max(target, 0)
             self.last_sync = self.clock()
 
-    def _callback(self, outdata, frames, _time_info, _status) -> None:
+    def _callback(self, outdata: np.ndarray, frames: int, _time_info: Any, _status: Any) -> None:
         with self.lock:
             alive = self.last_sync is not None and self.clock() - self.last_sync < self.HOLD
             if not alive:
@@ -192,7 +194,7 @@ class LiveInput:
         self.stream = (stream_factory or _device_stream)("input", self.RATE, self._callback)
         self.stream.start()
 
-    def _callback(self, indata, frames, _time_info, _status) -> None:
+    def _callback(self, indata: np.ndarray, frames: int, _time_info: Any, _status: Any) -> None:
         samples = np.asarray(indata[:, 0], "f4")[-FFT_SIZE:]
         with self.lock:
             self.buffer = np.concatenate([self.buffer[len(samples) :], samples])
@@ -262,7 +264,7 @@ def _read_ffmpeg(path: Path) -> Track:
 AUDIO_TARGET = "audio"
 
 
-def with_audio(scene, channel: int | str = 0):
+def with_audio(scene: Scene, channel: int | str = 0) -> tuple[Scene, str]:
     """The scene with the music texture, and the target that holds it: on iChannel`channel` of every
     pass where that channel is free (a new target 'audio'), or in place of the target named `channel`."""
     from dataclasses import replace

@@ -3,14 +3,17 @@ becomes the parameter's: one answer for the live panel, the notebook view and a 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import SceneError, UsageError
+
+if TYPE_CHECKING:
+    from ..scene.model import Param
 
 __all__ = ["control_kind", "control_value"]
 
 
-def control_kind(param) -> str:
+def control_kind(param: Param) -> str:
     """The control a parameter gets from its type and range, in the live panel and the notebook view alike.
 
     checkbox (bool), color (a colour picker), int_slider / int_field (int with / without a range),
@@ -28,7 +31,7 @@ def control_kind(param) -> str:
     return "vector_slider" if ranged else "vector_field"
 
 
-def control_value(param, value: Any) -> Any:
+def control_value(param: Param, value: Any) -> Any:
     """A value from a control, as the parameter takes it: clamped to the range, ints rounded, checked.
 
     Raises UsageError (naming the parameter) for a value of the wrong kind.

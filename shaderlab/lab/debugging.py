@@ -129,6 +129,7 @@ class Debugging:
             bad = (bad_nan | bad_inf).any(axis=-1)
             if not bad.any():
                 continue
+            coords: tuple[tuple[int, ...], ...]
             if data.ndim == 3:  # (h, w, c), row 0 at the top: flipped to gl_FragCoord's rows
                 rows, cols = np.nonzero(bad[::-1])
                 coords = tuple((int(x), int(y)) for y, x in zip(rows[:first], cols[:first], strict=True))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import UsageError
 from ..base.files import atomic_write
@@ -65,7 +65,8 @@ class Animation:
         return f"<shaderlab.Animation {self.format} {self.size[0]}x{self.size[1]} {self.frames} frames at {self.fps:g} fps>"
 
 
-def animate(lab, seconds: float = 4.0, fps: float | None = None, format: str | None = None) -> Animation:
+# `lab` is a Lab, typed as Any because lab.py imports this module (an import back would be a cycle)
+def animate(lab: Any, seconds: float = 4.0, fps: float | None = None, format: str | None = None) -> Animation:
     """`seconds` of fixed-step frames from the lab's next frame on, at `fps` (default: the lab's).
 
     Frame i is at the lab's next time plus i / fps, iFrame counting on from the lab's frame; the lab

@@ -17,18 +17,22 @@ import bisect
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 from ..base.errors import SceneError
 from ..base.tomlwrite import toml_value
-from ..planning.camera import camera_at, orbit
+from ..planning.camera import CameraState, camera_at, orbit
+
+if TYPE_CHECKING:
+    from ..scene.model import Camera
+    from .lab import Lab
 
 __all__ = ["Recorder", "Session", "load_session", "live_camera", "replay_frames"]
 
 _FORMAT = 1
 
 
-def live_camera(camera, time: float, offset: tuple[float, float, float]):
+def live_camera(camera: Camera | None, time: float, offset: tuple[float, float, float]) -> CameraState | None:
     """The camera of the live window: the scene's camera at `time`, orbited by the user's drag and wheel."""
     if camera is None:
         return None
@@ -192,7 +196,7 @@ def load_session(path: str | Path) -> Session:
 
 
 def replay_frames(
-    session: Session, lab, fps: float, *, on_params: Callable[[dict[str, Any]], None] | None = None
+    session: Session, lab: Lab, fps: float, *, on_params: Callable[[dict[str, Any]], None] | None = None
 ) -> Iterator[int]:
     """Drive `lab` through the session at `fps`: each iteration renders output frame k and yields k.
 
@@ -260,7 +264,7 @@ def replay_frames(
         yield k
 
 
-def _click_frame(events, recorded: int, previous: int) -> bool:
+def _click_frame(events: list[dict[str, Any]], recorded: int, previous: int) -> bool:
     """A click (iMouse.w > 0) was recorded on a frame in (previous, recorded]."""
     for e in events:
         f = int(e.get("frame", 0))

@@ -94,14 +94,15 @@ def _mismatch(lab: Any, snapshot: dict[str, Any]) -> str | None:
 
 def save_snapshot(snapshot: dict[str, Any], path: str | Path) -> None:
     """Write `snapshot` to an .npz file: the texels as arrays, everything else as one JSON entry."""
-    arrays = {}
+    arrays: dict[str, np.ndarray] = {}
     for halves in snapshot["textures"].values():
         for data in halves:
             arrays[f"target{len(arrays)}"] = data
     meta = {k: v for k, v in snapshot.items() if k != "textures"}
     meta["texture_names"] = [[name, len(halves)] for name, halves in snapshot["textures"].items()]
     buffer = io.BytesIO()
-    np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)
+    # numpy's stub lets **arrays reach allow_pickle (a bool); the keys here are only meta and targetN
+    np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)  # type: ignore[arg-type]
     atomic_write(Path(path), lambda tmp: tmp.write_bytes(buffer.getvalue()))
 
 
@@ -110,7 +111,7 @@ def load_snapshot(path: str | Path) -> dict[str, Any]:
     shown = display_path(Path(path))
     try:
         with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
+            meta: dict[str, Any] = json.loads(str(data["meta"]))
             textures: dict[str, list[np.ndarray]] = {}
             index = 0
             for name, count in meta.pop("texture_names"):
