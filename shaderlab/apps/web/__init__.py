@@ -26,15 +26,18 @@ import json
 import re
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from ...base.errors import SceneError, UsageError
 from ...base.files import atomic_write
 from ...base.paths import glsl_dir
 from ...base.uniforms import BUILTINS, FIXED_DATE
-from ...planning.plan import Plan, plan
+from ...planning.plan import PassPlan, Plan, TargetSpec, plan
 from ...scene.loaders import load_scene
-from ...scene.model import FORMATS, Param, Scene
+from ...scene.model import FORMATS, MeshPass, MeshSpec, Param, Scene
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["export_html", "export_command", "page_html", "page_data", "html_of", "WEB_GL_VERSION", "RUNTIME_BUILTINS"]
 
@@ -104,7 +107,7 @@ def _b64(raw: bytes) -> str:
     return base64.b64encode(raw).decode("ascii")
 
 
-def _png(array) -> str:
+def _png(array: np.ndarray) -> str:
     from PIL import Image
 
     mode = {1: "L", 3: "RGB", 4: "RGBA"}[array.shape[-1]]
@@ -115,7 +118,7 @@ def _png(array) -> str:
     return _b64(buffer.getvalue())
 
 
-def _image(array) -> dict[str, Any]:
+def _image(array: np.ndarray) -> dict[str, Any]:
     """A texture's texels as the page uploads them: PNG for 8-bit, raw little-endian floats else."""
     import numpy as np
 
@@ -125,7 +128,7 @@ def _image(array) -> dict[str, Any]:
     return {"width": width, "height": height, "float32": _b64(np.ascontiguousarray(array, "<f4").tobytes())}
 
 
-def _target(spec) -> dict[str, Any]:
+def _target(spec: TargetSpec) -> dict[str, Any]:
     t = spec.target
     out: dict[str, Any] = {
         "kind": t.kind,
@@ -161,12 +164,11 @@ def _target(spec) -> dict[str, Any]:
     return out
 
 
-def _mesh(pass_plan) -> dict[str, Any]:
+def _mesh(spec: MeshSpec) -> dict[str, Any]:
     """A mesh file's vertices and triangles (base64); a generated plane as its size and segments
     (the runtime builds it as scene/mesh.py does: a 224x224 plane is 1.6 MB of vertices)."""
     from ...scene.mesh import mesh_for
 
-    spec = pass_plan.mesh
     if spec.file is None and spec.generator == "plane":
         return {"plane": {"size": list(spec.size), "segments": list(spec.segments)}}
     vertices, triangles = mesh_for(spec)
@@ -177,7 +179,7 @@ def _mesh(pass_plan) -> dict[str, Any]:
     }
 
 
-def _pass(scene: Scene, p) -> dict[str, Any]:
+def _pass(scene: Scene, p: PassPlan) -> dict[str, Any]:
     spec = p.spec
     if p.error is not None:  # the planner names the file, the pass and the feature; the page is no 4.1 context
         raise SceneError(p.error.replace(_OFFERS, "a WebGL2 page runs only what OpenGL 4.1 does (GLSL ES 3.00)"))
@@ -201,8 +203,8 @@ def _pass(scene: Scene, p) -> dict[str, Any]:
         "camera_moved": spec.camera_moved,
         "only_if": [[name, list(allowed)] for name, allowed in spec.only_if],
     }
-    if p.mesh is not None:
-        out["mesh"] = _mesh(p)
+    if p.mesh is not None and isinstance(spec, MeshPass):  # a pass plan has a mesh only for a mesh pass
+        out["mesh"] = _mesh(p.mesh)
         out["depth"] = spec.depth
         out["cull"] = spec.cull
     return out
