@@ -31,7 +31,7 @@ import re
 import sys
 import time as _time
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, Iterator
 
 from ..base.errors import RenderError, UsageError
 from ..base.interrupt import sigterm_as_interrupt
@@ -123,8 +123,8 @@ class Farm:
         self.slots: list[Slot] = []
         self.retries = 0
         self.used = 0
-        self.tasks: list = []  # the last job's tasks
-        self._hellos: dict = {}
+        self.tasks: list[Any] = []  # the last job's tasks (frame tasks, cell lists or gallery entries)
+        self._hellos: dict[Any, Slot] = {}  # a starting worker's hello reference -> its slot
         self.ray: Any = None
 
     # ---------------------------------------------------------------- connecting
@@ -200,13 +200,13 @@ class Farm:
     def _run(
         self,
         method: str,
-        payloads: list,
+        payloads: list[Any],
         weights: list[int],
         files: set[Path],
-        spec: dict,
+        spec: dict[str, Any],
         unit: str,
-        late: Callable[[], dict] | None = None,
-    ):
+        late: Callable[[], dict[str, Any]] | None = None,
+    ) -> Iterator[tuple[int, list[Any]]]:
         """Yield (task index, results) in task order while the workers render the tasks.
 
         A payload's `chain` (stateful frames) keeps the tasks of one chain on one worker while it lives.
@@ -286,7 +286,7 @@ class Farm:
             bake_frame=min(t.start for t in tasks),
         )
 
-        def bake() -> dict:
+        def bake() -> dict[str, Any]:
             """The caller's bakes (while the workers start), so that no worker bakes them again."""
             baked = lab._bake(spec["bake_frame"])
             if baked:
@@ -299,7 +299,13 @@ class Farm:
             yield from zip(range(tasks[k].first, tasks[k].end), images, strict=True)
 
     def cells(
-        self, scene: Any, options: RenderOptions, cells: list[dict], files: set[Path], time: float, frames: int | None
+        self,
+        scene: Any,
+        options: RenderOptions,
+        cells: list[dict[str, Any]],
+        files: set[Path],
+        time: float,
+        frames: int | None,
     ) -> Iterable[tuple[int, Any]]:
         """(cell index, image) for a sweep's cells, in order."""
         groups = split_even(len(cells), self._worker_count(len(cells)) * TASKS_PER_WORKER)
@@ -308,7 +314,7 @@ class Farm:
         for k, images in self._run("cells", payloads, [b - a for a, b in groups], files, spec, "cells"):
             yield from zip(range(groups[k][0], groups[k][1]), images, strict=True)
 
-    def entries(self, entries: list[dict], files: set[Path]):
+    def entries(self, entries: list[dict[str, Any]], files: set[Path]) -> Iterator[tuple[int, Any]]:
         """(entry index, image or an error text) for a gallery's entries, in order; each entry a
         dict of its scene, its RenderOptions and its frames."""
         payloads = [dict(job=portable_job(e["scene"], e["options"]), frames=e["frames"]) for e in entries]

@@ -41,7 +41,9 @@ class Dispatch:
     for a replacement, `retries` counted, `hook` told of each result). `call_args` go before each
     task's payload in the call to the workers' `method`."""
 
-    def __init__(self, farm: Any, method: str, payloads: list, weights: list[int], call_args: tuple, bar: Progress):
+    def __init__(
+        self, farm: Any, method: str, payloads: list[Any], weights: list[int], call_args: tuple[Any, ...], bar: Progress
+    ) -> None:
         self.farm = farm
         self.ray = farm.ray
         self.errors = ray_errors(farm.ray)
@@ -56,7 +58,7 @@ class Dispatch:
         self.left = {c: self.chains.count(c) for c in set(self.chains) if c is not None}  # tasks of each chain not done
         self.attempts = [0] * len(payloads)
         self.pending: dict[Any, tuple[Slot, int]] = {}
-        self.done: dict[int, list] = {}
+        self.done: dict[int, list[Any]] = {}  # a task's results: images, or error dicts
         self.next_out = 0
         self.spawned_extra = 0
 
@@ -91,7 +93,7 @@ class Dispatch:
                 self.pending[ref] = (slot, k)
                 slot.inflight += 1
 
-    def step(self) -> Iterator[tuple[int, list]]:
+    def step(self) -> Iterator[tuple[int, list[Any]]]:
         """Wait for one answer (a worker's hello or a task's result); yield (task index, results)
         for the tasks now due, in task order."""
         hellos = self.farm._hellos
@@ -149,7 +151,7 @@ class Dispatch:
             self.spawned_extra += 1
             self.farm._spawn()
 
-    def _keep(self, slot: Slot, k: int, result: list) -> None:
+    def _keep(self, slot: Slot, k: int, result: list[Any]) -> None:
         failed = [r["error"] for r in result if isinstance(r, dict) and "error" in r]
         if failed and self.method != "entry":
             raise RenderError(failed[0])

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import RenderError, ShaderlabError
 from ..base.paths import data_dir as _ORIGINAL_DATA_DIR  # a worker points glsl/ and scenes/ at its bundle
@@ -14,6 +14,9 @@ from .bundles import localise_job, materialise, mirror
 from .cells import render_cell
 from .egl_devices import egl_device_for_cuda
 from .farm_tasks import FrameTask
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class FarmWorker:
@@ -41,17 +44,18 @@ class FarmWorker:
     def hello(self) -> dict[str, Any]:
         import ray
 
+        ray_util: Any = ray.util  # Ray leaves get_node_ip_address unannotated
         if self.error is not None:
             raise RenderError(self.error)
         return dict(
             pid=os.getpid(),
-            node=ray.util.get_node_ip_address(),
+            node=ray_util.get_node_ip_address(),
             renderer=self.ctx.info.get("GL_RENDERER", ""),
             device=self.device,
             threads=os.environ.get("LP_NUM_THREADS"),
         )
 
-    def _bundle(self, bundle_id: str, refs: list) -> Path:
+    def _bundle(self, bundle_id: str, refs: list[Any]) -> Path:
         """The bundle's folder on this worker, written on first use; glsl/ and scenes/ point into it."""
         import tempfile
 
@@ -69,7 +73,7 @@ class FarmWorker:
         os.environ.pop("SHADERLAB_PATH", None)  # the caller's search path travels in include_dirs
         return self.bundles[bundle_id]
 
-    def frames(self, job: str, bundle_id: str, refs: list, spec: dict[str, Any], task: FrameTask) -> list:
+    def frames(self, job: str, bundle_id: str, refs: list[Any], spec: dict[str, Any], task: FrameTask) -> list[Any]:
         """The task's kept frames, in order: arrays, or None each when the worker wrote them to `out`."""
         root = self._bundle(bundle_id, refs)
         try:
@@ -104,11 +108,13 @@ class FarmWorker:
         except ShaderlabError as err:
             return [_failed(err)]
 
-    def cells(self, job: str, bundle_id: str, refs: list, spec: dict[str, Any], cells: list) -> list:
+    def cells(
+        self, job: str, bundle_id: str, refs: list[Any], spec: dict[str, Any], cells: list[dict[str, Any]]
+    ) -> list[Any]:
 
         root = self._bundle(bundle_id, refs)
         scene, options = localise_job(spec["job"], root)
-        out: list = []
+        out: list[Any] = []
         for values in cells:
             try:
                 out.append(render_cell(self.ctx, scene, options, values, spec["time"], spec["frames"]))
@@ -116,7 +122,7 @@ class FarmWorker:
                 out.append(_failed(err))
         return out
 
-    def entry(self, job: str, bundle_id: str, refs: list, spec: dict[str, Any], item: dict[str, Any]) -> list:
+    def entry(self, job: str, bundle_id: str, refs: list[Any], spec: dict[str, Any], item: dict[str, Any]) -> list[Any]:
         from ..lab.lab import Lab
 
         root = self._bundle(bundle_id, refs)
@@ -132,7 +138,7 @@ class FarmWorker:
             lab.close()
 
 
-def _write_out(spec: dict[str, Any], index: int, image):
+def _write_out(spec: dict[str, Any], index: int, image: np.ndarray) -> np.ndarray | None:
     """With a farm output folder the worker writes the frame itself (shared storage) and returns None."""
     out = spec.get("out")
     if out is None:

@@ -10,10 +10,13 @@ to the caller, which stops the pool and reports (see base/interrupt.py).
 from __future__ import annotations
 
 from collections import deque
-from typing import Any, Callable, Iterable, Iterator, TypeVar
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, TypeVar
 
 from ..base.errors import RenderError, ShaderlabError
 from ..base.interrupt import leave_interrupts_to_parent
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 __all__ = ["run_in_processes"]
 
@@ -23,7 +26,7 @@ Result = TypeVar("Result")
 _failed_start: list[str] = []  # in a worker: why its initializer failed, reported by every task it is given
 
 
-def _start_worker(initializer: Callable[..., None], initargs: tuple) -> None:
+def _start_worker(initializer: Callable[..., None], initargs: tuple[Any, ...]) -> None:
     leave_interrupts_to_parent()
     try:
         initializer(*initargs)
@@ -44,7 +47,7 @@ def _run_task(task: Callable[[Any], Any], item: Any) -> tuple[Any, str | None]:
 
 def run_in_processes(
     initializer: Callable[..., None],
-    initargs: tuple,
+    initargs: tuple[Any, ...],
     task: Callable[[Item], Result],
     items: Iterable[Item],
     jobs: int,
@@ -63,7 +66,7 @@ def run_in_processes(
     with ProcessPoolExecutor(
         max_workers=jobs, mp_context=spawn, initializer=_start_worker, initargs=(initializer, tuple(initargs))
     ) as pool:
-        pending: deque = deque()
+        pending: deque[Future[tuple[Any, str | None]]] = deque()
         todo = iter(items)
         try:
             while True:
