@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
+
 from .options import frames_option, json_option, lab_options, open_lab, production_options, scene_options, warmup_option
 
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("bench", help="milliseconds per frame of a scene (median, min, max)")
     scene_options(p)
     production_options(p)
@@ -18,7 +20,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_bench)
 
 
-def cmd_bench(args) -> int:
+def cmd_bench(args: argparse.Namespace) -> int:
     import json
 
     from ..apps.bench import bench_lab, summary

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+from typing import Any
 
 from ..base.errors import SceneError, UsageError
 from ..scene.model import Scene
@@ -21,7 +23,7 @@ from .output import check_output
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("compare", help="render two scenes or shaders with the same options; PSNR or SSIM")
     p.add_argument("a", metavar="A", help="the reference: scene name, .toml, .glsl, .json, or an image (.png, .npy)")
     p.add_argument("b", metavar="B", help="the scene, shader or image measured against A")
@@ -42,7 +44,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_compare)
 
 
-def cmd_compare(args) -> int:
+def cmd_compare(args: argparse.Namespace) -> int:
     import json
     import math
 
@@ -78,9 +80,9 @@ def cmd_compare(args) -> int:
             )
     if preset is not None and not any(preset in s.presets for s in scenes):
         raise UsageError(f"--preset {preset}: neither scene has this preset")
-    chosen: list = []
-    params: dict = {}
-    common: dict = {}
+    chosen: list[Any] = []  # a Scene, or what compare() loads itself
+    params: dict[str, Any] = {}
+    common: dict[str, Any] = {}
     for key, side in zip((args.a, args.b), sides, strict=True):
         if not isinstance(side, Scene):
             chosen.append(side)

@@ -12,14 +12,14 @@ import argparse
 import re
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..base.errors import UsageError
 
 __all__ = ["add_options", "before", "after", "in_process_only"]
 
 
-def _ints(count: int):
+def _ints(count: int) -> Callable[[str], tuple[int, ...]]:
     def parse(text: str) -> tuple[int, ...]:
         parts = re.split(r"\s*,\s*", text.strip())
         if len(parts) != count or not all(re.fullmatch(r"\d+", p) for p in parts):

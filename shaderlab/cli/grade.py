@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from .options import jobs_option, output_option, quiet_option, timeout_option
@@ -10,7 +11,7 @@ from .output import check_output
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("grade", help="render a folder of submissions against a reference scene; grades.csv, index.html")
     p.add_argument("submissions", metavar="SUBMISSIONS", help="a folder of .glsl files and scene folders")
     p.add_argument("--reference", required=True, metavar="SCENE", help="the reference scene or shader")
@@ -27,7 +28,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_grade)
 
 
-def cmd_grade(args) -> int:
+def cmd_grade(args: argparse.Namespace) -> int:
     from ..apps.grade import grade
     from ..base.paths import display_path
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from ..base.errors import ShaderlabError, error_prefixed
@@ -11,7 +12,7 @@ from .options import include_option, keyframe_option, keyframes, lab_options, op
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("list", help="list the scenes")
     p.set_defaults(run=cmd_list)
     p = sub.add_parser("info", help="passes, targets and parameters of a scene")
@@ -27,7 +28,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_check)
 
 
-def cmd_list(args) -> int:
+def cmd_list(args: argparse.Namespace) -> int:
     from ..scene.loaders import list_scenes, load_scene
 
     rows = []
@@ -44,7 +45,7 @@ def cmd_list(args) -> int:
     return 0
 
 
-def cmd_info(args) -> int:
+def cmd_info(args: argparse.Namespace) -> int:
     from ..base.paths import display_path
     from ..scene.loaders import load_scene
 
@@ -111,7 +112,7 @@ def cmd_info(args) -> int:
     return 0
 
 
-def cmd_check(args) -> int:
+def cmd_check(args: argparse.Namespace) -> int:
     options = lab_options(args)
     from ..apps.export import unsupported_features
 

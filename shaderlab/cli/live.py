@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from .output import check_output
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("live", help="run a scene in a window with hot reload")
     scene_options(p, headless=False)
     frames_option(p, "quit after this many frames")
@@ -55,7 +56,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_watch)
 
 
-def cmd_watch(args) -> int:
+def cmd_watch(args: argparse.Namespace) -> int:
     import time
 
     from ..jobs.render import render_to
@@ -110,7 +111,7 @@ def cmd_watch(args) -> int:
         lab.close()
 
 
-def cmd_live(args) -> int:
+def cmd_live(args: argparse.Namespace) -> int:
     from ..live.window import run_live
 
     if args.record:

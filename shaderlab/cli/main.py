@@ -72,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
             build_parser().print_help()
             return 2
         _start_timeout(getattr(args, "timeout", None))
-        code = args.run(args)
+        code: int = args.run(args)
         sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
         return code
     except BrokenPipeError:

@@ -11,8 +11,16 @@ from __future__ import annotations
 import argparse
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
 from ..base.errors import SceneError, UsageError
+
+if TYPE_CHECKING:
+    from ..apps.sweep import Vary
+    from ..lab.lab import Lab
+    from ..scene.model import Scene
+
+Number = TypeVar("Number", int, float)
 
 __all__ = [
     "size_value",
@@ -67,10 +75,10 @@ def define_value(text: str) -> tuple[str, str]:
     return name, value
 
 
-def positive(kind):
+def positive(kind: type[Number]) -> Callable[[str], Number]:
     """A validator for a number greater than 0 (`kind` int or float)."""
 
-    def parse(text: str):
+    def parse(text: str) -> Number:
         whole = "whole " if kind is int else ""
         try:
             value = kind(text)
@@ -96,7 +104,7 @@ def finite(text: str) -> float:
     return value
 
 
-def frames_value(text: str):
+def frames_value(text: str) -> tuple[int, int | None] | int:
     from ..jobs.farm import parse_frames
 
     try:
@@ -111,7 +119,7 @@ def count_value(text: str) -> int:
     return int(text)
 
 
-def vary_value(text: str):
+def vary_value(text: str) -> Vary:
     from ..apps.sweep import parse_vary
 
     try:
@@ -123,7 +131,7 @@ def vary_value(text: str):
 # ------------------------------------------------------------------ option groups
 
 
-def scene_options(p, headless: bool = True, positional: bool = True) -> None:
+def scene_options(p: argparse.ArgumentParser, headless: bool = True, positional: bool = True) -> None:
     """The scene and everything that changes what it renders (render, live, watch, bench, check, sweep, compare)."""
     if positional:
         p.add_argument(
@@ -213,7 +221,7 @@ def scene_options(p, headless: bool = True, positional: bool = True) -> None:
         timeout_option(p)
 
 
-def production_options(p) -> None:
+def production_options(p: argparse.ArgumentParser) -> None:
     """Supersampling, motion blur and tiles (render, bench, sweep)."""
     p.add_argument(
         "--ssaa", type=positive(int), default=1, metavar="N", help="N x N samples per pixel (rotated grid), 1 to 16"
@@ -233,7 +241,7 @@ def production_options(p) -> None:
     )
 
 
-def farm_options(p, warmup_help: str) -> None:
+def farm_options(p: argparse.ArgumentParser, warmup_help: str) -> None:
     """The render farm's flags (render, sweep, gallery); see `shaderlab.jobs.farm`."""
     p.add_argument(
         "--farm",
@@ -249,31 +257,35 @@ def farm_options(p, warmup_help: str) -> None:
     warmup_option(p, warmup_help)
 
 
-def media_option(p) -> None:
+def media_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--media", metavar="DIR", help="Shadertoy .json: the folder with the textures and cube maps it needs"
     )
 
 
-def warmup_option(p, help: str, default: int | None = None) -> None:
+def warmup_option(p: argparse.ArgumentParser, help: str, default: int | None = None) -> None:
     p.add_argument("--warmup", type=count_value, default=default, metavar="N", help=help)
 
 
-def size_option(p, help: str) -> None:
+def size_option(p: argparse.ArgumentParser, help: str) -> None:
     p.add_argument("--size", type=size_value, metavar="WxH", help=help)
 
 
-def output_option(p, help: str, default: str | None = None, metavar: str = "FILE", required: bool = False) -> None:
+def output_option(
+    p: argparse.ArgumentParser, help: str, default: str | None = None, metavar: str = "FILE", required: bool = False
+) -> None:
     """-o/--output: what a writing command writes (checked by `cli.output.check_output`)."""
     shown = f" (default: {default})" if default is not None else ""
     p.add_argument("-o", "--output", default=default, metavar=metavar, required=required, help=help + shown)
 
 
-def time_option(p) -> None:
+def time_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time", type=finite, default=0.0, metavar="SECONDS", help="time of the first frame in seconds")
 
 
-def frames_option(p, help: str, type=None, default: int | None = None) -> None:
+def frames_option(
+    p: argparse.ArgumentParser, help: str, type: Callable[[str], Any] | None = None, default: int | None = None
+) -> None:
     p.add_argument(
         "--frames",
         type=type or positive(int),
@@ -283,23 +295,23 @@ def frames_option(p, help: str, type=None, default: int | None = None) -> None:
     )
 
 
-def fps_option(p) -> None:
+def fps_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fps", type=positive(float), help="frames per second of the fixed time step")
 
 
-def jobs_option(p, help: str) -> None:
+def jobs_option(p: argparse.ArgumentParser, help: str) -> None:
     p.add_argument("--jobs", type=positive(int), default=1, metavar="N", help=help)
 
 
-def progress_option(p) -> None:
+def progress_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress", action="store_true", default=None, help="always show the progress bar")
 
 
-def quiet_option(p) -> None:
+def quiet_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("-q", "--quiet", action="store_true", help="do not print what was written")
 
 
-def include_option(p) -> None:
+def include_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "-I",
         dest="include_dirs",
@@ -310,7 +322,7 @@ def include_option(p) -> None:
     )
 
 
-def keyframe_option(p) -> None:
+def keyframe_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--key",
         dest="keyframes",
@@ -323,17 +335,21 @@ def keyframe_option(p) -> None:
 
 
 def timeout_option(
-    p, help: str = "give up (exit 1) when the command runs longer than this", *, dest: str = "timeout", default=None
+    p: argparse.ArgumentParser,
+    help: str = "give up (exit 1) when the command runs longer than this",
+    *,
+    dest: str = "timeout",
+    default: float | None = None,
 ) -> None:
     """--timeout: the whole command's (main() ends it), or with another `dest` a limit the command applies."""
     p.add_argument("--timeout", type=positive(float), default=default, dest=dest, metavar="SECONDS", help=help)
 
 
-def target_option(p, what: str) -> None:
+def target_option(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--target", default="screen", metavar="NAME", help=f"the target to {what} (default: screen)")
 
 
-def json_option(p) -> None:
+def json_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -347,19 +363,19 @@ def split_item(item: str, flag: str, form: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
-def keyframes(scene, items: list[str]) -> dict[str, str]:
+def keyframes(scene: Scene, items: list[str]) -> dict[str, str]:
     """`--key NAME=T:V,...` options, each checked against the scene's parameter."""
     from ..scene.keys import parse_keys_text
 
     result: dict[str, str] = {}
     for item in items:
         name, value = split_item(item, "--key", "NAME=TIME:VALUE,TIME:VALUE")
-        param = scene.params.get(name)
-        if param is None:
+        if name not in scene.params:
             try:
-                scene.check_param(name, 0)
+                scene.check_param(name, 0)  # raises, naming the parameters the scene has
             except SceneError as err:
                 raise UsageError(f"--key {item}: {err}") from None
+        param = scene.params[name]
         parse_keys_text(
             value, param.parse, param.components, f"--key {item}", "step" if param.type == "bool" else "linear"
         )
@@ -367,7 +383,7 @@ def keyframes(scene, items: list[str]) -> dict[str, str]:
     return result
 
 
-def _textures(scene, args) -> dict[str, str]:
+def _textures(scene: Scene, args: argparse.Namespace) -> dict[str, str]:
     from ..scene.channels import image_textures
 
     images = getattr(args, "images", [])
@@ -386,7 +402,7 @@ def _textures(scene, args) -> dict[str, str]:
     return textures
 
 
-def _camera(args) -> dict[str, str]:
+def _camera(args: argparse.Namespace) -> dict[str, str]:
     from ..lab.lab import _camera_value
 
     camera: dict[str, str] = {}
@@ -400,14 +416,14 @@ def _camera(args) -> dict[str, str]:
     return camera
 
 
-def _params(scene, args) -> dict:
+def _params(scene: Scene, args: argparse.Namespace) -> dict[str, Any]:
     preset = getattr(args, "preset", None)
     if preset is not None:
         try:
             scene.param_values(preset)
         except SceneError as err:
             raise UsageError(f"--preset: {err}") from None
-    params: dict = {}
+    params: dict[str, Any] = {}
     for item in args.sets:
         name, value = split_item(item, "--set", "NAME=VALUE")
         if name not in scene.params:
@@ -419,7 +435,7 @@ def _params(scene, args) -> dict:
     return params
 
 
-def _cubemaps(scene, args, textures: dict[str, str]) -> dict[str, list[str]]:
+def _cubemaps(scene: Scene, args: argparse.Namespace, textures: dict[str, str]) -> dict[str, list[str]]:
     from ..scene.channels import add_cube_channel
 
     cubemaps: dict[str, list[str]] = {}
@@ -434,7 +450,7 @@ def _cubemaps(scene, args, textures: dict[str, str]) -> dict[str, list[str]]:
     return cubemaps
 
 
-def _mouse(args) -> tuple[float, ...] | None:
+def _mouse(args: argparse.Namespace) -> tuple[float, ...] | None:
     if getattr(args, "mouse", None) is None:
         return None
     try:
@@ -446,7 +462,7 @@ def _mouse(args) -> tuple[float, ...] | None:
     return mouse
 
 
-def _keys(args):
+def _keys(args: argparse.Namespace) -> tuple[int, ...] | None:
     if getattr(args, "keys", None) is None:
         return None
     from ..scene.keyboard import key_codes
@@ -457,8 +473,8 @@ def _keys(args):
         raise UsageError(str(err)) from None
 
 
-def _production(args) -> dict:
-    production: dict = {}
+def _production(args: argparse.Namespace) -> dict[str, Any]:
+    production: dict[str, Any] = {}
     if getattr(args, "ssaa", 1) != 1:
         if args.ssaa > 16:
             raise UsageError(f"--ssaa {args.ssaa}: expected 1 to 16 (N x N samples per pixel)")
@@ -474,7 +490,7 @@ def _production(args) -> dict:
     return production
 
 
-def _audio(scene, args) -> dict:
+def _audio(scene: Scene, args: argparse.Namespace) -> dict[str, Any]:
     if getattr(args, "audio", None) is None:
         return {}
     from ..lab.audio import with_audio
@@ -492,7 +508,7 @@ def _audio(scene, args) -> dict:
     return dict(audio=args.audio, audio_channel=channel_value)
 
 
-def lab_options(args, *, size=None) -> dict:
+def lab_options(args: argparse.Namespace, *, size: tuple[int, int] | None = None) -> dict[str, Any]:
     """The keyword arguments of `shaderlab.Lab` that the command line gives (the scene and what changes
     what it renders, size, production settings, time and fps where the command has them), each checked once here
     so that a bad value is reported with the flag that gave it (the core's messages name no flags)."""
@@ -530,13 +546,13 @@ def lab_options(args, *, size=None) -> dict:
     )
 
 
-def open_lab(options: dict, **extra):
+def open_lab(options: dict[str, Any], **extra: Any) -> Lab:
     from ..lab.lab import Lab
 
     return Lab(**{**options, **extra})
 
 
-def for_workers(options: dict) -> dict:
+def for_workers(options: dict[str, Any]) -> dict[str, Any]:
     """The options with the scene as its file's path: worker processes load it themselves."""
     from ..scene.model import Scene
 
@@ -546,7 +562,7 @@ def for_workers(options: dict) -> dict:
     return options
 
 
-def wrote(args, text: str) -> None:
+def wrote(args: argparse.Namespace, text: str) -> None:
     """Say what a command wrote (unless -q), on stderr: stdout stays free for data."""
     import sys
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import re
+from typing import Any, Iterable, NoReturn
 
 from ..base.errors import UsageError, closest
 from . import bench, compare, grade, info, live, render, scenes, sweep
@@ -22,7 +23,7 @@ class Parser(argparse.ArgumentParser):
     reading it as an unknown option.
     """
 
-    def parse_known_args(self, args=None, namespace=None):
+    def parse_known_args(self, args: Iterable[str] | None = None, namespace: Any = None) -> tuple[Any, list[str]]:
         if args is not None:
             args = self._join_dash_values(list(args))
         namespace, extras = super().parse_known_args(args, namespace)
@@ -62,7 +63,7 @@ class Parser(argparse.ArgumentParser):
         name = word.partition("=")[0]
         return closest(name, [s for s in self._option_string_actions if s.startswith("-")])
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         raise UsageError(f"{self.prog}: {_explain(message, self)}")
 
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..base.errors import SceneError, UsageError
 from . import debug_options
@@ -28,10 +30,15 @@ from .options import (
 )
 from .output import check_output
 
+if TYPE_CHECKING:
+    from ..jobs.farm import Farm
+    from ..lab.lab import Lab
+    from ..outputs.files import OutputSpec
+
 __all__ = ["add_parsers", "farm", "check_target"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("render", help="render headless to PNG, a frame sequence, an animation, EXR or .npy")
     scene_options(p)
     production_options(p)
@@ -86,7 +93,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_render)
 
 
-def farm(args, pattern: str | None = None):
+def farm(args: argparse.Namespace, pattern: str | None = None) -> Farm | None:
     """The `Farm` the flags ask for, or None (the farm flags without --farm are a usage error)."""
     address = getattr(args, "farm", None)
     if address is None:
@@ -116,14 +123,14 @@ def farm(args, pattern: str | None = None):
         raise UsageError(f"--farm {address}: {str(err).removeprefix('farm: ')}") from None
 
 
-def check_target(lab, target: str) -> None:
+def check_target(lab: Lab, target: str) -> None:
     try:
         lab.read_check(target)
     except SceneError as err:
         raise UsageError(f"--target {target}: {err}") from None
 
 
-def cmd_render(args) -> int:
+def cmd_render(args: argparse.Namespace) -> int:
     from ..jobs.render import render_to
     from ..outputs.files import animation_fps, describe, parse_output
     from ..outputs.video import frame_count
@@ -203,7 +210,7 @@ def cmd_render(args) -> int:
     return code
 
 
-def _replay(args, options: dict, spec) -> int:
+def _replay(args: argparse.Namespace, options: dict[str, Any], spec: OutputSpec) -> int:
     """render --replay: the recorded session's frames at --fps through the lab (one process: order matters)."""
     from ..jobs.render import render_to
     from ..lab.session import load_session, replay_frames

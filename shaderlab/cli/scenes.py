@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -12,7 +13,7 @@ from .output import check_new_folder, check_output, staged_folder
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("new", help="write a starting scene folder that renders out of the box")
     p.add_argument("name", metavar="NAME", help="the folder to create; its name names the scene")
     p.add_argument(
@@ -49,7 +50,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_export)
 
 
-def cmd_import(args) -> int:
+def cmd_import(args: argparse.Namespace) -> int:
     from ..scene.shadertoy import fetch_shader, import_json, read_export, safe_name
 
     source = Path(args.source)
@@ -74,7 +75,7 @@ def cmd_import(args) -> int:
     return 0
 
 
-def cmd_export(args) -> int:
+def cmd_export(args: argparse.Namespace) -> int:
     from ..apps.export import export_scene
     from ..scene.loaders import find_scene, load_scene
 
@@ -95,7 +96,7 @@ def cmd_export(args) -> int:
     return 0
 
 
-def cmd_new(args) -> int:
+def cmd_new(args: argparse.Namespace) -> int:
     from ..apps.templates import new_scene
     from ..base.paths import display_path
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from ..base.errors import UsageError
 from .options import (
     farm_options,
@@ -27,7 +29,7 @@ from .render import farm
 __all__ = ["add_parsers"]
 
 
-def add_parsers(sub) -> None:
+def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("sweep", help="render a grid of parameter values into a labelled contact sheet")
     scene_options(p)
     production_options(p)
@@ -64,7 +66,7 @@ def add_parsers(sub) -> None:
     p.set_defaults(run=cmd_gallery)
 
 
-def cmd_sweep(args) -> int:
+def cmd_sweep(args: argparse.Namespace) -> int:
     from ..apps.sweep import run_sweep
     from ..outputs.files import parse_output
 
@@ -89,7 +91,7 @@ def cmd_sweep(args) -> int:
     return 0
 
 
-def cmd_gallery(args) -> int:
+def cmd_gallery(args: argparse.Namespace) -> int:
     from ..apps.gallery import build_gallery
 
     out = check_output(args.output, folder=True)
