@@ -37,7 +37,8 @@ import numpy as np
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+# the checkout this script is in, unless SHADERLAB_TREE names another one to measure (A/B across versions)
+sys.path.insert(0, os.environ.get("SHADERLAB_TREE", str(ROOT)))
 
 from cloud_metrics import psnr, shown_at  # noqa: E402
 
