@@ -277,6 +277,9 @@ class Meshes:
     def vertex_array(self, p: PassPlan, program: Any) -> Any:
         """A vertex array of the pass's mesh for `program` (the mesh's buffers made on first use)."""
         key = p.mesh
+        if key in self.entries and self.entries[key][3] != p.mesh_digest:  # the file changed since
+            for buffer in self.entries.pop(key)[:2]:
+                buffer.release()
         if key not in self.entries:
             assert key is not None, "a mesh pass has a mesh"
             verts, tris = mesh_for(key)

@@ -415,7 +415,8 @@ def _plan_pass(
             words |= set(_WORD.findall(s.expanded.text))
     compute = stages[-1].expanded
     local = _local_size(compute.code) if isinstance(p, ComputePass) and compute is not None else (1, 1, 1)
-    key = (p.kind,) + tuple((s.name, s.text) for s in stages)
+    # a mesh pass's program holds the vertex array of its mesh, so the mesh is part of what it is
+    key = (p.kind,) + tuple((s.name, s.text) for s in stages) + ((mesh,) if mesh is not None else ())
     return PassPlan(
         stages=tuple(stages),
         key=key,
