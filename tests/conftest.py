@@ -13,6 +13,11 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# Ray reads these when it is first imported, and more than one test module imports it: set them for the
+# whole run (a test cluster without tokens, no usage reports, every node on 127.0.0.1)
+os.environ.update(
+    {"RAY_AUTH_MODE": "disabled", "RAY_USAGE_STATS_ENABLED": "0", "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
+)
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 # The shader-test plugin (fixtures shaderlab_ctx, shaderlab_lab, shaderlab_render; assert_image).

@@ -208,6 +208,11 @@ def head():
     address = f"127.0.0.1:{gcs}"
     import ray
 
+    from shaderlab.jobs.farm import use_loopback
+
+    use_loopback(ray)  # an earlier test of this run may have imported Ray before RAY_ENV was set
+    if ray.is_initialized():  # and left a runtime of its own joined
+        ray.shutdown()
     deadline = time.time() + 90
     while True:
         try:
