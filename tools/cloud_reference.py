@@ -5,7 +5,8 @@ against it.
 
     .venv/bin/python tools/cloud_reference.py [--size 320x180] [--samples 1024] [--json FILE]
 
-The reference is cached in out/cloud_reference/ by its settings (it takes a while at many samples).
+The reference is cached in out/cloud_reference/ (or the folder CLOUD_REFERENCE_CACHE names, which
+several checkouts can share) by its settings (it takes a while at many samples).
 Its own noise is reported as the PSNR between two independent halves (seeds); a PSNR against the
 reference well below that floor measures the model, not the reference's noise. PSNR is of the
 tone-mapped, sRGB-encoded frame (tools/cloud_metrics.py psnr, peak 1).
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -29,7 +31,7 @@ from cloud_metrics import psnr, shown_at  # noqa: E402
 
 import shaderlab  # noqa: E402
 
-CACHE = ROOT / "out" / "cloud_reference"
+CACHE = Path(os.environ.get("CLOUD_REFERENCE_CACHE") or ROOT / "out" / "cloud_reference")
 FPS = 30.0
 # Parameters of the march's approximations only: the path tracer ignores them (and the cache too).
 MARCH_ONLY = {
