@@ -65,10 +65,10 @@ def cmd_info(args: argparse.Namespace) -> int:
         c = info["camera"]
         print(
             f"camera position {c['position']} target {c['target']} fov {c['fov']:g}"
-            + (f", {c['keyframes']} keyframes" if c["keyframes"] else "")
+            + (f", {len(c['keyframes'])} keyframes" if c["keyframes"] else "")
         )
-        for k in c["keys"]:
-            fov = f" fov {k['fov']:g}" if "fov" in k else ""
+        for k in c["keyframes"]:
+            fov = f" fov {k['fov']:g}" if k["fov"] is not None else ""
             print(
                 f"  t = {k['time']:g}: position {', '.join(f'{v:g}' for v in k['position'])}"
                 f"  target {', '.join(f'{v:g}' for v in k['target'])}{fov}  ({k['interpolation']})"

@@ -203,6 +203,27 @@ class Camera:
     far: float = 1000.0
     keyframes: tuple[Keyframe, ...] = ()
 
+    def as_dict(self) -> dict[str, Any]:
+        """Plain lists and numbers (JSON's shapes); a keyframe without its own field of view has fov None."""
+        return {
+            "position": list(self.position),
+            "target": list(self.target),
+            "up": list(self.up),
+            "fov": self.fov,
+            "near": self.near,
+            "far": self.far,
+            "keyframes": [
+                {
+                    "time": k.time,
+                    "position": list(k.position),
+                    "target": list(k.target),
+                    "interpolation": k.interpolation,
+                    "fov": k.fov,
+                }
+                for k in self.keyframes
+            ],
+        }
+
 
 @dataclass(frozen=True)
 class Target:
@@ -442,28 +463,7 @@ class Scene:
                     "bytes": nbytes,
                 }
             )
-        camera = None
-        if self.camera is not None:
-            c = self.camera
-            camera = {
-                "position": list(c.position),
-                "target": list(c.target),
-                "up": list(c.up),
-                "fov": c.fov,
-                "near": c.near,
-                "far": c.far,
-                "keyframes": len(c.keyframes),
-                "keys": [
-                    {
-                        "time": k.time,
-                        "position": list(k.position),
-                        "target": list(k.target),
-                        "interpolation": k.interpolation,
-                        **({"fov": k.fov} if k.fov is not None else {}),
-                    }
-                    for k in c.keyframes
-                ],
-            }
+        camera = None if self.camera is None else self.camera.as_dict()
         return {
             "name": self.name,
             "title": self.title,

@@ -230,27 +230,7 @@ def _jsonable(value: Any) -> Any:
 
 
 def _camera(scene: Scene) -> dict[str, Any] | None:
-    c = scene.camera
-    if c is None:
-        return None
-    return {
-        "position": list(c.position),
-        "target": list(c.target),
-        "up": list(c.up),
-        "fov": c.fov,
-        "near": c.near,
-        "far": c.far,
-        "keyframes": [
-            {
-                "time": k.time,
-                "position": list(k.position),
-                "target": list(k.target),
-                "interpolation": k.interpolation,
-                "fov": k.fov,
-            }
-            for k in c.keyframes
-        ],
-    }
+    return None if scene.camera is None else scene.camera.as_dict()
 
 
 def _scene(scene: str | Path | Scene, include_dirs: tuple[str, ...]) -> Scene:
