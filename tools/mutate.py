@@ -656,7 +656,7 @@ MUTATIONS: list[Mutation] = [
         "np.add(data[:, bpp:], data[:, :-bpp], out=raw[:, bpp + 1 :])",
         "tests/outputs/test_output.py::test_fast_png_decodes_to_the_same_pixels",
     ),
-    # ---------------------------------------------------------------- production renders (issue 15)
+    # ---------------------------------------------------------------- production renders
     M(
         "ssaa-not-n-rooks",
         "shaderlab/lab/multisample.py",
@@ -812,7 +812,7 @@ MUTATIONS: list[Mutation] = [
         "            fps = lab.fps\n",
         "tests/apps/test_compare.py::test_compare_renders_both_with_the_same_options",
     ),
-    # ---------------------------------------------------------------- issue 17: the live window as an instrument
+    # ---------------------------------------------------------------- the live window as an instrument
     M(
         "gif-delay-uncapped",
         "shaderlab/outputs/files.py",

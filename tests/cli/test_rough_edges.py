@@ -1,4 +1,4 @@
-"""Rough edges found when shaderlab was tried as a new user would (issue 17), each through the command line.
+"""Rough edges found when shaderlab was tried as a new user would, each through the command line.
 
 Expected pixels come from the scenes' definitions: `feedback` adds 0.125 a frame to a float
 buffer and shows it; `tests/scenes/live/trail.toml` keeps a loaded image unchanged (fade 1).

@@ -1,4 +1,4 @@
-"""Production renders (issue 15): supersampling, motion blur, poster tiles, EXR / 16-bit PNG /
+"""Production renders: supersampling, motion blur, poster tiles, EXR / 16-bit PNG /
 colour chunks, keyframed parameters. Every expected value comes from an independent computation:
 a 16x render box-filtered in numpy, renders at the sample times averaged in numpy, the untiled
 render, numpy's interpolation, and files read back with readers that are not the writers."""

@@ -1,4 +1,4 @@
-"""Fast cloud marching (issue 7, targets 2 and 3): the fast march and the temporal scene against a
+"""Fast cloud marching: the fast march and the temporal scene against a
 512-step march of the paper's fixed-step integrator. No timing here (tools/bench.py measures time).
 
 PSNR is of the tone-mapped, sRGB-encoded radiance in [0, 1] (float, before 8-bit rounding), peak 1:
@@ -186,7 +186,7 @@ def test_temporal_follows_the_wind(ctx):
     assert psnr(history, now) > 30.0
 
 
-# --------------------------------------------------------------------------- issue 19: temporal resolve
+# --------------------------------------------------------------------------- temporal resolve
 
 
 def _temporal_after_change(ctx, defines):
@@ -243,7 +243,7 @@ def test_camera_motion_is_reprojected(ctx):
     assert moving > 32.0
 
 
-# --------------------------------------------------------------------------- issue 19: temporal at half resolution
+# --------------------------------------------------------------------------- temporal at half resolution
 
 
 def _doubled(image):
@@ -319,7 +319,7 @@ def test_temporal_keeps_the_sun_disc(ctx, scene, shown):
     assert erased < 0.5 * peak, (erased, peak)  # measured 6.7 and 6.3
 
 
-# --------------------------------------------------------------------------- issue 19: path-traced clouds
+# --------------------------------------------------------------------------- path-traced clouds
 
 PATH_SIZE = (80, 45)
 
