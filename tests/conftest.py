@@ -38,6 +38,12 @@ GL_FIXTURES = {"ctx", "shaderlab_ctx"}
 UNIT_FOLDERS = {"base", "source", "scene", "planning", "outputs"}
 SLOW_MODULES = {"test_volumetric_perf", "test_wheel"}
 SLOW_TESTS = {"test_reload_soak_keeps_gl_objects_and_memory_flat", "test_density_grid_matches_numpy_integrator"}
+# gl_version: the tests whose results depend on the OpenGL version, run again on OpenGL 4.1 by
+# tools/test.sh: the GL layer's own tests (compute bakes as fragment kernels, the backends), the
+# reference images of the techniques (every scene and preset through GLSL 410 and its fragment-path
+# bakes) and every shipped scene rendered once (the scenes without a reference image compile there).
+GL_VERSION_FOLDERS = {"gl"}
+GL_VERSION_TESTS = {"test_render_gives_the_pixels_of_the_command_line"}
 
 
 def pytest_configure(config):
@@ -46,6 +52,7 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "window_in_process: opens a glfw window in the test process")
     config.addinivalue_line("markers", "gl: needs an OpenGL context (EGL headless, or a window under Xvfb)")
     config.addinivalue_line("markers", "slow: PSNR, soak and install tests (part of the default run)")
+    config.addinivalue_line("markers", "gl_version: results depend on the OpenGL version (run again on 4.1)")
     config.addinivalue_line(
         "markers", "compute: needs compute shaders (OpenGL 4.3); skipped, with the reason, on older contexts"
     )
@@ -62,6 +69,13 @@ def _tier(item) -> None:
         item.add_marker(pytest.mark.gl)
     if module in SLOW_MODULES or item.originalname in SLOW_TESTS:
         item.add_marker(pytest.mark.slow)
+    folder = Path(str(item.fspath)).parent.name
+    if (
+        folder in GL_VERSION_FOLDERS
+        or item.originalname in GL_VERSION_TESTS
+        or (folder == "techniques" and "reference" in item.originalname)
+    ):
+        item.add_marker(pytest.mark.gl_version)
 
 
 def pytest_collection_modifyitems(session, config, items):

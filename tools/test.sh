@@ -19,12 +19,11 @@ xvfb .venv/bin/python -m pytest "$@"
 case " $* " in *" -m "* | *" -k "* | *" -m="* | *" -k="* | *"::"* | *.py* ) exit 0 ;; esac
 [ "${SHADERLAB_GL41:-1}" = 0 ] && exit 0
 echo "--- the GL tier again on OpenGL 4.1 (MESA_GL_VERSION_OVERRIDE=4.1)" >&2
-# Only the folders whose results depend on the GL version run again: the GL layer, the frame loop and
-# the shipped scenes (fragment-kernel bakes, GLSL 410 programs, the references). The command line,
-# the apps, the live window, the notebooks, the farm and the project's own checks drive the same Lab
-# through Python that the first pass already checked, so running them twice would only repeat it.
-# The Mitsuba comparisons of tests/techniques/test_multiple_scattering.py run once too:
-# tests/gl/test_gl_versions.py shows, texel for texel, that the fragment-kernel bakes an OpenGL 4.1
-# context runs equal the compute bakes.
-MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 xvfb .venv/bin/python -m pytest -q -m "gl and not slow" \
-  -p no:cacheprovider tests/gl tests/lab tests/techniques --ignore=tests/techniques/test_multiple_scattering.py
+# Only the tests whose results depend on the GL version run again (marker gl_version, tests/conftest.py):
+# the GL layer's tests, the techniques' reference images (every scene and preset through GLSL 410 and
+# the fragment-kernel path of its compute bakes) and every shipped scene rendered once. The command
+# line, the apps, the live window, the notebooks, the farm and the numeric checks of the shaders drive
+# the same programs through the same Lab, which the first pass already checked; tests/gl/test_gl_versions.py
+# shows, texel for texel, that the fragment-kernel bakes an OpenGL 4.1 context runs equal the compute bakes.
+MESA_GL_VERSION_OVERRIDE=4.1 MESA_GLSL_VERSION_OVERRIDE=410 xvfb .venv/bin/python -m pytest -q -m "gl_version and not slow" \
+  -p no:cacheprovider

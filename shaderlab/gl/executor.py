@@ -67,6 +67,8 @@ class Executor:
         self.frame_count = 0
         self._camera_cache: tuple[Any, Any] = (None, None)
         self._accumulator = Accumulator(ctx)
+        renderer = str(ctx.info.get("GL_RENDERER", "")).lower()
+        self._samples_in_draw_thread = "llvmpipe" in renderer or "softpipe" in renderer
         # Optional instrumentation: GPU time of each pass from timer queries (GL_TIME_ELAPSED), in ms,
         # for the last frame. Reading a query waits for its pass, so this is off unless asked for.
         self.time_passes = False
@@ -335,6 +337,12 @@ class Executor:
             if spec.cull:
                 flags |= moderngl.CULL_FACE
             ctx.enable_only(flags)
+            if p.bindings and self._samples_in_draw_thread:
+                # Mesa's software rasterisers run a vertex stage's texture reads while the draw is
+                # issued, not when the rasteriser threads get to it: a target that a draw before
+                # this one still writes (a fragment pass or a compute kernel planned as one) would
+                # be read half written, differently from run to run. Wait for those writes.
+                ctx.finish()
             prog.vao.render(moderngl.TRIANGLES)
             ctx.enable_only(0)  # fullscreen passes rely on depth test and culling being off
         else:

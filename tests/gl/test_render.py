@@ -97,3 +97,15 @@ def test_glslviewer_style_file_runs_unchanged(ctx):
 def test_shadertoy_sample_rate_and_channel_time(ctx):
     image = render(ctx, CORE / "shadertoy_extras.glsl", size=(4, 4), time=2.5).read().astype(int)
     assert np.all(np.abs(image[..., :3] - [round(0.441 * 255), round(0.25 * 255), round(0.25 * 255)]) <= 1)
+
+
+def test_a_vertex_stage_reads_what_the_pass_before_it_wrote_this_frame(ctx):
+    """tests/scenes/core/vertex_fetch.toml: a full-screen pass writes the frame number n (after busy
+    work) into a float target; a 256x256 mesh's vertex stage and its fragment stage both read it.
+    Every frame the screen shows n / 8 in both channels: a vertex stage run before the write had
+    finished (Mesa's software rasterisers run it as the draw is issued) shows an earlier frame's n.
+    Three renders of four frames, each a fresh run of the same frames."""
+    for _ in range(3):
+        r = render(ctx, CORE / "vertex_fetch.toml", frames=4)
+        screen = r.read("screen")[..., :2].astype(int)
+        np.testing.assert_allclose(screen, round(4 / 8 * 255), atol=1)

@@ -35,13 +35,14 @@ def test_every_public_name_is_listed_and_resolves():
 
 @pytest.mark.parametrize("scene", SHIPPED)
 def test_render_gives_the_pixels_of_the_command_line(ctx, tmp_path, scene):
-    """Bit for bit, for every shipped scene at a small size (the CLI runs through the same Lab)."""
+    """Bit for bit, for every shipped scene at a small size and two frames (the CLI runs through the
+    same Lab; the path tracers would otherwise accumulate their scenes' 64 frames)."""
     from PIL import Image
 
     out = tmp_path / "cli.png"
-    assert shaderlab.main(["render", scene, "--size", "40x24", "-o", str(out)]) == 0
+    assert shaderlab.main(["render", scene, "--size", "40x24", "--frames", "2", "-o", str(out)]) == 0
     cli = np.asarray(Image.open(out).convert("RGBA"))
-    api = shaderlab.render(scene, size=(40, 24), dtype="uint8")
+    api = shaderlab.render(scene, size=(40, 24), frames=2, dtype="uint8")
     assert api.shape == (24, 40, 4) and np.array_equal(api, cli)
 
 
