@@ -5,7 +5,6 @@ Anything that is not a `ShaderlabError` is a bug and keeps its traceback.
 
 from __future__ import annotations
 
-import difflib
 from typing import Any, Iterable
 
 __all__ = [
@@ -59,6 +58,8 @@ def closest(word: str, choices: Iterable[str]) -> str:
     Case is ignored (`K` finds `k`, `mainimage` finds `mainImage`): a slip of the shift key is
     the commonest one and difflib alone scores a one-letter name against its capital as 0.
     """
+    import difflib  # only a message with a suggestion needs it
+
     by_lower: dict[str, str] = {}
     for choice in choices:
         by_lower.setdefault(choice.lower(), choice)

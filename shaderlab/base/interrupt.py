@@ -9,7 +9,6 @@ traceback from inside concurrent.futures and break the pool.
 from __future__ import annotations
 
 import signal
-import threading
 from typing import Any
 
 __all__ = ["sigterm_as_interrupt", "raise_interrupt", "leave_interrupts_to_parent"]
@@ -23,9 +22,10 @@ def raise_interrupt(signum: int, frame: Any) -> None:
 def sigterm_as_interrupt() -> Any:
     """Make SIGTERM raise KeyboardInterrupt in this process; return the handler it replaced (None
     where handlers cannot be set: outside the main thread)."""
-    if threading.current_thread() is not threading.main_thread():
+    try:
+        return signal.signal(signal.SIGTERM, raise_interrupt)
+    except ValueError:  # "signal only works in main thread of the main interpreter"
         return None
-    return signal.signal(signal.SIGTERM, raise_interrupt)
 
 
 def leave_interrupts_to_parent() -> None:

@@ -10,17 +10,22 @@ the content hash is compared whenever the stat signature moves.
 
 from __future__ import annotations
 
-import hashlib
 import os
 from pathlib import Path
 from typing import Iterable
 
-__all__ = ["Watcher"]
+try:  # hashlib's own blake2b; importing hashlib itself would load OpenSSL, which no digest here needs
+    from _blake2 import blake2b
+except ImportError:  # a Python built without its bundled hashes
+    from hashlib import blake2b
+
+__all__ = ["Watcher", "content_digest"]
 
 
-def _digest(path: Path) -> str | None:
+def content_digest(path: Path) -> str | None:
+    """A 128-bit BLAKE2b digest of the file's bytes (hex), or None when it cannot be read."""
     try:
-        return hashlib.blake2b(path.read_bytes(), digest_size=16).hexdigest()
+        return blake2b(path.read_bytes(), digest_size=16).hexdigest()
     except OSError:
         return None
 
@@ -47,7 +52,7 @@ class Watcher:
                 del self._state[p]
         for p in wanted:
             if p not in self._state:
-                self._state[p] = (self._stat(p), _digest(p))
+                self._state[p] = (self._stat(p), content_digest(p))
 
     @property
     def paths(self) -> set[Path]:
@@ -66,7 +71,7 @@ class Watcher:
                 continue
             if new_sig[1] == 0:
                 continue  # an editor that truncates then writes: wait for the content
-            new_digest = _digest(path)
+            new_digest = content_digest(path)
             if new_digest is None:
                 self.missing.add(path)
                 continue

@@ -12,7 +12,6 @@ import errno
 import os
 import signal
 import sys
-import unicodedata
 
 from ..base.errors import CompileError, ShaderlabError, error_prefixed
 from ..base.interrupt import sigterm_as_interrupt
@@ -54,8 +53,19 @@ def _message(err: ShaderlabError) -> str:
     elsewhere a control character, from a value the user gave, is shown escaped)."""
     text = str(err)
     if not isinstance(err, CompileError):
+        import unicodedata  # only an error's message needs it
+
         text = "".join(ch.encode("unicode_escape").decode() if unicodedata.category(ch) == "Cc" else ch for ch in text)
     return error_prefixed(text)
+
+
+def _command(argv: list[str]) -> str | None:
+    """The command word of a command line, when only `--debug` comes before it (`-h` and
+    `--version` before it are answered by the parser of every command)."""
+    for token in argv:
+        if token != "--debug":
+            return None if token.startswith("-") else token
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     previous = None
     try:
         previous = sigterm_as_interrupt()
-        args = build_parser().parse_args(argv)
+        args = build_parser(_command(argv)).parse_args(argv)
         if not args.command:
             build_parser().print_help()
             return 2

@@ -8,13 +8,12 @@ never fails halfway through and never leaves a partial output or loses an old on
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
 from ..base.errors import UsageError
+from ..base.files import UMASK, new_private_file
 
 __all__ = ["check_output", "check_new_folder", "staged_folder"]
 
@@ -28,7 +27,7 @@ def _nearest_existing(path: Path) -> Path:
 def _probe(folder: Path, flag: str, text: str) -> None:
     """Create and remove a file in `folder`: os.access says yes to root even on a read-only mount."""
     try:
-        fd, probe = tempfile.mkstemp(prefix=".shaderlab-probe.", dir=folder)
+        fd, probe = new_private_file(folder, ".shaderlab-probe.")
         os.close(fd)
         os.unlink(probe)
     except OSError as err:
@@ -81,7 +80,8 @@ def check_new_folder(text: str, flag: str, *, force: bool = False) -> Path:
 def staged_folder(out: Path) -> Iterator[Path]:
     """A hidden folder beside `out` to write into; its files move into `out` only when the block ends
     without an error, so a failed or interrupted command leaves `out` (and the folders above it) as they were."""
-    from ..base.files import UMASK
+    import shutil
+    import tempfile
 
     out = Path(out)
     parent = _folder_above(out)

@@ -1,18 +1,39 @@
-"""The argument parser of every command, built from the command modules, with one-line errors that suggest a fix."""
+"""The argument parser of every command, built from the command modules, with one-line errors that suggest a fix.
+
+A command line is parsed by a parser holding only its command's module (`build_parser(command)`),
+so `shaderlab render` imports none of the other commands' modules and builds none of their options.
+"""
 
 from __future__ import annotations
 
 import argparse
 import re
+from importlib import import_module
 from typing import Any, Iterable, NoReturn
 
 from ..base.errors import UsageError, closest
-from . import bench, compare, grade, info, live, render, scenes, sweep
 
-__all__ = ["Parser", "build_parser"]
+__all__ = ["Parser", "build_parser", "COMMANDS", "COMMAND_MODULES"]
 
-# the order `shaderlab --help` lists the commands in
-COMMAND_MODULES = (render, live, info, bench, sweep, compare, scenes, grade)
+# the modules of this package that add commands, in the order `shaderlab --help` lists them
+COMMAND_MODULES = ("render", "live", "info", "bench", "sweep", "compare", "scenes", "grade")
+# each command and the module that adds it
+COMMANDS = {
+    "render": "render",
+    "live": "live",
+    "watch": "live",
+    "list": "info",
+    "info": "info",
+    "check": "info",
+    "bench": "bench",
+    "sweep": "sweep",
+    "gallery": "sweep",
+    "compare": "compare",
+    "new": "scenes",
+    "import": "scenes",
+    "export": "scenes",
+    "grade": "grade",
+}
 
 
 class Parser(argparse.ArgumentParser):
@@ -95,14 +116,15 @@ def _explain(message: str, parser: argparse.ArgumentParser) -> str:
     return message
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The `shaderlab` parser with every command (for `main`, and for the docs' command reference)."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The `shaderlab` parser with every command (the docs' command reference, `shaderlab --help`),
+    or, for one of COMMANDS, with only the commands its module adds (what `main` parses it with)."""
     from ..base.version import __version__
 
     parser = Parser(prog="shaderlab", description="A hot-reloading GLSL shader lab.")
     parser.add_argument("--debug", action="store_true", help="show Python tracebacks")
     parser.add_argument("--version", action="version", version=f"shaderlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
-    for module in COMMAND_MODULES:
-        module.add_parsers(sub)
+    for name in (COMMANDS[command],) if command in COMMANDS else COMMAND_MODULES:
+        import_module(f".{name}", __package__).add_parsers(sub)
     return parser

@@ -10,7 +10,6 @@ works, one error lists every backend tried and why it failed.
 
 from __future__ import annotations
 
-import ctypes
 import os
 import sys
 from typing import Any, Callable
@@ -75,10 +74,29 @@ def _reason(err: BaseException) -> str:
     return text[:200]
 
 
+# the sonames every Linux GL stack installs (glvnd's and Mesa's alike); what ctypes.util.find_library
+# answers after running ldconfig or a compiler, which costs a one-image render about a tenth of its time
+_EGL_LIBRARIES = {"libgl": "libGL.so.1", "libegl": "libEGL.so.1"}
+
+
 def _egl(device_index: int | None = None) -> Any:
     import moderngl
 
     extra = {} if device_index is None else {"device_index": int(device_index)}
+    if sys.platform.startswith("linux") and not any(k.startswith("GLCONTEXT_") for k in os.environ):
+        from glcontext import egl
+
+        try:
+            loader = egl.create_context(glversion=GL_MINIMUM, mode="standalone", **_EGL_LIBRARIES, **extra)
+        except Exception:  # libraries under other names: glcontext finds them below
+            pass
+        else:
+            try:
+                # moderngl's stub types each **settings value as a dict; glcontext takes a loader object here
+                return moderngl.create_context(standalone=True, context=loader, require=GL_MINIMUM)  # type: ignore[arg-type]
+            except Exception:
+                loader.release()
+                raise
     # moderngl's stub types each **settings value as a dict; glcontext takes strings and ints
     return moderngl.create_context(standalone=True, backend="egl", require=GL_MINIMUM, **extra)  # type: ignore[arg-type]
 
@@ -115,6 +133,7 @@ class _OSMesaLoader:
     (glcontext has no OSMesa backend). Everything draws into framebuffer objects."""
 
     def __init__(self) -> None:
+        import ctypes
         from ctypes.util import find_library
 
         name = find_library("OSMesa")

@@ -14,19 +14,18 @@ from __future__ import annotations
 
 import functools
 import os
-import queue
 import re
 import struct
-import tempfile
-import threading
 import zlib
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..base.errors import RenderError, UsageError
-from ..base.files import UMASK, atomic_write
+from ..base.files import UMASK, atomic_write, new_private_file
 
 if TYPE_CHECKING:
+    import queue
+
     import numpy as np
 else:
     from ..base.lazy import numpy as np
@@ -93,7 +92,7 @@ def parse_output(text: str) -> OutputSpec:
     if not parent.is_dir():
         raise UsageError(f"-o {text}: folder '{parent}' does not exist")
     try:  # os.access is always true for root; creating a file is the real test
-        fd, probe = tempfile.mkstemp(prefix=".shaderlab-probe.", dir=parent)
+        fd, probe = new_private_file(parent, ".shaderlab-probe.")
         os.close(fd)
         os.unlink(probe)
     except OSError as err:
@@ -315,7 +314,7 @@ class PngStream:
         self.path = Path(path)
         self.size, self.bit_depth = size, bit_depth
         self.rows = 0
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or ".")
+        fd, tmp = new_private_file(self.path.parent or ".", f".{self.path.name}.", ".tmp")
         self.tmp = Path(tmp)
         self.file = os.fdopen(fd, "wb")
         self.zip = zlib.compressobj(level)
@@ -363,6 +362,9 @@ class SequenceWriter:
     """
 
     def __init__(self, spec: OutputSpec, workers: int | None = None, depth: int = 8, srgb: bool = True, level: int = 1):
+        import queue  # with threading: only a sequence writes frames on threads
+        import threading
+
         self.spec = spec
         self.srgb = srgb
         self.level = level  # deflate effort: 1 keeps encoding ahead of rendering

@@ -9,9 +9,7 @@ imageio-ffmpeg (the `video` extra).
 from __future__ import annotations
 
 import math
-import queue
 import sys
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -29,6 +27,8 @@ from ..outputs.files import (
 )
 
 if TYPE_CHECKING:
+    import queue
+
     import numpy as np
 else:
     from ..base.lazy import numpy as np
@@ -142,6 +142,9 @@ class VideoWriter:
     def __init__(
         self, path: Path, fps: float, size: tuple[int, int], depth: int = 8, audio: tuple[Path, float] | None = None
     ):
+        import queue  # with threading: only an MP4 writes on a thread
+        import threading
+
         ffmpeg = require_ffmpeg()
         self.path = Path(path)
         self.fps = fps

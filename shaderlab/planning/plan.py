@@ -14,7 +14,6 @@ program (live). Compiling, linking and GL objects are the executor's job.
 
 from __future__ import annotations
 
-import hashlib
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -23,6 +22,7 @@ from typing import Any, Iterable
 from ..base.errors import CompileError, ShaderlabError, closest
 from ..base.paths import display_path, search_path
 from ..base.uniforms import declarations_for
+from ..base.watch import content_digest
 from ..scene.channels import channel_slots
 from ..scene.model import (
     FORMATS,
@@ -232,12 +232,8 @@ class Plan:
 
 
 def _digest(path: Path | None) -> str | None:
-    if path is None:
-        return None
-    try:
-        return hashlib.blake2b(path.read_bytes(), digest_size=16).hexdigest()
-    except OSError:
-        return None  # the executor reports the missing file when it loads it
+    # None for a missing file: the executor reports it when it loads it
+    return None if path is None else content_digest(path)
 
 
 def plan(

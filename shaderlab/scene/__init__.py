@@ -4,7 +4,5 @@ It owns scene files and everything a scene reads before any GL: TOML scenes (`to
 files with Shadertoy's and glslViewer's conventions (`single_file`, `channels`, `annotations`),
 Shadertoy exports (`shadertoy`), keyframes, the keyboard texture's layout, textures, cube maps and
 meshes as numpy arrays. It imports only `shaderlab.base` and `shaderlab.source`; nothing here
-touches GL. Importing the package registers every format with `formats`.
+touches GL. `formats` names each format's reader and imports its module when a scene first needs it.
 """
-
-from . import channels, shadertoy, single_file, toml  # noqa: F401  (each registers its readers)

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import cast
 
 from ..source.preprocess import strip_comments
-from . import formats
 from .model import FullscreenPass, Pass, Scene, Target
 
 __all__ = [
@@ -286,6 +285,3 @@ def add_inferred_cubes(scene: Scene, text: str) -> Scene:
         reads.append((name, name))
     passes = scene.passes[:-1] + (replace(main, reads=tuple(reads)),)
     return replace(scene, targets=targets, passes=passes)
-
-
-formats.register("file-channels", add_file_channels)

@@ -29,7 +29,6 @@ from typing import Any
 from ..base.errors import SceneError, UsageError
 from ..base.paths import display_path, show_as
 from ..base.tomlwrite import toml_value
-from . import formats
 from .model import Scene
 from .toml import load_toml_file
 
@@ -37,6 +36,7 @@ __all__ = [
     "ImportResult",
     "import_json",
     "scene_from_json",
+    "load_shadertoy_file",
     "safe_name",
     "read_export",
     "fetch_shader",
@@ -431,4 +431,6 @@ def scene_from_json(path: Path, media: str | None = None) -> Any:
 _imported: dict[tuple[Path, int, str] | None, Scene] = {}  # one import per JSON file (and version of it) per process
 
 
-formats.register("shadertoy-json", lambda path, include_dirs=(), media=None: scene_from_json(path, media), (".json",))
+def load_shadertoy_file(path: Path, include_dirs: tuple[str, ...] = (), media: str | None = None) -> Any:
+    """The scene reader of a Shadertoy export (.json); include folders do not apply to it."""
+    return scene_from_json(path, media)

@@ -8,7 +8,6 @@ from typing import Mapping
 
 from ..base.errors import SceneError
 from ..base.paths import display_path
-from . import formats
 from .annotations import annotated_params, program_files
 from .channels import add_inferred_cubes, glslviewer_buffers, is_inferred_cube
 from .model import FullscreenPass, Param, Pass, Scene
@@ -73,7 +72,3 @@ def scene_from_glsl_text(text: str, path: Path, include_dirs: tuple[str, ...] = 
     """A one-pass scene from GLSL text standing for the file at `path` (which need not exist)."""
     scene = _single_file_scene(path, f"<{path.name}>", text, tuple(include_dirs))
     return replace(scene, sources={path: text})
-
-
-formats.register("glsl-text", scene_from_glsl_text)
-formats.register("glsl-file", load_glsl_file)

@@ -14,7 +14,6 @@ from typing import Any, Mapping, cast
 
 from ..base.errors import SceneError, closest
 from ..base.paths import display_path, join_file, search_path
-from . import formats
 from .extends import merged_document
 from .model import (
     CHANNEL_NAME,
@@ -540,7 +539,3 @@ def scene_from_toml_text(text: str, path: Path, include_dirs: tuple[str, ...] = 
     doc, bases = merged_document(text, path, shown, tuple(include_dirs), ())
     scene = _parse(doc, path, shown, tuple(include_dirs))
     return replace(scene, sources={path: text}, bases=bases)
-
-
-formats.register("toml-text", scene_from_toml_text)
-formats.register("toml-file", load_toml_file, (".toml",))
