@@ -12,7 +12,8 @@ programs and how they connect. From Python::
 
 Public names: `render`, `open`, `Lab`, `RenderOptions` (every option of a render, checked once), `Scene`, `headless`, `FrameInputs`, `list_scenes`,
 `load_scene`, `plan`, `export_html` (a self-contained WebGL2 page), `compare` (PSNR/SSIM of two renders, a `Comparison`), `save_snapshot` and
-`load_snapshot` (a `Lab.snapshot()` in an .npz file), the errors (`ShaderlabError` and its subclasses `SceneError`,
+`load_snapshot` (a `Lab.snapshot()` in an .npz file), `encode_png` and `png_encoders` (the PNG writer of
+every render, on raw pixel bytes), the errors (`ShaderlabError` and its subclasses `SceneError`,
 `UsageError`, `CompileError`, `RenderError`), `main` (the command line) and `__version__`.
 `shaderlab.mesh` has the mesh readers and writers, `shaderlab.notebook` the live Jupyter view.
 Names are imported on first use, so `import shaderlab` loads neither numpy nor GL. The API reference is the docs site's API page.
@@ -41,6 +42,8 @@ __all__ = [
     "Comparison",
     "save_snapshot",
     "load_snapshot",
+    "encode_png",
+    "png_encoders",
     "ShaderlabError",
     "SceneError",
     "UsageError",
@@ -66,6 +69,8 @@ _HOME = {
     "save_snapshot": ("lab.snapshot", "save_snapshot"),
     "load_snapshot": ("lab.snapshot", "load_snapshot"),
     "FrameInputs": ("base.uniforms", "FrameInputs"),
+    "encode_png": ("outputs.png", "encode_png"),
+    "png_encoders": ("outputs.png", "available_encoders"),
     "ShaderlabError": ("base.errors", "ShaderlabError"),
     "SceneError": ("base.errors", "SceneError"),
     "UsageError": ("base.errors", "UsageError"),
@@ -82,6 +87,8 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on f
     from .lab.lab import open_lab as open
     from .lab.options import RenderOptions
     from .lab.snapshot import load_snapshot, save_snapshot
+    from .outputs.png import available_encoders as png_encoders
+    from .outputs.png import encode_png
     from .planning.plan import plan
     from .scene.loaders import list_scenes, load_scene
     from .scene.model import Scene

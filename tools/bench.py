@@ -143,10 +143,10 @@ def bench_sequence(quick: bool) -> None:
 # ----------------------------------------------------------------------------- 5. start-up
 
 
-def _process_stats(argv: list[str]) -> tuple[float, float, float]:
+def _process_stats(argv: list[str], cwd: Path = ROOT, env: dict | None = None) -> tuple[float, float, float]:
     """(wall seconds, CPU seconds, peak resident MiB) of one whole process, from its own rusage."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(argv, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
     proc.returncode = os.waitstatus_to_exitcode(status)
@@ -156,20 +156,30 @@ def _process_stats(argv: list[str]) -> tuple[float, float, float]:
 
 
 def bench_startup(quick: bool) -> None:
-    """A whole `shaderlab render FILE.glsl -o a.png` process beside the naive Python floor
-    (tools/raw_moderngl_png.py: moderngl, numpy, Pillow, the same shader and size), alternating
-    round by round; medians of wall time, CPU time and peak memory, and their ratios."""
-    print("startup: `shaderlab render FILE.glsl -o a.png` at 512x512 vs a raw moderngl script, whole processes")
+    """A whole `shaderlab render FILE.glsl -o a.png` process (of SHADERLAB_TREE's checkout, if set)
+    beside the naive Python floor (tools/raw_moderngl_png.py: moderngl, numpy, Pillow, the same
+    shader and size), alternating round by round; medians of wall time, CPU time and peak memory,
+    and their ratios. Python's bytecode is cached (in a temporary folder, whatever
+    PYTHONDONTWRITEBYTECODE says), as an installed package has it: otherwise the figures would
+    time the compiling of shaderlab's sources at every start. The interpreter is this script's:
+    run the script with a plain install's Python to leave an editable install's import hook out."""
+    tree = Path(os.environ.get("SHADERLAB_TREE", ROOT)).resolve()
+    print(
+        f"startup: `shaderlab render FILE.glsl -o a.png` at 512x512 ({tree}) vs a raw moderngl script, whole processes"
+    )
     with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, PYTHONPYCACHEPREFIX=f"{tmp}/bytecode")
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
         ours = [sys.executable, "-m", "shaderlab", "render", str(TRIVIAL), "--size", "512x512", "-o", f"{tmp}/a.png"]
         raw = [sys.executable, str(ROOT / "tools" / "raw_moderngl_png.py"), str(TRIVIAL), "512x512", f"{tmp}/b.png"]
         bare = [sys.executable, "-c", "pass"]
-        for argv in (ours, raw):  # warm the file cache
-            _process_stats(argv)
+        where = {"ours": tree, "raw": ROOT, "bare": ROOT}
+        for name, argv in (("ours", ours), ("raw", raw)):  # warm the file cache, write the bytecode
+            _process_stats(argv, where[name], env)
         rounds: dict[str, list[tuple[float, float, float]]] = {"ours": [], "raw": [], "bare": []}
         for _ in range(5 if quick else 11):
             for name, argv in (("ours", ours), ("raw", raw), ("bare", bare)):
-                rounds[name].append(_process_stats(argv))
+                rounds[name].append(_process_stats(argv, where[name], env))
 
     def med(name: str, i: int) -> float:
         return statistics.median(r[i] for r in rounds[name])
@@ -177,11 +187,15 @@ def bench_startup(quick: bool) -> None:
     record("startup", "bare python interpreter", med("bare", 0), "s")
     record("startup", "raw moderngl script, whole process", med("raw", 0), "s")
     record("startup", "shaderlab render, whole process", med("ours", 0), "s", "< 0.3")
-    ratios = [o[0] / r[0] for o, r in zip(rounds["ours"], rounds["raw"], strict=True)]
-    record("startup", "ratio shaderlab / raw script (wall)", statistics.median(ratios), "x")
-    record("startup", "CPU time, shaderlab", med("ours", 1), "s")
+
+    def ratio(i: int) -> float:
+        return statistics.median(o[i] / r[i] for o, r in zip(rounds["ours"], rounds["raw"], strict=True))
+
+    record("startup", "ratio shaderlab / raw script (wall)", ratio(0), "x", "<= 0.83")
+    record("startup", "CPU time, shaderlab", med("ours", 1), "s", "<= 0.192")
     record("startup", "CPU time, raw script", med("raw", 1), "s")
-    record("startup", "peak memory, shaderlab", med("ours", 2), "MiB")
+    record("startup", "ratio shaderlab / raw script (CPU)", ratio(1), "x")
+    record("startup", "peak memory, shaderlab", med("ours", 2), "MiB", "<= 98")
     record("startup", "peak memory, raw script", med("raw", 2), "MiB")
 
 
@@ -1055,13 +1069,13 @@ def bench_compare(ctx, quick: bool) -> None:
 def bench_png(ctx, quick: bool) -> None:
     """PNG encoders and levels on two kinds of frame: time to encode (median) and bytes written.
 
-    shaderlab's encoder (shaderlab.outputs.png: filters `sub` and `up`, deflate by zlib, zlib-ng or
-    isal where installed) beside Pillow's (adaptive filters, zlib), same pixels."""
+    shaderlab's encoder (`shaderlab.encode_png`: filters `sub` and `up`, deflate by zlib, zlib-ng or
+    isal where installed, `shaderlab.png_encoders()`) beside Pillow's (adaptive filters, zlib), same pixels."""
     import io
 
     from PIL import Image
 
-    from shaderlab.outputs.png import available_encoders, encode_png
+    from shaderlab import encode_png, png_encoders
 
     frames = {
         "gradient 512x512": shaderlab.render(str(TRIVIAL), size=(512, 512), ctx=ctx),
@@ -1072,7 +1086,7 @@ def bench_png(ctx, quick: bool) -> None:
     for name, image in frames.items():
         h, w, _ = image.shape
         raw = image[::-1].tobytes()
-        for encoder in available_encoders():
+        for encoder in png_encoders():
             for filt in ("sub", "up"):
                 for level in (1, 3, 6, 9):
                     settings = dict(bottom_up=True, level=level, filter=filt, encoder=encoder)

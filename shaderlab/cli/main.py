@@ -8,15 +8,17 @@ inside the commands that need them.
 
 from __future__ import annotations
 
+import atexit
 import errno
 import os
 import signal
 import sys
+from typing import NoReturn
 
 from ..base.errors import CompileError, ShaderlabError, error_prefixed
 from ..base.interrupt import sigterm_as_interrupt
 
-__all__ = ["main"]
+__all__ = ["main", "run"]
 
 # OSErrors that mean an output cannot be written: the user's to fix, reported as usage errors
 _WRITE_ERRORS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOTDIR, errno.EISDIR, errno.ENOSPC, errno.EDQUOT}
@@ -46,6 +48,11 @@ def _start_timeout(seconds: float | None) -> None:
 
 
 _timeout_pipe = None
+
+# commands after which the process may end without the interpreter's teardown: they close their
+# files, writers and GL objects before they return
+_QUICK_EXIT_COMMANDS = frozenset({"render"})
+_finished: list[str] = []  # the command that returned, when it did
 
 
 def _message(err: ShaderlabError) -> str:
@@ -84,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
         _start_timeout(getattr(args, "timeout", None))
         code: int = args.run(args)
         sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
+        _finished.append(args.command)
         return code
     except BrokenPipeError:
         # `shaderlab list | head -2`: the reader has gone; stop quietly as cat and ls do
@@ -107,3 +115,32 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def run() -> NoReturn:
+    """The `shaderlab` program (`python -m shaderlab`, the console script): `main()` on this
+    process's arguments, then the end of the process.
+
+    After a render that returned, the process ends without the interpreter's teardown (freeing every
+    module and, through them, the GL driver's state: a tenth of a one-image render's CPU time, and
+    the OS frees it all anyway). What shutdown does that matters still happens: the atexit handlers
+    run (temporary folders, worker pools, Ray) and the standard streams are flushed; a process with
+    another thread still running, or whose streams cannot be flushed, shuts down as usual."""
+    _finished.clear()
+    code = main()
+    if _finished and _finished[-1] in _QUICK_EXIT_COMMANDS and _only_thread():
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            atexit._run_exitfuncs()
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            sys.exit(code)
+        os._exit(code)
+    sys.exit(code)
+
+
+def _only_thread() -> bool:
+    threading = sys.modules.get("threading")
+    return threading is None or threading.active_count() == 1

@@ -19,7 +19,7 @@ from ..base.errors import CompileError, SceneError, ShaderlabError, closest
 from ..base.uniforms import FrameInputs, frame_values
 from ..planning.camera import camera_at
 from ..planning.plan import DEFAULT_CLEAR, PassPlan, Plan
-from ..scene.model import ComputePass, MeshPass, Scene
+from ..scene.model import FORMATS, ComputePass, MeshPass, Scene
 from .bakes import OnceBakes
 from .debug_buffer import DebugBuffers
 from .passes import follows_screen, run_fragment_kernel, static_values, view_values
@@ -436,7 +436,8 @@ class Executor:
         one buffer kept for the target (the next call overwrites it)."""
         tgl = self._targets[name]
         if tgl.read_buffer is None:
-            tgl.read_buffer = bytearray(len(read_front(tgl)))
+            w, h = tgl.size
+            tgl.read_buffer = bytearray(w * h * FORMATS[tgl.target.format][3])
         read_front(tgl, tgl.read_buffer)
         return tgl.read_buffer
 

@@ -79,7 +79,7 @@ class Reading(Multisampling):
         except MemoryError:
             raise out_of_memory(what) from None
 
-    def read_shown_bytes(self, target: str = "screen") -> tuple[bytes, tuple[int, int]] | None:
+    def read_shown_bytes(self, target: str = "screen") -> tuple[bytearray, tuple[int, int]] | None:
         """An RGBA8 2D target's bytes as `read()` shows them but in GL's row order (bottom row
         first), with no numpy: ((bytes, (w, h))); None for other targets and for frames that are
         several renders averaged or tiles (read() then). Renders the first frame if none was yet."""
@@ -93,7 +93,7 @@ class Reading(Multisampling):
         size = self.executor.target_size(target)
         if target == "screen" and not self.scene.alpha:
             data[3::4] = b"\xff" * (len(data) // 4)
-        return bytes(data), (int(size[0]), int(size[1]))
+        return data, (int(size[0]), int(size[1]))
 
     def _require_memory(self, target: str, channel_bytes: int) -> str:
         """Refuse (RenderError) a read whose array cannot fit in memory; returns what it reads, in words."""

@@ -47,7 +47,7 @@ def _compressor(encoder: str) -> Callable[[bytes, int], bytes]:
 
 
 def available_encoders() -> list[str]:
-    """The encoders importable here (zlib always)."""
+    """The encoders `encode_png` can use here: zlib always, zlib-ng and isal where installed."""
     found = ["zlib"]
     for name, module in (("zlib-ng", "zlib_ng"), ("isal", "isal")):
         try:
@@ -100,6 +100,47 @@ def _filtered_numpy(image: bytes, filter: str, stride: int, bpp: int, height: in
     return out.tobytes()
 
 
+# rows are filtered a band of about this many bytes at a time: the same bytes as the whole image at
+# once, while the big integers (or arrays) in flight stay small beside the image
+_BAND_BYTES = 1 << 18
+
+
+def _filtered_rows(
+    view: memoryview, filter: str, stride: int, bpp: int, height: int, bottom_up: bool, sixteen: bool
+) -> bytearray:
+    """The image's rows top first, each behind its filter-type byte and filtered, as deflate takes them."""
+    tag = _FILTER_BYTE[filter]
+    out = bytearray(height * (stride + 1))
+    # numpy when a caller has loaded it already (sequences, the API); never imported for this
+    filtered = _filtered_numpy if "numpy" in sys.modules else _filtered_swar
+    band_rows = max(1, _BAND_BYTES // max(stride, 1))
+    above = b""  # the row above the band, for `up`
+    for top in range(0, height, band_rows):
+        count = min(band_rows, height - top)
+        if bottom_up:
+            band = b"".join(view[(height - 1 - i) * stride : (height - i) * stride] for i in range(top, top + count))
+        else:
+            band = bytes(view[top * stride : (top + count) * stride])
+        if sixteen and sys.byteorder == "little":  # PNG samples are big-endian
+            import array
+
+            swapped = array.array("H", band)
+            swapped.byteswap()
+            band = swapped.tobytes()
+        rows = band
+        if filter != "none" and stride:
+            if filter == "up" and above:
+                rows = filtered(above + band, filter, stride, bpp, count + 1)[stride:]
+            else:
+                rows = filtered(band, filter, stride, bpp, count)
+            above = band[-stride:]
+        for i in range(count):
+            at = (top + i) * (stride + 1)
+            out[at] = tag
+            out[at + 1 : at + 1 + stride] = rows[i * stride : (i + 1) * stride]
+    return out
+
+
 def _chunk(kind: bytes, body: bytes) -> bytes:
     return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
 
@@ -132,22 +173,7 @@ def encode_png(
     view = memoryview(data).cast("B")
     if len(view) != stride * height:
         raise ValueError(f"{len(view)} bytes do not make {width}x{height} pixels of {channels}x{bit_depth} bits")
-    if bottom_up:
-        image = b"".join(view[(height - 1 - i) * stride : (height - i) * stride] for i in range(height))
-    else:
-        image = bytes(view)
-    if sample == 2 and sys.byteorder == "little":  # PNG samples are big-endian
-        import array
-
-        swapped = array.array("H", image)
-        swapped.byteswap()
-        image = swapped.tobytes()
-    if filter != "none" and stride * height:
-        # numpy when a caller has loaded it already (sequences, the API); never imported for this
-        filtered = _filtered_numpy if "numpy" in sys.modules else _filtered_swar
-        image = filtered(image, filter, stride, channels * sample, height)
-    tag = bytes([_FILTER_BYTE[filter]])
-    rows = b"".join(tag + image[i * stride : (i + 1) * stride] for i in range(height))
+    rows = _filtered_rows(view, filter, stride, channels * sample, height, bottom_up, sample == 2)
     color_type = {1: 0, 2: 4, 3: 2, 4: 6}[channels]
     head = b"\x89PNG\r\n\x1a\n" + _chunk(
         b"IHDR", struct.pack(">IIBBBBB", width, height, bit_depth, color_type, 0, 0, 0)

@@ -162,6 +162,39 @@ def _commands() -> dict[str, argparse.ArgumentParser]:
     return dict(sub.choices)
 
 
+def test_a_command_line_is_parsed_with_its_own_commands_alone():
+    # the parser of every command is the reference: the one built for a command parses it the same
+    from shaderlab.cli.parser import COMMANDS
+
+    every = _commands()
+    assert sorted(COMMANDS) == sorted(every)
+    for command, full in every.items():
+        sub = next(a for a in build_parser(command)._actions if isinstance(a, argparse._SubParsersAction))
+        assert command in sub.choices and len(sub.choices) < len(every)
+        assert sub.choices[command].format_help() == full.format_help()
+
+
+def test_a_glsl_render_command_line_loads_no_other_format_or_command():
+    code = (
+        "import sys\n"
+        "from shaderlab.cli.main import _command\n"
+        "from shaderlab.cli.parser import build_parser\n"
+        f"argv = ['render', {str(REPO / 'tests/scenes/core/gradient.glsl')!r}, '-o', 'a.png']\n"
+        "args = build_parser(_command(argv)).parse_args(argv)\n"
+        "from shaderlab.cli.options import lab_options\n"
+        "lab_options(args)\n"
+        "print(' '.join(sorted(sys.modules)))\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    loaded = set(
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
+    )
+    assert "shaderlab.scene.single_file" in loaded  # the scene was read
+    unwanted = {"shaderlab.scene.toml", "shaderlab.scene.shadertoy", "shaderlab.cli.compare", "shaderlab.cli.sweep"}
+    unwanted |= {"tempfile", "hashlib", "difflib", "numpy", "moderngl"}
+    assert not loaded & unwanted
+
+
 @pytest.mark.parametrize("command", sorted(_commands()))
 def test_every_option_has_help_text(command):
     parser = _commands()[command]

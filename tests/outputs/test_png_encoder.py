@@ -77,3 +77,17 @@ def test_the_big_integer_filters_equal_numpys(filter):
 
     image = _pixels(11, 10, 4, "u1", seed=5).tobytes()
     assert png._filtered_swar(image, filter, 40, 4, 11) == png._filtered_numpy(image, filter, 40, 4, 11)
+
+
+@pytest.mark.parametrize("filter", FILTERS)
+@pytest.mark.parametrize("band_bytes", [1, 100])
+def test_rows_filtered_a_band_at_a_time_decode_to_the_image(monkeypatch, filter, band_bytes):
+    # bands of one row and of a few rows: `up` carries the row above each band across the seam
+    from shaderlab.outputs import png
+
+    image = _pixels(23, 9, 4, "u1", seed=6)
+    whole = encode_png(image[::-1].tobytes(), 9, 23, bottom_up=True, filter=filter)
+    monkeypatch.setattr(png, "_BAND_BYTES", band_bytes)
+    banded = encode_png(image[::-1].tobytes(), 9, 23, bottom_up=True, filter=filter)
+    assert np.array_equal(_decode(banded), image)
+    assert banded == whole
