@@ -31,7 +31,7 @@ DEFAULT_FILTER = "up"
 _FILTER_BYTE = {"none": 0, "sub": 1, "up": 2}
 
 
-def _compressor(encoder: str) -> Callable[[bytes, int], bytes]:
+def _compressor(encoder: str) -> Callable[[bytearray, int], bytes]:
     if encoder == "zlib":
         return zlib.compress
     if encoder == "zlib-ng":
