@@ -11,7 +11,6 @@ the snapshotted lab would have rendered next.
 from __future__ import annotations
 
 import io
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -94,6 +93,8 @@ def _mismatch(lab: Any, snapshot: dict[str, Any]) -> str | None:
 
 def save_snapshot(snapshot: dict[str, Any], path: str | Path) -> None:
     """Write `snapshot` to an .npz file: the texels as arrays, everything else as one JSON entry."""
+    import json
+
     arrays: dict[str, np.ndarray] = {}
     for halves in snapshot["textures"].values():
         for data in halves:
@@ -108,6 +109,8 @@ def save_snapshot(snapshot: dict[str, Any], path: str | Path) -> None:
 
 def load_snapshot(path: str | Path) -> dict[str, Any]:
     """A snapshot from `save_snapshot`'s file; a file that is not one is a UsageError naming it."""
+    import json
+
     shown = display_path(Path(path))
     try:
         with np.load(path, allow_pickle=False) as data:

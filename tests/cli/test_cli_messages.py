@@ -191,7 +191,7 @@ def test_a_glsl_render_command_line_loads_no_other_format_or_command():
     )
     assert "shaderlab.scene.single_file" in loaded  # the scene was read
     unwanted = {"shaderlab.scene.toml", "shaderlab.scene.shadertoy", "shaderlab.cli.compare", "shaderlab.cli.sweep"}
-    unwanted |= {"tempfile", "hashlib", "difflib", "numpy", "moderngl"}
+    unwanted |= {"tempfile", "hashlib", "difflib", "tomllib", "json", "numpy", "moderngl"}
     assert not loaded & unwanted
 
 
