@@ -135,7 +135,7 @@ def run() -> NoReturn:
             atexit._run_exitfuncs()
             sys.stdout.flush()
             sys.stderr.flush()
-        except (OSError, ValueError):
+        except (OSError, ValueError, AttributeError):  # a stream closed, or None when started without one
             sys.exit(code)
         os._exit(code)
     sys.exit(code)
