@@ -90,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         _start_timeout(getattr(args, "timeout", None))
         code: int = args.run(args)
-        sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
+        if sys.stdout is not None:  # None: started with standard output closed (`>&-`)
+            sys.stdout.flush()  # a closed pipe shows here, inside the handler, not at interpreter exit
         _finished.append(args.command)
         return code
     except BrokenPipeError:

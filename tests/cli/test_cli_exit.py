@@ -40,3 +40,21 @@ def test_another_thread_still_running_is_waited_for(tmp_path):
     proc = _program(tmp_path, worker)
     assert proc.returncode == 0, proc.stderr
     assert late.read_text() == "done"
+
+
+def test_a_render_started_with_standard_output_closed_writes_its_file(tmp_path):
+    """`shaderlab render ... >&-`: Python then has no sys.stdout; the render still writes and says so
+    on standard error, exit code 0, no traceback."""
+    out = tmp_path / "closed.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "shaderlab", "render", str(GRADIENT), "--size", "8x6", "-o", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=str(REPO)),
+        timeout=120,
+        pass_fds=(),
+        preexec_fn=lambda: os.close(1),
+    )
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    assert "wrote" in proc.stderr and Image.open(out).size == (8, 6)
