@@ -214,17 +214,23 @@ def head():
     if ray.is_initialized():  # and left a runtime of its own joined
         ray.shutdown()
     deadline = time.time() + 90
-    while True:
+    while True:  # Ray retries a closed port for minutes: wait for it here
         try:
-            socket.create_connection(("127.0.0.1", gcs), timeout=1).close()  # Ray retries a closed port for minutes
-            ray.init(address, logging_level="ERROR", log_to_driver=False)
+            socket.create_connection(("127.0.0.1", gcs), timeout=1).close()
             break
-        except Exception as err:
+        except OSError as err:
             if time.time() > deadline or head.poll() is not None:
                 head.kill()
                 raise RuntimeError(f"the test cluster did not start: {err}") from err
-            time.sleep(1)
-    yield {"cluster": address, "client": f"ray://127.0.0.1:{client}", "temp": temp}
+            time.sleep(0.5)
+    state = {"cluster": address, "client": f"ray://127.0.0.1:{client}", "temp": temp}
+    # The Ray Client probe first, before any driver joins: with a driver joined, this Ray's first
+    # client session waited 30-130 s for its server, and later ones 2-5 s (measured here). A probe
+    # that connects also says the cluster is up; otherwise this process waits for it as a driver.
+    state["probe"] = _client_probe(state["client"])
+    if state["probe"].returncode != 0:
+        _join(ray, address, head, deadline)
+    yield state
     ray.shutdown()
     # `ray start --block` stops the processes it started on SIGTERM or SIGINT (a shell's background
     # job ignores SIGINT); whatever is left of the cluster's session goes with killpg
@@ -245,6 +251,30 @@ def head():
             os.environ[k] = v
 
 
+def _join(ray, address, head=None, deadline=None):
+    """Join the test cluster as a Ray driver (this process), retrying while the head starts."""
+    deadline = deadline or time.time() + 90
+    while not ray.is_initialized():
+        try:
+            ray.init(address, logging_level="ERROR", log_to_driver=False)
+        except Exception as err:
+            if time.time() > deadline or (head is not None and head.poll() is not None):
+                if head is not None:
+                    head.kill()
+                raise RuntimeError(f"the test cluster did not start: {err}") from err
+            time.sleep(1)
+
+
+def _client_probe(address):
+    return subprocess.run(
+        [sys.executable, "-c", CLIENT_PROBE.format(address=address)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, **RAY_ENV},
+        timeout=180,
+    )
+
+
 @pytest.fixture(scope="module")
 def cluster(head):
     """The test head's address as `--farm HOST:PORT` takes it (the farm joins as a Ray driver)."""
@@ -260,14 +290,6 @@ def client_address(head) -> str:
     The head starts one Ray Client server per client. One CI sandbox refused that ('Starting Ray
     client server failed', an empty server log) for every try; this probe is Ray alone, before any
     shaderlab code runs, so a skip says the machine cannot, never that shaderlab did not."""
-    if "probe" not in head:
-        head["probe"] = subprocess.run(
-            [sys.executable, "-c", CLIENT_PROBE.format(address=head["client"])],
-            capture_output=True,
-            text=True,
-            env={**os.environ, **RAY_ENV},
-            timeout=180,
-        )
     probe = head["probe"]
     if probe.returncode != 0:
         last = (probe.stderr.strip().splitlines() or ["no message"])[-1]
@@ -278,15 +300,15 @@ def client_address(head) -> str:
     return head["client"]
 
 
-@pytest.fixture(params=["HOST:PORT", "ray://"])
+@pytest.fixture(params=["ray://", "HOST:PORT"])
 def joined(request, head):
     """The farm address both ways a cluster is joined: as a Ray driver and through Ray Client.
 
     Ray Client is the flaky one here: its proxy forks each client's server while gRPC threads run
     ("Other threads are currently calling into gRPC, skipping fork() handlers" in its log), and that
     server sometimes never starts (a client waits 30 s; the farm tries three times) or dies at once.
-    Hence one test through it, a Ray-only probe first, and a skip naming Ray's error when the farm's
-    three tries all find no server."""
+    Hence one test through it, first in this module (see `head`), a Ray-only probe before it, and a
+    skip naming Ray's error when the farm's three tries all find no server."""
     return head["cluster"] if request.param == "HOST:PORT" else client_address(head)
 
 
@@ -450,6 +472,8 @@ def test_sigterm_stops_a_farm_render_as_ctrl_c_does(cluster, tmp_path):
 
 def _interrupt_a_farm_render(cluster, tmp_path, sig):
     import ray
+
+    _join(ray, cluster)  # to read the cluster's free CPUs below
 
     out = tmp_path / "frames"
     out.mkdir()
