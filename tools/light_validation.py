@@ -9,8 +9,10 @@ The reference is volumetric_clouds_path (every order of scattering, the scene's 
 same parameters, from two independent seeds of samples/2 paths per pixel each (cached in
 out/cloud_reference/ by tools/cloud_reference.py); its noise floor is the two halves' PSNR + 6 dB.
 Models (volumetric_clouds, march_mode 1, the fast frame users see):
-  single   ms_octaves 1: the sun scattered once, plus the ambient sky term
-  octaves  ms_octaves 4 (the scene's default): Wrenninge's fitted octaves
+  single   ms_model 0: the sun scattered once, plus the ambient sky term
+  octaves  ms_model 1: Wrenninge's fitted octaves (ms_octaves 4)
+  kernel   ms_model 2 (the scene's default): the sun's light of orders >= 2 gathered from points
+           about each sample (march.glsl, msKernelLight)
 --black-sky sets both sky colours to black, so the sun is nearly the only light (the march's ambient
 term goes; the path tracer's escaping paths still see the dim ground and the faint glow about the
 sun): close to the error of the sun's lighting alone.
@@ -42,7 +44,7 @@ import shaderlab  # noqa: E402
 
 SCENE = "volumetric_clouds"
 SUN_HEIGHTS = {"low": 5.0, "noon": 70.0}  # degrees above the horizon
-MODELS = {"single": {"ms_octaves": 1}, "octaves": {"ms_octaves": 4}}
+MODELS = {"single": {"ms_model": 0}, "octaves": {"ms_model": 1}, "kernel": {"ms_model": 2}}
 COVERED = 0.95  # view transmittance below which a pixel counts as cloud
 
 

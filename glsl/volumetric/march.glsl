@@ -15,6 +15,9 @@
 #include "lib/multiple_scattering.glsl"
 #include "sun_disc.glsl"
 
+// The octaves of ms_model 1 (lib/multiple_scattering.glsl): ms_octaves, or 1 (none) with the other models.
+int marchOctaves() { return ms_model == 1 ? ms_octaves : 1; }
+
 // PHYSICAL_SKY (scene volumetric_clouds_sky): the sky, the sunlight reaching the clouds, their
 // ambient light and their aerial perspective all come from the atmosphere of glsl/sky/ (Hillaire
 // 2020; the passes read its baked tables `transmittance` and `multiscattering`, and `sky_ambient`).
@@ -162,9 +165,18 @@ vec3 skyRadiance(vec3 rd, vec3 sun) {
 // view march computes it once per ray).
 float fastLightOpaqueDepth() {
     float opaque_depth = FAST_LIGHT_OPAQUE;
-    if (ms_octaves > 1) opaque_depth /= pow(max(ms_attenuation, 1e-3), float(ms_octaves - 1));
+    if (marchOctaves() > 1) opaque_depth /= pow(max(ms_attenuation, 1e-3), float(marchOctaves() - 1));
+    // The sunlight kernel (ms_model 2) sees ms_decay of the depth.
+    if (ms_model == 2) opaque_depth /= clamp(ms_decay, 1e-3, 1.0);
     return opaque_depth;
 }
+
+// Whether the fast light march reads the detail erosion too (the light grid's bake does: it runs
+// once for many frames, and without the erosion the light sees denser cloud than the view and the
+// path tracer do).
+#ifndef LIGHT_MARCH_DETAIL
+#define LIGHT_MARCH_DETAIL false
+#endif
 
 // The fast light march (march_mode 1) as the density without detail integrated along it, km (times
 // extinction * light_absorption it is the optical depth), stopping once that optical depth is past
@@ -178,7 +190,7 @@ float fastLightPath(vec3 p, vec3 sun, float opaque_depth) {
     float start = 0.0;
     for (int i = 0; i < fast_light_steps; ++i) {
         float dt = first * exp2(float(i));
-        depth += cloudDensity(p + sun * (start + 0.5 * dt), false) * dt;
+        depth += cloudDensity(p + sun * (start + 0.5 * dt), LIGHT_MARCH_DETAIL) * dt;
         start += dt;
         // Past this optical depth the sun is below 0.5 %: the rest cannot change the sample.
         // Octave i of the multiple scattering sees ms_attenuation^i of the depth, so with
@@ -309,6 +321,39 @@ vec3 inScattered(vec3 p, float cloud, vec3 sun, float cos_theta, float phase, ou
     return inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth);
 }
 
+
+// ms_model 2, the sunlight kernel: the sun's light of orders >= 2 at a sample p, as the source
+// radiance the view march integrates (beside the exact single scattering and the ambient sky term).
+// Multiply scattered light in a cloud of albedo near 1 diffuses: what reaches p entered the cloud
+// anywhere within a few transport lengths of it (1 / (sigma_t (1 - albedo g)) is about 0.07 km at
+// density 1), beside it as well as toward the sun. So the sun's transmittance is gathered over p and
+// MS_KERNEL_POINTS points ms_radius km from it along the six axis directions, each seen through
+// ms_decay of its optical depth toward the sun (diffused light fades more slowly with depth than the
+// direct beam: the diffusion length's exp(-tau sqrt(3 (1 - albedo) (1 - albedo g))) is exp(-0.19 tau)
+// for the scene's medium), a point outside the cloud weighted by ms_escape (light reaching the
+// cloud's edge escapes); the sum is scattered toward the eye by the dual-lobe phase with its
+// asymmetries scaled by ms_anisotropy (diffused light has lost most of the beam's direction) and
+// scaled by ms_strength. Its four constants were chosen against the path tracer
+// (volumetric_clouds_path, docs/validation-light.md).
+#ifndef MS_KERNEL_POINTS
+#define MS_KERNEL_POINTS 6
+#endif
+vec3 msKernelDirection(int k) {
+    vec3 axis = k % 3 == 0 ? vec3(1.0, 0.0, 0.0) : k % 3 == 1 ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0);
+    return k < 3 ? axis : -axis;
+}
+
+// Kernel point k about p, and its weight: ms_escape outside the cloud.
+vec3 msKernelPoint(vec3 p, int k) { return p + msKernelDirection(k) * ms_radius; }
+float msKernelWeight(vec3 q) { return ms_escape < 1.0 && cloudDensity(q, false) <= 0.0 ? ms_escape : 1.0; }
+// The sun's light through ms_decay of an optical depth toward it.
+float msKernelTerm(float light_depth) { return exp(-ms_decay * light_depth); }
+// The source radiance of a kernel sum (msKernelTerm at p plus the weighted terms of its points).
+vec3 msKernelRadiance(float kernel_sum, float cos_theta) {
+    return sun_color * sun_intensity * ms_strength * kernel_sum / float(MS_KERNEL_POINTS + 1)
+         * phaseDualHG(cos_theta, ms_anisotropy * g_forward, ms_anisotropy * g_back, back_scatter);
+}
+
 // Interleaved gradient noise (Jimenez 2014) in [0, 1) at a pixel: neighbouring pixels get well spread
 // values, so the jittered start offsets read as fine, even grain rather than white noise. `frame`
 // shifts the pattern for temporal accumulation (0 for a still picture).
@@ -318,7 +363,7 @@ float interleavedGradientNoise(vec2 pixel, int frame) {
 }
 
 // Running state of a view march: radiance in-scattered so far, transmittance, and the opacity-weighted
-// distance (for the haze); with ms_octaves > 1 also the multiple-scattering octaves' radiance and
+// distance (for the haze); with marchOctaves() > 1 also the multiple-scattering octaves' radiance and
 // view transmittances (lib/multiple_scattering.glsl).
 struct MarchState { vec3 radiance; float transmittance; float weighted_distance; OctaveTransmittance octaves; };
 
@@ -326,7 +371,7 @@ struct MarchState { vec3 radiance; float transmittance; float weighted_distance;
 // above min_transmittance.
 bool marchStillVisible(MarchState s, float min_transmittance) {
     if (s.transmittance >= min_transmittance) return true;
-    return ms_octaves > 1 && octaveMinTransmittanceKept(s.octaves, ms_octaves) >= min_transmittance;
+    return marchOctaves() > 1 && octaveMinTransmittanceKept(s.octaves, marchOctaves()) >= min_transmittance;
 }
 
 // Octave 0 of a view-ray sample at distance t, step length dt, density `cloud`, source radiance
@@ -341,9 +386,19 @@ void accumulateSample(inout MarchState s, float t, float dt, float cloud, vec3 s
 void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cloud, vec3 sun,
                float cos_theta, float phase) {
     float light_depth;
-    accumulateSample(s, t, dt, cloud, inScattered(ro + rd * t, cloud, sun, cos_theta, phase, light_depth));
-    if (ms_octaves > 1) {
-        integrateOctaves(s.octaves, ms_octaves, light_depth, cos_theta, g_forward, g_back, back_scatter,
+    vec3 p = ro + rd * t;
+    vec3 source = inScattered(p, cloud, sun, cos_theta, phase, light_depth);
+    if (ms_model == 2) {
+        float kernel_sum = msKernelTerm(light_depth);
+        for (int k = 0; k < MS_KERNEL_POINTS; ++k) {
+            vec3 q = msKernelPoint(p, k);
+            kernel_sum += msKernelWeight(q) * msKernelTerm(lightOpticalDepth(q, sun));
+        }
+        source += msKernelRadiance(kernel_sum, cos_theta);
+    }
+    accumulateSample(s, t, dt, cloud, source);
+    if (marchOctaves() > 1) {
+        integrateOctaves(s.octaves, marchOctaves(), light_depth, cos_theta, g_forward, g_back, back_scatter,
                          cloud * extinction, albedo, dt, ms_attenuation, ms_contribution, ms_eccentricity);
     }
 }
@@ -395,8 +450,21 @@ void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, floa
 #else
     float light_depth = fastLightOpticalDepth(p, sun, light);
 #endif
-    accumulateSample(s, t, dt, cloud, inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth));
-    if (ms_octaves > 1) integrateOctavesWith(s.octaves, ms_octaves, k, light_depth, cloud * extinction, dt);
+    vec3 source = inScatteredGivenDepth(p, cloud, sun, cos_theta, phase, light_depth);
+    if (ms_model == 2) {
+        float kernel_sum = msKernelTerm(light_depth);
+        for (int k = 0; k < MS_KERNEL_POINTS; ++k) {
+            vec3 q = msKernelPoint(p, k);
+#ifdef SUN_DEPTH
+            kernel_sum += msKernelWeight(q) * msKernelTerm(bakedLightOpticalDepth(q, light));
+#else
+            kernel_sum += msKernelWeight(q) * msKernelTerm(fastLightOpticalDepth(q, sun, light));
+#endif
+        }
+        source += msKernelRadiance(kernel_sum, cos_theta);
+    }
+    accumulateSample(s, t, dt, cloud, source);
+    if (marchOctaves() > 1) integrateOctavesWith(s.octaves, marchOctaves(), k, light_depth, cloud * extinction, dt);
 }
 
 #ifdef FAST_SPAN
@@ -451,15 +519,15 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
 #else
     float light = fastLightOpaqueDepth();
 #endif
-    OctaveTerms k = octaveTerms(ms_octaves, cos_theta, g_forward, g_back, back_scatter, albedo, ms_attenuation,
+    OctaveTerms k = octaveTerms(marchOctaves(), cos_theta, g_forward, g_back, back_scatter, albedo, ms_attenuation,
                                 ms_contribution, ms_eccentricity);
     float t = t_enter + jitter * fastStepLength(t_enter) * FAST_EMPTY_STEP_FACTOR;
     int empty_run = FAST_EMPTY_RUN;  // start with long steps
     float last_empty = t_enter;
     // The view transmittance of octave 0 and of the least attenuated octave, as accumulateSample and
     // integrateOctavesWith will work them out (marchStillVisible).
-    int last_octave = clamp(ms_octaves, 1, MS_MAX_OCTAVES) - 1;
-    float view_t = s.transmittance, octave_t = octaveMinTransmittanceKept(s.octaves, ms_octaves);
+    int last_octave = clamp(marchOctaves(), 1, MS_MAX_OCTAVES) - 1;
+    float view_t = s.transmittance, octave_t = octaveMinTransmittanceKept(s.octaves, marchOctaves());
     float sample_t[FAST_BATCH], sample_dt[FAST_BATCH], sample_cloud[FAST_BATCH];
     bool more = true;
     for (int round = 0; round < 256 && more; ++round) {
@@ -468,7 +536,7 @@ void marchFast(inout MarchState s, vec3 ro, vec3 rd, float t_enter, float t_exit
         int count = 0;
         more = false;
         for (int i = 0; i < 4096; ++i) {
-            bool visible = view_t >= FAST_MIN_TRANSMITTANCE || (ms_octaves > 1 && octave_t >= FAST_MIN_TRANSMITTANCE);
+            bool visible = view_t >= FAST_MIN_TRANSMITTANCE || (marchOctaves() > 1 && octave_t >= FAST_MIN_TRANSMITTANCE);
             if (t >= t_exit || !visible) break;
             if (count == FAST_BATCH) { more = true; break; }
             float fine = fastStepLength(t);
@@ -581,14 +649,14 @@ vec4 marchCloudLayer(vec3 ro, vec3 rd, float jitter, out float cloud_distance) {
         else marchFast(s, ro, rd, t_enter, t_exit, jitter, sun, cos_theta, phase);
 #endif
     }
-    if (ms_octaves > 1) {
+    if (marchOctaves() > 1) {
 #ifdef PHYSICAL_SKY
         vec3 mid = atmospherePoint(ro + rd * (t_exit > t_enter ? 0.5 * (t_enter + t_exit) : 0.0));
         vec3 octave_sun = sun_color * sun_intensity * transmittanceToSpace(length(mid), dot(mid, sun) / length(mid));
 #else
         vec3 octave_sun = sun_color * sun_intensity;
 #endif
-        s.radiance += octaveRadiance(s.octaves, ms_octaves, octave_sun, s.transmittance, ms_thickness);
+        s.radiance += octaveRadiance(s.octaves, marchOctaves(), octave_sun, s.transmittance, ms_thickness);
     }
     // Aerial perspective: distant clouds fade into the horizon haze.
     float opacity = 1.0 - s.transmittance;

@@ -5,6 +5,7 @@
 #define MARCH_FAST_ONLY 1
 #define SUN_DEPTH_BAKE 1
 #define CLOUD_DENSITY 1.0  // the march scales by `density`
+#define LIGHT_MARCH_DETAIL true
 #include "march.glsl"
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
