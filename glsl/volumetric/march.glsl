@@ -171,14 +171,14 @@ float fastLightOpaqueDepth() {
     return opaque_depth;
 }
 
-// Whether the fast light march reads the detail erosion too (the light grid's bake does: it runs
-// once for many frames, and without the erosion the light sees denser cloud than the view and the
-// path tracer do).
+// Whether the light marches toward the sun read the detail erosion too, as the view march and the
+// path tracer do (without it the light sees denser cloud at the edges: the default preset's clouds
+// were 13-16 % too dark at noon). false: the march of before (no detail toward the sun).
 #ifndef LIGHT_MARCH_DETAIL
-#define LIGHT_MARCH_DETAIL false
+#define LIGHT_MARCH_DETAIL true
 #endif
 
-// The fast light march (march_mode 1) as the density without detail integrated along it, km (times
+// The fast light march (march_mode 1) as the density (with detail: LIGHT_MARCH_DETAIL) integrated along it, km (times
 // extinction * light_absorption it is the optical depth), stopping once that optical depth is past
 // opaque_depth (fastLightOpaqueDepth; 1e30: never).
 float fastLightPath(vec3 p, vec3 sun, float opaque_depth) {
@@ -207,9 +207,11 @@ float fastLightOpticalDepth(vec3 p, vec3 sun, float opaque_depth) {
 
 // SUN_DEPTH (volumetric_clouds' half-resolution march and sun_depth.comp.glsl): the fast light
 // march read from the 3D target `sun_depth` instead of marched at every sample. What the light
-// march sees, the density without detail, stands still in the clouds' own frame, which the wind
-// carries (cloudDensity reads it at p + windOffset()); so the bake marches it once, at the nodes of
-// a grid fixed in that frame, and the view march interpolates it (trilinear filtering).
+// march sees, the density, stands still in the clouds' own frame, which the wind carries
+// (cloudDensity reads it at p + windOffset()), all but the detail erosion, which drifts half as fast
+// again (0.5 wind); so the bake marches it once, at the nodes of a grid fixed in that frame, and the
+// view march interpolates it (trilinear filtering); until the next bake the detail's share of the
+// light is where the detail was at the bake.
 // The grid: a square of side 2 sunDepthHalfSize() about the camera (in the wind's frame at the time of
 // the bake), sunDepthLevels(size) heights from cloud_bottom to cloud_top. Texel (i, j, k) of a target
 // of size (W, H, L + 1), k < L, is the node x = centre.x + sunDepthUnwarp(2 (i + 0.5) / W - 1) half,
@@ -287,7 +289,7 @@ float lightOpticalDepth(vec3 p, vec3 sun) {
     float depth = 0.0;
     float dt = reach / float(light_steps);
     for (int i = 0; i < light_steps; ++i) {
-        depth += cloudDensity(p + sun * ((float(i) + 0.5) * dt), false) * dt;
+        depth += cloudDensity(p + sun * ((float(i) + 0.5) * dt), LIGHT_MARCH_DETAIL) * dt;
     }
     return depth * extinction * light_absorption;
 }

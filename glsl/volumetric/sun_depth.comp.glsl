@@ -1,11 +1,10 @@
 // Bakes the fast light march of volumetric_clouds into the 3D target `sun_depth` (march.glsl,
 // SUN_DEPTH: the grid's layout and why it holds): at each node of a grid fixed in the clouds'
-// wind-blown frame, about the camera, the density without detail integrated toward the sun
+// wind-blown frame, about the camera, the density (with its detail, LIGHT_MARCH_DETAIL) integrated toward the sun
 // (fastLightPath, no early stop) at density 1, km; the last layer holds the grid's centre.
 #define MARCH_FAST_ONLY 1
 #define SUN_DEPTH_BAKE 1
 #define CLOUD_DENSITY 1.0  // the march scales by `density`
-#define LIGHT_MARCH_DETAIL true
 #include "march.glsl"
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;

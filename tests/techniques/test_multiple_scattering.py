@@ -180,6 +180,16 @@ def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
 # --------------------------------------------------------------------------- octave model
 
 
+# volumetric_clouds' light before the sunlight kernel became its default (with LIGHT_MARCH_DETAIL false).
+CLOUDS_LIGHT_BEFORE = {
+    "ms_model": 1,
+    "use_powder": "true",
+    "ambient_strength": 0.8,
+    "light_distance": 1.5,
+    "fast_light_steps": 3,
+}
+
+
 @pytest.mark.parametrize(
     "name,scene,size,sets,target",
     [
@@ -199,7 +209,10 @@ def test_path_tracer_accumulation_restarts_when_a_setting_changes(ctx):
 )
 def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene, size, sets, target):
     before = np.load(DATA / f"{name}_single.npy")
-    now = render(ctx, scene, size=size, sets={**sets, "ms_octaves": 1}).read(target, "float32")
+    if scene != "density_grid":  # the cloud march's light as it was then: its defaults before ms_model 2
+        sets = {**sets, **CLOUDS_LIGHT_BEFORE}
+    defines = [("LIGHT_MARCH_DETAIL", "false")] if scene != "density_grid" else ()
+    now = render(ctx, scene, size=size, sets={**sets, "ms_octaves": 1}, defines=defines).read(target, "float32")
     np.testing.assert_array_equal(now, before)
 
 

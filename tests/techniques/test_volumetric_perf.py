@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from imaging import render
+from imaging import render as render_scene
 
 SIZE = (128, 72)  # divisible by 4: the temporal scene's 4x4 blocks tile it exactly
 REFERENCE = {"march_mode": "0", "view_steps": "512", "light_steps": "24"}
@@ -28,6 +28,15 @@ def tone_mapped(radiance):
 def psnr(image, reference):
     mse = np.mean((tone_mapped(image) - tone_mapped(reference)) ** 2)
     return 10.0 * np.log10(1.0 / mse)
+
+
+def render(ctx, scene, sets=None, **options):
+    """These tests check the march machinery, not the light model: they light with the octaves
+    (ms_model 1, one light march per sample; the sunlight kernel marches seven) and the short light
+    march of before (1.5 km, 3 fast steps), so the converged march stays affordable and the paper's
+    march's 6 equal light steps stay short."""
+    light = {"ms_model": "1", "light_distance": "1.5", "fast_light_steps": "3"}
+    return render_scene(ctx, scene, sets={**light, **(sets or {})}, **options)
 
 
 FAST_SIZE = (256, 144)  # the fast march marches at half this; smaller frames lose cloud edges
@@ -146,7 +155,8 @@ def test_light_grid_baked_earlier_elsewhere_stands_in_for_one_baked_now(ctx):
     np.testing.assert_array_equal(stale_centre, first_centre)  # 1.8 km and 3 s: not baked again
     np.testing.assert_allclose(fresh_centre, centre(-1.8, 3.0), atol=1e-5)
     assert psnr(first, fresh) < 30.0  # the clouds and the camera did move
-    assert psnr(stale, fresh) > 55.0
+    # measured 50.3 dB: the detail erosion in the light drifts at half the wind's speed again
+    assert psnr(stale, fresh) > 47.0
     np.testing.assert_allclose(at(flying, 5.0)[1], centre(-3.0, 5.0), atol=1e-5)  # moved 3 km: baked again
     np.testing.assert_allclose(at(flying, 12.5)[1], centre(-3.0, 5.0), atol=1e-5)  # still, 7.5 s on: kept
     np.testing.assert_allclose(at(flying, 13.0)[1], centre(-3.0, 13.0), atol=1e-5)  # 8 s on: baked again
@@ -305,7 +315,7 @@ def test_temporal_keeps_the_sun_disc(ctx, scene, shown):
     (TEMPORAL_SUN_DISC, the default) keeps it as bright as in the marched frame."""
     sets = {"wind": "0,0"}
     marched = render(ctx, "volumetric_clouds", size=FAST_SIZE, sets=sets).read("radiance", "float32")
-    disc = marched[..., :3].sum(axis=-1) > 6.0  # the disc: 2 x sun_intensity x sun_color, far above clouds or sky
+    disc = marched[..., :3].sum(axis=-1) > 30.0  # the disc: 2 x sun_intensity x sun_color, far above clouds or sky
     assert 1 <= disc.sum() < 40
 
     def brightest_on_disc(defines):
@@ -346,17 +356,25 @@ def test_path_traced_clouds_without_density_are_the_marched_sky(ctx):
     assert psnr(path, sky) > 40.0  # measured 44.1 dB (the sun disc and the ground edge within pixels)
 
 
-def test_path_traced_clouds_are_closer_to_the_octaves_than_to_single_scattering(ctx):
-    """Ground truth has every order of scattering: the 4-octave march (the default) is far closer to it
-    than single scattering, which is too dark (28.9 vs 19.9 dB at 320x180, tools/cloud_reference.py). The reference's
-    own noise (two seeds of 32 paths) is well above both."""
+def test_path_traced_clouds_are_closer_to_multiple_scattering_than_to_single_scattering(ctx):
+    """Ground truth has every order of scattering: the sunlight kernel (ms_model 2, the default) and the
+    octaves (1) are both far closer to it than single scattering (0), which is too dark (31.8, 27.8 and
+    23.3 dB with the scene's sun at 160x90, docs/validation-light.md). The reference's own noise (two
+    seeds of 32 paths) is well above all three."""
     a, b = _path_traced(ctx, 32, 0), _path_traced(ctx, 32, 1)
     reference = 0.5 * (a + b)
     assert psnr(a, b) > 28.0  # measured 30.8 dB; the mean of both is 3 dB better
-    octaves = render(ctx, "volumetric_clouds", size=PATH_SIZE).read("radiance", "float32")
-    single = render(ctx, "volumetric_clouds", size=PATH_SIZE, sets={"ms_octaves": "1"}).read("radiance", "float32")
-    assert psnr(octaves, reference) > psnr(single, reference) + 4.0
-    # single scattering loses light: darker than the ground truth, the octaves closer to its brightness
+
+    def march(model):
+        return render_scene(ctx, "volumetric_clouds", size=PATH_SIZE, sets={"ms_model": model}).read(
+            "radiance", "float32"
+        )
+
+    kernel, octaves, single = march("2"), march("1"), march("0")
+    assert psnr(kernel, reference) > psnr(single, reference) + 4.0
+    assert psnr(octaves, reference) > psnr(single, reference) + 2.0
+    # single scattering loses light: darker than the ground truth, the others closer to its brightness
     truth = reference[..., :3].mean()
     assert single[..., :3].mean() < truth
-    assert abs(octaves[..., :3].mean() - truth) < abs(single[..., :3].mean() - truth)
+    for model in (kernel, octaves):
+        assert abs(model[..., :3].mean() - truth) < abs(single[..., :3].mean() - truth)
