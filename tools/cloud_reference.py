@@ -45,6 +45,7 @@ MARCH_ONLY = {
     "darkness_threshold",
     "ambient_strength",
     "light_distance",
+    "light_detail",
     "exposure",
     "ms_model",
     "ms_strength",

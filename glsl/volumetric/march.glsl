@@ -171,11 +171,12 @@ float fastLightOpaqueDepth() {
     return opaque_depth;
 }
 
-// Whether the light marches toward the sun read the detail erosion too, as the view march and the
-// path tracer do (without it the light sees denser cloud at the edges: the default preset's clouds
-// were 13-16 % too dark at noon). false: the march of before (no detail toward the sun).
+// Whether the light marches toward the sun read the detail erosion too (the parameter light_detail),
+// as the view march and the path tracer do (without it the light sees denser cloud at the edges: the
+// default preset's clouds were 13-16 % too dark at noon). A program may define it false: the march
+// of before (no detail toward the sun).
 #ifndef LIGHT_MARCH_DETAIL
-#define LIGHT_MARCH_DETAIL true
+#define LIGHT_MARCH_DETAIL light_detail
 #endif
 
 // The fast light march (march_mode 1) as the density (with detail: LIGHT_MARCH_DETAIL) integrated along it, km (times
@@ -350,9 +351,19 @@ vec3 msKernelPoint(vec3 p, int k) { return p + msKernelDirection(k) * ms_radius;
 float msKernelWeight(vec3 q) { return ms_escape < 1.0 && cloudDensity(q, false) <= 0.0 ? ms_escape : 1.0; }
 // The sun's light through ms_decay of an optical depth toward it.
 float msKernelTerm(float light_depth) { return exp(-ms_decay * light_depth); }
-// The source radiance of a kernel sum (msKernelTerm at p plus the weighted terms of its points).
-vec3 msKernelRadiance(float kernel_sum, float cos_theta) {
-    return sun_color * sun_intensity * ms_strength * kernel_sum / float(MS_KERNEL_POINTS + 1)
+// The sunlight reaching the cloud layer at p before the clouds: with PHYSICAL_SKY through the air above.
+vec3 sunAbove(vec3 p, vec3 sun) {
+#ifdef PHYSICAL_SKY
+    vec3 q = atmospherePoint(p);
+    return sun_color * sun_intensity * transmittanceToSpace(length(q), dot(q, sun) / length(q));
+#else
+    return sun_color * sun_intensity;
+#endif
+}
+
+// The source radiance at p of a kernel sum (msKernelTerm at p plus the weighted terms of its points).
+vec3 msKernelRadiance(vec3 p, vec3 sun, float kernel_sum, float cos_theta) {
+    return sunAbove(p, sun) * ms_strength * kernel_sum / float(MS_KERNEL_POINTS + 1)
          * phaseDualHG(cos_theta, ms_anisotropy * g_forward, ms_anisotropy * g_back, back_scatter);
 }
 
@@ -396,7 +407,7 @@ void addSample(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, float cl
             vec3 q = msKernelPoint(p, k);
             kernel_sum += msKernelWeight(q) * msKernelTerm(lightOpticalDepth(q, sun));
         }
-        source += msKernelRadiance(kernel_sum, cos_theta);
+        source += msKernelRadiance(p, sun, kernel_sum, cos_theta);
     }
     accumulateSample(s, t, dt, cloud, source);
     if (marchOctaves() > 1) {
@@ -463,7 +474,7 @@ void addSampleFast(inout MarchState s, vec3 ro, vec3 rd, float t, float dt, floa
             kernel_sum += msKernelWeight(q) * msKernelTerm(fastLightOpticalDepth(q, sun, light));
 #endif
         }
-        source += msKernelRadiance(kernel_sum, cos_theta);
+        source += msKernelRadiance(p, sun, kernel_sum, cos_theta);
     }
     accumulateSample(s, t, dt, cloud, source);
     if (marchOctaves() > 1) integrateOctavesWith(s.octaves, marchOctaves(), k, light_depth, cloud * extinction, dt);
