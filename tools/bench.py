@@ -482,16 +482,14 @@ def _preset_renderer(ctx, scene: str, size, preset=None, **sets) -> "shaderlab.L
 
 def bench_multiscatter(ctx, quick: bool) -> None:
     print("multiscatter: cost of the octave multiple-scattering term (preset multiple_scattering) against")
-    print("  single scattering (ms_octaves = 1), frames interleaved in the same run; and the path tracer")
+    print("  single scattering (ms_model = 0), frames interleaved in the same run; and the path tracer")
     runs = 5 if quick else 11
     for scene, size in (
         ("density_grid", (256, 256)),
         ("volumetric_clouds", (640, 360)),
         ("volumetric_clouds_temporal", (640, 360)),
     ):
-        single = _preset_renderer(
-            ctx, scene, size, ms_octaves=1, **({"ms_model": 0} if scene == "density_grid" else {})
-        )
+        single = _preset_renderer(ctx, scene, size, ms_octaves=1, ms_model=0)
         octaves = _preset_renderer(ctx, scene, size, preset="multiple_scattering")
         for frame in range(2):
             _clouds_frame(single, frame), _clouds_frame(octaves, frame)

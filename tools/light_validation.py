@@ -12,7 +12,7 @@ Models (volumetric_clouds, march_mode 1, the fast frame users see):
   single   ms_model 0: the sun scattered once, plus the ambient sky term
   octaves  ms_model 1: Wrenninge's fitted octaves (ms_octaves 4)
   kernel   ms_model 2 (the scene's default): the sun's light of orders >= 2 gathered from points
-           about each sample (march.glsl, msKernelLight)
+           about each sample (glsl/volumetric/sunlight_kernel.glsl)
 --black-sky sets both sky colours to black, so the sun is nearly the only light (the march's ambient
 term goes; the path tracer's escaping paths still see the dim ground and the faint glow about the
 sun): close to the error of the sun's lighting alone.
