@@ -95,7 +95,8 @@ def cmd_info(args: argparse.Namespace) -> int:
     for q in info["params"]:
         param = scene.params[q["name"]]
         rng = f" in [{q['range'][0]:g}, {q['range'][1]:g}]" if q["range"] else ""
-        print(f"  {q['name']} ({q['type']}) = {param.format(q['default'])}{rng}")
+        art = ", art" if q["art"] else ""
+        print(f"  {q['name']} ({q['type']}{art}) = {param.format(q['default'])}{rng}")
         if q["doc"]:
             print(f"      {q['doc']}")
         if param.keys:
@@ -104,6 +105,9 @@ def cmd_info(args: argparse.Namespace) -> int:
             print(f"      keys: {format_keys(param.keys)}")
             if len(param.keys) > 1:
                 print(f"      {sparkline(param.keys)}  t = {param.keys[0].time:g} .. {param.keys[-1].time:g} s")
+    if info["art_terms"]:
+        using = ", ".join(f"{p} ({', '.join(terms)})" for p, terms in info["art_presets"].items()) or "(none)"
+        print(f"art terms: {', '.join(info['art_terms'])}; presets using art terms: {using}")
     if info["presets"]:
         print("presets:")
         for name, values in info["presets"].items():

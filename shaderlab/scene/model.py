@@ -72,6 +72,7 @@ class Param:
     range: tuple[float, float] | None = None
     doc: str = ""
     keys: tuple[Any, ...] = ()  # keyframes (`_keys.Key`): the value follows them in time
+    art: bool = False  # an art-directed term with a physical default (`art = true`)
 
     def value_at(self, time: float) -> Any:
         """The keyed value at `time` (the default when the parameter has no keys)."""
@@ -497,6 +498,7 @@ class Scene:
                     "default": q.default,
                     "range": list(q.range) if q.range else None,
                     "doc": q.doc,
+                    "art": q.art,
                     "keys": [
                         [k.time, list(k.value) if q.components > 1 else k.value[0], k.interpolation] for k in q.keys
                     ],
@@ -504,8 +506,20 @@ class Scene:
                 for q in self.params.values()
             ],
             "presets": {k: dict(v) for k, v in self.presets.items()},
+            "art_terms": [q.name for q in self.params.values() if q.art],
+            "art_presets": self.art_presets(),
             "stateful": is_stateful(self),
         }
+
+    def art_presets(self) -> dict[str, list[str]]:
+        """Each preset that sets an art term away from its default, with those terms."""
+        out = {}
+        for preset, values in self.presets.items():
+            params = [self.params[k] for k in values if k in self.params and self.params[k].art]
+            moved = [q.name for q in params if q.format(values[q.name]) != q.format(q.default)]
+            if moved:
+                out[preset] = moved
+        return out
 
     def param_values(self, preset: str | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
         values = {name: p.default for name, p in self.params.items()}

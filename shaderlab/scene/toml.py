@@ -60,7 +60,7 @@ _TOP_KEYS = (
 )
 _CAMERA_KEYS = ("position", "target", "up", "fov", "near", "far", "keyframes")
 _KEYFRAME_KEYS = ("time", "position", "target", "interpolation", "fov")
-_PARAM_KEYS = ("default", "range", "doc", "type", "keys", "interpolation")
+_PARAM_KEYS = ("default", "range", "doc", "type", "keys", "interpolation", "art")
 _TARGET_KEYS = ("name", "kind", "size", "scale", "format", "filter", "wrap", "ping_pong", "file", "files", "vflip")
 _PASS_KEYS = (
     "name",
@@ -247,7 +247,9 @@ def _parse_param(name: str, t: Table) -> Param:
         raise SceneError(f"{t.where}: key 'range' must be [low, high] with low <= high, found {list(rng)}")
     if rng is not None and declared == "bool":
         raise SceneError(f"{t.where}: a bool parameter takes no 'range'")
-    param = Param(name=name, type=declared, default=None, range=rng, doc=t.get("doc", str, ""))
+    param = Param(
+        name=name, type=declared, default=None, range=rng, doc=t.get("doc", str, ""), art=t.get("art", bool, False)
+    )
     param = replace(param, default=param.coerce(default, f"{t.where} default"))
     if t.has("keys"):
         from .keys import INTERPOLATIONS, keys_from_toml

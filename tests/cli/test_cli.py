@@ -125,3 +125,17 @@ def test_defines_and_include_dirs(tmp_path):
     proc = run("render", "s.glsl", "-I", "inc", "-D", "LEVEL=0.5", "--size", "4x4", "-o", "o.png", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert np.asarray(Image.open(tmp_path / "o.png"))[0, 0, 0] == 128
+
+
+def test_info_names_the_art_terms_and_the_presets_using_them(tmp_path):
+    (tmp_path / "p.glsl").write_text("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }\n")
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        "[params.glow]\ndefault = 0.5\nart = true\n[params.size]\ndefault = 1.0\n"
+        "[presets.bright]\nglow = 0.9\n[presets.big]\nsize = 2.0\n"
+        '[[passes]]\nkind = "fullscreen"\nprogram = "p.glsl"\n'
+    )
+    proc = run("info", scene)
+    assert proc.returncode == 0, proc.stderr
+    assert "glow (float, art) = 0.5" in proc.stdout and "size (float) = 1" in proc.stdout
+    assert "art terms: glow; presets using art terms: bright (glow)" in proc.stdout
