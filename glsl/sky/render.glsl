@@ -70,8 +70,9 @@ vec3 atmosphereSegment(vec3 ro, vec3 rd, vec3 sun, float max_t, int steps, out v
 }
 
 // Radiance toward rd from ro: the whole ray through the atmosphere, then the ground (lit by the
-// transmitted sun) or the sun's disc.
-vec3 atmosphereRadiance(vec3 ro, vec3 rd, vec3 sun, int steps) {
+// transmitted sun) or, with_disc, the sun's disc (without it: the light a path tracer's escaping paths
+// see, which reach the sun by next-event estimation).
+vec3 atmosphereRadiance(vec3 ro, vec3 rd, vec3 sun, int steps, bool with_disc) {
     vec3 transmittance;
     vec3 radiance = atmosphereSegment(ro, rd, sun, 1e9, steps, transmittance);
     float r = length(ro), mu = dot(ro, rd) / r;
@@ -88,8 +89,10 @@ vec3 atmosphereRadiance(vec3 ro, vec3 rd, vec3 sun, int steps) {
         // Skylight: a Lambertian ground under sky of mean radiance L reflects albedo * L.
         radiance += transmittance * SKY_GROUND_ALBEDO * SKY_GROUND_AMBIENT;
 #endif
-    } else {
+    } else if (with_disc) {
         radiance += transmittance * sunDisc(rd, sun);
     }
     return radiance;
 }
+
+vec3 atmosphereRadiance(vec3 ro, vec3 rd, vec3 sun, int steps) { return atmosphereRadiance(ro, rd, sun, steps, true); }

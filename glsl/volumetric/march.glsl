@@ -130,8 +130,12 @@ float airCloudShadow(vec3 p, vec3 sun) {
 #endif
 
 // Sky radiance toward unit direction rd without the sun's disc: zenith/horizon gradient, sun glow,
-// hazy ground (what light escaping the clouds sees; the disc is the sun itself).
+// hazy ground (what light escaping the clouds sees; the disc is the sun itself); with PHYSICAL_SKY
+// the physical sky seen from the camera.
 vec3 skyRadianceNoDisc(vec3 rd, vec3 sun) {
+#ifdef PHYSICAL_SKY
+    return atmosphereRadiance(atmospherePoint(uCameraPos), rd, sun, 24, false);
+#endif
     float up = max(rd.y, 0.0);
     vec3 sky = mix(sky_horizon, sky_zenith, pow(up, 0.45));
     sky += sun_color * sun_intensity * 0.002 * phaseHG(dot(rd, sun), 0.8);

@@ -46,6 +46,7 @@ BAKES = [
     ("volumetric_clouds_temporal_half", {}),
     ("volumetric_clouds_path", {}),
     ("volumetric_clouds_sky", {}),
+    ("volumetric_clouds_sky_path", {}),
     ("sky", {}),
     ("worley_slices", {}),
     ("cloud_sea_landscape", {}),
