@@ -55,17 +55,22 @@ MARCH_ONLY = {
 CONVERGED = {"march_mode": 0, "view_steps": 512, "light_steps": 24}
 
 
-def path_reference(ctx, size, samples: int, time: float = 0.0, seed: int = 0, **sets) -> np.ndarray:
-    """Mean radiance (h, w, 4) of `samples` paths per pixel; the clouds at `time` (cached)."""
+PATH_SCENE = "volumetric_clouds_path"
+
+
+def path_reference(
+    ctx, size, samples: int, time: float = 0.0, seed: int = 0, scene: str = PATH_SCENE, **sets
+) -> np.ndarray:
+    """Mean radiance (h, w, 4) of `samples` paths per pixel of the path-traced `scene`; the clouds at
+    `time` (cached; the key names the scene when it is not volumetric_clouds_path, so the flat
+    layer's references keep their keys)."""
     params = {k: str(v) for k, v in sorted(sets.items()) if k not in MARCH_ONLY}
-    key = json.dumps([list(size), samples, time, seed, params])
+    key = json.dumps([list(size), samples, time, seed, params] + ([scene] if scene != PATH_SCENE else []))
     CACHE.mkdir(parents=True, exist_ok=True)
     path = CACHE / (hashlib.sha1(key.encode()).hexdigest()[:16] + ".npy")
     if path.exists():
         return np.load(path)
-    lab = shaderlab.open(
-        "volumetric_clouds_path", size=size, params={**params, "cloud_time": str(time), "path_seed": str(seed)}, ctx=ctx
-    )
+    lab = shaderlab.open(scene, size=size, params={**params, "cloud_time": str(time), "path_seed": str(seed)}, ctx=ctx)
     for frame in range(samples):
         lab.draw(shaderlab.FrameInputs(time=time, time_delta=1.0 / FPS, frame=frame))
     image = lab.read("radiance", "float32")
@@ -74,17 +79,20 @@ def path_reference(ctx, size, samples: int, time: float = 0.0, seed: int = 0, **
     return image
 
 
-def reference_pair(ctx, size, samples: int, time: float = 0.0, **sets):
+def reference_pair(ctx, size, samples: int, time: float = 0.0, scene: str = PATH_SCENE, **sets):
     """Two independent half-sample estimates and their mean (the reference)."""
-    a = path_reference(ctx, size, samples // 2, time, 0, **sets)
-    b = path_reference(ctx, size, samples // 2, time, 1, **sets)
+    a = path_reference(ctx, size, samples // 2, time, 0, scene, **sets)
+    b = path_reference(ctx, size, samples // 2, time, 1, scene, **sets)
     return a, b, 0.5 * (a + b)
 
 
-def march(ctx, scene: str, size, frames: int = 1, target: str = "radiance", **sets) -> np.ndarray:
+def march(ctx, scene: str, size, frames: int = 1, target: str = "radiance", still: bool = False, **sets) -> np.ndarray:
+    """`target` after `frames` frames of `scene`; still: the clouds held at time 0 (no wind, nothing
+    for a temporal scene to reproject) for every frame."""
     lab = shaderlab.open(scene, size=size, params={k: str(v) for k, v in sets.items()}, ctx=ctx)
     for frame in range(frames):
-        lab.draw(shaderlab.FrameInputs(time=frame / FPS, time_delta=1.0 / FPS, frame=frame))
+        time, delta = (0.0, 0.0) if still else (frame / FPS, 1.0 / FPS)
+        lab.draw(shaderlab.FrameInputs(time=time, time_delta=delta, frame=frame))
     image = lab.read(target, "float32")
     lab.close()
     return image

@@ -1,24 +1,33 @@
 #!/usr/bin/env python3
-"""Error table of the cloud layer's lighting models against its own path tracer: a row per preset and
-sun height, the energy ratio and PSNR of each multiple-scattering model of the fast march.
+"""Error table of the cloud layer's lighting models against its path tracers: a row per scene, preset and
+sun height, the energy ratio and PSNR of each multiple-scattering model of the cloud scenes.
 
-    .venv/bin/python tools/light_validation.py [--size 160x90] [--samples 256] [--presets default bubbly]
-        [--suns low noon scene] [--black-sky] [--markdown]
+    .venv/bin/python tools/light_validation.py [--scenes volumetric_clouds ...] [--size 160x90]
+        [--samples 256] [--presets default bubbly storm] [--suns low noon scene] [--black-sky] [--markdown]
 
-The reference is volumetric_clouds_path (every order of scattering, the scene's sun and sky) with the
-same parameters, from two independent seeds of samples/2 paths per pixel each (cached in
-out/cloud_reference/ by tools/cloud_reference.py); its noise floor is the two halves' PSNR + 6 dB.
-Models (volumetric_clouds, march_mode 1, the fast frame users see):
+The reference of each scene is its path tracer with the same parameters (REFERENCES:
+volumetric_clouds_path for the flat layer and its temporal scenes, volumetric_clouds_sky_path for
+volumetric_clouds_sky; every order of scattering, the scene's sun and sky), from two independent seeds
+of samples/2 paths per pixel each (cached in out/cloud_reference/ or CLOUD_REFERENCE_CACHE by
+tools/cloud_reference.py); its noise floor is the two halves' PSNR + 6 dB, and `paths cut` the share
+of its paths the tracer's iteration budget dropped (a deck too deep to trace would show here).
+What is measured of each scene (march_mode 1, the fast frame users see):
+  volumetric_clouds, volumetric_clouds_sky   one frame
+  volumetric_clouds_temporal, volumetric_clouds_temporal_half   the history after TEMPORAL_FRAMES
+      frames of still clouds (time held at 0: every pixel marched three times, nothing to reproject),
+      as the scene shows it
+Models (MODELS: parameter overrides of the cloud scenes, a pair of columns each):
   single   ms_octaves 1: the sun scattered once, plus the ambient sky term
   octaves  ms_octaves 4 (the scene's default): Wrenninge's fitted octaves
 --black-sky sets both sky colours to black, so the sun is nearly the only light (the march's ambient
 term goes; the path tracer's escaping paths still see the dim ground and the faint glow about the
-sun): close to the error of the sun's lighting alone.
+sun): close to the error of the sun's lighting alone (the flat scenes only: the physical sky has no
+such colours).
 Sun heights keep the scene's sun azimuth: low (5 degrees above the horizon) and noon (70 degrees),
 the default rows; `scene` is the scene's own sun_dir (17.4 degrees).
 Energy ratio: mean linear radiance of the model over the pixels the clouds cover (view transmittance
-below 0.95 in the single-scattering march) over the reference's there. PSNR: of the tone-mapped,
-sRGB-encoded frame (tools/cloud_metrics.py).
+below 0.95 in the scene's fast frame) over the reference's there. PSNR: of the
+tone-mapped, sRGB-encoded frame (tools/cloud_metrics.py).
 """
 
 from __future__ import annotations
@@ -35,12 +44,21 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from cloud_metrics import psnr  # noqa: E402
+from cloud_metrics import psnr, shown_at  # noqa: E402
 from cloud_reference import march, reference_pair  # noqa: E402
 
 import shaderlab  # noqa: E402
 
 SCENE = "volumetric_clouds"
+# Each cloud scene's path-traced reference.
+REFERENCES = {
+    "volumetric_clouds": "volumetric_clouds_path",
+    "volumetric_clouds_temporal": "volumetric_clouds_path",
+    "volumetric_clouds_temporal_half": "volumetric_clouds_path",
+    "volumetric_clouds_sky": "volumetric_clouds_sky_path",
+}
+TEMPORAL = {"volumetric_clouds_temporal", "volumetric_clouds_temporal_half"}
+TEMPORAL_FRAMES = 48  # three times through the 16-frame order: the history has settled
 SUN_HEIGHTS = {"low": 5.0, "noon": 70.0}  # degrees above the horizon
 MODELS = {"single": {"ms_octaves": 1}, "octaves": {"ms_octaves": 4}}
 COVERED = 0.95  # view transmittance below which a pixel counts as cloud
@@ -67,30 +85,45 @@ def sun_height(sun) -> float:
     return math.degrees(math.atan2(y, math.hypot(x, z)))
 
 
-def rows(ctx, size, samples: int, presets, suns=("low", "noon"), black_sky: bool = False):
-    scene = shaderlab.load_scene(SCENE)
-    default_sun = scene.params["sun_dir"].default
+def model_frame(ctx, scene: str, size, sets: dict) -> np.ndarray:
+    """The linear radiance the scene shows at `size` with parameters `sets` (see the docstring)."""
+    if scene in TEMPORAL:
+        history = march(ctx, scene, size, frames=TEMPORAL_FRAMES, target="history", still=True, **sets)
+        return shown_at(history, size)
+    return march(ctx, scene, size, **sets)
+
+
+def rows(ctx, size, samples: int, presets, suns=("low", "noon"), black_sky: bool = False, scenes=(SCENE,)):
+    base = shaderlab.load_scene(SCENE)
+    default_sun = base.params["sun_dir"].default
     heights = {**SUN_HEIGHTS, "scene": sun_height(default_sun)}
-    for preset in presets:
-        preset_sets = {} if preset == "default" else dict(scene.presets[preset])
-        for height_name in suns:
-            height = heights[height_name]
-            sun = ",".join(map(str, default_sun)) if height_name == "scene" else sun_at(height, default_sun)
-            sets = {**preset_sets, "sun_dir": sun, **(BLACK_SKY if black_sky else {})}
-            a, b, reference = reference_pair(ctx, size, samples, **sets)
-            images = {name: march(ctx, SCENE, size, **{**sets, **model}) for name, model in MODELS.items()}
-            covered = images["single"][..., 3] < COVERED
-            ref_energy = luminance(reference)[covered].mean() if covered.any() else float("nan")
-            row = {
-                "preset": preset + (", black sky" if black_sky else ""),
-                "sun": f"{height_name} ({height:.3g} deg)",
-                "cloud pixels": float(covered.mean()),
-                "noise floor": psnr(a, b) + 6.02,
-            }
-            for name, image in images.items():
-                row[f"{name} energy"] = luminance(image)[covered].mean() / ref_energy
-                row[f"{name} PSNR"] = psnr(image, reference)
-            yield row
+    for scene in scenes:
+        presets_of = shaderlab.load_scene(scene).presets
+        for preset in presets:
+            preset_sets = {} if preset == "default" else dict(presets_of[preset])
+            for height_name in suns:
+                height = heights[height_name]
+                sun = ",".join(map(str, default_sun)) if height_name == "scene" else sun_at(height, default_sun)
+                sets = {**preset_sets, "sun_dir": sun, **(BLACK_SKY if black_sky else {})}
+                a, b, reference = reference_pair(ctx, size, samples, scene=REFERENCES[scene], **sets)
+                # The clouds' pixels, from the view transmittance of the scene's (or, for a temporal
+                # scene, its base's) fast frame: the same for every lighting model.
+                mask_scene = SCENE if scene in TEMPORAL else scene
+                covered = march(ctx, mask_scene, size, **sets)[..., 3] < COVERED
+                images = {name: model_frame(ctx, scene, size, {**sets, **model}) for name, model in MODELS.items()}
+                ref_energy = luminance(reference)[covered].mean() if covered.any() else float("nan")
+                row = {
+                    "scene": scene,
+                    "preset": preset + (", black sky" if black_sky else ""),
+                    "sun": f"{height_name} ({height:.3g} deg)",
+                    "cloud pixels": float(covered.mean()),
+                    "noise floor": psnr(a, b) + 6.02,
+                    "paths cut": 1.0 - float((a[..., 3] + b[..., 3]).mean()) / (2 * (samples // 2)),
+                }
+                for name, image in images.items():
+                    row[f"{name} energy"] = luminance(image)[covered].mean() / ref_energy
+                    row[f"{name} PSNR"] = psnr(image, reference)
+                yield row
 
 
 def format_table(table, markdown: bool) -> str:
@@ -115,7 +148,14 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="160x90", help="WIDTHxHEIGHT (default 160x90)")
     parser.add_argument("--samples", type=int, default=256, help="reference paths per pixel, both seeds (default 256)")
-    parser.add_argument("--presets", nargs="*", default=["default", "bubbly"], help="presets of volumetric_clouds")
+    parser.add_argument(
+        "--scenes",
+        nargs="*",
+        default=[SCENE],
+        choices=list(REFERENCES),
+        help="cloud scenes (default volumetric_clouds)",
+    )
+    parser.add_argument("--presets", nargs="*", default=["default", "bubbly"], help="presets of the scenes")
     parser.add_argument(
         "--suns", nargs="*", default=["low", "noon"], choices=["low", "noon", "scene"], help="sun heights (rows)"
     )
@@ -128,16 +168,20 @@ def main() -> int:
             raise ValueError
     except ValueError:
         sys.exit(f"error: --size '{args.size}': expected WIDTHxHEIGHT, e.g. 160x90")
-    known = ["default", *shaderlab.load_scene(SCENE).presets]
-    for preset in args.presets:
-        if preset not in known:
-            sys.exit(f"error: --presets: '{preset}' is no preset of {SCENE}; presets: {', '.join(known)}")
+    if args.black_sky and "volumetric_clouds_sky" in args.scenes:
+        sys.exit("error: --black-sky: volumetric_clouds_sky has a physical sky, no sky colours to set black")
+    for scene in args.scenes:
+        known = ["default", *shaderlab.load_scene(scene).presets]
+        for preset in args.presets:
+            if preset not in known:
+                sys.exit(f"error: --presets: '{preset}' is no preset of {scene}; presets: {', '.join(known)}")
     ctx = shaderlab.headless()
     table = []
-    for row in rows(ctx, size, args.samples, args.presets, args.suns, args.black_sky):
+    for row in rows(ctx, size, args.samples, args.presets, args.suns, args.black_sky, args.scenes):
         table.append(row)
-        print(f"  {row['preset']}, sun {row['sun']}: done", file=sys.stderr, flush=True)
-    print(f"{SCENE} at {size[0]}x{size[1]}, reference {args.samples} paths per pixel, {datetime.date.today()}")
+        print(f"  {row['scene']}, {row['preset']}, sun {row['sun']}: done", file=sys.stderr, flush=True)
+    scenes = ", ".join(args.scenes)
+    print(f"{scenes} at {size[0]}x{size[1]}, reference {args.samples} paths per pixel, {datetime.date.today()}")
     print(format_table(table, args.markdown))
     return 0
 
