@@ -148,24 +148,41 @@ def case_params(name: str) -> dict:
     }
 
 
-def render_mitsuba(mi, grid: np.ndarray, params: dict, size: int, spp: int, max_depth: int, seed: int):
+def render_mitsuba(
+    mi,
+    grid: np.ndarray,
+    params: dict,
+    size: int | tuple[int, int],
+    spp: int,
+    max_depth: int,
+    seed: int,
+    *,
+    camera: dict = CAMERA,
+    box_size=(1.0, 1.0, 1.0),
+    rr_depth: int = 1000,
+):
+    """Radiance (height, width) of the grid filling the box -box_size..box_size; size: the square's
+    side or (width, height). rr_depth: the depth from which Mitsuba plays Russian roulette."""
     T = mi.ScalarTransform4f
     sun = np.asarray(params["sun_dir"])
+    width, height = (size, size) if isinstance(size, int) else size
+    half = [float(v) for v in box_size]
     scene = mi.load_dict(
         {
             "type": "scene",
-            "integrator": {"type": "volpath", "max_depth": max_depth, "rr_depth": 1000},
+            "integrator": {"type": "volpath", "max_depth": max_depth, "rr_depth": rr_depth},
             "sensor": {
                 "type": "perspective",
-                "fov": CAMERA["fov"],
+                "fov": camera["fov"],
                 "fov_axis": "y",
-                "to_world": T().look_at(origin=list(CAMERA["position"]), target=list(CAMERA["target"]), up=[0, 1, 0]),
-                "film": {"type": "hdrfilm", "width": size, "height": size, "rfilter": {"type": "box"}},
+                "to_world": T().look_at(origin=list(camera["position"]), target=list(camera["target"]), up=[0, 1, 0]),
+                "film": {"type": "hdrfilm", "width": width, "height": height, "rfilter": {"type": "box"}},
                 "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
             },
             "sun": {"type": "directional", "direction": (-sun).tolist(), "irradiance": params["sun_irradiance"]},
             "medium_box": {
                 "type": "cube",
+                "to_world": T().scale(half),
                 "bsdf": {"type": "null"},
                 "interior": {
                     "type": "heterogeneous",
@@ -177,7 +194,7 @@ def render_mitsuba(mi, grid: np.ndarray, params: dict, size: int, spp: int, max_
                         "grid": mi.VolumeGrid(grid[..., None]),
                         "filter_type": "trilinear",
                         "wrap_mode": "clamp",
-                        "to_world": T().translate([-1.0, -1.0, -1.0]) @ T().scale(2.0),
+                        "to_world": T().translate([-v for v in half]) @ T().scale([2.0 * v for v in half]),
                     },
                 },
             },

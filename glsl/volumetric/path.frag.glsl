@@ -1,5 +1,6 @@
 // Reference path tracer for the density grid (scene density_grid_path): same medium, sun and camera
-// as physical.frag.glsl (DENSITY_GRID), with every order of scattering up to max_bounces.
+// as physical.frag.glsl (DENSITY_GRID), with every order of scattering up to max_bounces; the grid
+// may fill another box than [-1, 1]^3 (box_size: a crop of the cloud layer, tools/cloud_crop.py).
 // Progressive: each frame adds samples_per_frame paths per pixel to the running mean in the
 // ping-pong target `radiance` (rgb = mean radiance, a = samples so far), restarting at iFrame 0 and
 // whenever a parameter or the camera changed since the last frame (path_settings.glsl).
@@ -10,8 +11,9 @@
 #include "lib/phase.glsl"
 #include "lib/volume.glsl"
 
-#define PATH_BOX_MIN vec3(-1.0)
-#define PATH_BOX_MAX vec3(1.0)
+// The grid fills the box -box_size..box_size ([-1, 1]^3 by default).
+#define PATH_BOX_MIN (-box_size)
+#define PATH_BOX_MAX box_size
 float pathExtinction(vec3 p) { return sigma_t * max(texture(density, (p - PATH_BOX_MIN) / (PATH_BOX_MAX - PATH_BOX_MIN)).r, 0.0); }
 float pathMajorant(ivec3 cell) { return sigma_t * texelFetch(majorant, cell, 0).r; }
 ivec3 pathMajorantCells() { return textureSize(majorant, 0); }

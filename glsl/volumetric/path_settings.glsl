@@ -10,7 +10,7 @@
 vec4 pathSetting(int texel) {
     if (texel == 0) return vec4(sigma_t, albedo, g, sun_irradiance);
     if (texel == 1) return vec4(sun_dir, float(max_bounces));
-    if (texel == 2) return vec4(float(seed), pixel_jitter ? 1.0 : 0.0, 0.0, 0.0);
-    if (texel == 3) return vec4(uCameraPos, 0.0);
+    if (texel == 2) return vec4(float(seed), pixel_jitter ? 1.0 : 0.0, box_size.xy);
+    if (texel == 3) return vec4(uCameraPos, box_size.z);
     return uInvViewProjection[clamp(texel - 4, 0, 3)];
 }
