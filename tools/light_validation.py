@@ -100,7 +100,11 @@ def rows(ctx, size, samples: int, presets, suns=("low", "noon"), black_sky: bool
     for scene in scenes:
         presets_of = shaderlab.load_scene(scene).presets
         for preset in presets:
-            preset_sets = {} if preset == "default" else dict(presets_of[preset])
+            # vectors as --set writes them (the numbers as before, so cached references keep their keys)
+            preset_sets = {
+                k: ",".join(map(str, v)) if isinstance(v, tuple) else v
+                for k, v in ({} if preset == "default" else presets_of[preset]).items()
+            }
             for height_name in suns:
                 height = heights[height_name]
                 sun = ",".join(map(str, default_sun)) if height_name == "scene" else sun_at(height, default_sun)
