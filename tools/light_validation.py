@@ -183,7 +183,8 @@ def main() -> int:
     table = []
     for row in rows(ctx, size, args.samples, args.presets, args.suns, args.black_sky, args.scenes):
         table.append(row)
-        print(f"  {row['scene']}, {row['preset']}, sun {row['sun']}: done", file=sys.stderr, flush=True)
+        # each row as it is measured (a long run that is stopped keeps what it measured)
+        print(format_table([row], args.markdown).splitlines()[-1], file=sys.stderr, flush=True)
     scenes = ", ".join(args.scenes)
     print(f"{scenes} at {size[0]}x{size[1]}, reference {args.samples} paths per pixel, {datetime.date.today()}")
     print(format_table(table, args.markdown))
