@@ -35,3 +35,23 @@ def test_markdown_table_has_a_row_per_measurement_and_every_column():
     lines = lv.format_table(table, markdown=True).splitlines()
     assert lines[0] == "| preset | sun | single PSNR |"
     assert lines[2:] == ["| default | low | 21.2 |", "| bubbly | noon | 5.500 |"]
+
+
+def test_every_cloud_scene_has_a_path_traced_reference():
+    """Each shipped scene that marches the cloud layer (it declares ms_octaves) is a row of the tool,
+    measured against a path tracer (a scene declaring path_seed) whose density and sky are its own:
+    the reference is curved under the physical sky exactly when the scene is."""
+    import light_validation as lv
+
+    import shaderlab
+
+    marched = set()
+    for path in shaderlab.list_scenes():
+        scene = shaderlab.load_scene(path)
+        if "ms_octaves" in scene.params and "path_seed" not in scene.params and "cloud_bottom" in scene.params:
+            marched.add(path.stem)
+    assert marched <= set(lv.REFERENCES), marched - set(lv.REFERENCES)
+    for name, reference in lv.REFERENCES.items():
+        scene, path_scene = shaderlab.load_scene(name), shaderlab.load_scene(reference)
+        assert "path_seed" in path_scene.params, reference
+        assert ("planet_radius" in scene.params) == ("planet_radius" in path_scene.params), (name, reference)
