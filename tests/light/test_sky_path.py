@@ -11,10 +11,11 @@ under the physical sky), against that scene's own march where the two must agree
   see the density the tracer tracks.
 
 Independent source: the march (512 view steps, 64 light steps: converged to well under 1 % here).
-Tolerance: with P0, P1 the tracer's two seeds, s = |P0 - P1| / 2 per 4x4-pixel bin estimates the
+Tolerance: with P0, P1 the tracer's two independent halves, s = |P0 - P1| / 2 per 4x4-pixel bin estimates the
 standard deviation of their mean; the energy over the cloud pixels within 4 standard deviations plus
 1 %, the mean absolute binned difference within 1.5 mean(s) plus 1 % of the mean bin (measured at
-64x36 with 2 x 24 paths: energy 0.999, binned 0.6 % against a noise of 0.5 %). The pixels about the
+64x36 with 2 x 24 paths: energy 0.992 (+-0.031), binned 0.9 % (tolerance 2.4 %); with 2 x 64
+paths 0.999 and 0.6 % against a noise of 0.5 %). The pixels about the
 sun's disc (a point sample of a 0.5 degree disc) are left out of the binned comparison.
 max_distance 30 km keeps the majorant bake cheap (the scene marches to 160 km).
 """
@@ -63,19 +64,21 @@ def test_one_bounce_matches_the_march_without_art_terms(ctx):
     marched = render(ctx, "volumetric_clouds_sky", size=SIZE, preset="bubbly", sets={**REACH, **CONVERGED_SINGLE}).read(
         "radiance", "float32"
     )
-    traced = [
-        luminance(
-            render(
-                ctx,
-                "volumetric_clouds_sky_path",
-                size=SIZE,
-                preset="bubbly",
-                frames=PATHS,
-                sets={**REACH, "max_bounces": 1, "pixel_jitter": "false", "path_seed": seed},
-            ).read("radiance", "float32")
-        )
-        for seed in (0, 1)
-    ]
+    # One lab, two independent halves: the running mean after PATHS frames is the first half's,
+    # and twice the mean after 2 PATHS frames less it is the second half's.
+    lab = render(
+        ctx,
+        "volumetric_clouds_sky_path",
+        size=SIZE,
+        preset="bubbly",
+        frames=PATHS,
+        sets={**REACH, "max_bounces": 1, "pixel_jitter": "false"},
+    )
+    first = luminance(lab.read("radiance", "float32"))
+    lab.step(PATHS)
+    both = lab.read("radiance", "float32")
+    np.testing.assert_array_equal(both[..., 3], 2 * PATHS)  # every path counted, none restarted the mean
+    traced = [first, 2.0 * luminance(both) - first]
     reference = luminance(marched)
     clouds = marched[..., 3] < 0.95
     assert 0.1 < clouds.mean() < 0.9, f"cloud pixels {clouds.mean():.3f}: the view should hold clouds and sky"
