@@ -261,8 +261,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "light-march-endpoint",
         "glsl/volumetric/march.glsl",
-        "sun * ((float(i) + 0.5) * dt), false) * dt;",
-        "sun * ((float(i) + 1.0) * dt), false) * dt;",
+        "sun * ((float(i) + 0.5) * dt), LIGHT_MARCH_DETAIL) * dt;",
+        "sun * ((float(i) + 1.0) * dt), LIGHT_MARCH_DETAIL) * dt;",
         TERMS + "::test_light_optical_depth",
     ),
     M(
