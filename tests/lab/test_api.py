@@ -33,6 +33,11 @@ def test_every_public_name_is_listed_and_resolves():
     assert shaderlab.mesh.load_mesh.__doc__
 
 
+# The cloud path tracers' majorant bakes span their reach (60 and 160 km: 10-20 s here); 30 km keeps
+# them cheap.
+CHEAPER = {"volumetric_clouds_path": {"max_distance": "30"}, "volumetric_clouds_sky_path": {"max_distance": "30"}}
+
+
 @pytest.mark.parametrize("scene", SHIPPED)
 def test_render_gives_the_pixels_of_the_command_line(ctx, tmp_path, scene):
     """Bit for bit, for every shipped scene at a small size and two frames (the CLI runs through the
@@ -40,9 +45,12 @@ def test_render_gives_the_pixels_of_the_command_line(ctx, tmp_path, scene):
     from PIL import Image
 
     out = tmp_path / "cli.png"
-    assert shaderlab.main(["render", scene, "--size", "40x24", "--frames", "2", "-o", str(out)]) == 0
+    sets = CHEAPER.get(scene, {})
+    command = ["render", scene, "--size", "40x24", "--frames", "2", "-o", str(out)]
+    command += [a for k, v in sets.items() for a in ("--set", f"{k}={v}")]
+    assert shaderlab.main(command) == 0
     cli = np.asarray(Image.open(out).convert("RGBA"))
-    api = shaderlab.render(scene, size=(40, 24), frames=2, dtype="uint8")
+    api = shaderlab.render(scene, size=(40, 24), frames=2, params=sets, dtype="uint8")
     assert api.shape == (24, 40, 4) and np.array_equal(api, cli)
 
 
