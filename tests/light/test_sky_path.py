@@ -33,7 +33,7 @@ CONVERGED_SINGLE = {
     "view_steps": 512,
     "light_steps": 64,
     "light_distance": 20,
-    "ms_octaves": 1,
+    "ms_model": 0,
     "use_powder": "false",
     "ambient_strength": 0,
     "darkness_threshold": 0,
