@@ -43,10 +43,16 @@ vec3 atmospherePoint(vec3 p) { return vec3(p.x, BOTTOM_RADIUS + max(p.y, 0.001),
 // Height of p above the ground, km: p.y over a flat ground, or with CURVED_EARTH the height above a
 // planet of radius planet_radius whose surface touches the origin (the cloud layer is then a
 // spherical shell, which meets the horizon as the real one does).
+// pointAtAltitude: the scene point over ground position xz at that altitude (its inverse in height).
 #ifdef CURVED_EARTH
 float altitudeOf(vec3 p) { return length(p + vec3(0.0, planet_radius, 0.0)) - planet_radius; }
+vec3 pointAtAltitude(vec2 xz, float altitude) {  // y = sqrt((R + a)^2 - |xz|^2) - R, without R^2's rounding
+    float r = planet_radius + altitude;
+    return vec3(xz.x, (altitude * (planet_radius + r) - dot(xz, xz)) / (sqrt(r * r - dot(xz, xz)) + planet_radius), xz.y);
+}
 #else
 float altitudeOf(vec3 p) { return p.y; }
+vec3 pointAtAltitude(vec2 xz, float altitude) { return vec3(xz.x, altitude, xz.y); }
 #endif
 
 // Fraction of the cloud layer's height at altitude y: 0 at cloud_bottom, 1 at cloud_top.
@@ -273,9 +279,10 @@ SunDepthGrid sunDepthGrid() {
     return SunDepthGrid(scale, offset, (float(levels) - 0.5) / depth);
 }
 
-// The baked fast light march's optical depth at scene position p inside the cloud layer (flat).
+// The baked fast light march's optical depth at scene position p inside the cloud layer (the grid's
+// heights are altitudes: with CURVED_EARTH its levels are shells, as the layer is).
 float bakedLightOpticalDepth(vec3 p, SunDepthGrid grid) {
-    vec3 coord = p.xzy * grid.scale + grid.offset;
+    vec3 coord = vec3(p.xz, altitudeOf(p)) * grid.scale + grid.offset;
     coord = vec3(0.5 + 0.5 * sunDepthWarp(coord.xy), min(coord.z, grid.max_level));
     return textureLod(sun_depth, coord, 0.0).r * (density * extinction * light_absorption);
 }

@@ -20,6 +20,6 @@ void main() {
     }
     vec2 q = centre + sunDepthUnwarp(2.0 * (vec2(texel.xy) + 0.5) / vec2(uImageSize.xy) - 1.0) * sunDepthHalfSize();
     float height = mix(cloud_bottom, cloud_top, float(texel.z) / float(max(levels - 1, 1)));
-    vec3 p = vec3(q.x, height, q.y) - windOffset();  // the node in the scene's frame, now
+    vec3 p = pointAtAltitude(q - windOffset().xz, height);  // the node in the scene's frame, now
     imageStore(sun_depth, texel, vec4(fastLightPath(p, normalize(sun_dir), 1e30)));
 }
