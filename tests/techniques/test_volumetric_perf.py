@@ -301,8 +301,8 @@ def test_half_resolution_temporal_reprojects_camera_motion(ctx):
     at 256x144 (its history 128x72): through the previous frame's camera the upsampled history stays
     close to a converged render from the same camera, closer than through this frame's camera."""
     moving, stale = _panned(ctx, "clouds_temporal_half_pan.toml", FAST_SIZE, _doubled)
-    assert moving > stale + 1.5, (moving, stale)  # measured 34.2 vs 31.8 dB
-    assert moving > 33.0
+    assert moving > stale + 1.5, (moving, stale)  # measured 32.6 vs 30.6 dB (sunlight kernel, light grid)
+    assert moving > 32.0
 
 
 @pytest.mark.parametrize(
