@@ -12,10 +12,18 @@
 // for the scene's medium), a point outside the cloud weighted by ms_escape (light reaching the
 // cloud's edge escapes); the sum is scattered toward the eye by the dual-lobe phase with its
 // asymmetries scaled by ms_anisotropy (diffused light has lost most of the beam's direction) and
-// scaled by ms_strength. Its five constants were chosen against the path tracer
-// (volumetric_clouds_path, docs/validation-light.md).
+// scaled by ms_strength (1 + MS_KERNEL_HIGH_SUN sun.y). Its constants were chosen against the path
+// tracer (volumetric_clouds_path, docs/validation-light.md).
 #ifndef MS_KERNEL_POINTS
 #define MS_KERNEL_POINTS 6
+#endif
+// How much more of the sun's multiply scattered light reaches a sample as the sun climbs, per unit of
+// sun.y (the sun's irradiance on the layer's horizontal tops). A high sun lights every cloud top over
+// its whole area, and that light diffuses down and sideways from farther than the kernel's points
+// reach, while a low sun's light enters the sides the points see: with one strength the kernel left
+// the clouds 13-19 % too dark at 70 degrees and right at 5 (docs/validation-light.md).
+#ifndef MS_KERNEL_HIGH_SUN
+#define MS_KERNEL_HIGH_SUN 1.5
 #endif
 vec3 msKernelDirection(int k) {
     vec3 axis = k % 3 == 0 ? vec3(1.0, 0.0, 0.0) : k % 3 == 1 ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0);
@@ -39,6 +47,6 @@ vec3 sunAbove(vec3 p, vec3 sun) {
 
 // The source radiance at p of a kernel sum (msKernelTerm at p plus the weighted terms of its points).
 vec3 msKernelRadiance(vec3 p, vec3 sun, float kernel_sum, float cos_theta) {
-    return sunAbove(p, sun) * ms_strength * kernel_sum / float(MS_KERNEL_POINTS + 1)
+    return sunAbove(p, sun) * ms_strength * (1.0 + MS_KERNEL_HIGH_SUN * max(sun.y, 0.0)) * kernel_sum / float(MS_KERNEL_POINTS + 1)
          * phaseDualHG(cos_theta, ms_anisotropy * g_forward, ms_anisotropy * g_back, back_scatter);
 }
