@@ -12,8 +12,8 @@ Tolerances come from the reference's measured noise: the halves a and b differ b
 so the mean's own error is mse(a, b) / 4 (on the tone-mapped frame the PSNR is of). A model's error
 against the mean includes that noise once; the octaves' error must exceed the kernel's by more than
 three times it. Energy: the mean luminance over the pixels the clouds cover, within ENERGY_TOLERANCE
-plus four times the halves' relative difference (measured at 160x90: 1.04-1.07 with a low sun,
-0.81-0.87 with a high one).
+plus four times the halves' relative difference (measured at 160x90: 0.96-0.98 with a low sun,
+1.00-1.08 with a high one).
 """
 
 from __future__ import annotations
