@@ -204,7 +204,8 @@ CLOUDS_LIGHT_BEFORE = {
             {"march_mode": 0, "view_steps": 32, "light_steps": 6},
             "radiance",
         ),
-        ("volumetric_clouds_temporal", "volumetric_clouds_temporal", (64, 36), {}, "history"),
+        # (the temporal scenes read the baked light grid, which test_volumetric_perf.py checks against
+        # the light marched at every sample; their march is the fast march above)
     ],
 )
 def test_one_octave_is_exactly_the_single_scattering_of_before(ctx, name, scene, size, sets, target):
