@@ -29,16 +29,6 @@ vec3 sampleDualHG(vec3 d, inout uint rng) {
     return sampleHG(d, pathRandom(rng) < back_scatter ? g_back : g_forward, rng);
 }
 
-// The sunlight arriving at p before the clouds dim it.
-vec3 sunLightAt(vec3 p, vec3 sun) {
-#ifdef PHYSICAL_SKY
-    vec3 q = atmospherePoint(p);
-    return sun_color * sun_intensity * transmittanceToSpace(length(q), dot(q, sun) / length(q));
-#else
-    return sun_color * sun_intensity;
-#endif
-}
-
 // The light a path that leaves the clouds toward d after scattering at p sees (no sun disc).
 vec3 escapingLight(vec3 p, vec3 d, vec3 sun) {
 #ifdef PHYSICAL_SKY
@@ -76,7 +66,7 @@ vec3 cloudPathRadiance(vec3 ro, vec3 rd, inout uint rng) {
         p += d * t;
         if (bounce == 1) first_hit = t_enter + t;
         throughput *= albedo;
-        radiance += throughput * sunLightAt(p, sun) * phaseDualHG(dot(d, sun), g_forward, g_back, back_scatter)
+        radiance += throughput * sunAbove(p, sun) * phaseDualHG(dot(d, sun), g_forward, g_back, back_scatter)
                   * ratioTrackTransmittance(p, sun, rng);
         if (max_bounces > 0 && bounce >= max_bounces) break;
         float weight = max(throughput.r, max(throughput.g, throughput.b));
