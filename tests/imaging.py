@@ -175,3 +175,16 @@ def assert_matches_reference(
             f"{name}: mean difference {mean:.3f} (tolerance {mean_tol}), "
             f"max {peak} (tolerance {max_tol}; {why}); images in {FAILURES}"
         )
+
+
+def case_sets(params, **extra):
+    """A Mitsuba reference case's medium and sun (tests/data/*/CASE.json) as the volume scenes'
+    --set values, plus `extra`."""
+    sets = {
+        "sigma_t": params["sigma_t"],
+        "albedo": params["albedo"],
+        "g": params["g"],
+        "sun_dir": ",".join(map(str, params["sun_dir"])),
+        "sun_irradiance": params["sun_irradiance"],
+    }
+    return {**sets, **extra}

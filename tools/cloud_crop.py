@@ -34,6 +34,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
+from cloud_metrics import parse_size  # noqa: E402
+
 import shaderlab  # noqa: E402
 
 DATA = ROOT / "tests" / "data" / "light" / "cloud_crop.npz"
@@ -156,12 +158,7 @@ def main() -> int:
     parser.add_argument("--variant", default="scalar_rgb", help="Mitsuba variant (default scalar_rgb)")
     parser.add_argument("--stats", action="store_true", help="print the crop's optical depths and exit")
     args = parser.parse_args()
-    try:
-        size = tuple(int(v) for v in args.size.lower().split("x"))
-        if len(size) != 2 or min(size) < 1:
-            raise ValueError
-    except ValueError:
-        sys.exit(f"error: --size '{args.size}': expected WIDTHxHEIGHT, e.g. 64x32")
+    size = parse_size(args.size, "64x32")
     params = case_params()
     grid = bake_crop(shaderlab.headless())
     checks = grid_checks(grid, params["sigma_t"])

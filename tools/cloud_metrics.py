@@ -45,3 +45,14 @@ def shown_at(history: np.ndarray, size) -> np.ndarray:
     if history.shape[:2] == (size[1], size[0]):
         return history
     return upsample_bilinear(history, size)
+
+
+def parse_size(text: str, example: str) -> tuple[int, int]:
+    """A tool's --size WIDTHxHEIGHT, or exit with one line naming the value."""
+    try:
+        size = tuple(int(v) for v in text.lower().split("x"))
+        if len(size) != 2 or min(size) < 1:
+            raise ValueError
+    except ValueError:
+        raise SystemExit(f"error: --size '{text}': expected WIDTHxHEIGHT, e.g. {example}") from None
+    return size[0], size[1]

@@ -46,7 +46,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from cloud_metrics import psnr, shown_at  # noqa: E402
+from cloud_metrics import parse_size, psnr, shown_at  # noqa: E402
 from cloud_reference import march, reference_pair  # noqa: E402
 
 import shaderlab  # noqa: E402
@@ -168,12 +168,7 @@ def main() -> int:
     parser.add_argument("--black-sky", action="store_true", help="no sky light: the sun's lighting alone")
     parser.add_argument("--markdown", action="store_true", help="print a Markdown table")
     args = parser.parse_args()
-    try:
-        size = tuple(int(v) for v in args.size.lower().split("x"))
-        if len(size) != 2 or min(size) < 1:
-            raise ValueError
-    except ValueError:
-        sys.exit(f"error: --size '{args.size}': expected WIDTHxHEIGHT, e.g. 160x90")
+    size = parse_size(args.size, "160x90")
     if args.black_sky and "volumetric_clouds_sky" in args.scenes:
         sys.exit("error: --black-sky: volumetric_clouds_sky has a physical sky, no sky colours to set black")
     for scene in args.scenes:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from imaging import render
+from imaging import case_sets, render
 
 TESTS = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(TESTS.parent / "tools"))
@@ -72,16 +72,12 @@ def path_traced(ctx, params, grid_path, size, seed):
             "target=" + ",".join(map(str, camera["target"])),
             f"fov={camera['fov']}",
         ],
-        sets={
-            "sigma_t": params["sigma_t"],
-            "albedo": params["albedo"],
-            "g": params["g"],
-            "sun_dir": ",".join(map(str, params["sun_dir"])),
-            "sun_irradiance": params["sun_irradiance"],
-            "box_size": ",".join(map(str, params["box_size"])),
-            "samples_per_frame": SAMPLES_PER_FRAME,
-            "seed": seed,
-        },
+        sets=case_sets(
+            params,
+            box_size=",".join(map(str, params["box_size"])),
+            samples_per_frame=SAMPLES_PER_FRAME,
+            seed=seed,
+        ),
     )
     return lab.read("radiance", "float32")
 

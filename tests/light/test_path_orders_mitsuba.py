@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from imaging import render
+from imaging import case_sets, render
 
 TESTS = Path(__file__).resolve().parent.parent
 ORDER_DATA = TESTS / "data" / "light"
@@ -53,16 +53,7 @@ def path_traced(ctx, params, seed, max_bounces):
         camera=CAMERA,
         textures={"density": GRIDS / f"{params['grid']}.npy"},
         frames=FRAMES,
-        sets={
-            "sigma_t": params["sigma_t"],
-            "albedo": params["albedo"],
-            "g": params["g"],
-            "sun_dir": ",".join(map(str, params["sun_dir"])),
-            "sun_irradiance": params["sun_irradiance"],
-            "max_bounces": max_bounces,
-            "samples_per_frame": SAMPLES_PER_FRAME,
-            "seed": seed,
-        },
+        sets=case_sets(params, max_bounces=max_bounces, samples_per_frame=SAMPLES_PER_FRAME, seed=seed),
     )
     return lab.read("radiance", "float32")[..., 0].astype("f8")
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from imaging import render
+from imaging import case_sets, render
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 DATA = Path(__file__).resolve().parent.parent / "data" / "ms"
@@ -45,17 +45,6 @@ def load_case(name):
         pytest.skip(f"missing Mitsuba reference {path} (run tools/mitsuba_reference.py)")
     with np.load(path) as z:
         return json.loads(str(z["params"])), {k: z[k].astype("f8") for k in z.files if k != "params"}
-
-
-def case_sets(params, **extra):
-    sets = {
-        "sigma_t": params["sigma_t"],
-        "albedo": params["albedo"],
-        "g": params["g"],
-        "sun_dir": ",".join(map(str, params["sun_dir"])),
-        "sun_irradiance": params["sun_irradiance"],
-    }
-    return {**sets, **extra}
 
 
 def grid_texture(params):
